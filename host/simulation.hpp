@@ -1,0 +1,372 @@
+#pragma once
+// The time loop of a DEM scene: owns the particle store, the cell list and
+// neighbour list, the contact history, the walls and the rotating bodies, and
+// calls the kernels in the order of velocity Verlet. `Model` is the contact
+// model the scene composed (kernels/contact_model.hpp); it is fixed for the
+// whole loop.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "../kernels/cell_list.hpp"
+#include "../kernels/contact_history.hpp"
+#include "../kernels/contact_model.hpp"
+#include "../kernels/integrate.hpp"
+#include "../kernels/neighbor_list.hpp"
+#include "../kernels/pair_forces.hpp"
+#include "../kernels/particle_store.hpp"
+#include "../kernels/wall_forces.hpp"
+#include "../kernels/wall_geometry.hpp"
+#include "errors.hpp"
+#include "timing.hpp"
+
+namespace mixstress {
+
+template <class T>
+using WallGeometry = std::variant<PlaneWall<T>, CylinderInsideWall<T>, DiscPrism<T>, RectanglePrism<T>, ArcBandPrism<T>>;
+
+template <class T>
+struct WallPiece {
+  std::string name;
+  WallGeometry<T> geometry;
+  int material = 0;
+  int body = -1;  // index of the rotating body it belongs to, -1 = fixed
+  WallHistory<T> history;
+  WallLoad<T> load;  // of the last force evaluation
+};
+
+// A rigid body turning about the z axis at a prescribed rate.
+struct RotatingBody {
+  std::string name;
+  double angle_rad = 0;
+  double omega_rad_s = 0;
+};
+
+struct SimulationSettings {
+  double dt_s = 0;                 // > 0: given; else dt_fraction_of_contact_time * t_c
+  double dt_fraction_of_contact_time = 0.05;
+  double max_dt_fraction = 0.2;    // dt above max_dt_fraction * t_c is refused ...
+  bool force_dt = false;           // ... unless forced
+  double skin_m = 0;               // > 0: given; else 0.1 x largest diameter
+  Vec3<double> gravity_m_s2{0, 0, -9.81};
+  int history_slots = 12;          // contact history slots per particle
+};
+
+struct ContactTimeReport {
+  double contact_time_s = 0;  // shortest contact of any pair present
+  std::string pair;           // which pair it is
+};
+
+template <class T, class Model>
+class Simulation {
+ public:
+  ParticleStore<T> particles;
+  PairTable<T> table;
+  std::vector<WallPiece<T>> walls;
+  std::vector<RotatingBody> bodies;
+  SimulationSettings settings;
+  KernelTimers timers;
+
+  double time_s = 0;
+  std::int64_t step_count = 0;
+  std::int64_t pair_contacts = 0;  // of the last force evaluation
+
+  explicit Simulation(int materials) : table(materials) { material_names_.resize(materials); }
+
+  void set_material_name(int m, std::string name) { material_names_.at(m) = std::move(name); }
+  const std::string& material_name(int m) const { return material_names_.at(m); }
+
+  // The box no particle may leave (the cell grid spans it).
+  void set_domain(Vec3<double> lo, Vec3<double> hi) {
+    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+      throw InputError(fmt::format("domain: upper corner ({}, {}, {}) m must exceed lower corner ({}, {}, {}) m", hi.x, hi.y,
+                                   hi.z, lo.x, lo.y, lo.z));
+    lo_ = cast<T>(lo);
+    hi_ = cast<T>(hi);
+    has_domain_ = true;
+  }
+  Vec3<T> domain_lo() const { return lo_; }
+  Vec3<T> domain_hi() const { return hi_; }
+
+  // Adds a solid sphere; checks every value. Returns its id.
+  std::int32_t add_sphere(Vec3<double> x, Vec3<double> v, Vec3<double> w, double radius_m, double density_kg_m3,
+                          int material) {
+    const std::int32_t id = static_cast<std::int32_t>(particles.size());
+    if (!has_domain_) throw InputError("add_sphere: set the domain before adding particles");
+    if (!(radius_m > 0) || !std::isfinite(radius_m))
+      throw InputError(fmt::format("particle {}: radius {} m must be positive and finite", id, radius_m));
+    const double mass = density_kg_m3 * 4.0 / 3.0 * M_PI * radius_m * radius_m * radius_m;
+    if (!(mass > 0) || !std::isfinite(mass))
+      throw InputError(fmt::format("particle {}: mass {} kg (density {} kg/m^3) must be positive and finite", id, mass,
+                                   density_kg_m3));
+    if (material < 0 || material >= table.materials)
+      throw InputError(fmt::format("particle {}: unknown material {} (the scene has materials 0..{})", id, material,
+                                   table.materials - 1));
+    if (!is_finite(x) || !is_finite(v) || !is_finite(w))
+      throw InputError(fmt::format("particle {}: non-finite state: position ({}, {}, {}) m, velocity ({}, {}, {}) m/s, "
+                                   "angular velocity ({}, {}, {}) rad/s",
+                                   id, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z));
+    if (!inside_domain(cast<T>(x)))
+      throw InputError(fmt::format("particle {}: position ({}, {}, {}) m is outside the domain [{}, {}] x [{}, {}] x [{}, {}] m",
+                                   id, x.x, x.y, x.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
+    const double inertia = 0.4 * mass * radius_m * radius_m;
+    particles.push_back(cast<T>(x), cast<T>(v), cast<T>(w), T(radius_m), T(1 / mass), T(1 / inertia), material);
+    prepared_ = false;
+    return id;
+  }
+
+  int add_body(std::string name, double omega_rad_s, double angle_rad = 0) {
+    bodies.push_back({std::move(name), angle_rad, omega_rad_s});
+    return static_cast<int>(bodies.size()) - 1;
+  }
+
+  void add_wall(std::string name, WallGeometry<T> geometry, int material, int body = -1) {
+    if (material < 0 || material >= table.materials)
+      throw InputError(fmt::format("wall '{}': unknown material {} (the scene has materials 0..{})", name, material,
+                                   table.materials - 1));
+    WallPiece<T> w;
+    w.name = std::move(name);
+    w.geometry = geometry;
+    w.material = material;
+    w.body = body;
+    walls.push_back(std::move(w));
+    prepared_ = false;
+  }
+
+  // Shortest contact duration among the pairs that can occur: lightest
+  // particle of each material against each other material and each wall.
+  ContactTimeReport contact_time() const {
+    std::vector<double> m_min(table.materials, std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const double m = 1.0 / double(particles.inv_mass[i]);
+      if (m < m_min[particles.material[i]]) m_min[particles.material[i]] = m;
+    }
+    ContactTimeReport r;
+    r.contact_time_s = std::numeric_limits<double>::infinity();
+    auto consider = [&](int a, int b, double m_eff, const std::string& what) {
+      const double tc = contact_time_s(table.pair(a, b), m_eff);
+      if (tc < r.contact_time_s) { r.contact_time_s = tc; r.pair = what; }
+    };
+    for (int a = 0; a < table.materials; ++a) {
+      if (!std::isfinite(m_min[a])) continue;
+      for (int b = a; b < table.materials; ++b)
+        if (std::isfinite(m_min[b]))
+          consider(a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b]),
+                   fmt::format("particle-particle ({}-{})", material_name(a), material_name(b)));
+      for (const auto& w : walls)
+        consider(a, w.material, m_min[a], fmt::format("particle-wall ({}-{}, {})", material_name(a), material_name(w.material), w.name));
+    }
+    return r;
+  }
+
+  double dt() const { return dt_; }
+  double skin() const { return double(skin_); }
+
+  // Checks the time step, builds the grid, sorts, builds the neighbour list
+  // and evaluates the forces of the initial state.
+  void prepare() {
+    if (particles.size() == 0) throw InputError("the scene has no particles");
+    if (settings.history_slots < 1 || settings.history_slots > 64)
+      throw InputError(fmt::format("history slots {} out of range [1, 64]", settings.history_slots));
+    const ContactTimeReport tc = contact_time();
+    contact_time_ = tc;
+    dt_ = settings.dt_s > 0 ? settings.dt_s : settings.dt_fraction_of_contact_time * tc.contact_time_s;
+    if (!(dt_ > 0) || !std::isfinite(dt_)) throw InputError(fmt::format("time step {} s must be positive", dt_));
+    const double limit = settings.max_dt_fraction * tc.contact_time_s;
+    if (dt_ > limit && !settings.force_dt)
+      throw InputError(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s of the "
+                                   "{} pair (dt/t_c = {:.3f}); choose a smaller dt or force it",
+                                   dt_, limit, settings.max_dt_fraction, tc.contact_time_s, tc.pair, dt_ / tc.contact_time_s));
+    T r_max = 0;
+    for (T r : particles.radius) r_max = std::max(r_max, r);
+    skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;
+    grid_ = CellGrid<T>::make(lo_, hi_, T(2) * r_max + skin_);
+    const std::size_t n = particles.size();
+    history_.slots = settings.history_slots;
+    history_.resize(n);
+    for (auto& w : walls) w.history.tangential.resize(n, Vec3<T>{0, 0, 0});
+    rebuild();
+    evaluate_forces(T(0));
+    prepared_ = true;
+  }
+
+  void step() {
+    if (!prepared_) prepare();
+    const T dt = T(dt_);
+    const Vec3<T> g = cast<T>(settings.gravity_m_s2);
+    {
+      ScopedTimer t(timers, Kernel::integrate);
+      half_kick(particles, dt, g);
+      const std::int64_t bad = drift(particles, dt, lo_, hi_);
+      if (bad >= 0) report_escape(bad);
+    }
+    time_s += dt_;
+    ++step_count;
+    for (auto& b : bodies) b.angle_rad += b.omega_rad_s * dt_;
+    bool rebuild_now;
+    {
+      ScopedTimer t(timers, Kernel::neighbor);
+      rebuild_now = needs_rebuild(particles.position, position_at_build_, skin_);
+    }
+    if (rebuild_now) rebuild();
+    evaluate_forces(dt);
+    {
+      ScopedTimer t(timers, Kernel::integrate);
+      half_kick(particles, dt, g);
+    }
+  }
+
+  void run(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  // Total load of the walls of a body (or of one wall piece).
+  WallLoad<T> body_load(int body) const {
+    WallLoad<T> l;
+    for (const auto& w : walls)
+      if (w.body == body) l += w.load;
+    return l;
+  }
+  std::int64_t wall_contacts() const {
+    std::int64_t c = 0;
+    for (const auto& w : walls) c += w.load.contacts;
+    return c;
+  }
+
+  double kinetic_energy() const {
+    std::vector<double> scratch;
+    const auto& p = particles;
+    return deterministic_sum<double>(static_cast<std::int64_t>(p.size()), scratch, [&](std::int64_t i) {
+      return 0.5 * norm2(cast<double>(p.velocity[i])) / double(p.inv_mass[i]) +
+             0.5 * norm2(cast<double>(p.angular_velocity[i])) / double(p.inv_inertia[i]);
+    });
+  }
+
+  // Largest overlap divided by the smaller radius of the pair, over all
+  // particle-particle and particle-wall contacts (a diagnostic, not per step).
+  double max_relative_overlap() const {
+    const auto& p = particles;
+    const std::int64_t n = static_cast<std::int64_t>(p.size());
+    double worst = 0;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (int k = 0; k < nlist_.upper_count[i]; ++k) {
+        const std::int32_t j = nlist_.upper[std::size_t(i) * nlist_.width_upper + k];
+        ContactGeometry<T> g;
+        if (sphere_sphere_contact(p.position[i], p.radius[i], p.position[j], p.radius[j], g))
+          worst = std::max(worst, double(g.overlap / std::min(p.radius[i], p.radius[j])));
+      }
+      for (const auto& w : walls) {
+        const RigidMotionZ<T> m = motion_of(w);
+        std::visit([&](const auto& geo) {
+          Vec3<T> nb; T ov;
+          if (geo.contact(rotate_z(p.position[i], m.cos_theta, -m.sin_theta), p.radius[i], nb, ov))
+            worst = std::max(worst, double(ov / p.radius[i]));
+        }, w.geometry);
+      }
+    }
+    return worst;
+  }
+
+  const NeighborList& neighbor_list() const { return nlist_; }
+  const ContactHistory<T>& history() const { return history_; }
+  const ContactTimeReport& contact_time_report() const { return contact_time_; }
+  const CellGrid<T>& grid() const { return grid_; }
+
+  RigidMotionZ<T> motion_of(const WallPiece<T>& w) const {
+    RigidMotionZ<T> m;
+    if (w.body >= 0) {
+      const RotatingBody& b = bodies[w.body];
+      m.cos_theta = T(std::cos(b.angle_rad));
+      m.sin_theta = T(std::sin(b.angle_rad));
+      m.omega_rad_s = T(b.omega_rad_s);
+    }
+    return m;
+  }
+
+  // Sorts particles by cell and rebuilds the neighbour list.
+  void rebuild() {
+    {
+      ScopedTimer t(timers, Kernel::sort);
+      sort_.sort(grid_, particles.position);
+      particles.for_each_field([&](auto& field) { permute(field); });
+      permute_gather(history_.count, sort_.order, scratch_i32_);
+      permute_gather_rows(history_.partner, history_.slots, sort_.order, scratch_i32_);
+      permute_gather_rows(history_.tangential, history_.slots, sort_.order, scratch_vec_);
+      for (auto& w : walls) permute_gather(w.history.tangential, sort_.order, scratch_vec_);
+      // The key array is in the old order; recompute cells for the new order
+      // is not needed: cell_start is valid for the sorted slots.
+    }
+    ScopedTimer t(timers, Kernel::neighbor);
+    nlist_.build(grid_, sort_, particles.position, particles.radius, particles.id, skin_);
+    position_at_build_ = particles.position;
+  }
+
+ private:
+  template <class X>
+  void permute(std::vector<X>& v) {
+    if constexpr (std::is_same_v<X, Vec3<T>>) permute_gather(v, sort_.order, scratch_vec_);
+    else if constexpr (std::is_same_v<X, T>) permute_gather(v, sort_.order, scratch_real_);
+    else if constexpr (std::is_same_v<X, std::int32_t>) permute_gather(v, sort_.order, scratch_i32_);
+    else if constexpr (std::is_same_v<X, Quat<T>>) permute_gather(v, sort_.order, scratch_quat_);
+    else static_assert(sizeof(X) == 0, "no scratch buffer for this field type");
+  }
+
+  bool inside_domain(Vec3<T> x) const {
+    return x.x >= lo_.x && x.x <= hi_.x && x.y >= lo_.y && x.y <= hi_.y && x.z >= lo_.z && x.z <= hi_.z;
+  }
+
+  [[noreturn]] void report_escape(std::int64_t slot) const {
+    const Vec3<T> x = particles.position[slot], v = particles.velocity[slot];
+    throw RunError(fmt::format("particle {} left the domain at t = {:.6g} s (step {}): position ({:.6g}, {:.6g}, {:.6g}) m, "
+                               "velocity ({:.6g}, {:.6g}, {:.6g}) m/s; domain [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] x [{:.6g}, "
+                               "{:.6g}] m",
+                               particles.id[slot], time_s + dt_, step_count + 1, x.x, x.y, x.z, v.x, v.y, v.z, lo_.x, hi_.x,
+                               lo_.y, hi_.y, lo_.z, hi_.z));
+  }
+
+  void evaluate_forces(T dt) {
+    {
+      ScopedTimer t(timers, Kernel::contact);
+      const PairLoopStatus st = pair_forces<Model>(particles, nlist_, history_, table, pair_buffers_, dt);
+      if (st.overflow_slot >= 0)
+        throw RunError(fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
+                                   "(raise the history slots)",
+                                   particles.id[st.overflow_slot], history_.slots));
+      pair_contacts = st.contacts;
+      gather_pair_forces(particles, nlist_, pair_buffers_);
+    }
+    ScopedTimer t(timers, Kernel::walls);
+    for (auto& w : walls) {
+      const RigidMotionZ<T> m = motion_of(w);
+      w.load = std::visit([&](const auto& geo) {
+        return wall_forces<Model>(particles, geo, m, w.material, table, w.history, dt, wall_scratch_);
+      }, w.geometry);
+    }
+  }
+
+  std::vector<std::string> material_names_;
+  Vec3<T> lo_{0, 0, 0}, hi_{0, 0, 0};
+  bool has_domain_ = false, prepared_ = false;
+  double dt_ = 0;
+  T skin_ = 0;
+  ContactTimeReport contact_time_;
+  CellGrid<T> grid_;
+  CellSort sort_;
+  NeighborList nlist_;
+  ContactHistory<T> history_;
+  PairBuffers<T> pair_buffers_;
+  std::vector<Vec3<T>> position_at_build_;
+  std::vector<Vec3<T>> scratch_vec_;
+  std::vector<T> scratch_real_;
+  std::vector<std::int32_t> scratch_i32_;
+  std::vector<Quat<T>> scratch_quat_;
+  std::vector<WallLoad<T>> wall_scratch_;
+};
+
+}  // namespace mixstress

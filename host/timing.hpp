@@ -1,0 +1,35 @@
+#pragma once
+// Wall-clock time per kernel, accumulated over a run.
+#include <array>
+#include <chrono>
+#include <string_view>
+
+namespace mixstress {
+
+enum class Kernel { sort, neighbor, contact, walls, integrate, count };
+
+inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour", "contact force", "walls", "integrate"};
+
+struct KernelTimers {
+  std::array<double, static_cast<int>(Kernel::count)> seconds{};
+  void reset() { seconds.fill(0); }
+  double total() const {
+    double s = 0;
+    for (double x : seconds) s += x;
+    return s;
+  }
+};
+
+class ScopedTimer {
+ public:
+  ScopedTimer(KernelTimers& t, Kernel k) : t_(t), k_(k), start_(std::chrono::steady_clock::now()) {}
+  ~ScopedTimer() {
+    t_.seconds[static_cast<int>(k_)] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+ private:
+  KernelTimers& t_;
+  Kernel k_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace mixstress

@@ -1,0 +1,98 @@
+#pragma once
+// Cell list, GPU style: a key per particle, a parallel stable counting sort
+// (count per chunk, exclusive scan, fill), and cell start offsets.
+// The sort result is unique (stable by key), so it does not depend on the
+// number of threads or chunks.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "vec3.hpp"
+
+namespace mixstress {
+
+template <class T>
+struct CellGrid {
+  Vec3<T> lo{0, 0, 0};  // m, lower corner of the domain
+  Vec3<T> hi{0, 0, 0};  // m, upper corner
+  T cell_size = 0;      // m, >= largest interaction range (2 r_max + skin)
+  int nx = 1, ny = 1, nz = 1;
+
+  static CellGrid make(Vec3<T> lo, Vec3<T> hi, T min_cell_size) {
+    CellGrid g;
+    g.lo = lo; g.hi = hi;
+    auto count = [&](T extent) { return std::max(1, static_cast<int>(std::floor(extent / min_cell_size))); };
+    g.nx = count(hi.x - lo.x); g.ny = count(hi.y - lo.y); g.nz = count(hi.z - lo.z);
+    // Cells may be larger than asked in each direction; keep them cubic-ish by
+    // storing the per-axis inverse sizes.
+    g.cell_size = min_cell_size;
+    return g;
+  }
+  std::int64_t cell_count() const { return std::int64_t(nx) * ny * nz; }
+  T inv_dx() const { return T(nx) / (hi.x - lo.x); }
+  T inv_dy() const { return T(ny) / (hi.y - lo.y); }
+  T inv_dz() const { return T(nz) / (hi.z - lo.z); }
+
+  // Cell coordinates, clamped so that a particle exactly on the upper face
+  // lands in the last cell.
+  void coords(Vec3<T> p, int& ix, int& iy, int& iz) const {
+    ix = std::clamp(static_cast<int>((p.x - lo.x) * inv_dx()), 0, nx - 1);
+    iy = std::clamp(static_cast<int>((p.y - lo.y) * inv_dy()), 0, ny - 1);
+    iz = std::clamp(static_cast<int>((p.z - lo.z) * inv_dz()), 0, nz - 1);
+  }
+  std::int32_t key(int ix, int iy, int iz) const { return (iz * ny + iy) * nx + ix; }
+};
+
+// Output of the sort: order[k] = old index of the particle now in slot k;
+// cell_start[c] .. cell_start[c+1] are the slots of cell c.
+struct CellSort {
+  std::vector<std::int32_t> key;         // per particle (old order)
+  std::vector<std::int32_t> order;       // new slot -> old index
+  std::vector<std::int32_t> cell_start;  // cell_count + 1
+  std::vector<std::int32_t> chunk_count; // chunks x cells, scratch
+
+  template <class T>
+  void sort(const CellGrid<T>& grid, const std::vector<Vec3<T>>& position) {
+    const std::int64_t n = static_cast<std::int64_t>(position.size());
+    const std::int64_t cells = grid.cell_count();
+    key.resize(n); order.resize(n);
+    cell_start.assign(cells + 1, 0);
+    const int chunks = std::max(1, omp_get_max_threads());
+    chunk_count.assign(std::size_t(chunks) * cells, 0);
+    auto chunk_begin = [&](int c) { return n * c / chunks; };
+
+#pragma omp parallel for schedule(static, 1)
+    for (int c = 0; c < chunks; ++c) {
+      std::int32_t* cnt = chunk_count.data() + std::size_t(c) * cells;
+      for (std::int64_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        int ix, iy, iz;
+        grid.coords(position[i], ix, iy, iz);
+        key[i] = grid.key(ix, iy, iz);
+        ++cnt[key[i]];
+      }
+    }
+    // Exclusive scan, cell-major then chunk: chunk_count becomes the first
+    // slot of (chunk, cell), which keeps the sort stable.
+    std::int32_t running = 0;
+    for (std::int64_t cell = 0; cell < cells; ++cell) {
+      cell_start[cell] = running;
+      for (int c = 0; c < chunks; ++c) {
+        std::int32_t& v = chunk_count[std::size_t(c) * cells + cell];
+        const std::int32_t here = v;
+        v = running;
+        running += here;
+      }
+    }
+    cell_start[cells] = running;
+#pragma omp parallel for schedule(static, 1)
+    for (int c = 0; c < chunks; ++c) {
+      std::int32_t* next = chunk_count.data() + std::size_t(c) * cells;
+      for (std::int64_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) order[next[key[i]]++] = static_cast<std::int32_t>(i);
+    }
+  }
+};
+
+}  // namespace mixstress

@@ -1,0 +1,139 @@
+#pragma once
+// Contact force models composed from fixed slots: normal spring, normal
+// damping, tangential law, rolling resistance. A scene picks the slots once,
+// as template arguments, so the pair loop contains only the physics it uses.
+//
+// Sign conventions: `normal` points from the partner j to the particle i, the
+// overlap is positive, branch vectors run from each centre to the contact
+// point, v_rel is the velocity of i's material point at the contact minus
+// j's, and every result is what acts on i (j receives the opposite force).
+#include "contact_params.hpp"
+#include "vec3.hpp"
+
+namespace mixstress {
+
+template <class T>
+struct ContactGeometry {
+  Vec3<T> normal;    // unit, j -> i
+  T overlap;         // m, > 0
+  Vec3<T> branch_i;  // m, contact point - centre of i
+  Vec3<T> branch_j;  // m, contact point - centre of j (wall: unused)
+};
+
+template <class T>
+struct ContactKinematics {
+  Vec3<T> v_rel;        // m/s at the contact point
+  Vec3<T> w_rel;        // rad/s, w_i - w_j
+  T m_eff;              // kg
+  T r_eff;              // m, rolling radius
+  T inv_inertia_sum;    // 1/(kg m^2), 1/I_i + 1/I_j (wall: 1/I_i)
+};
+
+template <class T>
+struct ContactResult {
+  Vec3<T> force_i;     // N
+  Vec3<T> torque_i;    // N m about the centre of i
+  Vec3<T> torque_j;    // N m about the centre of j
+};
+
+// ---- normal slot ---------------------------------------------------------
+struct LinearSpring {
+  template <class T> static T force(const PairConstants<T>& c, T overlap) { return c.k_n * overlap; }
+};
+
+// ---- damping slot --------------------------------------------------------
+// Not clipped: the force may turn tensile at the end of a contact, which is
+// what makes the restitution exactly exp(-pi zeta / sqrt(1 - zeta^2)).
+struct ViscousDamping {
+  template <class T> static T force(const PairConstants<T>& c, T m_eff, T v_normal) {
+    return -c.damp_n * std::sqrt(m_eff) * v_normal;
+  }
+};
+struct NoDamping {
+  template <class T> static T force(const PairConstants<T>&, T, T) { return T(0); }
+};
+
+// ---- tangential slot -----------------------------------------------------
+// Linear spring on the accumulated tangential displacement xi (kept across
+// steps), rotated onto the current tangent plane with its length kept, capped
+// by Coulomb friction mu_s |F_n|; on slip the spring is reset to the limit.
+struct CoulombHistory {
+  static constexpr bool has_history = true;
+  template <class T>
+  static Vec3<T> force(const PairConstants<T>& c, Vec3<T> n, Vec3<T> v_t, T m_eff, T fn_abs, T dt, Vec3<T>& xi) {
+    const T xi2 = norm2(xi);
+    if (xi2 > T(0)) {
+      Vec3<T> rotated = xi - dot(xi, n) * n;
+      const T r2 = norm2(rotated);
+      xi = r2 > T(0) ? std::sqrt(xi2 / r2) * rotated : Vec3<T>{0, 0, 0};
+    }
+    xi += dt * v_t;
+    const T damp = c.damp_t * std::sqrt(m_eff);
+    Vec3<T> ft = T(-1) * (c.k_t * xi + damp * v_t);
+    const T limit = c.mu_s * fn_abs;
+    const T ft2 = norm2(ft);
+    if (ft2 > limit * limit) {
+      ft = (limit / std::sqrt(ft2)) * ft;
+      xi = (T(-1) / c.k_t) * (ft + damp * v_t);
+    }
+    return ft;
+  }
+};
+struct Frictionless {
+  static constexpr bool has_history = false;
+  template <class T>
+  static Vec3<T> force(const PairConstants<T>&, Vec3<T>, Vec3<T>, T, T, T, Vec3<T>&) { return {0, 0, 0}; }
+};
+
+// ---- rolling slot --------------------------------------------------------
+// Constant directional torque mu_r |F_n| R_eff against the relative rolling
+// angular velocity (its tangential part), limited so that within one step it
+// can at most stop the relative rolling, never reverse it.
+struct RollingConstantTorque {
+  template <class T>
+  static Vec3<T> torque(const PairConstants<T>& c, Vec3<T> n, Vec3<T> w_rel, T fn_abs, T r_eff, T inv_i_sum, T dt) {
+    const Vec3<T> w_roll = w_rel - dot(w_rel, n) * n;
+    const T w2 = norm2(w_roll);
+    if (!(w2 > T(0))) return {0, 0, 0};
+    const T w = std::sqrt(w2);
+    T m = c.mu_r * fn_abs * r_eff;
+    const T stop = w / (dt * inv_i_sum);  // torque that stops the rolling in one step
+    if (m > stop) m = stop;
+    return (-m / w) * w_roll;
+  }
+};
+struct NoRolling {
+  template <class T>
+  static Vec3<T> torque(const PairConstants<T>&, Vec3<T>, Vec3<T>, T, T, T, T) { return {0, 0, 0}; }
+};
+
+template <class Normal, class Damping, class Tangential, class Rolling>
+struct ContactModel {
+  static constexpr bool has_history = Tangential::has_history;
+
+  template <class T>
+  static ContactResult<T> evaluate(const PairConstants<T>& c, const ContactGeometry<T>& g,
+                                   const ContactKinematics<T>& k, T dt, Vec3<T>& xi) {
+    const Vec3<T> n = g.normal;
+    const T vn = dot(k.v_rel, n);
+    const Vec3<T> v_t = k.v_rel - vn * n;
+    const T fn = Normal::force(c, g.overlap) + Damping::force(c, k.m_eff, vn);
+    const T fn_abs = std::abs(fn);
+    const Vec3<T> ft = Tangential::force(c, n, v_t, k.m_eff, fn_abs, dt, xi);
+    const Vec3<T> f = fn * n + ft;
+    const Vec3<T> m_roll = Rolling::torque(c, n, k.w_rel, fn_abs, k.r_eff, k.inv_inertia_sum, dt);
+    ContactResult<T> r;
+    r.force_i = f;
+    r.torque_i = cross(g.branch_i, f) + m_roll;
+    r.torque_j = cross(g.branch_j, T(-1) * f) - m_roll;
+    return r;
+  }
+};
+
+// The models the scenes use.
+using SpringDashpotFrictionRolling = ContactModel<LinearSpring, ViscousDamping, CoulombHistory, RollingConstantTorque>;
+using SpringDashpotFriction = ContactModel<LinearSpring, ViscousDamping, CoulombHistory, NoRolling>;
+using SpringDashpot = ContactModel<LinearSpring, ViscousDamping, Frictionless, NoRolling>;
+using ElasticSpring = ContactModel<LinearSpring, NoDamping, Frictionless, NoRolling>;
+
+}  // namespace mixstress

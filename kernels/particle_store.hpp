@@ -1,0 +1,77 @@
+#pragma once
+// Structure-of-arrays particle store: one flat array per field, indexed by the
+// particle's current (sorted) slot. The persistent identity is `id`.
+//
+// Oriented shapes (sphero-cylinders, see docs/ARCHITECTURE.md) use
+// `orientation` and `half_length_m`; for spheres these stay empty and cost
+// nothing. Every per-particle array is listed once in `for_each_field`, which
+// is what the cell-list permutation walks, so a field added here is moved by
+// the sort automatically.
+#include <cstdint>
+#include <vector>
+
+#include "quaternion.hpp"
+#include "vec3.hpp"
+
+namespace mixstress {
+
+template <class T>
+struct ParticleStore {
+  std::vector<Vec3<T>> position;          // m
+  std::vector<Vec3<T>> velocity;          // m/s
+  std::vector<Vec3<T>> angular_velocity;  // rad/s, lab frame
+  std::vector<Vec3<T>> force;             // N, contact forces only (gravity is applied in the kick)
+  std::vector<Vec3<T>> torque;            // N m, about the particle centre
+  std::vector<T> radius;                  // m (sphere radius; rod: cap radius)
+  std::vector<T> inv_mass;                // 1/kg
+  std::vector<T> inv_inertia;             // 1/(kg m^2), sphere: scalar moment
+  std::vector<std::int32_t> material;     // index into the material table
+  std::vector<std::int32_t> id;           // persistent id, 0..n-1, survives sorting
+  // Oriented shapes only (empty for spheres).
+  std::vector<Quat<T>> orientation;       // body -> lab
+  std::vector<T> half_length_m;           // half length of the rod's axis segment
+
+  std::size_t size() const { return position.size(); }
+  bool oriented() const { return !orientation.empty(); }
+
+  template <class F>
+  void for_each_field(F&& f) {
+    f(position); f(velocity); f(angular_velocity); f(force); f(torque);
+    f(radius); f(inv_mass); f(inv_inertia); f(material); f(id);
+    if (oriented()) { f(orientation); f(half_length_m); }
+  }
+
+  void push_back(Vec3<T> x, Vec3<T> v, Vec3<T> w, T r, T inv_m, T inv_i, std::int32_t mat) {
+    position.push_back(x); velocity.push_back(v); angular_velocity.push_back(w);
+    force.push_back({0, 0, 0}); torque.push_back({0, 0, 0});
+    radius.push_back(r); inv_mass.push_back(inv_m); inv_inertia.push_back(inv_i);
+    material.push_back(mat); id.push_back(static_cast<std::int32_t>(id.size()));
+  }
+};
+
+// Gathers v[k] = v_old[order[k]] through a scratch vector that is kept between
+// calls (no allocation once it has grown to size).
+template <class X>
+void permute_gather(std::vector<X>& v, const std::vector<std::int32_t>& order, std::vector<X>& scratch) {
+  const std::int64_t n = static_cast<std::int64_t>(v.size());
+  if (scratch.size() != v.size()) scratch.resize(v.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t k = 0; k < n; ++k) scratch[k] = v[order[k]];
+  v.swap(scratch);
+}
+
+// Same for arrays of `width` consecutive entries per particle (history slots).
+template <class X>
+void permute_gather_rows(std::vector<X>& v, std::size_t width, const std::vector<std::int32_t>& order,
+                         std::vector<X>& scratch) {
+  const std::int64_t n = static_cast<std::int64_t>(order.size());
+  if (scratch.size() != v.size()) scratch.resize(v.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const std::size_t src = static_cast<std::size_t>(order[k]) * width, dst = static_cast<std::size_t>(k) * width;
+    for (std::size_t s = 0; s < width; ++s) scratch[dst + s] = v[src + s];
+  }
+  v.swap(scratch);
+}
+
+}  // namespace mixstress

@@ -1,0 +1,40 @@
+#pragma once
+// Small 3-vector used inside pointwise kernels. Plain aggregate: trivially
+// copyable, so arrays of it are flat memory a GPU port can copy as is.
+#include <cmath>
+
+namespace mixstress {
+
+template <class T>
+struct Vec3 {
+  T x, y, z;
+};
+
+template <class T> inline Vec3<T> operator+(Vec3<T> a, Vec3<T> b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <class T> inline Vec3<T> operator-(Vec3<T> a, Vec3<T> b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <class T> inline Vec3<T> operator-(Vec3<T> a) { return {-a.x, -a.y, -a.z}; }
+template <class T> inline Vec3<T> operator*(T s, Vec3<T> a) { return {s * a.x, s * a.y, s * a.z}; }
+template <class T> inline Vec3<T> operator*(Vec3<T> a, T s) { return {s * a.x, s * a.y, s * a.z}; }
+template <class T> inline Vec3<T>& operator+=(Vec3<T>& a, Vec3<T> b) { a.x += b.x; a.y += b.y; a.z += b.z; return a; }
+template <class T> inline Vec3<T>& operator-=(Vec3<T>& a, Vec3<T> b) { a.x -= b.x; a.y -= b.y; a.z -= b.z; return a; }
+template <class T> inline bool operator==(Vec3<T> a, Vec3<T> b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+template <class T> inline T dot(Vec3<T> a, Vec3<T> b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class T> inline Vec3<T> cross(Vec3<T> a, Vec3<T> b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+template <class T> inline T norm2(Vec3<T> a) { return dot(a, a); }
+template <class T> inline T norm(Vec3<T> a) { return std::sqrt(dot(a, a)); }
+template <class T> inline bool is_finite(Vec3<T> a) {
+  return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+}
+template <class U, class T> inline Vec3<U> cast(Vec3<T> a) {
+  return {static_cast<U>(a.x), static_cast<U>(a.y), static_cast<U>(a.z)};
+}
+
+// Rotation about the z axis by the angle whose cosine and sine are given.
+template <class T> inline Vec3<T> rotate_z(Vec3<T> a, T c, T s) {
+  return {c * a.x - s * a.y, s * a.x + c * a.y, a.z};
+}
+
+}  // namespace mixstress

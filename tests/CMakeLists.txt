@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+
+# One helper registers every test: each test binary sets its own thread
+# count (tests/test_support.hpp), and ctest runs them one at a time per core.
+function(mixstress_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE mixstress_host GTest::gtest GTest::gtest_main mixstress_warnings)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
+endfunction()
+
+mixstress_test(test_impact)
