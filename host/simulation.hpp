@@ -36,7 +36,6 @@ struct WallPiece {
   WallGeometry<T> geometry;
   int material = 0;
   int body = -1;  // index of the rotating body it belongs to, -1 = fixed
-  WallHistory<T> history;
   WallLoad<T> load;  // of the last force evaluation
 };
 
@@ -189,7 +188,11 @@ class Simulation {
     const std::size_t n = particles.size();
     history_.slots = settings.history_slots;
     history_.resize(n);
-    for (auto& w : walls) w.history.tangential.resize(n, Vec3<T>{0, 0, 0});
+    if (walls.size() > std::size_t(kMaxWallPieces))
+      throw InputError(fmt::format("the scene has {} wall pieces; at most {} are supported", walls.size(), kMaxWallPieces));
+    group_walls();
+    wall_history_.resize(n * walls.size(), Vec3<T>{0, 0, 0});
+    wall_touching_.resize(n, 0);
     rebuild();
     evaluate_forces(T(0));
     prepared_ = true;
@@ -199,21 +202,17 @@ class Simulation {
     if (!prepared_) prepare();
     const T dt = T(dt_);
     const Vec3<T> g = cast<T>(settings.gravity_m_s2);
+    DriftStatus ds;
     {
       ScopedTimer t(timers, Kernel::integrate);
       half_kick(particles, dt, g);
-      const std::int64_t bad = drift(particles, dt, lo_, hi_);
-      if (bad >= 0) report_escape(bad);
+      ds = drift(particles, dt, lo_, hi_, position_at_build_, skin_);
+      if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
     time_s += dt_;
     ++step_count;
     for (auto& b : bodies) b.angle_rad += b.omega_rad_s * dt_;
-    bool rebuild_now;
-    {
-      ScopedTimer t(timers, Kernel::neighbor);
-      rebuild_now = needs_rebuild(particles.position, position_at_build_, skin_);
-    }
-    if (rebuild_now) rebuild();
+    if (ds.rebuild) rebuild();
     evaluate_forces(dt);
     {
       ScopedTimer t(timers, Kernel::integrate);
@@ -255,8 +254,8 @@ class Simulation {
     double worst = 0;
 #pragma omp parallel for schedule(static) reduction(max : worst)
     for (std::int64_t i = 0; i < n; ++i) {
-      for (int k = 0; k < nlist_.upper_count[i]; ++k) {
-        const std::int32_t j = nlist_.upper[std::size_t(i) * nlist_.width_upper + k];
+      for (std::int32_t e = nlist_.upper_offset[i]; e < nlist_.upper_offset[i + 1]; ++e) {
+        const std::int32_t j = nlist_.upper[e];
         ContactGeometry<T> g;
         if (sphere_sphere_contact(p.position[i], p.radius[i], p.position[j], p.radius[j], g))
           worst = std::max(worst, double(g.overlap / std::min(p.radius[i], p.radius[j])));
@@ -298,9 +297,10 @@ class Simulation {
       permute_gather(history_.count, sort_.order, scratch_i32_);
       permute_gather_rows(history_.partner, history_.slots, sort_.order, scratch_i32_);
       permute_gather_rows(history_.tangential, history_.slots, sort_.order, scratch_vec_);
-      for (auto& w : walls) permute_gather(w.history.tangential, sort_.order, scratch_vec_);
-      // The key array is in the old order; recompute cells for the new order
-      // is not needed: cell_start is valid for the sorted slots.
+      if (!walls.empty()) {
+        permute_gather_rows(wall_history_, walls.size(), sort_.order, scratch_vec_);
+        permute_gather(wall_touching_, sort_.order, scratch_u32_);
+      }
     }
     ScopedTimer t(timers, Kernel::neighbor);
     nlist_.build(grid_, sort_, particles.position, particles.radius, particles.id, skin_);
@@ -342,11 +342,23 @@ class Simulation {
       gather_pair_forces(particles, nlist_, pair_buffers_);
     }
     ScopedTimer t(timers, Kernel::walls);
-    for (auto& w : walls) {
-      const RigidMotionZ<T> m = motion_of(w);
-      w.load = std::visit([&](const auto& geo) {
-        return wall_forces<Model>(particles, geo, m, w.material, table, w.history, dt, wall_scratch_);
-      }, w.geometry);
+    if (walls.empty()) return;
+    RigidMotionZ<T> motion[kMaxWallPieces];
+    WallLoad<T> load[kMaxWallPieces];
+    for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
+    wall_forces<Model>(particles, wall_groups_, static_cast<int>(walls.size()), motion, table, wall_history_, wall_touching_, dt,
+                       wall_block_loads_, load);
+    for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
+  }
+
+  // Sorts the pieces into the per-type arrays the wall kernel loops over.
+  void group_walls() {
+    std::apply([](auto&... g) { (g.clear(), ...); }, wall_groups_);
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+      std::visit([&](const auto& geo) {
+        using G = std::decay_t<decltype(geo)>;
+        std::get<std::vector<PlacedWall<T, G>>>(wall_groups_).push_back({geo, static_cast<int>(k), walls[k].material});
+      }, walls[k].geometry);
     }
   }
 
@@ -366,7 +378,11 @@ class Simulation {
   std::vector<T> scratch_real_;
   std::vector<std::int32_t> scratch_i32_;
   std::vector<Quat<T>> scratch_quat_;
-  std::vector<WallLoad<T>> wall_scratch_;
+  WallGroups<T> wall_groups_;
+  std::vector<Vec3<T>> wall_history_;  // n x pieces, m
+  std::vector<std::uint32_t> wall_touching_;  // n, bit k: touching piece k
+  std::vector<std::uint32_t> scratch_u32_;
+  std::vector<WallLoad<T>> wall_block_loads_;
 };
 
 }  // namespace mixstress

@@ -16,22 +16,24 @@ struct ContactHistory {
   std::vector<std::int32_t> count;    // n
   std::vector<std::int32_t> partner;  // n x slots, persistent id of the partner
   std::vector<Vec3<T>> tangential;    // n x slots, m, tangential spring displacement
+  // The pair loop reads the history above and writes the next step's into
+  // these, then the two are swapped (no copy, no in-place hazards).
+  std::vector<std::int32_t> next_count, next_partner;
+  std::vector<Vec3<T>> next_tangential;
 
   void resize(std::size_t n) {
     count.resize(n, 0);
     partner.resize(n * slots, -1);
     tangential.resize(n * slots, Vec3<T>{0, 0, 0});
+    next_count.resize(n, 0);
+    next_partner.resize(n * slots, -1);
+    next_tangential.resize(n * slots, Vec3<T>{0, 0, 0});
   }
-  void clear() {
-    std::fill(count.begin(), count.end(), 0);
+  void swap_next() {
+    count.swap(next_count);
+    partner.swap(next_partner);
+    tangential.swap(next_tangential);
   }
-};
-
-// History of contacts with walls: one tangential displacement per particle
-// and wall piece, zero when not in contact (a new contact starts from zero).
-template <class T>
-struct WallHistory {
-  std::vector<Vec3<T>> tangential;  // n, m
 };
 
 }  // namespace mixstress

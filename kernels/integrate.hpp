@@ -5,6 +5,7 @@
 // replace the rotational part of the kick with a quaternion update; the
 // translational part is shared.
 #include <cstdint>
+#include <vector>
 
 #include "particle_store.hpp"
 
@@ -21,20 +22,28 @@ void half_kick(ParticleStore<T>& p, T dt, Vec3<T> gravity) {
   }
 }
 
-// Drift; returns the smallest slot whose position left the box [lo, hi] or is
-// not finite (or -1). NaN fails every comparison, hence the negated form.
+struct DriftStatus {
+  std::int64_t bad_slot = -1;  // smallest slot that left the box or is not finite, or -1
+  bool rebuild = false;        // some particle moved more than half the skin since the last build
+};
+
+// Drift, with the two checks every step needs folded into the same pass.
+// NaN fails every comparison, hence the negated form of the box test.
 template <class T>
-std::int64_t drift(ParticleStore<T>& p, T dt, Vec3<T> lo, Vec3<T> hi) {
+DriftStatus drift(ParticleStore<T>& p, T dt, Vec3<T> lo, Vec3<T> hi, const std::vector<Vec3<T>>& position_at_build, T skin) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const T limit2 = T(0.25) * skin * skin;
   std::int64_t bad = n;
-#pragma omp parallel for schedule(static) reduction(min : bad)
+  bool rebuild = false;
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(|| : rebuild)
   for (std::int64_t i = 0; i < n; ++i) {
     const Vec3<T> x = p.position[i] + dt * p.velocity[i];
     p.position[i] = x;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
     if (!ok && i < bad) bad = i;
+    rebuild = rebuild || norm2(x - position_at_build[i]) > limit2;
   }
-  return bad < n ? bad : -1;
+  return {bad < n ? bad : -1, rebuild};
 }
 
 }  // namespace mixstress

@@ -18,19 +18,21 @@
 namespace mixstress {
 
 struct NeighborList {
-  int width_upper = 16, width_lower = 16;
-  std::vector<std::int32_t> upper;        // n x width_upper, partner slot index
-  std::vector<std::int32_t> upper_count;  // n
-  std::vector<std::int32_t> lower;        // n x width_lower: index into `upper` (row * width + k)
-  std::vector<std::int32_t> lower_count;  // n
-  std::vector<std::int32_t> lower_partner;// scratch: partner slot, n x width_lower
+  // Compressed rows (CSR): the upper row of particle i is
+  // upper[upper_offset[i] .. upper_offset[i+1]); an entry's index e is also
+  // its slot in the per-pair buffers. lower[lower_offset[i] ..) holds those
+  // pair indices e where i is the partner.
+  std::vector<std::int32_t> upper_offset, upper;
+  std::vector<std::int32_t> lower_offset, lower;
+  // Fixed-width scratch rows for the build; the width grows only when a
+  // particle has more candidates than fit.
+  int width = 32;
+  std::vector<std::int32_t> row_upper, row_lower;
+  std::vector<std::int32_t> count_upper, count_lower;
   std::int64_t builds = 0;
 
-  std::int64_t pair_count() const {
-    std::int64_t s = 0;
-    for (auto c : upper_count) s += c;
-    return s;
-  }
+  std::int64_t pair_count() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
+  int upper_count(std::size_t i) const { return upper_offset[i + 1] - upper_offset[i]; }
 
   // Candidates: centre distance < r_i + r_j + skin. `position` etc. must be in
   // the order of `cells` (freshly sorted).
@@ -39,13 +41,14 @@ struct NeighborList {
              const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin) {
     const std::int64_t n = static_cast<std::int64_t>(position.size());
     ++builds;
+    count_upper.resize(n);
+    count_lower.resize(n);
     for (;;) {
-      upper.resize(std::size_t(n) * width_upper);
-      lower_partner.resize(std::size_t(n) * width_lower);
-      upper_count.assign(n, 0);
-      lower_count.assign(n, 0);
-      int need_upper = 0, need_lower = 0;
-#pragma omp parallel for schedule(static) reduction(max : need_upper, need_lower)
+      row_upper.resize(std::size_t(n) * width);
+      row_lower.resize(std::size_t(n) * width);
+      int need = 0;
+      const int W = width;
+#pragma omp parallel for schedule(static) reduction(max : need)
       for (std::int64_t i = 0; i < n; ++i) {
         const Vec3<T> pi = position[i];
         const T ri = radius[i];
@@ -53,8 +56,8 @@ struct NeighborList {
         int ix, iy, iz;
         grid.coords(pi, ix, iy, iz);
         int nu = 0, nl = 0;
-        std::int32_t* row_u = upper.data() + std::size_t(i) * width_upper;
-        std::int32_t* row_l = lower_partner.data() + std::size_t(i) * width_lower;
+        std::int32_t* ru = row_upper.data() + std::size_t(i) * W;
+        std::int32_t* rl = row_lower.data() + std::size_t(i) * W;
         for (int dz = -1; dz <= 1; ++dz) {
           const int cz = iz + dz;
           if (cz < 0 || cz >= grid.nz) continue;
@@ -70,49 +73,47 @@ struct NeighborList {
               const T reach = ri + radius[j] + skin;
               if (norm2(position[j] - pi) >= reach * reach) continue;
               if (id[j] > idi) {
-                if (nu < width_upper) row_u[nu] = j;
+                if (nu < W) ru[nu] = j;
                 ++nu;
               } else {
-                if (nl < width_lower) row_l[nl] = j;
+                if (nl < W) rl[nl] = j;
                 ++nl;
               }
             }
           }
         }
-        upper_count[i] = std::min(nu, width_upper);
-        lower_count[i] = std::min(nl, width_lower);
-        need_upper = std::max(need_upper, nu);
-        need_lower = std::max(need_lower, nl);
+        count_upper[i] = nu;
+        count_lower[i] = nl;
+        need = std::max(need, std::max(nu, nl));
       }
-      if (need_upper <= width_upper && need_lower <= width_lower) break;
-      width_upper = std::max(width_upper, need_upper + 4);
-      width_lower = std::max(width_lower, need_lower + 4);
+      if (need <= width) break;
+      width = need + 8;
     }
+    // Compress (exclusive scans, then parallel copies).
+    upper_offset.resize(n + 1);
+    lower_offset.resize(n + 1);
+    upper_offset[0] = lower_offset[0] = 0;
+    for (std::int64_t i = 0; i < n; ++i) {
+      upper_offset[i + 1] = upper_offset[i] + count_upper[i];
+      lower_offset[i + 1] = lower_offset[i] + count_lower[i];
+    }
+    upper.resize(upper_offset[n]);
+    lower.resize(lower_offset[n]);
+    const int W = width;
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i)
+      for (int k = 0; k < count_upper[i]; ++k) upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
     // Reverse index: where does i stand in each lower partner's upper row?
-    lower.resize(std::size_t(n) * width_lower);
 #pragma omp parallel for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
-      for (int k = 0; k < lower_count[i]; ++k) {
-        const std::int32_t j = lower_partner[std::size_t(i) * width_lower + k];
-        const std::int32_t* row = upper.data() + std::size_t(j) * width_upper;
-        int p = 0;
-        while (row[p] != i) ++p;  // present by symmetry of the cutoff
-        lower[std::size_t(i) * width_lower + k] = j * width_upper + p;
+      for (int k = 0; k < count_lower[i]; ++k) {
+        const std::int32_t j = row_lower[std::size_t(i) * W + k];
+        std::int32_t e = upper_offset[j];
+        while (upper[e] != i) ++e;  // present by symmetry of the cutoff
+        lower[lower_offset[i] + k] = e;
       }
     }
   }
 };
-
-// True when some particle moved more than half the skin since the last build
-// (then a pair outside the list could have come into contact).
-template <class T>
-bool needs_rebuild(const std::vector<Vec3<T>>& position, const std::vector<Vec3<T>>& position_at_build, T skin) {
-  const std::int64_t n = static_cast<std::int64_t>(position.size());
-  const T limit2 = T(0.25) * skin * skin;
-  bool any = false;
-#pragma omp parallel for schedule(static) reduction(|| : any)
-  for (std::int64_t i = 0; i < n; ++i) any = any || norm2(position[i] - position_at_build[i]) > limit2;
-  return any;
-}
 
 }  // namespace mixstress

@@ -28,12 +28,12 @@ struct PairLoopStatus {
 };
 
 // Writes force and torque of every particle (overwrites: this is the first
-// contribution of a step).
+// contribution of a step). With history, the next history is written to the
+// `next_` arrays and swapped in at the end.
 template <class Model, class T>
 PairLoopStatus pair_forces(ParticleStore<T>& p, const NeighborList& nl, ContactHistory<T>& hist,
                            const PairTable<T>& table, PairBuffers<T>& buf, T dt) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const int W = nl.width_upper;
   const int S = hist.slots;
   if (buf.force_j.size() < nl.upper.size()) {
     buf.force_j.resize(nl.upper.size());
@@ -47,22 +47,21 @@ PairLoopStatus pair_forces(ParticleStore<T>& p, const NeighborList& nl, ContactH
     const T ri = p.radius[i], inv_mi = p.inv_mass[i], inv_ii = p.inv_inertia[i];
     const int mi = p.material[i];
     Vec3<T> fi{0, 0, 0}, ti{0, 0, 0};
-    // Old history of i, copied so the slots can be rewritten in place.
-    std::int32_t old_partner[64];
-    Vec3<T> old_xi[64];
     int old_count = 0, new_count = 0;
-    std::int32_t* slot_partner = nullptr;
-    Vec3<T>* slot_xi = nullptr;
+    const std::int32_t* old_partner = nullptr;
+    const Vec3<T>* old_xi = nullptr;
+    std::int32_t* new_partner = nullptr;
+    Vec3<T>* new_xi = nullptr;
     if constexpr (Model::has_history) {
       old_count = hist.count[i];
-      slot_partner = hist.partner.data() + std::size_t(i) * S;
-      slot_xi = hist.tangential.data() + std::size_t(i) * S;
-      for (int s = 0; s < old_count; ++s) { old_partner[s] = slot_partner[s]; old_xi[s] = slot_xi[s]; }
+      old_partner = hist.partner.data() + std::size_t(i) * S;
+      old_xi = hist.tangential.data() + std::size_t(i) * S;
+      new_partner = hist.next_partner.data() + std::size_t(i) * S;
+      new_xi = hist.next_tangential.data() + std::size_t(i) * S;
     }
-    const std::int32_t* row = nl.upper.data() + std::size_t(i) * W;
-    for (int k = 0; k < nl.upper_count[i]; ++k) {
-      const std::int32_t j = row[k];
-      const std::size_t e = std::size_t(i) * W + k;
+    const std::int32_t end = nl.upper_offset[i + 1];
+    for (std::int32_t e = nl.upper_offset[i]; e < end; ++e) {
+      const std::int32_t j = nl.upper[e];
       ContactGeometry<T> g;
       if (!sphere_sphere_contact(xi, ri, p.position[j], p.radius[j], g)) {
         buf.force_j[e] = {0, 0, 0};
@@ -90,18 +89,19 @@ PairLoopStatus pair_forces(ParticleStore<T>& p, const NeighborList& nl, ContactH
       buf.torque_j[e] = r.torque_j;
       if constexpr (Model::has_history) {
         if (new_count < S) {
-          slot_partner[new_count] = p.id[j];
-          slot_xi[new_count] = xi_t;
+          new_partner[new_count] = p.id[j];
+          new_xi[new_count] = xi_t;
         } else if (i < overflow) {
           overflow = i;
         }
         ++new_count;
       }
     }
-    if constexpr (Model::has_history) hist.count[i] = new_count < S ? new_count : S;
+    if constexpr (Model::has_history) hist.next_count[i] = new_count < S ? new_count : S;
     p.force[i] = fi;
     p.torque[i] = ti;
   }
+  if constexpr (Model::has_history) hist.swap_next();
   PairLoopStatus st;
   st.contacts = contacts;
   st.overflow_slot = overflow < n ? overflow : -1;
@@ -112,14 +112,13 @@ PairLoopStatus pair_forces(ParticleStore<T>& p, const NeighborList& nl, ContactH
 template <class T>
 void gather_pair_forces(ParticleStore<T>& p, const NeighborList& nl, const PairBuffers<T>& buf) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const int W = nl.width_lower;
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3<T> f = p.force[i], t = p.torque[i];
-    const std::int32_t* row = nl.lower.data() + std::size_t(i) * W;
-    for (int k = 0; k < nl.lower_count[i]; ++k) {
-      f += buf.force_j[row[k]];
-      t += buf.torque_j[row[k]];
+    const std::int32_t end = nl.lower_offset[i + 1];
+    for (std::int32_t k = nl.lower_offset[i]; k < end; ++k) {
+      f += buf.force_j[nl.lower[k]];
+      t += buf.torque_j[nl.lower[k]];
     }
     p.force[i] = f;
     p.torque[i] = t;

@@ -1,1 +1,194 @@
-int main(){}
+// bench_mixer: speed of the engine on the stirred bed. Settles N spheres in
+// the 94 mm vessel, stirs them for at least --stir-time, then times --steps
+// steps on 1..nproc threads (or on --threads N) from the same stirred state.
+// The last line printed is "particle-steps/s: VALUE" for the timed segment
+// (the largest thread count when several are run).
+#include <omp.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "host/bed_fill.hpp"
+#include "host/hare_materials.hpp"
+#include "host/mixer_geometry.hpp"
+#include "host/simulation.hpp"
+
+using namespace mixstress;
+
+namespace {
+
+struct Options {
+  std::string preset = "reference";
+  std::string blade;
+  double hub_mm = -1, root_mm = -1, tip_mm = -1, bottom_mm = -1, top_mm = -1, thickness_mm = -1, sweep_deg = -1;
+  double shaft_mm = -1, shaft_bottom_mm = -1;
+  std::size_t particles = 13600;
+  double diameter_mm = 3.0;
+  double rpm = 78;
+  double dt_s = 7.5e-7;
+  int threads = 0;  // 0: 1..nproc
+  std::int64_t steps = 20000;
+  double stir_time_s = 0.1;
+  double settle_max_s = 0.3;
+  double skin_mm = -1;
+  std::string precision = "double";
+  std::string csv = "bench_mixer.csv";
+  std::uint64_t seed = 1;
+};
+
+using Model = SpringDashpotFrictionRolling;
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+template <class T>
+int run(const Options& o, const MixerGeometry& g) {
+  using Sim = Simulation<T, Model>;
+  const int nproc = omp_get_num_procs();
+  omp_set_num_threads(nproc);
+  Sim sim(3);
+  HareContacts contacts;
+  set_hare_contacts(sim, contacts);
+  sim.settings.dt_s = o.dt_s;
+  if (o.skin_mm > 0) sim.settings.skin_m = o.skin_mm * 1e-3;
+  const double d = o.diameter_mm * 1e-3;
+  // Tall enough for the loose lattice (about 1.45 x the settled height).
+  const double layer = 1.1 * d, per_layer = M_PI * (g.vessel_radius_m * g.vessel_radius_m) / (layer * layer) * 0.85;
+  const double top = std::max(0.15, 1.3 * layer * (double(o.particles) / per_layer + 2));
+  sim.set_domain({-g.vessel_radius_m - d, -g.vessel_radius_m - d, -d}, {g.vessel_radius_m + d, g.vessel_radius_m + d, top});
+  MixerGeometry geom = g;
+  geom.shaft_top_m = top;
+  const int impeller = add_mixer(sim, geom, kVessel, kImpeller);
+  for (const auto& w : clearance_warnings(geom, 0.5 * d, d)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  const std::vector<double> diam(o.particles, d);
+  place_on_lattice(sim, geom, diam, contacts.density_kg_m3, kParticle, o.seed);
+  sim.prepare();
+  const auto tc = sim.contact_time_report();
+  std::printf("scene: %zu spheres of %.3g mm, %s blades, %.4g rpm, dt = %.3g s, dt/t_c = %.4f (t_c = %.4g s, %s), skin %.3g mm, %s\n",
+              sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm,
+              sim.dt(), sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3,
+              sizeof(T) == 8 ? "double" : "float");
+  const bool tty = isatty(STDERR_FILENO);
+  double t_wall = now_s();
+  const SettleReport st = settle<T, Model>(sim, 1e-9, o.settle_max_s, 4000, [&](const Sim& s, double ke) {
+    std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
+                 s.time_s, ke);
+  });
+  double zmax = 0;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i)
+    zmax = std::max(zmax, double(sim.particles.position[i].z + sim.particles.radius[i]));
+  std::fprintf(stderr, "\n");
+  std::printf("settled: %.3f s simulated (%s), KE/particle %.3g J, top of bed %.1f mm, %.1f s wall\n", st.time_s,
+              st.converged ? "converged" : "time limit", st.ke_per_particle_J, zmax * 1e3, now_s() - t_wall);
+  t_wall = now_s();
+  const double t_stir0 = sim.time_s;
+  while (sim.time_s - t_stir0 < o.stir_time_s) {
+    sim.run(4000);
+    const double rev = (sim.time_s - t_stir0) * geom.rpm / 60;
+    std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
+                 sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("stirred: %.3f s (%.3f rev), %.1f s wall, largest overlap / radius %.4f\n", sim.time_s - t_stir0,
+              (sim.time_s - t_stir0) * geom.rpm / 60, now_s() - t_wall, sim.max_relative_overlap());
+
+  std::vector<int> counts;
+  if (o.threads > 0) counts.push_back(o.threads);
+  else for (int t = 1; t <= nproc; ++t) counts.push_back(t);
+  std::ofstream csv(o.csv);
+  csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_s,contact_s,walls_s,integrate_s,"
+         "mean_torque_z_Nm,contacts_per_particle,neighbour_builds\n";
+  double base_rate = 0, last_rate = 0;
+  for (int threads : counts) {
+    Sim s = sim;
+    omp_set_num_threads(threads);
+    s.timers.reset();
+    const std::int64_t builds0 = s.neighbor_list().builds;
+    double torque = 0, contacts_sum = 0;
+    const double t0 = now_s();
+    for (std::int64_t k = 0; k < o.steps; ++k) {
+      s.step();
+      torque += double(s.body_load(impeller).torque.z);
+      contacts_sum += double(s.pair_contacts + s.wall_contacts());
+    }
+    const double secs = now_s() - t0;
+    const double n = double(s.particles.size());
+    const double rate = n * double(o.steps) / secs;
+    if (threads == counts.front()) base_rate = rate * (1.0 / threads);
+    const double speedup = rate / (base_rate * counts.front() == 0 ? rate : base_rate);
+    last_rate = rate;
+    std::printf("\nthreads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step, speed-up %.2f, efficiency %.2f\n", threads,
+                static_cast<long long>(o.steps), secs, rate, secs / double(o.steps) * 1e6, speedup, speedup / threads);
+    for (int k = 0; k < static_cast<int>(Kernel::count); ++k)
+      std::printf("  %-14s %8.2f us/step  %5.1f %%\n", std::string(kKernelNames[k]).c_str(), s.timers.seconds[k] / double(o.steps) * 1e6,
+                  100 * s.timers.seconds[k] / secs);
+    std::printf("  %-14s %8.2f us/step  %5.1f %%\n", "other", (secs - s.timers.total()) / double(o.steps) * 1e6,
+                100 * (secs - s.timers.total()) / secs);
+    std::printf("  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
+                "neighbours/particle %.2f (half list)\n",
+                torque / double(o.steps), contacts_sum / double(o.steps) / n,
+                static_cast<long long>(s.neighbor_list().builds - builds0), double(s.neighbor_list().pair_count()) / n);
+    csv << threads << ',' << o.steps << ',' << s.particles.size() << ',' << secs << ',' << rate << ',' << speedup << ','
+        << speedup / threads;
+    for (double x : s.timers.seconds) csv << ',' << x;
+    csv << ',' << torque / double(o.steps) << ',' << contacts_sum / double(o.steps) / n << ','
+        << s.neighbor_list().builds - builds0 << '\n';
+  }
+  std::printf("table written to %s\n", o.csv.c_str());
+  std::printf("particle-steps/s: %.6g\n", last_rate);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_mixer: engine speed on the stirred agitated bed (settle, stir, time)"};
+  Options o;
+  app.add_option("--preset", o.preset, "scene: reference (spec, retreat-curve) or liggghts-anchor (flat blades, 13,500 spheres)")
+      ->check(CLI::IsMember({"reference", "liggghts-anchor"}))->capture_default_str();
+  app.add_option("--blade", o.blade, "blade shape: retreat or flat (default: the preset's)")->check(CLI::IsMember({"retreat", "flat"}));
+  app.add_option("--hub-radius-mm", o.hub_mm, "hub radius [mm] (0: no hub)");
+  app.add_option("--root-radius-mm", o.root_mm, "blade root radius [mm]");
+  app.add_option("--tip-radius-mm", o.tip_mm, "blade tip radius [mm]");
+  app.add_option("--blade-bottom-mm", o.bottom_mm, "blade bottom height = base clearance [mm]");
+  app.add_option("--blade-top-mm", o.top_mm, "blade top height [mm]");
+  app.add_option("--blade-thickness-mm", o.thickness_mm, "blade thickness [mm]");
+  app.add_option("--tip-angle-deg", o.sweep_deg, "retreat-curve angle to the radius at the tip [deg]");
+  app.add_option("--shaft-radius-mm", o.shaft_mm, "shaft radius [mm]");
+  app.add_option("--shaft-bottom-mm", o.shaft_bottom_mm, "shaft bottom height [mm]");
+  app.add_option("--particles", o.particles, "number of spheres (13600; e.g. 100000)")->check(CLI::Range(1, 5000000));
+  app.add_option("--diameter-mm", o.diameter_mm, "sphere diameter, monodisperse [mm]")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--rpm", o.rpm, "impeller speed [rev/min]")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--dt", o.dt_s, "time step [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--skin-mm", o.skin_mm, "neighbour-list skin [mm] (default 0.1 d)");
+  app.add_option("--threads", o.threads, "run only this thread count (default: 1..nproc)")->check(CLI::Range(1, 256));
+  app.add_option("--steps", o.steps, "timed steps per thread count")->check(CLI::Range(1, 100000000))->capture_default_str();
+  app.add_option("--stir-time", o.stir_time_s, "stirring before timing [s]")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--settle-max", o.settle_max_s, "longest settling [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--precision", o.precision, "floating point: double or float")->check(CLI::IsMember({"double", "float"}))->capture_default_str();
+  app.add_option("--csv", o.csv, "thread-scaling table (CSV) path")->capture_default_str();
+  app.add_option("--seed", o.seed, "lattice jitter seed")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    MixerGeometry g = o.preset == "liggghts-anchor" ? MixerGeometry::liggghts_anchor() : MixerGeometry::reference();
+    if (o.preset == "liggghts-anchor" && app.count("--particles") == 0) o.particles = 13500;
+    if (!o.blade.empty()) {
+      g.blade = o.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
+      if (g.blade == BladeShape::flat) g.tip_angle_deg = 0;
+      else if (g.tip_angle_deg == 0) g.tip_angle_deg = 30;
+    }
+    auto mm = [](double v, double& dst) { if (v >= 0) dst = v * 1e-3; };
+    mm(o.hub_mm, g.hub_radius_m); mm(o.root_mm, g.blade_root_radius_m); mm(o.tip_mm, g.tip_radius_m);
+    mm(o.bottom_mm, g.blade_bottom_m); mm(o.top_mm, g.blade_top_m); mm(o.thickness_mm, g.blade_thickness_m);
+    mm(o.shaft_mm, g.shaft_radius_m); mm(o.shaft_bottom_mm, g.shaft_bottom_m);
+    if (o.sweep_deg >= 0) g.tip_angle_deg = o.sweep_deg;
+    g.rpm = o.rpm;
+    return o.precision == "float" ? run<float>(o, g) : run<double>(o, g);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_mixer: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,48 @@
+// The same run on 1, 2 and 4 threads (4 oversubscribes this machine) gives
+// bitwise identical particle states and impeller loads.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "mixer_fixture.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+struct Final {
+  std::vector<Vec3<double>> x, v, w;
+  std::vector<std::int32_t> id;
+  double torque_z;
+};
+
+Final run_on(int threads) {
+  omp_set_num_threads(threads);
+  auto s = small_mixer(1500, 200);  // faster impeller: more contacts and sliding in a short run
+  s.run(6000);
+  return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id,
+          double(s.body_load(0).torque.z)};
+}
+
+template <class V>
+bool same_bits(const V& a, const V& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+}
+
+TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
+  const Final one = run_on(1);
+  // The run must have moved things, or the comparison proves nothing.
+  double moved = 0;
+  for (const auto& v : one.v) moved = std::max(moved, norm(v));
+  EXPECT_GT(moved, 0.1);
+  for (int threads : {2, 4}) {
+    const Final other = run_on(threads);
+    EXPECT_TRUE(same_bits(one.id, other.id)) << threads << " threads: different order";
+    EXPECT_TRUE(same_bits(one.x, other.x)) << threads << " threads: positions differ";
+    EXPECT_TRUE(same_bits(one.v, other.v)) << threads << " threads: velocities differ";
+    EXPECT_TRUE(same_bits(one.w, other.w)) << threads << " threads: angular velocities differ";
+    EXPECT_EQ(std::memcmp(&one.torque_z, &other.torque_z, sizeof(double)), 0) << threads << " threads: torque differs";
+  }
+}
+
+}  // namespace
+}  // namespace mixstress::testing

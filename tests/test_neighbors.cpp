@@ -1,0 +1,108 @@
+// Neighbour search against brute force: the list holds exactly the pairs
+// closer than r_i + r_j + skin, on random polydisperse configurations with
+// particles placed on cell faces and on the domain boundary.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "host/random.hpp"
+#include "test_support.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+using Pair = std::pair<int, int>;
+
+template <class Sim>
+std::set<Pair> listed_pairs(const Sim& s) {
+  std::set<Pair> out;
+  const auto& nl = s.neighbor_list();
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    for (int e = nl.upper_offset[i]; e < nl.upper_offset[i + 1]; ++e) {
+      const int j = nl.upper[e];
+      const int a = s.particles.id[i], b = s.particles.id[j];
+      EXPECT_LT(a, b) << "the owner of a pair must be its smaller id";
+      out.insert({std::min(a, b), std::max(a, b)});
+    }
+  return out;
+}
+
+template <class Sim>
+std::set<Pair> brute_force_pairs(const Sim& s, double extra) {
+  std::set<Pair> out;
+  const auto& p = s.particles;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double reach = p.radius[i] + p.radius[j] + extra;
+      if (norm2(p.position[i] - p.position[j]) < reach * reach)
+        out.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
+    }
+  return out;
+}
+
+class NeighborSearch : public ::testing::TestWithParam<int> {};
+
+TEST_P(NeighborSearch, MatchesBruteForce) {
+  omp_set_num_threads(2);
+  const std::uint64_t seed = static_cast<std::uint64_t>(GetParam());
+  SplitMix64 rng(seed);
+  const double L = 0.02;
+  auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, 0.5), pair_params(1.2e5, 0.5), {0, 0, 0}, {L, L, 0.6 * L});
+  s.settings.gravity_m_s2 = {0, 0, 0};
+  s.settings.skin_m = 0.3e-3;
+  const double r_max = 1.0e-3;
+  const double cell = 2 * r_max + 0.3e-3;  // the grid's smallest cell size
+  const int n = 1500;
+  // One particle of the largest radius fixes the cell size.
+  s.add_sphere({0.5 * L, 0.5 * L, 0.3 * L}, {0, 0, 0}, {0, 0, 0}, r_max, kDensity, 0);
+  for (int k = 1; k < n; ++k) {
+    const double r = rng.uniform(0.3e-3, r_max);  // polydisperse, ratio 3
+    Vec3<double> x{rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, 0.6 * L)};
+    const int kind = k % 10;
+    if (kind == 1) x.x = std::floor(x.x / cell) * cell;  // on a cell face (the grid may stretch cells: near one)
+    if (kind == 2) x.y = 0;                              // on the domain boundary
+    if (kind == 3) x.z = 0.6 * L;
+    if (kind == 4) x = {L, L, 0};                        // a corner
+    s.add_sphere(x, {0, 0, 0}, {0, 0, 0}, r, kDensity, 0);
+  }
+  s.prepare();
+  const auto listed = listed_pairs(s);
+  const auto brute = brute_force_pairs(s, s.skin());
+  EXPECT_EQ(listed.size(), brute.size());
+  EXPECT_TRUE(listed == brute);
+  std::printf("seed %d: %zu pairs listed, %zu by brute force\n", GetParam(), listed.size(), brute.size());
+
+  // Contacts (overlaps) are a subset, and pair_forces counted exactly them.
+  const auto touching = brute_force_pairs(s, 0.0);
+  EXPECT_EQ(static_cast<std::int64_t>(touching.size()), s.pair_contacts);
+  for (const auto& pr : touching) EXPECT_TRUE(listed.count(pr)) << pr.first << "-" << pr.second;
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, NeighborSearch, ::testing::Values(1, 2, 3, 4));
+
+// Within the skin the list stays valid: after moving every particle by less
+// than half the skin (no rebuild), every overlapping pair is still listed.
+TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
+  omp_set_num_threads(1);
+  SplitMix64 rng(99);
+  const double L = 0.015;
+  auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, 0.5), pair_params(1.2e5, 0.5), {-0.001, -0.001, -0.001},
+                                           {L + 0.001, L + 0.001, L + 0.001});
+  s.settings.skin_m = 0.2e-3;
+  for (int k = 0; k < 1000; ++k)
+    s.add_sphere({rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L)}, {0, 0, 0}, {0, 0, 0}, rng.uniform(0.4e-3, 0.8e-3),
+                 kDensity, 0);
+  s.prepare();
+  const auto listed = listed_pairs(s);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const double a = rng.uniform(0, 2 * M_PI), b = std::acos(rng.uniform(-1, 1));
+    const double d = 0.499 * s.skin();
+    s.particles.position[i] += Vec3<double>{d * std::sin(b) * std::cos(a), d * std::sin(b) * std::sin(a), d * std::cos(b)};
+  }
+  const auto touching = brute_force_pairs(s, 0.0);
+  EXPECT_GT(touching.size(), 100u);
+  for (const auto& pr : touching) EXPECT_TRUE(listed.count(pr)) << pr.first << "-" << pr.second;
+}
+
+}  // namespace
+}  // namespace mixstress::testing

@@ -1,0 +1,54 @@
+// A settled pile in a frictionless cylinder on a frictional base: the base
+// carries the whole weight.
+#include <gtest/gtest.h>
+
+#include "host/random.hpp"
+#include "test_support.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+TEST(StaticPile, BaseForceEqualsWeight) {
+  omp_set_num_threads(2);
+  const double R = 0.008;
+  Simulation<double, SpringDashpotFrictionRolling> s(3);
+  s.set_material_name(0, "particle");
+  s.set_material_name(1, "base");
+  s.set_material_name(2, "side wall");
+  s.table.set(0, 0, pair_params(1.2e5, 0.42, 0.5, 0.1));
+  s.table.set(0, 1, pair_params(4.5e5, 0.42, 0.5, 0.1));
+  s.table.set(0, 2, pair_params(4.5e5, 0.42, 0.0, 0.0));  // frictionless side wall: no Janssen effect
+  for (int a = 1; a < 3; ++a)
+    for (int b = a; b < 3; ++b) s.table.set(a, b, pair_params(4.5e5, 0.42));
+  s.set_domain({-R - 0.001, -R - 0.001, -0.001}, {R + 0.001, R + 0.001, 0.05});
+  s.add_wall("base", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
+  s.add_wall("side", CylinderInsideWall<double>{R}, 2);
+  SplitMix64 rng(5);
+  double weight = 0;
+  const double spacing = 2.3e-3;
+  for (int layer = 0; layer < 8; ++layer)
+    for (double x = -R + spacing; x < R - spacing / 2; x += spacing)
+      for (double y = -R + spacing; y < R - spacing / 2; y += spacing) {
+        if (std::hypot(x, y) > R - spacing / 2) continue;
+        const double r = rng.uniform(0.9e-3, 1.1e-3);
+        s.add_sphere({x + rng.uniform(-1e-4, 1e-4), y + rng.uniform(-1e-4, 1e-4), spacing * (layer + 0.5)}, {0, 0, 0}, {0, 0, 0}, r,
+                     kDensity, 0);
+        weight += sphere_mass(r) * 9.81;
+      }
+  s.prepare();
+  s.run(static_cast<std::int64_t>(0.25 / s.dt()));
+  double fz = 0;
+  const int samples = 2000;
+  for (int k = 0; k < samples; ++k) {
+    s.step();
+    fz += s.walls[0].load.force.z;
+  }
+  fz /= samples;
+  std::printf("%zu particles, weight %.6g N, base force %.6g N, side wall z-force %.3g N, KE %.3g J\n", s.particles.size(), weight,
+              -fz, s.walls[1].load.force.z, s.kinetic_energy());
+  // The load on the base points down (the particles push on it).
+  EXPECT_NEAR(-fz, weight, 0.01 * weight);
+}
+
+}  // namespace
+}  // namespace mixstress::testing
