@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(mixstress VERSION 0.1.0 LANGUAGES CXX)
+project(mixstress VERSION 0.1.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -23,6 +23,12 @@ target_include_directories(mixstress_kernels INTERFACE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(mixstress_kernels INTERFACE OpenMP::OpenMP_CXX)
 if(MIXSTRESS_NATIVE)
   target_compile_options(mixstress_kernels INTERFACE $<$<CONFIG:Release>:-march=native>)
+endif()
+# No errno from sqrt (lets it inline as one instruction); contract a*b+c into
+# FMA. Neither changes results between thread counts: the same code runs
+# whatever the team size.
+target_compile_options(mixstress_kernels INTERFACE -fno-math-errno -ffp-contract=fast)
+if(FALSE)
 endif()
 
 add_subdirectory(host)

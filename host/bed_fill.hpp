@@ -62,6 +62,7 @@ inline std::vector<double> draw_diameters(const SizeDistribution& dist, double d
 template <class T, class Model>
 void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const std::vector<double>& diameters,
                       double density_kg_m3, int material, std::uint64_t seed) {
+  if (diameters.empty()) return;
   const double d_max = *std::max_element(diameters.begin(), diameters.end());
   const double s = 1.1 * d_max;
   const double jitter = 0.45 * (s - d_max);

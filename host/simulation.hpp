@@ -16,6 +16,7 @@
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/contact_model.hpp"
+#include "../kernels/finish_pass.hpp"
 #include "../kernels/integrate.hpp"
 #include "../kernels/neighbor_list.hpp"
 #include "../kernels/pair_forces.hpp"
@@ -44,6 +45,8 @@ struct RotatingBody {
   std::string name;
   double angle_rad = 0;
   double omega_rad_s = 0;
+  double angle_at_build_rad = 0;  // at the last neighbour build (wall candidates)
+  double reach_m = 0;             // farthest point of its pieces from the axis
 };
 
 struct SimulationSettings {
@@ -53,7 +56,7 @@ struct SimulationSettings {
   bool force_dt = false;           // ... unless forced
   double skin_m = 0;               // > 0: given; else 0.1 x largest diameter
   Vec3<double> gravity_m_s2{0, 0, -9.81};
-  int history_slots = 12;          // contact history slots per particle
+  int history_slots = 16;          // contact history slots per particle (used across rebuilds)
 };
 
 struct ContactTimeReport {
@@ -194,7 +197,7 @@ class Simulation {
     wall_history_.resize(n * walls.size(), Vec3<T>{0, 0, 0});
     wall_touching_.resize(n, 0);
     rebuild();
-    evaluate_forces(T(0));
+    evaluate_forces<false>(T(0));
     prepared_ = true;
   }
 
@@ -204,20 +207,19 @@ class Simulation {
     const Vec3<T> g = cast<T>(settings.gravity_m_s2);
     DriftStatus ds;
     {
-      ScopedTimer t(timers, Kernel::integrate);
-      half_kick(particles, dt, g);
-      ds = drift(particles, dt, lo_, hi_, position_at_build_, skin_);
+      ScopedTimer t(timers, Kernel::kick_drift);
+      ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_);
       if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
     time_s += dt_;
     ++step_count;
-    for (auto& b : bodies) b.angle_rad += b.omega_rad_s * dt_;
-    if (ds.rebuild) rebuild();
-    evaluate_forces(dt);
-    {
-      ScopedTimer t(timers, Kernel::integrate);
-      half_kick(particles, dt, g);
+    bool walls_moved = false;
+    for (auto& b : bodies) {
+      b.angle_rad += b.omega_rad_s * dt_;
+      walls_moved = walls_moved || std::abs(b.angle_rad - b.angle_at_build_rad) * b.reach_m > 0.5 * double(skin_);
     }
+    if (ds.rebuild || walls_moved) rebuild();
+    evaluate_forces<true>(dt);
   }
 
   void run(std::int64_t steps) {
@@ -252,7 +254,7 @@ class Simulation {
     const auto& p = particles;
     const std::int64_t n = static_cast<std::int64_t>(p.size());
     double worst = 0;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(max : worst)
     for (std::int64_t i = 0; i < n; ++i) {
       for (std::int32_t e = nlist_.upper_offset[i]; e < nlist_.upper_offset[i + 1]; ++e) {
         const std::int32_t j = nlist_.upper[e];
@@ -272,6 +274,59 @@ class Simulation {
     return worst;
   }
 
+  // Every piece of state an exact restart needs, by name; saving and loading
+  // walk the same list. `v.array(name, vector, width)` with width the number
+  // of entries per particle; `v.scalar(name, value)`.
+  template <class V>
+  void visit_state(V& v) {
+    v.scalar("state/time_s", time_s);
+    v.scalar("state/step_count", step_count);
+    particles.for_each_named_field([&](const char* name, auto& field) { v.array(std::string("particles/") + name, field, 1); });
+    history_.slots = settings.history_slots;
+    v.array("history/count", history_.count, 1);
+    v.array("history/partner", history_.partner, history_.slots);
+    v.array("history/tangential", history_.tangential, history_.slots);
+    v.array("walls/tangential", wall_history_, walls.size());
+    v.array("walls/touching", wall_touching_, 1);
+    v.array("neighbour/position_at_build", position_at_build_, 1);
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      v.scalar(fmt::format("bodies/{}/angle_rad", b), bodies[b].angle_rad);
+      v.scalar(fmt::format("bodies/{}/omega_rad_s", b), bodies[b].omega_rad_s);
+      v.scalar(fmt::format("bodies/{}/angle_at_build_rad", b), bodies[b].angle_at_build_rad);
+    }
+  }
+
+  // After visit_state has loaded a saved state into a scene built the same
+  // way: rebuild the cell and neighbour lists exactly as they were at the last
+  // build (from the positions of that build, which are already in sorted
+  // order, so the sort is the identity), keeping the loaded forces.
+  void resume_loaded_state() {
+    const ContactTimeReport tc = contact_time();
+    contact_time_ = tc;
+    dt_ = settings.dt_s > 0 ? settings.dt_s : settings.dt_fraction_of_contact_time * tc.contact_time_s;
+    T r_max = 0;
+    for (T r : particles.radius) r_max = std::max(r_max, r);
+    skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;
+    grid_ = CellGrid<T>::make(lo_, hi_, T(2) * r_max + skin_);
+    group_walls();
+    sort_.sort(grid_, position_at_build_);
+    for (std::size_t k = 0; k < sort_.order.size(); ++k)
+      if (sort_.order[k] != static_cast<std::int32_t>(k))
+        throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
+    nlist_.build(grid_, sort_, position_at_build_, particles.radius, particles.id, skin_);
+    if constexpr (Model::has_history)
+      restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
+    // Wall candidates as at the last build: positions and angles of then.
+    std::vector<Vec3<T>> now = particles.position;
+    std::vector<double> angles;
+    for (auto& b : bodies) { angles.push_back(b.angle_rad); b.angle_rad = b.angle_at_build_rad; }
+    particles.position = position_at_build_;
+    mark_near();
+    particles.position = now;
+    for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k].angle_rad = angles[k];
+    prepared_ = true;
+  }
+
   const NeighborList& neighbor_list() const { return nlist_; }
   const ContactHistory<T>& history() const { return history_; }
   const ContactTimeReport& contact_time_report() const { return contact_time_; }
@@ -288,10 +343,24 @@ class Simulation {
     return m;
   }
 
+  // Moves the pairs' history into the per-particle slots (before a sort, or
+  // before the state is saved).
+  void stash_pair_history() {
+    if constexpr (Model::has_history) {
+      if (nlist_.upper_offset.empty()) return;
+      const std::int64_t bad = stash_history(nlist_, pair_buffers_.tangential, particles.id, history_);
+      if (bad >= 0)
+        throw RunError(fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
+                                   "(raise the history slots)",
+                                   particles.id[bad], history_.slots));
+    }
+  }
+
   // Sorts particles by cell and rebuilds the neighbour list.
   void rebuild() {
     {
       ScopedTimer t(timers, Kernel::sort);
+      stash_pair_history();
       sort_.sort(grid_, particles.position);
       particles.for_each_field([&](auto& field) { permute(field); });
       permute_gather(history_.count, sort_.order, scratch_i32_);
@@ -304,7 +373,10 @@ class Simulation {
     }
     ScopedTimer t(timers, Kernel::neighbor);
     nlist_.build(grid_, sort_, particles.position, particles.radius, particles.id, skin_);
+    if constexpr (Model::has_history)
+      restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
     position_at_build_ = particles.position;
+    mark_near();
   }
 
  private:
@@ -330,29 +402,47 @@ class Simulation {
                                lo_.y, hi_.y, lo_.z, hi_.z));
   }
 
+  // Pair pass, then the fused gather + walls (+ closing kick) pass.
+  template <bool Kick>
   void evaluate_forces(T dt) {
     {
-      ScopedTimer t(timers, Kernel::contact);
-      const PairLoopStatus st = pair_forces<Model>(particles, nlist_, history_, table, pair_buffers_, dt);
-      if (st.overflow_slot >= 0)
-        throw RunError(fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
-                                   "(raise the history slots)",
-                                   particles.id[st.overflow_slot], history_.slots));
-      pair_contacts = st.contacts;
-      gather_pair_forces(particles, nlist_, pair_buffers_);
+      ScopedTimer t(timers, Kernel::pair_forces);
+      pair_contacts = pair_forces<Model>(particles, nlist_, table, pair_buffers_, dt);
     }
-    ScopedTimer t(timers, Kernel::walls);
-    if (walls.empty()) return;
+    ScopedTimer t(timers, Kernel::finish);
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
-    wall_forces<Model>(particles, wall_groups_, static_cast<int>(walls.size()), motion, table, wall_history_, wall_touching_, dt,
-                       wall_block_loads_, load);
+    const WallPass<T> pass{&wall_groups_, static_cast<int>(walls.size()), motion, wall_history_.data(), wall_touching_.data(),
+                           wall_near_.data()};
+    finish_forces<Model, Kick>(particles, nlist_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
+                               wall_block_loads_, load);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
   }
 
-  // Sorts the pieces into the per-type arrays the wall kernel loops over.
+  template <class G>
+  static T reach_of(const G& geo) {
+    if constexpr (requires { geo.bound_radius; }) return geo.bound_radius;
+    else return T(0);
+  }
+
+  // Wall pieces within reach of each particle, for the walls' positions now.
+  void mark_near() {
+    RigidMotionZ<T> motion[kMaxWallPieces];
+    for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
+    mark_near_walls(particles, wall_groups_, motion, skin_, wall_near_);
+    for (auto& b : bodies) b.angle_at_build_rad = b.angle_rad;
+  }
+
+  // Sorts the pieces into the per-type arrays the wall kernel loops over, and
+  // finds how far each rotating body reaches from the axis.
   void group_walls() {
+    for (auto& b : bodies) {
+      b.reach_m = 0;
+      for (const auto& w : walls)
+        if (w.body == static_cast<int>(&b - bodies.data()))
+          std::visit([&](const auto& geo) { b.reach_m = std::max(b.reach_m, double(reach_of(geo))); }, w.geometry);
+    }
     std::apply([](auto&... g) { (g.clear(), ...); }, wall_groups_);
     for (std::size_t k = 0; k < walls.size(); ++k) {
       std::visit([&](const auto& geo) {
@@ -381,6 +471,7 @@ class Simulation {
   WallGroups<T> wall_groups_;
   std::vector<Vec3<T>> wall_history_;  // n x pieces, m
   std::vector<std::uint32_t> wall_touching_;  // n, bit k: touching piece k
+  std::vector<std::uint32_t> wall_near_;      // n, bit k: piece k within reach since the last build
   std::vector<std::uint32_t> scratch_u32_;
   std::vector<WallLoad<T>> wall_block_loads_;
 };

@@ -6,9 +6,12 @@
 
 namespace mixstress {
 
-enum class Kernel { sort, neighbor, contact, walls, integrate, count };
+// The step's passes: kick + drift (+ checks); pair forces; gather + walls +
+// closing kick (one fused pass); and, at rebuilds, sort and neighbour list.
+enum class Kernel { sort, neighbor, pair_forces, finish, kick_drift, count };
 
-inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour", "contact force", "walls", "integrate"};
+inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour list", "pair forces", "gather+walls+kick",
+                                                              "kick+drift"};
 
 struct KernelTimers {
   std::array<double, static_cast<int>(Kernel::count)> seconds{};

@@ -38,19 +38,19 @@ struct ContactResult {
 
 // ---- normal slot ---------------------------------------------------------
 struct LinearSpring {
-  template <class T> static T force(const PairConstants<T>& c, T overlap) { return c.k_n * overlap; }
+  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>& c, T overlap) { return c.k_n * overlap; }
 };
 
 // ---- damping slot --------------------------------------------------------
 // Not clipped: the force may turn tensile at the end of a contact, which is
 // what makes the restitution exactly exp(-pi zeta / sqrt(1 - zeta^2)).
 struct ViscousDamping {
-  template <class T> static T force(const PairConstants<T>& c, T m_eff, T v_normal) {
+  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>& c, T m_eff, T v_normal) {
     return -c.damp_n * std::sqrt(m_eff) * v_normal;
   }
 };
 struct NoDamping {
-  template <class T> static T force(const PairConstants<T>&, T, T) { return T(0); }
+  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>&, T, T) { return T(0); }
 };
 
 // ---- tangential slot -----------------------------------------------------
@@ -60,7 +60,7 @@ struct NoDamping {
 struct CoulombHistory {
   static constexpr bool has_history = true;
   template <class T>
-  static Vec3<T> force(const PairConstants<T>& c, Vec3<T> n, Vec3<T> v_t, T m_eff, T fn_abs, T dt, Vec3<T>& xi) {
+  MIXSTRESS_INLINE static Vec3<T> force(const PairConstants<T>& c, Vec3<T> n, Vec3<T> v_t, T m_eff, T fn_abs, T dt, Vec3<T>& xi) {
     const T xi2 = norm2(xi);
     if (xi2 > T(0)) {
       Vec3<T> rotated = xi - dot(xi, n) * n;
@@ -91,7 +91,7 @@ struct Frictionless {
 // can at most stop the relative rolling, never reverse it.
 struct RollingConstantTorque {
   template <class T>
-  static Vec3<T> torque(const PairConstants<T>& c, Vec3<T> n, Vec3<T> w_rel, T fn_abs, T r_eff, T inv_i_sum, T dt) {
+  MIXSTRESS_INLINE static Vec3<T> torque(const PairConstants<T>& c, Vec3<T> n, Vec3<T> w_rel, T fn_abs, T r_eff, T inv_i_sum, T dt) {
     const Vec3<T> w_roll = w_rel - dot(w_rel, n) * n;
     const T w2 = norm2(w_roll);
     if (!(w2 > T(0))) return {0, 0, 0};
@@ -112,7 +112,7 @@ struct ContactModel {
   static constexpr bool has_history = Tangential::has_history;
 
   template <class T>
-  static ContactResult<T> evaluate(const PairConstants<T>& c, const ContactGeometry<T>& g,
+  MIXSTRESS_INLINE static ContactResult<T> evaluate(const PairConstants<T>& c, const ContactGeometry<T>& g,
                                    const ContactKinematics<T>& k, T dt, Vec3<T>& xi) {
     const Vec3<T> n = g.normal;
     const T vn = dot(k.v_rel, n);

@@ -1,25 +1,21 @@
 #pragma once
 // Velocity Verlet for spheres: half kick with the forces of the current step,
 // drift, new forces (which see the half-step velocity, as in LIGGGHTS), half
-// kick. Gravity enters the kick as an acceleration. Oriented shapes will
+// kick (the closing kick is fused into the force pass, finish_pass.hpp). Gravity enters the kick as an acceleration. Oriented shapes will
 // replace the rotational part of the kick with a quaternion update; the
 // translational part is shared.
 #include <cstdint>
 #include <vector>
 
+#include "parallel.hpp"
 #include "particle_store.hpp"
 
 namespace mixstress {
 
 template <class T>
-void half_kick(ParticleStore<T>& p, T dt, Vec3<T> gravity) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const T h = T(0.5) * dt;
-#pragma omp parallel for schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
-    p.velocity[i] += h * (p.inv_mass[i] * p.force[i] + gravity);
-    p.angular_velocity[i] += (h * p.inv_inertia[i]) * p.torque[i];
-  }
+MIXSTRESS_INLINE void kick_one(ParticleStore<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity) {
+  p.velocity[i] += half_dt * (p.inv_mass[i] * p.force[i] + gravity);
+  p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
 }
 
 struct DriftStatus {
@@ -27,16 +23,19 @@ struct DriftStatus {
   bool rebuild = false;        // some particle moved more than half the skin since the last build
 };
 
-// Drift, with the two checks every step needs folded into the same pass.
-// NaN fails every comparison, hence the negated form of the box test.
+// Opening half kick and drift of a step, with the two checks every step
+// needs folded into the same pass. NaN fails every comparison, hence the
+// negated form of the box test.
 template <class T>
-DriftStatus drift(ParticleStore<T>& p, T dt, Vec3<T> lo, Vec3<T> hi, const std::vector<Vec3<T>>& position_at_build, T skin) {
+DriftStatus kick_drift(ParticleStore<T>& p, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
+                       const std::vector<Vec3<T>>& position_at_build, T skin) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const T limit2 = T(0.25) * skin * skin;
+  const T limit2 = T(0.25) * skin * skin, h = T(0.5) * dt;
   std::int64_t bad = n;
   bool rebuild = false;
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(|| : rebuild)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(min : bad) reduction(|| : rebuild)
   for (std::int64_t i = 0; i < n; ++i) {
+    kick_one(p, i, h, gravity);
     const Vec3<T> x = p.position[i] + dt * p.velocity[i];
     p.position[i] = x;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "parallel.hpp"
 #include "cell_list.hpp"
 #include "vec3.hpp"
 
@@ -48,7 +49,7 @@ struct NeighborList {
       row_lower.resize(std::size_t(n) * width);
       int need = 0;
       const int W = width;
-#pragma omp parallel for schedule(static) reduction(max : need)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(max : need)
       for (std::int64_t i = 0; i < n; ++i) {
         const Vec3<T> pi = position[i];
         const T ri = radius[i];
@@ -100,11 +101,11 @@ struct NeighborList {
     upper.resize(upper_offset[n]);
     lower.resize(lower_offset[n]);
     const int W = width;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i)
       for (int k = 0; k < count_upper[i]; ++k) upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
     // Reverse index: where does i stand in each lower partner's upper row?
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i) {
       for (int k = 0; k < count_lower[i]; ++k) {
         const std::int32_t j = row_lower[std::size_t(i) * W + k];

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "parallel.hpp"
 #include "quaternion.hpp"
 #include "vec3.hpp"
 
@@ -34,11 +35,18 @@ struct ParticleStore {
   std::size_t size() const { return position.size(); }
   bool oriented() const { return !orientation.empty(); }
 
+  // Every per-particle array with its name: the sort permutes this list and
+  // checkpoints store it.
+  template <class F>
+  void for_each_named_field(F&& f) {
+    f("position", position); f("velocity", velocity); f("angular_velocity", angular_velocity);
+    f("force", force); f("torque", torque); f("radius", radius); f("inv_mass", inv_mass);
+    f("inv_inertia", inv_inertia); f("material", material); f("id", id);
+    if (oriented()) { f("orientation", orientation); f("half_length", half_length_m); }
+  }
   template <class F>
   void for_each_field(F&& f) {
-    f(position); f(velocity); f(angular_velocity); f(force); f(torque);
-    f(radius); f(inv_mass); f(inv_inertia); f(material); f(id);
-    if (oriented()) { f(orientation); f(half_length_m); }
+    for_each_named_field([&](const char*, auto& v) { f(v); });
   }
 
   void push_back(Vec3<T> x, Vec3<T> v, Vec3<T> w, T r, T inv_m, T inv_i, std::int32_t mat) {
@@ -55,7 +63,7 @@ template <class X>
 void permute_gather(std::vector<X>& v, const std::vector<std::int32_t>& order, std::vector<X>& scratch) {
   const std::int64_t n = static_cast<std::int64_t>(v.size());
   if (scratch.size() != v.size()) scratch.resize(v.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
   for (std::int64_t k = 0; k < n; ++k) scratch[k] = v[order[k]];
   v.swap(scratch);
 }
@@ -66,7 +74,7 @@ void permute_gather_rows(std::vector<X>& v, std::size_t width, const std::vector
                          std::vector<X>& scratch) {
   const std::int64_t n = static_cast<std::int64_t>(order.size());
   if (scratch.size() != v.size()) scratch.resize(v.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
   for (std::int64_t k = 0; k < n; ++k) {
     const std::size_t src = static_cast<std::size_t>(order[k]) * width, dst = static_cast<std::size_t>(k) * width;
     for (std::size_t s = 0; s < width; ++s) scratch[dst + s] = v[src + s];

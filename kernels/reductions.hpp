@@ -3,6 +3,8 @@
 // a fixed size (independent of the thread count), each block is summed in
 // order, then the block sums are added in order.
 #include <cstdint>
+
+#include "parallel.hpp"
 #include <vector>
 
 namespace mixstress {
@@ -16,7 +18,7 @@ template <class Acc, class Term>
 Acc deterministic_sum(std::int64_t n, std::vector<Acc>& scratch, Term term) {
   const std::int64_t blocks = block_count(n);
   scratch.assign(blocks, Acc{});
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
   for (std::int64_t b = 0; b < blocks; ++b) {
     Acc s{};
     const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);

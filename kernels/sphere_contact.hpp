@@ -7,7 +7,7 @@ namespace mixstress {
 
 // Returns false when the spheres do not overlap.
 template <class T>
-inline bool sphere_sphere_contact(Vec3<T> xi, T ri, Vec3<T> xj, T rj, ContactGeometry<T>& g) {
+MIXSTRESS_INLINE bool sphere_sphere_contact(Vec3<T> xi, T ri, Vec3<T> xj, T rj, ContactGeometry<T>& g) {
   const Vec3<T> d = xi - xj;
   const T dist2 = norm2(d);
   const T rsum = ri + rj;

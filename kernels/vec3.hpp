@@ -3,6 +3,10 @@
 // copyable, so arrays of it are flat memory a GPU port can copy as is.
 #include <cmath>
 
+// Pointwise kernels are small and called from hot loops; GCC's inlining
+// heuristics give up on some of them (measured: ~2x in the wall loop).
+#define MIXSTRESS_INLINE inline __attribute__((always_inline))
+
 namespace mixstress {
 
 template <class T>

@@ -10,6 +10,7 @@
 #include <tuple>
 #include <vector>
 
+#include "parallel.hpp"
 #include "contact_model.hpp"
 #include "particle_store.hpp"
 #include "reductions.hpp"
@@ -54,7 +55,7 @@ inline constexpr int kMaxWallPieces = 32;  // bits of the per-particle contact m
 // previous step (then xi_hist holds the spring), so the history row is only
 // read and written while a contact lasts.
 template <class Model, class T, class Geometry>
-inline void wall_contact(const ParticleStore<T>& p, std::int64_t i, const PlacedWall<T, Geometry>& w,
+MIXSTRESS_INLINE void wall_contact(const ParticleStore<T>& p, std::int64_t i, const PlacedWall<T, Geometry>& w,
                          const RigidMotionZ<T>& motion, const PairTable<T>& table, Vec3<T>& xi_hist, std::uint32_t& touching,
                          T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>& load) {
   const std::uint32_t bit = std::uint32_t(1) << w.piece;
@@ -93,39 +94,61 @@ inline void wall_contact(const ParticleStore<T>& p, std::int64_t i, const Placed
   load.contacts += 1;
 }
 
-// Adds the walls' forces and torques to every particle. `history` has one
-// row of `pieces` tangential displacements per particle and `touching` one
-// bit mask per particle; `motion[k]` and `load[k]` belong to piece k.
+// Everything the wall pass needs, gathered once per step.
+template <class T>
+struct WallPass {
+  const WallGroups<T>* groups;
+  int pieces;
+  const RigidMotionZ<T>* motion;  // per piece
+  Vec3<T>* history;                // n x pieces, m
+  std::uint32_t* touching;         // n, bit k: touched piece k last step
+  const std::uint32_t* near;       // n, bit k: piece k within reach since the last build
+};
+
+// Adds all wall contacts of particle i to fi, ti and to the block's loads
+// (one per piece). Pieces not marked near for this particle are skipped: they
+// cannot touch it before the next build.
 template <class Model, class T>
-void wall_forces(ParticleStore<T>& p, const WallGroups<T>& groups, int pieces, const RigidMotionZ<T>* motion,
-                 const PairTable<T>& table, std::vector<Vec3<T>>& history, std::vector<std::uint32_t>& touching, T dt,
-                 std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-  const std::int64_t blocks = block_count(n);
-  block_loads.assign(std::size_t(blocks) * pieces, WallLoad<T>{});
-#pragma omp parallel for schedule(static)
-  for (std::int64_t b = 0; b < blocks; ++b) {
-    WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
-    const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
-    for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
-      Vec3<T> fi = p.force[i], ti = p.torque[i];
-      Vec3<T>* hrow = history.data() + std::size_t(i) * pieces;
-      std::uint32_t mask = touching[i];
-      std::apply([&](const auto&... group) {
-        ([&] {
-          for (const auto& w : group)
-            wall_contact<Model>(p, i, w, motion[w.piece], table, hrow[w.piece], mask, dt, fi, ti, bl[w.piece]);
-        }(), ...);
-      }, groups);
-      touching[i] = mask;
-      p.force[i] = fi;
-      p.torque[i] = ti;
-    }
+MIXSTRESS_INLINE void walls_on_particle(const ParticleStore<T>& p, std::int64_t i, const WallPass<T>& w, const PairTable<T>& table,
+                                        T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>* block_load) {
+  const std::uint32_t near = w.near[i];
+  std::uint32_t mask = w.touching[i] & near;
+  if (near != 0) {
+    Vec3<T>* hrow = w.history + std::size_t(i) * w.pieces;
+    std::apply([&](const auto&... group) {
+      ([&] {
+        for (const auto& piece : group)
+          if (near & (std::uint32_t(1) << piece.piece))
+            wall_contact<Model>(p, i, piece, w.motion[piece.piece], table, hrow[piece.piece], mask, dt, fi, ti,
+                                block_load[piece.piece]);
+      }(), ...);
+    }, *w.groups);
   }
-  for (int k = 0; k < pieces; ++k) {
-    WallLoad<T> total;
-    for (std::int64_t b = 0; b < blocks; ++b) total += block_loads[std::size_t(b) * pieces + k];
-    load[k] = total;
+  w.touching[i] = mask;
+}
+
+// Marks, per particle, the pieces within r + skin (at the build; particles
+// and walls each move less than half the skin before the next build).
+template <class T>
+void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, const RigidMotionZ<T>* motion, T skin,
+                     std::vector<std::uint32_t>& near) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  near.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    std::uint32_t m = 0;
+    std::apply([&](const auto&... group) {
+      ([&] {
+        for (const auto& piece : group) {
+          const RigidMotionZ<T>& mo = motion[piece.piece];
+          Vec3<T> nb;
+          T ov;
+          if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
+            m |= std::uint32_t(1) << piece.piece;
+        }
+      }(), ...);
+    }, groups);
+    near[i] = m;
   }
 }
 

@@ -15,7 +15,7 @@ template <class T>
 struct PlaneWall {
   Vec3<T> point;   // m, a point on the plane
   Vec3<T> normal;  // unit, towards the particles
-  bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
+  MIXSTRESS_INLINE bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
     const T s = dot(p - point, normal);
     if (s >= r) return false;
     n = normal;
@@ -28,7 +28,7 @@ struct PlaneWall {
 template <class T>
 struct CylinderInsideWall {
   T radius;  // m
-  bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
+  MIXSTRESS_INLINE bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
     const T rho2 = p.x * p.x + p.y * p.y;
     const T reach = radius - r;
     if (reach > T(0) && rho2 <= reach * reach) return false;
@@ -52,7 +52,7 @@ template <class T>
 struct DiscShape {
   T cx, cy, radius;
   T bound() const { return std::sqrt(cx * cx + cy * cy) + radius; }
-  Closest2D<T> closest(T qx, T qy) const {
+  MIXSTRESS_INLINE Closest2D<T> closest(T qx, T qy) const {
     const T dx = qx - cx, dy = qy - cy;
     const T rho = std::sqrt(dx * dx + dy * dy);
     Closest2D<T> c{};
@@ -76,7 +76,7 @@ struct RectangleShape {
     return {std::cos(angle), std::sin(angle), u0, u1, half_thickness};
   }
   T bound() const { return std::sqrt(u1 * u1 + half_thickness * half_thickness); }
-  Closest2D<T> closest(T qx, T qy) const {
+  MIXSTRESS_INLINE Closest2D<T> closest(T qx, T qy) const {
     const T u = qx * ux + qy * uy, v = -qx * uy + qy * ux;
     const T cu = std::clamp(u, u0, u1), cv = std::clamp(v, -half_thickness, half_thickness);
     Closest2D<T> c{};
@@ -109,7 +109,7 @@ struct ArcBandShape {
     const T t = std::clamp((qx - cx) * sx + (qy - cy) * sy, arc_radius - half_thickness, arc_radius + half_thickness);
     px = cx + t * sx; py = cy + t * sy;
   }
-  Closest2D<T> closest(T qx, T qy) const {
+  MIXSTRESS_INLINE Closest2D<T> closest(T qx, T qy) const {
     const T wx = qx - cx, wy = qy - cy;
     const T rho = std::sqrt(wx * wx + wy * wy);
     const T half_span = T(0.5) * (a1 - a0);
@@ -153,7 +153,7 @@ struct Prism {
 
   static Prism make(const Shape& s, T z0, T z1) { return {s, z0, z1, s.bound()}; }
 
-  bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
+  MIXSTRESS_INLINE bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
     if (p.z - r >= z1 || p.z + r <= z0) return false;
     const T reach = bound_radius + r;
     if (p.x * p.x + p.y * p.y >= reach * reach) return false;

@@ -16,6 +16,7 @@
 #include "host/hare_materials.hpp"
 #include "host/mixer_geometry.hpp"
 #include "host/simulation.hpp"
+#include "host/state_file.hpp"
 
 using namespace mixstress;
 
@@ -38,6 +39,7 @@ struct Options {
   std::string precision = "double";
   std::string csv = "bench_mixer.csv";
   std::uint64_t seed = 1;
+  std::string state_path;  // stirred state cache
 };
 
 using Model = SpringDashpotFrictionRolling;
@@ -63,37 +65,54 @@ int run(const Options& o, const MixerGeometry& g) {
   geom.shaft_top_m = top;
   const int impeller = add_mixer(sim, geom, kVessel, kImpeller);
   for (const auto& w : clearance_warnings(geom, 0.5 * d, d)) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  const std::vector<double> diam(o.particles, d);
-  place_on_lattice(sim, geom, diam, contacts.density_kg_m3, kParticle, o.seed);
-  sim.prepare();
+  // Everything that determines the stirred state.
+  const std::string key = fmt::format(
+      "bench_mixer v2 {} n={} d={} rpm={} dt={} seed={} settle_max={} stir={} skin={} blade={} hub={} root={} tip={} z={}..{} "
+      "t={} psi={} shaft={} from {}",
+      sizeof(T) == 8 ? "double" : "float", o.particles, d, geom.rpm, o.dt_s, o.seed, o.settle_max_s, o.stir_time_s, o.skin_mm,
+      int(geom.blade), geom.hub_radius_m, geom.blade_root_radius_m, geom.tip_radius_m, geom.blade_bottom_m, geom.blade_top_m,
+      geom.blade_thickness_m, geom.tip_angle_deg, geom.shaft_radius_m, geom.shaft_bottom_m);
+  const bool tty = isatty(STDERR_FILENO);
+  if (!o.state_path.empty() && state_key(o.state_path) == key) {
+    load_state(sim, o.state_path, key);
+    std::printf("stirred state loaded from %s (t = %.4f s)\n", o.state_path.c_str(), sim.time_s);
+  } else {
+    const std::vector<double> diam(o.particles, d);
+    place_on_lattice(sim, geom, diam, contacts.density_kg_m3, kParticle, o.seed);
+    sim.prepare();
+    double t_wall = now_s();
+    const SettleReport st = settle<T, Model>(sim, 1e-9, o.settle_max_s, 4000, [&](const Sim& s, double ke) {
+      std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
+                   s.time_s, ke);
+    });
+    double zmax = 0;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      zmax = std::max(zmax, double(sim.particles.position[i].z + sim.particles.radius[i]));
+    std::fprintf(stderr, "\n");
+    std::printf("settled: %.3f s simulated (%s), KE/particle %.3g J, top of bed %.1f mm, %.1f s wall\n", st.time_s,
+                st.converged ? "converged" : "time limit", st.ke_per_particle_J, zmax * 1e3, now_s() - t_wall);
+    t_wall = now_s();
+    const double t_stir0 = sim.time_s;
+    while (sim.time_s - t_stir0 < o.stir_time_s) {
+      sim.run(4000);
+      const double rev = (sim.time_s - t_stir0) * geom.rpm / 60;
+      std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
+                   sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
+    }
+    std::fprintf(stderr, "\n");
+    std::printf("stirred: %.3f s (%.3f rev), %.1f s wall\n", sim.time_s - t_stir0, (sim.time_s - t_stir0) * geom.rpm / 60,
+                now_s() - t_wall);
+    if (!o.state_path.empty()) {
+      save_state(sim, o.state_path, key);
+      std::printf("stirred state saved to %s\n", o.state_path.c_str());
+    }
+  }
   const auto tc = sim.contact_time_report();
   std::printf("scene: %zu spheres of %.3g mm, %s blades, %.4g rpm, dt = %.3g s, dt/t_c = %.4f (t_c = %.4g s, %s), skin %.3g mm, %s\n",
               sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm,
               sim.dt(), sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3,
               sizeof(T) == 8 ? "double" : "float");
-  const bool tty = isatty(STDERR_FILENO);
-  double t_wall = now_s();
-  const SettleReport st = settle<T, Model>(sim, 1e-9, o.settle_max_s, 4000, [&](const Sim& s, double ke) {
-    std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
-                 s.time_s, ke);
-  });
-  double zmax = 0;
-  for (std::size_t i = 0; i < sim.particles.size(); ++i)
-    zmax = std::max(zmax, double(sim.particles.position[i].z + sim.particles.radius[i]));
-  std::fprintf(stderr, "\n");
-  std::printf("settled: %.3f s simulated (%s), KE/particle %.3g J, top of bed %.1f mm, %.1f s wall\n", st.time_s,
-              st.converged ? "converged" : "time limit", st.ke_per_particle_J, zmax * 1e3, now_s() - t_wall);
-  t_wall = now_s();
-  const double t_stir0 = sim.time_s;
-  while (sim.time_s - t_stir0 < o.stir_time_s) {
-    sim.run(4000);
-    const double rev = (sim.time_s - t_stir0) * geom.rpm / 60;
-    std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
-                 sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
-  }
-  std::fprintf(stderr, "\n");
-  std::printf("stirred: %.3f s (%.3f rev), %.1f s wall, largest overlap / radius %.4f\n", sim.time_s - t_stir0,
-              (sim.time_s - t_stir0) * geom.rpm / 60, now_s() - t_wall, sim.max_relative_overlap());
+  std::printf("largest overlap / radius at the start of timing: %.4f\n", sim.max_relative_overlap());
 
   std::vector<int> counts;
   if (o.threads > 0) counts.push_back(o.threads);
@@ -171,6 +190,7 @@ int main(int argc, char** argv) {
   app.add_option("--precision", o.precision, "floating point: double or float")->check(CLI::IsMember({"double", "float"}))->capture_default_str();
   app.add_option("--csv", o.csv, "thread-scaling table (CSV) path")->capture_default_str();
   app.add_option("--seed", o.seed, "lattice jitter seed")->capture_default_str();
+  app.add_option("--state", o.state_path, "HDF5 cache of the stirred state: loaded if it matches the inputs, else written");
   CLI11_PARSE(app, argc, argv);
   try {
     MixerGeometry g = o.preset == "liggghts-anchor" ? MixerGeometry::liggghts_anchor() : MixerGeometry::reference();

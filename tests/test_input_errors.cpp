@@ -94,13 +94,17 @@ TEST(InputErrors, NaNDuringTheRunIsCaught) {
 TEST(InputErrors, HistoryOverflowIsAnError) {
   omp_set_num_threads(1);
   auto s = base_sim();
+  s.settings.gravity_m_s2 = {0, 0, 0};
   s.settings.history_slots = 2;
-  // Particle 0 (smallest id) touches three larger-id neighbours at once.
-  s.add_sphere({0, 0, 0.005}, {0, 0, 0}, {0, 0, 0}, 0.001, kDensity, 0);
+  // Particle 0 (smallest id) spins against three larger-id neighbours at once,
+  // so all three contacts carry tangential history.
+  s.add_sphere({0, 0, 0.005}, {0, 0, 0}, {50, 60, 70}, 0.001, kDensity, 0);
   s.add_sphere({0.00199, 0, 0.005}, {0, 0, 0}, {0, 0, 0}, 0.001, kDensity, 0);
   s.add_sphere({-0.00199, 0, 0.005}, {0, 0, 0}, {0, 0, 0}, 0.001, kDensity, 0);
   s.add_sphere({0, 0.00199, 0.005}, {0, 0, 0}, {0, 0, 0}, 0.001, kDensity, 0);
-  const auto m = message_of<RunError>([&] { s.prepare(); });
+  s.prepare();
+  s.step();
+  const auto m = message_of<RunError>([&] { s.rebuild(); });  // the history moves to the slots here
   EXPECT_NE(m.find("particle 0 has more than 2 contacts"), std::string::npos) << m;
 }
 

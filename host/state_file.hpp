@@ -1,0 +1,99 @@
+#pragma once
+// Saving and loading the full state of a simulation (HDF5): everything an
+// exact continuation needs, walked through Simulation::visit_state. The scene
+// (materials, walls, domain) is rebuilt by the caller from its own inputs; a
+// key string describing those inputs is stored and checked, so a state is
+// never loaded into a different scene.
+#include <string>
+
+#include "hdf5_file.hpp"
+#include "simulation.hpp"
+
+namespace mixstress {
+
+namespace detail {
+
+template <class T>
+struct ElementOf { using type = T; static constexpr int width = 1; };
+template <class T>
+struct ElementOf<Vec3<T>> { using type = T; static constexpr int width = 3; };
+template <class T>
+struct ElementOf<Quat<T>> { using type = T; static constexpr int width = 4; };
+
+struct StateWriter {
+  h5::File& f;
+  template <class X>
+  void array(const std::string& name, std::vector<X>& v, std::size_t per_particle) {
+    ensure_groups(name);
+    using E = typename ElementOf<X>::type;
+    const std::size_t cols = ElementOf<X>::width * per_particle;
+    const std::size_t rows = cols == 0 ? 0 : v.size() * ElementOf<X>::width / cols;
+    f.write(name, reinterpret_cast<const E*>(v.data()), rows, cols);
+  }
+  template <class X>
+  void scalar(const std::string& name, X& x) {
+    ensure_groups(name);
+    f.write_scalar(name, x);
+  }
+  void ensure_groups(const std::string& name) {
+    for (std::size_t p = name.find('/'); p != std::string::npos; p = name.find('/', p + 1)) {
+      const std::string g = name.substr(0, p);
+      if (!f.has(g)) f.group(g);
+    }
+  }
+};
+
+struct StateReader {
+  const h5::File& f;
+  std::size_t particles;
+  template <class X>
+  void array(const std::string& name, std::vector<X>& v, std::size_t per_particle) {
+    using E = typename ElementOf<X>::type;
+    v.resize(particles * per_particle);
+    f.read(name, reinterpret_cast<E*>(v.data()), v.size() * ElementOf<X>::width);
+  }
+  template <class X>
+  void scalar(const std::string& name, X& x) { x = f.read_scalar<X>(name); }
+};
+
+}  // namespace detail
+
+template <class T, class Model>
+void save_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key) {
+  sim.stash_pair_history();
+  h5::File f = h5::File::create(path);
+  f.write_string("scene_key", scene_key);
+  f.write_scalar<std::int32_t>("real_bytes", sizeof(T));
+  f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(sim.particles.size()));
+  f.write_scalar<std::int32_t>("history_slots", sim.settings.history_slots);
+  detail::StateWriter w{f};
+  sim.visit_state(w);
+  f.commit();
+}
+
+// The key stored in a state file, or "" if the file is missing or unreadable.
+inline std::string state_key(const std::string& path) {
+  try {
+    return h5::File::open(path).read_string("scene_key");
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// Loads into a simulation whose scene was built like the saved one (same
+// walls, materials, domain and settings) but holds no particles yet.
+template <class T, class Model>
+void load_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key) {
+  const h5::File f = h5::File::open(path);
+  const std::string key = f.read_string("scene_key");
+  if (key != scene_key) throw InputError(path + ": saved for another scene (" + key + "), not for " + scene_key);
+  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(T)))
+    throw InputError(path + ": saved with another floating-point precision");
+  sim.settings.history_slots = f.read_scalar<std::int32_t>("history_slots");
+  const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));
+  detail::StateReader r{f, n};
+  sim.visit_state(r);
+  sim.resume_loaded_state();
+}
+
+}  // namespace mixstress

@@ -1,0 +1,46 @@
+#pragma once
+// The second pass of a step, fused so the particle arrays are streamed once:
+// add the partners' shares of the pair forces (gather), add the wall contacts,
+// then the closing half kick of velocity Verlet. The wall loads are reduced
+// per fixed block of particles, so they do not depend on the thread count.
+#include <cstdint>
+#include <vector>
+
+#include "integrate.hpp"
+#include "pair_forces.hpp"
+#include "parallel.hpp"
+#include "reductions.hpp"
+#include "wall_forces.hpp"
+
+namespace mixstress {
+
+// Kick = false: forces only (the initial evaluation of a run).
+template <class Model, bool Kick, class T>
+void finish_forces(ParticleStore<T>& p, const NeighborList& nl, const PairBuffers<T>& buf, const WallPass<T>& walls,
+                   const PairTable<T>& table, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const std::int64_t blocks = block_count(n);
+  const int pieces = walls.pieces;
+  block_loads.assign(std::size_t(blocks) * pieces, WallLoad<T>{});
+  const T h = T(0.5) * dt;
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
+  for (std::int64_t b = 0; b < blocks; ++b) {
+    WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
+    const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
+    for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
+      Vec3<T> f = p.force[i], t = p.torque[i];
+      gather_shares(nl, buf, i, f, t);
+      if (pieces > 0) walls_on_particle<Model>(p, i, walls, table, dt, f, t, bl);
+      p.force[i] = f;
+      p.torque[i] = t;
+      if constexpr (Kick) kick_one(p, i, h, gravity);
+    }
+  }
+  for (int k = 0; k < pieces; ++k) {
+    WallLoad<T> total;
+    for (std::int64_t b = 0; b < blocks; ++b) total += block_loads[std::size_t(b) * pieces + k];
+    load[k] = total;
+  }
+}
+
+}  // namespace mixstress

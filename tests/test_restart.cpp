@@ -1,0 +1,66 @@
+// A run saved half way and resumed from the file ends bitwise where the
+// uninterrupted run ends; a state is refused by a different scene.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "host/state_file.hpp"
+#include "mixer_fixture.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+template <class V>
+bool same_bits(const V& a, const V& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+}
+
+TEST(Restart, ResumedRunIsBitwiseIdentical) {
+  omp_set_num_threads(2);
+  const std::string path = (std::filesystem::temp_directory_path() / "mixstress_test_restart.h5").string();
+  auto full = small_mixer(1200, 200);
+  full.run(3000);
+  auto first = full;  // same state at step 3000
+  full.run(3000);
+
+  save_state(first, path, "restart-test");
+  auto resumed = small_mixer(0, 200);  // the same scene, no particles
+  load_state(resumed, path, "restart-test");
+  EXPECT_EQ(resumed.step_count, 3000);
+  resumed.run(3000);
+  EXPECT_EQ(resumed.step_count, full.step_count);
+  EXPECT_TRUE(same_bits(resumed.particles.position, full.particles.position));
+  EXPECT_TRUE(same_bits(resumed.particles.velocity, full.particles.velocity));
+  EXPECT_TRUE(same_bits(resumed.particles.angular_velocity, full.particles.angular_velocity));
+  EXPECT_TRUE(same_bits(resumed.particles.id, full.particles.id));
+  EXPECT_EQ(resumed.body_load(0).torque.z, full.body_load(0).torque.z);
+  EXPECT_NE(full.body_load(0).torque.z, 0.0);  // the impeller was working
+  EXPECT_GT(full.neighbor_list().builds, 1);
+
+  // A different scene key is refused, with both keys named.
+  auto other = small_mixer(0, 200);
+  try {
+    load_state(other, path, "another-scene");
+    ADD_FAILURE() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("saved for another scene (restart-test)"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Restart, UncommittedFileLeavesNothingBehind) {
+  const std::string path = (std::filesystem::temp_directory_path() / "mixstress_test_partial.h5").string();
+  std::filesystem::remove(path);
+  {
+    h5::File f = h5::File::create(path);
+    f.write_scalar<double>("x", 1.0);
+    EXPECT_TRUE(std::filesystem::exists(path + ".part"));
+    // destroyed without commit, as when an exception unwinds a writer
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+}
+
+}  // namespace
+}  // namespace mixstress::testing
