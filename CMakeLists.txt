@@ -27,7 +27,7 @@ endif()
 # No errno from sqrt (lets it inline as one instruction); contract a*b+c into
 # FMA. Neither changes results between thread counts: the same code runs
 # whatever the team size.
-target_compile_options(mixstress_kernels INTERFACE -fno-math-errno -ffp-contract=fast)
+target_compile_options(mixstress_kernels INTERFACE -fno-math-errno -fno-trapping-math -ffp-contract=fast)
 if(FALSE)
 endif()
 

@@ -24,7 +24,7 @@ template <class T>
 struct ContactKinematics {
   Vec3<T> v_rel;        // m/s at the contact point
   Vec3<T> w_rel;        // rad/s, w_i - w_j
-  T m_eff;              // kg
+  T sqrt_m_eff;         // sqrt(kg): the dampers scale with sqrt(m_eff), so only the root is needed
   T r_eff;              // m, rolling radius
   T inv_inertia_sum;    // 1/(kg m^2), 1/I_i + 1/I_j (wall: 1/I_i)
 };
@@ -45,8 +45,8 @@ struct LinearSpring {
 // Not clipped: the force may turn tensile at the end of a contact, which is
 // what makes the restitution exactly exp(-pi zeta / sqrt(1 - zeta^2)).
 struct ViscousDamping {
-  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>& c, T m_eff, T v_normal) {
-    return -c.damp_n * std::sqrt(m_eff) * v_normal;
+  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>& c, T sqrt_m_eff, T v_normal) {
+    return -c.damp_n * sqrt_m_eff * v_normal;
   }
 };
 struct NoDamping {
@@ -55,26 +55,24 @@ struct NoDamping {
 
 // ---- tangential slot -----------------------------------------------------
 // Linear spring on the accumulated tangential displacement xi (kept across
-// steps), rotated onto the current tangent plane with its length kept, capped
-// by Coulomb friction mu_s |F_n|; on slip the spring is reset to the limit.
+// steps), turned onto the current tangent plane, capped by Coulomb friction
+// mu_s |F_n|; on slip the spring is reset to the limit.
 struct CoulombHistory {
   static constexpr bool has_history = true;
   template <class T>
-  MIXSTRESS_INLINE static Vec3<T> force(const PairConstants<T>& c, Vec3<T> n, Vec3<T> v_t, T m_eff, T fn_abs, T dt, Vec3<T>& xi) {
-    const T xi2 = norm2(xi);
-    if (xi2 > T(0)) {
-      Vec3<T> rotated = xi - dot(xi, n) * n;
-      const T r2 = norm2(rotated);
-      xi = r2 > T(0) ? std::sqrt(xi2 / r2) * rotated : Vec3<T>{0, 0, 0};
-    }
-    xi += dt * v_t;
-    const T damp = c.damp_t * std::sqrt(m_eff);
+  MIXSTRESS_INLINE static Vec3<T> force(const PairConstants<T>& c, Vec3<T> n, Vec3<T> v_t, T sqrt_m_eff, T fn_abs, T dt, Vec3<T>& xi) {
+    // Onto the current tangent plane by projection: the length changes by a
+    // factor cos(theta) per step, theta = rotation of the normal in one step
+    // (~1e-5 rad here, so ~1e-11), which is below what a rescale (a square
+    // root and a division on the critical path) would be worth.
+    xi = xi - dot(xi, n) * n + dt * v_t;
+    const T damp = c.damp_t * sqrt_m_eff;
     Vec3<T> ft = T(-1) * (c.k_t * xi + damp * v_t);
     const T limit = c.mu_s * fn_abs;
     const T ft2 = norm2(ft);
     if (ft2 > limit * limit) {
       ft = (limit / std::sqrt(ft2)) * ft;
-      xi = (T(-1) / c.k_t) * (ft + damp * v_t);
+      xi = (-c.inv_k_t) * (ft + damp * v_t);
     }
     return ft;
   }
@@ -95,11 +93,12 @@ struct RollingConstantTorque {
     const Vec3<T> w_roll = w_rel - dot(w_rel, n) * n;
     const T w2 = norm2(w_roll);
     if (!(w2 > T(0))) return {0, 0, 0};
-    const T w = std::sqrt(w2);
-    T m = c.mu_r * fn_abs * r_eff;
-    const T stop = w / (dt * inv_i_sum);  // torque that stops the rolling in one step
-    if (m > stop) m = stop;
-    return (-m / w) * w_roll;
+    // The torque that stops the rolling in one step is |w| / (dt inv_i_sum);
+    // compare squares so the capped case needs no square root.
+    const T m = c.mu_r * fn_abs * r_eff;
+    const T stop_factor = T(1) / (dt * inv_i_sum);
+    if (m * m >= w2 * stop_factor * stop_factor) return (-stop_factor) * w_roll;
+    return (-m / std::sqrt(w2)) * w_roll;
   }
 };
 struct NoRolling {
@@ -117,9 +116,9 @@ struct ContactModel {
     const Vec3<T> n = g.normal;
     const T vn = dot(k.v_rel, n);
     const Vec3<T> v_t = k.v_rel - vn * n;
-    const T fn = Normal::force(c, g.overlap) + Damping::force(c, k.m_eff, vn);
+    const T fn = Normal::force(c, g.overlap) + Damping::force(c, k.sqrt_m_eff, vn);
     const T fn_abs = std::abs(fn);
-    const Vec3<T> ft = Tangential::force(c, n, v_t, k.m_eff, fn_abs, dt, xi);
+    const Vec3<T> ft = Tangential::force(c, n, v_t, k.sqrt_m_eff, fn_abs, dt, xi);
     const Vec3<T> f = fn * n + ft;
     const Vec3<T> m_roll = Rolling::torque(c, n, k.w_rel, fn_abs, k.r_eff, k.inv_inertia_sum, dt);
     ContactResult<T> r;

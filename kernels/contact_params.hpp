@@ -30,6 +30,7 @@ inline double damping_ratio_from_restitution(double e) {
 template <class T>
 struct PairConstants {
   T k_n, k_t;        // N/m
+  T inv_k_t;         // m/N
   T damp_n, damp_t;  // N s/m per sqrt(kg)
   T mu_s, mu_r;
 };
@@ -40,6 +41,7 @@ PairConstants<T> derive(const MaterialPair& m) {
   PairConstants<T> c;
   c.k_n = T(m.normal_stiffness_N_m);
   c.k_t = T(m.tangential_stiffness_N_m);
+  c.inv_k_t = m.tangential_stiffness_N_m > 0 ? T(1 / m.tangential_stiffness_N_m) : T(0);
   c.damp_n = T(2 * zeta * std::sqrt(m.normal_stiffness_N_m));
   c.damp_t = m.tangential_damping ? T(2 * zeta * std::sqrt(m.tangential_stiffness_N_m)) : T(0);
   c.mu_s = T(m.sliding_friction);

@@ -16,9 +16,12 @@ namespace mixstress {
 
 // Kick = false: forces only (the initial evaluation of a run).
 template <class Model, bool Kick, class T>
-void finish_forces(ParticleStore<T>& p, const NeighborList& nl, const PairBuffers<T>& buf, const WallPass<T>& walls,
+void finish_forces(ParticleStore<T>& store, const NeighborList& list, PairBuffers<T>& buffers, const WallPass<T>& walls,
                    const PairTable<T>& table, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const std::int64_t n = static_cast<std::int64_t>(store.size());
+  const ParticleView<T> p = view(store);
+  const PairView<T> buf = view(buffers);
+  const LowerView nl = lower_view(list);
   const std::int64_t blocks = block_count(n);
   const int pieces = walls.pieces;
   block_loads.assign(std::size_t(blocks) * pieces, WallLoad<T>{});

@@ -13,7 +13,7 @@
 namespace mixstress {
 
 template <class T>
-MIXSTRESS_INLINE void kick_one(ParticleStore<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity) {
+MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity) {
   p.velocity[i] += half_dt * (p.inv_mass[i] * p.force[i] + gravity);
   p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
 }
@@ -27,9 +27,11 @@ struct DriftStatus {
 // needs folded into the same pass. NaN fails every comparison, hence the
 // negated form of the box test.
 template <class T>
-DriftStatus kick_drift(ParticleStore<T>& p, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
+DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
                        const std::vector<Vec3<T>>& position_at_build, T skin) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const std::int64_t n = static_cast<std::int64_t>(store.size());
+  const ParticleView<T> p = view(store);
+  const Vec3<T>* __restrict x_build = position_at_build.data();
   const T limit2 = T(0.25) * skin * skin, h = T(0.5) * dt;
   std::int64_t bad = n;
   bool rebuild = false;
@@ -40,7 +42,7 @@ DriftStatus kick_drift(ParticleStore<T>& p, T dt, Vec3<T> gravity, Vec3<T> lo, V
     p.position[i] = x;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
     if (!ok && i < bad) bad = i;
-    rebuild = rebuild || norm2(x - position_at_build[i]) > limit2;
+    rebuild = rebuild || norm2(x - x_build[i]) > limit2;
   }
   return {bad < n ? bad : -1, rebuild};
 }

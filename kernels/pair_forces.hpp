@@ -24,18 +24,44 @@ struct PairBuffers {
   std::vector<std::uint8_t> touching;  // per upper-row entry: in contact this step (else the rest is stale)
 };
 
+template <class T>
+struct PairView {
+  Vec3<T>* __restrict force_j;
+  Vec3<T>* __restrict torque_j;
+  Vec3<T>* __restrict tangential;
+  std::uint8_t* __restrict touching;
+};
+template <class T>
+PairView<T> view(PairBuffers<T>& b) {
+  return {b.force_j.data(), b.torque_j.data(), b.tangential.data(), b.touching.data()};
+}
+
+// Read-only view of the neighbour list's reverse rows, for the gather.
+struct LowerView {
+  const std::int32_t* __restrict offset;
+  const std::int32_t* __restrict entry;
+};
+inline LowerView lower_view(const NeighborList& nl) { return {nl.lower_offset.data(), nl.lower.data()}; }
+
 // Writes force and torque of every particle (overwrites: this is the first
 // contribution of a step) and updates the pairs' history in place. Returns
 // the number of touching pairs.
 template <class Model, class T>
-std::int64_t pair_forces(ParticleStore<T>& p, const NeighborList& nl, const PairTable<T>& table, PairBuffers<T>& buf, T dt) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-  if (buf.force_j.size() < nl.upper.size()) {
-    buf.force_j.resize(nl.upper.size());
-    buf.torque_j.resize(nl.upper.size());
+std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const PairTable<T>& table, PairBuffers<T>& buffers,
+                         T dt) {
+  const std::int64_t n = static_cast<std::int64_t>(store.size());
+  if (buffers.force_j.size() < nl.upper.size()) {
+    buffers.force_j.resize(nl.upper.size());
+    buffers.torque_j.resize(nl.upper.size());
   }
-  if (buf.tangential.size() < nl.upper.size()) buf.tangential.resize(nl.upper.size(), Vec3<T>{0, 0, 0});
-  if (buf.touching.size() < nl.upper.size()) buf.touching.resize(nl.upper.size(), 0);
+  if (buffers.tangential.size() < nl.upper.size()) buffers.tangential.resize(nl.upper.size(), Vec3<T>{0, 0, 0});
+  if (buffers.touching.size() < nl.upper.size()) buffers.touching.resize(nl.upper.size(), 0);
+  const ParticleView<T> p = view(store);
+  const PairView<T> buf = view(buffers);
+  const std::int32_t* __restrict upper_offset = nl.upper_offset.data();
+  const std::int32_t* __restrict upper = nl.upper.data();
+  const PairConstants<T>* __restrict constants = table.constants.data();
+  const int materials = table.materials;
   std::int64_t contacts = 0;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(+ : contacts)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -43,9 +69,9 @@ std::int64_t pair_forces(ParticleStore<T>& p, const NeighborList& nl, const Pair
     const T ri = p.radius[i], inv_mi = p.inv_mass[i], inv_ii = p.inv_inertia[i];
     const int mi = p.material[i];
     Vec3<T> fi{0, 0, 0}, ti{0, 0, 0};
-    const std::int32_t end = nl.upper_offset[i + 1];
-    for (std::int32_t e = nl.upper_offset[i]; e < end; ++e) {
-      const std::int32_t j = nl.upper[e];
+    const std::int32_t end = upper_offset[i + 1];
+    for (std::int32_t e = upper_offset[i]; e < end; ++e) {
+      const std::int32_t j = upper[e];
       ContactGeometry<T> g;
       if (!sphere_sphere_contact(xi, ri, p.position[j], p.radius[j], g)) {
         // Only a contact that just ended has history to clear.
@@ -59,12 +85,12 @@ std::int64_t pair_forces(ParticleStore<T>& p, const NeighborList& nl, const Pair
       ContactKinematics<T> kin;
       kin.v_rel = (vi + cross(wi, g.branch_i)) - (p.velocity[j] + cross(p.angular_velocity[j], g.branch_j));
       kin.w_rel = wi - p.angular_velocity[j];
-      kin.m_eff = T(1) / (inv_mi + inv_mj);
+      kin.sqrt_m_eff = T(1) / std::sqrt(inv_mi + inv_mj);
       kin.r_eff = ri * rj / (ri + rj);
       kin.inv_inertia_sum = inv_ii + p.inv_inertia[j];
       Vec3<T> xi_t{0, 0, 0};
       if constexpr (Model::has_history) xi_t = buf.tangential[e];
-      const ContactResult<T> r = Model::evaluate(table(mi, p.material[j]), g, kin, dt, xi_t);
+      const ContactResult<T> r = Model::evaluate(constants[mi * materials + p.material[j]], g, kin, dt, xi_t);
       if constexpr (Model::has_history) buf.tangential[e] = xi_t;
       fi += r.force_i;
       ti += r.torque_i;
@@ -81,10 +107,10 @@ std::int64_t pair_forces(ParticleStore<T>& p, const NeighborList& nl, const Pair
 // Adds the partners' shares written by pair_forces for particle i, in
 // neighbour-list order.
 template <class T>
-MIXSTRESS_INLINE void gather_shares(const NeighborList& nl, const PairBuffers<T>& buf, std::int64_t i, Vec3<T>& f, Vec3<T>& t) {
-  const std::int32_t end = nl.lower_offset[i + 1];
-  for (std::int32_t k = nl.lower_offset[i]; k < end; ++k) {
-    const std::int32_t e = nl.lower[k];
+MIXSTRESS_INLINE void gather_shares(const LowerView& nl, const PairView<T>& buf, std::int64_t i, Vec3<T>& f, Vec3<T>& t) {
+  const std::int32_t end = nl.offset[i + 1];
+  for (std::int32_t k = nl.offset[i]; k < end; ++k) {
+    const std::int32_t e = nl.entry[k];
     if (!buf.touching[e]) continue;
     f += buf.force_j[e];
     t += buf.torque_j[e];

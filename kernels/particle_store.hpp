@@ -57,6 +57,29 @@ struct ParticleStore {
   }
 };
 
+// Raw pointers to the arrays, what a kernel (or a GPU kernel) receives. Taken
+// once per kernel call so the loop holds them in registers: stores through
+// one field can then never force a reload of another's address.
+template <class T>
+struct ParticleView {
+  Vec3<T>* __restrict position;
+  Vec3<T>* __restrict velocity;
+  Vec3<T>* __restrict angular_velocity;
+  Vec3<T>* __restrict force;
+  Vec3<T>* __restrict torque;
+  const T* __restrict radius;
+  const T* __restrict inv_mass;
+  const T* __restrict inv_inertia;
+  const std::int32_t* __restrict material;
+  const std::int32_t* __restrict id;
+};
+
+template <class T>
+ParticleView<T> view(ParticleStore<T>& s) {
+  return {s.position.data(), s.velocity.data(), s.angular_velocity.data(), s.force.data(), s.torque.data(),
+          s.radius.data(), s.inv_mass.data(), s.inv_inertia.data(), s.material.data(), s.id.data()};
+}
+
 // Gathers v[k] = v_old[order[k]] through a scratch vector that is kept between
 // calls (no allocation once it has grown to size).
 template <class X>

@@ -55,7 +55,7 @@ inline constexpr int kMaxWallPieces = 32;  // bits of the per-particle contact m
 // previous step (then xi_hist holds the spring), so the history row is only
 // read and written while a contact lasts.
 template <class Model, class T, class Geometry>
-MIXSTRESS_INLINE void wall_contact(const ParticleStore<T>& p, std::int64_t i, const PlacedWall<T, Geometry>& w,
+MIXSTRESS_INLINE void wall_contact(const ParticleView<T>& p, std::int64_t i, const PlacedWall<T, Geometry>& w,
                          const RigidMotionZ<T>& motion, const PairTable<T>& table, Vec3<T>& xi_hist, std::uint32_t& touching,
                          T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>& load) {
   const std::uint32_t bit = std::uint32_t(1) << w.piece;
@@ -78,13 +78,13 @@ MIXSTRESS_INLINE void wall_contact(const ParticleStore<T>& p, std::int64_t i, co
   ContactKinematics<T> kin;
   kin.v_rel = (p.velocity[i] + cross(p.angular_velocity[i], g.branch_i)) - v_wall;
   kin.w_rel = p.angular_velocity[i] - Vec3<T>{0, 0, omega};
-  kin.m_eff = T(1) / p.inv_mass[i];
+  kin.sqrt_m_eff = T(1) / std::sqrt(p.inv_mass[i]);
   kin.r_eff = r;
   kin.inv_inertia_sum = p.inv_inertia[i];
   Vec3<T> xi{0, 0, 0};
   if constexpr (Model::has_history)
     if (touching & bit) xi = xi_hist;
-  const ContactResult<T> res = Model::evaluate(table(p.material[i], w.material), g, kin, dt, xi);
+  const ContactResult<T> res = Model::evaluate(table.constants[p.material[i] * table.materials + w.material], g, kin, dt, xi);
   if constexpr (Model::has_history) xi_hist = xi;
   touching |= bit;
   fi += res.force_i;
@@ -109,7 +109,7 @@ struct WallPass {
 // (one per piece). Pieces not marked near for this particle are skipped: they
 // cannot touch it before the next build.
 template <class Model, class T>
-MIXSTRESS_INLINE void walls_on_particle(const ParticleStore<T>& p, std::int64_t i, const WallPass<T>& w, const PairTable<T>& table,
+MIXSTRESS_INLINE void walls_on_particle(const ParticleView<T>& p, std::int64_t i, const WallPass<T>& w, const PairTable<T>& table,
                                         T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>* block_load) {
   const std::uint32_t near = w.near[i];
   std::uint32_t mask = w.touching[i] & near;
