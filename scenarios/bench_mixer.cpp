@@ -118,8 +118,8 @@ int run(const Options& o, const MixerGeometry& g) {
   if (o.threads > 0) counts.push_back(o.threads);
   else for (int t = 1; t <= nproc; ++t) counts.push_back(t);
   std::ofstream csv(o.csv);
-  csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_s,contact_s,walls_s,integrate_s,"
-         "mean_torque_z_Nm,contacts_per_particle,neighbour_builds\n";
+  csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
+         "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds\n";
   double base_rate = 0, last_rate = 0;
   for (int threads : counts) {
     Sim s = sim;

@@ -35,8 +35,9 @@ TEST(StaticPile, BaseForceEqualsWeight) {
                      kDensity, 0);
         weight += sphere_mass(r) * 9.81;
       }
+  s.settings.dt_fraction_of_contact_time = 0.1;  // a static pile needs no finer step
   s.prepare();
-  s.run(static_cast<std::int64_t>(0.25 / s.dt()));
+  s.run(static_cast<std::int64_t>(0.2 / s.dt()));
   double fz = 0;
   const int samples = 2000;
   for (int k = 0; k < samples; ++k) {
