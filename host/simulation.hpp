@@ -172,28 +172,9 @@ class Simulation {
   // Checks the time step, builds the grid, sorts, builds the neighbour list
   // and evaluates the forces of the initial state.
   void prepare() {
-    if (particles.size() == 0) throw InputError("the scene has no particles");
-    if (settings.history_slots < 1 || settings.history_slots > 64)
-      throw InputError(fmt::format("history slots {} out of range [1, 64]", settings.history_slots));
-    const ContactTimeReport tc = contact_time();
-    contact_time_ = tc;
-    dt_ = settings.dt_s > 0 ? settings.dt_s : settings.dt_fraction_of_contact_time * tc.contact_time_s;
-    if (!(dt_ > 0) || !std::isfinite(dt_)) throw InputError(fmt::format("time step {} s must be positive", dt_));
-    const double limit = settings.max_dt_fraction * tc.contact_time_s;
-    if (dt_ > limit && !settings.force_dt)
-      throw InputError(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s of the "
-                                   "{} pair (dt/t_c = {:.3f}); choose a smaller dt or force it",
-                                   dt_, limit, settings.max_dt_fraction, tc.contact_time_s, tc.pair, dt_ / tc.contact_time_s));
-    T r_max = 0;
-    for (T r : particles.radius) r_max = std::max(r_max, r);
-    skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;
-    grid_ = CellGrid<T>::make(lo_, hi_, T(2) * r_max + skin_);
+    configure();
     const std::size_t n = particles.size();
-    history_.slots = settings.history_slots;
     history_.resize(n);
-    if (walls.size() > std::size_t(kMaxWallPieces))
-      throw InputError(fmt::format("the scene has {} wall pieces; at most {} are supported", walls.size(), kMaxWallPieces));
-    group_walls();
     wall_history_.resize(n * walls.size(), Vec3<T>{0, 0, 0});
     wall_touching_.resize(n, 0);
     rebuild();
@@ -301,14 +282,7 @@ class Simulation {
   // build (from the positions of that build, which are already in sorted
   // order, so the sort is the identity), keeping the loaded forces.
   void resume_loaded_state() {
-    const ContactTimeReport tc = contact_time();
-    contact_time_ = tc;
-    dt_ = settings.dt_s > 0 ? settings.dt_s : settings.dt_fraction_of_contact_time * tc.contact_time_s;
-    T r_max = 0;
-    for (T r : particles.radius) r_max = std::max(r_max, r);
-    skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;
-    grid_ = CellGrid<T>::make(lo_, hi_, T(2) * r_max + skin_);
-    group_walls();
+    configure();
     sort_.sort(grid_, position_at_build_);
     for (std::size_t k = 0; k < sort_.order.size(); ++k)
       if (sort_.order[k] != static_cast<std::int32_t>(k))
@@ -341,6 +315,32 @@ class Simulation {
       m.omega_rad_s = T(b.omega_rad_s);
     }
     return m;
+  }
+
+  // What prepare() and resume_loaded_state() share: input checks, contact
+  // time and time step (refused above the stability limit unless forced),
+  // skin, cell grid, wall groups.
+  void configure() {
+    if (particles.size() == 0) throw InputError("the scene has no particles");
+    if (settings.history_slots < 1 || settings.history_slots > 64)
+      throw InputError(fmt::format("history slots {} out of range [1, 64]", settings.history_slots));
+    if (walls.size() > std::size_t(kMaxWallPieces))
+      throw InputError(fmt::format("the scene has {} wall pieces; at most {} are supported", walls.size(), kMaxWallPieces));
+    const ContactTimeReport tc = contact_time();
+    contact_time_ = tc;
+    dt_ = settings.dt_s > 0 ? settings.dt_s : settings.dt_fraction_of_contact_time * tc.contact_time_s;
+    if (!(dt_ > 0) || !std::isfinite(dt_)) throw InputError(fmt::format("time step {} s must be positive", dt_));
+    const double limit = settings.max_dt_fraction * tc.contact_time_s;
+    if (dt_ > limit && !settings.force_dt)
+      throw InputError(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s of the "
+                                   "{} pair (dt/t_c = {:.3f}); choose a smaller dt or force it",
+                                   dt_, limit, settings.max_dt_fraction, tc.contact_time_s, tc.pair, dt_ / tc.contact_time_s));
+    T r_max = 0;
+    for (T r : particles.radius) r_max = std::max(r_max, r);
+    skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;
+    grid_ = CellGrid<T>::make(lo_, hi_, T(2) * r_max + skin_);
+    history_.slots = settings.history_slots;
+    group_walls();
   }
 
   // Moves the pairs' history into the per-particle slots (before a sort, or

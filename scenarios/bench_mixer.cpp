@@ -136,11 +136,14 @@ int run(const Options& o, const MixerGeometry& g) {
     const double secs = now_s() - t0;
     const double n = double(s.particles.size());
     const double rate = n * double(o.steps) / secs;
-    if (threads == counts.front()) base_rate = rate * (1.0 / threads);
-    const double speedup = rate / (base_rate * counts.front() == 0 ? rate : base_rate);
+    // Speed-up only against a measured single-thread run.
+    if (threads == 1) base_rate = rate;
+    const double speedup = base_rate > 0 ? rate / base_rate : std::nan("");
     last_rate = rate;
-    std::printf("\nthreads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step, speed-up %.2f, efficiency %.2f\n", threads,
-                static_cast<long long>(o.steps), secs, rate, secs / double(o.steps) * 1e6, speedup, speedup / threads);
+    std::printf("\nthreads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step", threads,
+                static_cast<long long>(o.steps), secs, rate, secs / double(o.steps) * 1e6);
+    if (std::isfinite(speedup)) std::printf(", speed-up %.2f, efficiency %.2f\n", speedup, speedup / threads);
+    else std::printf(" (no 1-thread run to compare)\n");
     for (int k = 0; k < static_cast<int>(Kernel::count); ++k)
       std::printf("  %-14s %8.2f us/step  %5.1f %%\n", std::string(kKernelNames[k]).c_str(), s.timers.seconds[k] / double(o.steps) * 1e6,
                   100 * s.timers.seconds[k] / secs);

@@ -23,11 +23,6 @@ Final run_on(int threads) {
           double(s.body_load(0).torque.z)};
 }
 
-template <class V>
-bool same_bits(const V& a, const V& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
-}
-
 TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
   const Final one = run_on(1);
   // The run must have moved things, or the comparison proves nothing.

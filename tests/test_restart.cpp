@@ -11,11 +11,6 @@
 namespace mixstress::testing {
 namespace {
 
-template <class V>
-bool same_bits(const V& a, const V& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
-}
-
 TEST(Restart, ResumedRunIsBitwiseIdentical) {
   omp_set_num_threads(2);
   const std::string path = (std::filesystem::temp_directory_path() / "mixstress_test_restart.h5").string();

@@ -2,11 +2,19 @@
 // Small scenes shared by the physics tests.
 #include <omp.h>
 
+#include <cstring>
+
 #include "host/simulation.hpp"
 
 namespace mixstress::testing {
 
 inline constexpr double kDensity = 1300;  // kg/m^3, paracetamol
+
+// Same size and the same bits (for the determinism and restart tests).
+template <class V>
+bool same_bits(const V& a, const V& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+}
 
 inline double sphere_mass(double r) { return kDensity * 4.0 / 3.0 * M_PI * r * r * r; }
 
