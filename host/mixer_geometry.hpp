@@ -95,6 +95,24 @@ inline void validate(const MixerGeometry& g) {
     throw InputError(fmt::format("retreat-curve tip angle {} deg out of range (0, 80) deg (use the flat blade for 0)", g.tip_angle_deg));
 }
 
+// Farthest point of a blade from the axis. For the retreat curve this is the
+// outer corner of the tip's end face (the blade is thickened normal to the
+// arc, so that corner stands about (t/2) sin(psi) beyond the tip radius).
+inline double blade_reach_m(const MixerGeometry& g) {
+  const double h = 0.5 * g.blade_thickness_m;
+  if (g.blade == BladeShape::flat) return std::hypot(g.tip_radius_m, h);
+  const RetreatArc arc = RetreatArc::make(g.blade_root_radius_m, g.tip_radius_m, g.tip_angle_deg * M_PI / 180);
+  double reach = 0;
+  for (int k = 0; k <= 2000; ++k) {  // the outer arc and the tip's end face
+    const double a = arc.a_tip * k / 2000;
+    const double rho_out = arc.arc_radius_m + h;
+    reach = std::max(reach, std::hypot(g.blade_root_radius_m + rho_out * std::sin(a), rho_out * std::cos(a) - arc.arc_radius_m));
+    const double rho = arc.arc_radius_m - h + 2 * h * k / 2000;
+    reach = std::max(reach, std::hypot(g.blade_root_radius_m + rho * std::sin(arc.a_tip), rho * std::cos(arc.a_tip) - arc.arc_radius_m));
+  }
+  return reach;
+}
+
 // Gaps between a moving blade and a wall that lie in [r_min, d_max] trap
 // particles and give huge false forces (spec, section 1).
 inline std::vector<std::string> clearance_warnings(const MixerGeometry& g, double r_min, double d_max) {
@@ -105,7 +123,7 @@ inline std::vector<std::string> clearance_warnings(const MixerGeometry& g, doubl
                               what, gap * 1e3, r_min * 1e3, d_max * 1e3));
   };
   check(g.blade_bottom_m, "blade-base");
-  check(g.vessel_radius_m - g.tip_radius_m, "blade tip-vessel wall");
+  check(g.vessel_radius_m - blade_reach_m(g), "blade tip-vessel wall");
   if (g.hub_radius_m > 0) check(g.blade_bottom_m, "hub-base");
   if (g.shaft_bottom_m < g.blade_top_m) check(g.shaft_bottom_m, "shaft-base");
   return w;

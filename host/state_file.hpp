@@ -4,6 +4,7 @@
 // (materials, walls, domain) is rebuilt by the caller from its own inputs; a
 // key string describing those inputs is stored and checked, so a state is
 // never loaded into a different scene.
+#include <functional>
 #include <string>
 
 #include "hdf5_file.hpp"
@@ -58,8 +59,10 @@ struct StateReader {
 
 }  // namespace detail
 
+// `extra` may add the caller's own state (e.g. a run's phase and series).
 template <class T, class Model>
-void save_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key) {
+void save_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key,
+                const std::function<void(h5::File&)>& extra = nullptr) {
   sim.stash_pair_history();
   h5::File f = h5::File::create(path);
   f.write_string("scene_key", scene_key);
@@ -68,6 +71,7 @@ void save_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   f.write_scalar<std::int32_t>("history_slots", sim.settings.history_slots);
   detail::StateWriter w{f};
   sim.visit_state(w);
+  if (extra) extra(f);
   f.commit();
 }
 
@@ -83,7 +87,8 @@ inline std::string state_key(const std::string& path) {
 // Loads into a simulation whose scene was built like the saved one (same
 // walls, materials, domain and settings) but holds no particles yet.
 template <class T, class Model>
-void load_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key) {
+void load_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key,
+                const std::function<void(const h5::File&)>& extra = nullptr) {
   const h5::File f = h5::File::open(path);
   const std::string key = f.read_string("scene_key");
   if (key != scene_key) throw InputError(path + ": saved for another scene (" + key + "), not for " + scene_key);
@@ -93,6 +98,7 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));
   detail::StateReader r{f, n};
   sim.visit_state(r);
+  if (extra) extra(f);
   sim.resume_loaded_state();
 }
 

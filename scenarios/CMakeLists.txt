@@ -2,3 +2,8 @@ find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(bench_mixer bench_mixer.cpp)
 target_link_libraries(bench_mixer PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)
+
+find_package(spdlog REQUIRED)
+find_package(tomlplusplus REQUIRED)
+add_executable(agitated_bed agitated_bed.cpp)
+target_link_libraries(agitated_bed PRIVATE mixstress_host CLI11::CLI11 spdlog::spdlog tomlplusplus::tomlplusplus mixstress_warnings)

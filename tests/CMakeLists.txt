@@ -1,10 +1,11 @@
 find_package(GTest REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 # One helper registers every test: each test binary sets its own thread
 # count (tests/test_support.hpp), and ctest runs them one at a time per core.
 function(mixstress_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE mixstress_host GTest::gtest GTest::gtest_main mixstress_warnings)
+  target_link_libraries(${name} PRIVATE mixstress_host GTest::gtest GTest::gtest_main mixstress_warnings tomlplusplus::tomlplusplus)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
 endfunction()
@@ -18,3 +19,10 @@ mixstress_test(test_determinism)
 mixstress_test(test_input_errors)
 mixstress_test(test_wall_geometry)
 mixstress_test(test_restart)
+mixstress_test(test_agitated_bed)
+
+# The binary refuses bad flags with a message naming the flag, and leaves no
+# output file behind.
+add_test(NAME agitated_bed_bad_flag
+         COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:agitated_bed> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_flag_run.h5
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_flag.cmake)

@@ -113,11 +113,13 @@ TEST(InputErrors, MixerGeometry) {
   g.tip_radius_m = 0.05;
   const auto m = message_of<InputError>([&] { validate(g); });
   EXPECT_NE(m.find("tip radius 0.05 m must be below the vessel radius 0.047 m"), std::string::npos) << m;
-  // The pinching band of the spec is flagged: a 2 mm tip gap for 3 mm spheres.
+  // The pinching band of the spec is flagged: a flat blade to r = 45 mm,
+  // 3 mm thick, leaves 47 - hypot(45, 1.5) = 1.98 mm for 3 mm spheres.
+  g.blade = BladeShape::flat;
   g.tip_radius_m = 0.045;
   const auto w = clearance_warnings(g, 0.0015, 0.003);
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].find("tip-vessel wall clearance 2 mm"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("tip-vessel wall clearance 1.98 mm"), std::string::npos) << w[0];
   EXPECT_TRUE(clearance_warnings(MixerGeometry::reference(), 0.0015, 0.003).empty());
 }
 

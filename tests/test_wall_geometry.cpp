@@ -3,6 +3,7 @@
 // cases, and the retreat-curve blade against the spec's construction.
 #include <gtest/gtest.h>
 
+#include "host/bed_fill.hpp"
 #include "host/mixer_geometry.hpp"
 #include "host/random.hpp"
 
@@ -140,6 +141,39 @@ TEST(WallGeometry, RetreatCurveBladeFollowsTheSpec) {
   EXPECT_FALSE(blade1.shape.closest(rt + 1e-5, 0).inside);
   // The root is inside the hub (no crevice) and the blade leaves it radially.
   EXPECT_TRUE(blade1.shape.closest(0.0065 * std::cos(-arc.tip_polar_angle), 0.0065 * std::sin(-arc.tip_polar_angle)).inside);
+}
+
+}  // namespace
+}  // namespace mixstress
+
+namespace mixstress {
+namespace {
+
+// The spec's retreat-curve blade, thickened normal to its arc, reaches past
+// the tip radius: for psi = 30 deg and 3 mm thickness by about 0.75 mm, which
+// narrows the 5 mm tip gap to 4.25 mm, inside [r_min, d_max] of the 4 mm bed
+// (d_max 4.84 mm) but not of the 3 mm bed (d_max 3.63 mm).
+TEST(WallGeometry, RetreatBladeReachAndTipClearance) {
+  const MixerGeometry g = MixerGeometry::reference();
+  const double reach = blade_reach_m(g);
+  EXPECT_NEAR(reach, 0.042 + 0.0015 * std::sin(30 * M_PI / 180), 2e-5);
+  Simulation<double, SpringDashpot> s(2);
+  s.set_domain({-0.05, -0.05, -0.01}, {0.05, 0.05, 0.2});
+  add_mixer(s, g, 0, 1);
+  const auto& blade1 = std::get<ArcBandPrism<double>>(s.walls[4].geometry);
+  // The extreme point found by brute force over the shape.
+  double brute = 0;
+  for (int iy = -400; iy <= 400; ++iy)
+    for (int ix = 0; ix <= 800; ++ix) {
+      const double x = 0.0375 + ix * 0.0075 / 800, y = iy * 0.005 / 400;
+      if (blade1.shape.closest(x, y).inside) brute = std::max(brute, std::hypot(x, y));
+    }
+  EXPECT_NEAR(brute, reach, 3e-5);
+  SizeDistribution four;
+  four.median_diameter_m = 0.004;
+  EXPECT_EQ(clearance_warnings(g, 0.5 * four.d_min(), four.d_max()).size(), 1u);
+  SizeDistribution three;
+  EXPECT_TRUE(clearance_warnings(g, 0.5 * three.d_min(), three.d_max()).empty());
 }
 
 }  // namespace

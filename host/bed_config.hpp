@@ -1,0 +1,143 @@
+#pragma once
+// Inputs of the agitated-bed scene: one table of parameters, each with its
+// TOML key (section.key, unit in the name), command-line flag, unit, range and
+// help, used for the scene file, the flags (which override the file), the
+// --help text, validation and the provenance record. Defaults are the
+// reference case of ../shared/spec/hare-bed.md.
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bed_fill.hpp"
+#include "errors.hpp"
+#include "hare_materials.hpp"
+#include "mixer_geometry.hpp"
+
+namespace mixstress {
+
+struct BedConfig {
+  MixerGeometry geometry = MixerGeometry::reference();
+  HareContacts contacts;
+  SizeDistribution sizes;          // median 3 mm, span 0.18, +-3 sigma
+  double bed_mass_kg = 0.25;
+  double seed = 1;                 // integer-valued (kept as double for the table)
+  double ramp_s = 0;               // impeller speed ramp from 0 to rpm
+  double dt_s = 7.5e-7;            // 0: use dt_over_tc
+  double dt_over_tc = 0;           // > 0: dt = this x shortest contact time
+  double force_dt = 0;             // 1: accept dt above the stability limit
+  double revolutions = 1;          // measured after the steady state
+  double max_spinup_revolutions = 8;
+  double steady_tolerance = 0.05;  // half-revolution mean torques agreeing within this fraction
+  double settle_ke_J = 1e-9;       // kinetic energy per particle that ends settling
+  double settle_max_s = 0.6;
+  double sample_interval_s = 1e-3; // time series
+  double snapshot_interval_rev = 0.25;
+  double checkpoint_minutes = 30;
+  double threads = 0;              // 0: all cores
+  std::string output = "agitated_bed.h5";
+  std::string settled_dir = ".";   // where settled beds are kept for reuse
+  std::string blade = "retreat";   // or "flat"
+};
+
+struct BedParam {
+  std::string section, key;  // TOML [section] key
+  std::string flag;          // command line, "" = file only
+  std::string unit, help;
+  double scale;              // stored value = given value x scale (e.g. mm -> m)
+  double lo, hi;             // allowed range of the given value
+  std::function<double&(BedConfig&)> ref;
+};
+
+inline const std::vector<BedParam>& bed_params() {
+  static const std::vector<BedParam> params = {
+      {"bed", "mass_kg", "--bed-mass-kg", "kg", "bed mass", 1, 1e-4, 100, [](BedConfig& c) -> double& { return c.bed_mass_kg; }},
+      {"bed", "median_diameter_mm", "--d-med-mm", "mm", "median particle diameter", 1e-3, 0.1, 20,
+       [](BedConfig& c) -> double& { return c.sizes.median_diameter_m; }},
+      {"bed", "span", "--span", "-", "(d90 - d10) / d50 of the size distribution", 1, 0, 0.9,
+       [](BedConfig& c) -> double& { return c.sizes.span; }},
+      {"bed", "truncation_sigma", "", "-", "normal distribution truncated at +- this many sigma", 1, 0.5, 6,
+       [](BedConfig& c) -> double& { return c.sizes.truncation_sigma; }},
+      {"bed", "seed", "--seed", "-", "random seed of the fill", 1, 0, 4e9, [](BedConfig& c) -> double& { return c.seed; }},
+      {"bed", "density_kg_m3", "", "kg/m^3", "solid density", 1, 10, 30000,
+       [](BedConfig& c) -> double& { return c.contacts.density_kg_m3; }},
+      {"impeller", "rpm", "--rpm", "rev/min", "impeller speed (anticlockwise from above)", 1, 0, 2000,
+       [](BedConfig& c) -> double& { return c.geometry.rpm; }},
+      {"impeller", "ramp_s", "--ramp-s", "s", "time to ramp the impeller from rest to full speed", 1, 0, 100,
+       [](BedConfig& c) -> double& { return c.ramp_s; }},
+      {"impeller", "tip_angle_deg", "", "deg", "retreat-curve blade angle to the radius at the tip", 1, 1, 79,
+       [](BedConfig& c) -> double& { return c.geometry.tip_angle_deg; }},
+      {"impeller", "hub_radius_mm", "", "mm", "hub radius", 1e-3, 0, 40, [](BedConfig& c) -> double& { return c.geometry.hub_radius_m; }},
+      {"impeller", "root_radius_mm", "", "mm", "blade root radius", 1e-3, 0, 40,
+       [](BedConfig& c) -> double& { return c.geometry.blade_root_radius_m; }},
+      {"impeller", "tip_radius_mm", "", "mm", "blade tip radius", 1e-3, 1, 500, [](BedConfig& c) -> double& { return c.geometry.tip_radius_m; }},
+      {"impeller", "blade_bottom_mm", "", "mm", "blade bottom (base clearance)", 1e-3, 0, 500,
+       [](BedConfig& c) -> double& { return c.geometry.blade_bottom_m; }},
+      {"impeller", "blade_top_mm", "", "mm", "blade top", 1e-3, 0.1, 500, [](BedConfig& c) -> double& { return c.geometry.blade_top_m; }},
+      {"impeller", "blade_thickness_mm", "", "mm", "blade thickness", 1e-3, 0.1, 50,
+       [](BedConfig& c) -> double& { return c.geometry.blade_thickness_m; }},
+      {"impeller", "shaft_radius_mm", "", "mm", "shaft radius", 1e-3, 0.1, 100, [](BedConfig& c) -> double& { return c.geometry.shaft_radius_m; }},
+      {"vessel", "radius_mm", "", "mm", "vessel inner radius", 1e-3, 5, 2000, [](BedConfig& c) -> double& { return c.geometry.vessel_radius_m; }},
+      {"contact", "kn_particle_N_m", "", "N/m", "particle-particle normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pp; }},
+      {"contact", "kt_particle_N_m", "", "N/m", "particle-particle tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pp; }},
+      {"contact", "kn_impeller_N_m", "", "N/m", "particle-impeller normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pi; }},
+      {"contact", "kt_impeller_N_m", "", "N/m", "particle-impeller tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pi; }},
+      {"contact", "kn_vessel_N_m", "", "N/m", "particle-vessel normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pv; }},
+      {"contact", "kt_vessel_N_m", "", "N/m", "particle-vessel tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pv; }},
+      {"contact", "restitution", "", "-", "coefficient of restitution (all pairs)", 1, 0.01, 1, [](BedConfig& c) -> double& { return c.contacts.restitution; }},
+      {"contact", "sliding_friction", "", "-", "Coulomb friction coefficient (all pairs)", 1, 0, 10,
+       [](BedConfig& c) -> double& { return c.contacts.sliding_friction; }},
+      {"contact", "rolling_friction", "", "-", "rolling friction coefficient (all pairs)", 1, 0, 10,
+       [](BedConfig& c) -> double& { return c.contacts.rolling_friction; }},
+      {"time", "dt_s", "--dt", "s", "time step (0: use dt_over_tc)", 1, 0, 1e-2, [](BedConfig& c) -> double& { return c.dt_s; }},
+      {"time", "dt_over_tc", "--dt-over-tc", "-", "time step as a fraction of the shortest contact time (used when dt = 0)", 1, 0, 1,
+       [](BedConfig& c) -> double& { return c.dt_over_tc; }},
+      {"time", "force_dt", "", "0/1", "accept a time step above the stability limit t_c/5", 1, 0, 1,
+       [](BedConfig& c) -> double& { return c.force_dt; }},
+      {"time", "revolutions", "--revolutions", "rev", "revolutions measured after the steady state", 1, 0, 1e4,
+       [](BedConfig& c) -> double& { return c.revolutions; }},
+      {"time", "max_spinup_revolutions", "", "rev", "give up waiting for the steady state after this many revolutions", 1, 0, 1e4,
+       [](BedConfig& c) -> double& { return c.max_spinup_revolutions; }},
+      {"time", "steady_tolerance", "", "-", "steady state: successive half-revolution mean torques agree within this fraction", 1, 1e-4, 1,
+       [](BedConfig& c) -> double& { return c.steady_tolerance; }},
+      {"settle", "ke_per_particle_J", "", "J", "settling ends below this kinetic energy per particle", 1, 0, 1,
+       [](BedConfig& c) -> double& { return c.settle_ke_J; }},
+      {"settle", "max_time_s", "", "s", "longest settling", 1, 0.01, 100, [](BedConfig& c) -> double& { return c.settle_max_s; }},
+      {"output", "sample_interval_s", "", "s", "time-series interval", 1, 1e-6, 10, [](BedConfig& c) -> double& { return c.sample_interval_s; }},
+      {"output", "snapshot_interval_rev", "--snapshot-interval-rev", "rev", "particle snapshot interval (0: none)", 1, 0, 1e4,
+       [](BedConfig& c) -> double& { return c.snapshot_interval_rev; }},
+      {"output", "checkpoint_minutes", "--checkpoint-minutes", "min", "wall time between checkpoints", 1, 0.01, 1e5,
+       [](BedConfig& c) -> double& { return c.checkpoint_minutes; }},
+      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 1024, [](BedConfig& c) -> double& { return c.threads; }},
+  };
+  return params;
+}
+
+// Checks a given (unscaled) value against its parameter's range.
+inline void check_range(const BedParam& p, double v, const std::string& where) {
+  if (!(v >= p.lo && v <= p.hi))
+    throw InputError(fmt::format("{}: {} = {} {} is out of range [{}, {}] {}", where, p.section + "." + p.key, v, p.unit, p.lo, p.hi,
+                                 p.unit));
+}
+
+// The settled bed depends on these inputs only (not on rpm, time step of the
+// measurement, output...): a changed value means a new settled bed.
+inline std::string settled_bed_key(BedConfig c) {
+  std::string key = "agitated-bed settled v1";
+  for (const auto& p : bed_params())
+    if (p.section == "bed" || p.section == "contact" || p.section == "vessel" || p.section == "impeller" || p.key == "dt_s" ||
+        p.key == "dt_over_tc" || p.section == "settle")
+      if (p.key != "rpm" && p.key != "ramp_s") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(c));
+  key += " blade=" + c.blade;
+  return key;
+}
+
+inline std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char ch : s) { h ^= ch; h *= 1099511628211ULL; }
+  return h;
+}
+
+}  // namespace mixstress

@@ -1,0 +1,51 @@
+#pragma once
+// Reading the agitated-bed scene file (TOML): every key must be a known
+// parameter (bed_config.hpp) or one of the string keys; numbers are checked
+// against their ranges. Errors name the file, the key and the limit.
+#include <toml++/toml.h>
+
+#include <string>
+
+#include "bed_config.hpp"
+
+namespace mixstress {
+
+inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}: {} (line {})", path, e.description(), e.source().begin.line));
+  }
+  for (const auto& [section, node] : root) {
+    const toml::table* t = node.as_table();
+    if (!t) throw InputError(fmt::format("{}: top-level key '{}' must be a [section]", path, section.str()));
+    for (const auto& [key, value] : *t) {
+      const std::string name = std::string(section.str()) + "." + std::string(key.str());
+      if (name == "impeller.blade" || name == "output.path" || name == "output.settled_dir") {
+        const auto s = value.value<std::string>();
+        if (!s) throw InputError(fmt::format("{}: {} must be a string", path, name));
+        if (name == "impeller.blade") {
+          if (*s != "retreat" && *s != "flat")
+            throw InputError(fmt::format("{}: impeller.blade = \"{}\" must be \"retreat\" or \"flat\"", path, *s));
+          cfg.blade = *s;
+        } else if (name == "output.path") {
+          cfg.output = *s;
+        } else {
+          cfg.settled_dir = *s;
+        }
+        continue;
+      }
+      const BedParam* param = nullptr;
+      for (const auto& p : bed_params())
+        if (p.section == section.str() && p.key == key.str()) param = &p;
+      if (!param) throw InputError(fmt::format("{}: unknown key {} (see --help for the keys and their units)", path, name));
+      const auto v = value.value<double>();
+      if (!v || value.is_boolean()) throw InputError(fmt::format("{}: {} must be a number in {}", path, name, param->unit));
+      check_range(*param, *v, path);
+      param->ref(cfg) = *v * param->scale;
+    }
+  }
+}
+
+}  // namespace mixstress

@@ -1,0 +1,324 @@
+#pragma once
+// The agitated-bed run: fill (or reuse a settled bed), spin up until the
+// impeller torque is in a cyclic steady state, then measure a number of
+// revolutions, sampling time series and particle snapshots. Checkpoints carry
+// the simulation and this run's own state, so a resumed run ends bitwise like
+// an uninterrupted one.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bed_config.hpp"
+#include "bed_fill.hpp"
+#include "hare_materials.hpp"
+#include "mixer_geometry.hpp"
+#include "simulation.hpp"
+#include "state_file.hpp"
+
+namespace mixstress {
+
+using BedModel = SpringDashpotFrictionRolling;
+using BedSim = Simulation<double, BedModel>;
+
+enum class BedPhase : int { spin_up = 0, measure = 1, done = 2 };
+inline const char* phase_name(BedPhase p) { return p == BedPhase::spin_up ? "spin-up" : p == BedPhase::measure ? "measure" : "done"; }
+
+struct TimeSeries {
+  std::vector<double> time_s, revolution, torque_z_Nm, power_W, kinetic_energy_J, contacts, phase;
+  template <class F>
+  void for_each(F&& f) {
+    f("time_s", time_s); f("revolution", revolution); f("impeller_torque_z_Nm", torque_z_Nm); f("impeller_power_W", power_W);
+    f("kinetic_energy_J", kinetic_energy_J); f("contacts", contacts); f("phase", phase);
+  }
+};
+
+struct Snapshot {
+  double time_s, revolution;
+  std::vector<Vec3<double>> position, velocity, angular_velocity;
+  std::vector<double> radius;
+  std::vector<std::int32_t> id;
+};
+
+// Everything of the run beyond the simulation that a checkpoint must keep.
+struct BedRunState {
+  BedPhase phase = BedPhase::spin_up;
+  double start_time_s = 0;        // simulated time when the impeller started
+  double start_angle_rad = 0;
+  double steady_revolution = -1;  // revolution at which the steady state was found
+  double measure_start_rev = 0;
+  std::vector<double> half_rev_torque;  // mean Tz of each completed half revolution
+  double torque_sum = 0, torque_steps = 0;
+  double next_sample_s = 0, next_snapshot_rev = 0;
+  TimeSeries series;
+};
+
+struct SettledBed {
+  double height_m = 0, solid_fraction = 0, settle_time_s = 0;
+  bool reused = false;
+  std::string file;
+};
+
+struct BedRunControl {
+  std::string resume_path;                 // continue from this checkpoint
+  std::string checkpoint_path;             // where checkpoints go
+  std::int64_t checkpoint_every_steps = 0; // > 0: also checkpoint on this step schedule (tests)
+  std::int64_t stop_at_step = -1;          // >= 0: checkpoint and stop at this step (tests of the restart)
+  const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and return
+  std::function<void(const BedSim&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
+};
+
+struct BedResult {
+  SettledBed settled;
+  BedRunState run;
+  std::vector<Snapshot> snapshots;
+  double wall_s = 0;
+  double dt_s = 0, dt_over_tc = 0;
+  std::string contact_time_pair;
+  std::size_t particles = 0;
+  double bed_mass_kg = 0;
+  bool interrupted = false;
+  double mean_torque_measured_Nm = 0;
+  std::int64_t particles_lost = 0;  // a particle leaving the vessel is an error, so 0 on success
+  std::vector<Vec3<double>> final_position, final_velocity;
+  std::vector<std::int32_t> final_id;
+};
+
+// Room above the settled bed for the loose lattice (about 1.5 x the bed) and
+// for particles thrown up by the blades.
+inline double bed_domain_top(const BedConfig& c) {
+  const double d = c.sizes.d_max();
+  const double R = c.geometry.vessel_radius_m;
+  const double solid = c.bed_mass_kg / c.contacts.density_kg_m3;
+  const double lattice_height = solid / (M_PI * R * R * 0.4) + 4 * d;  // lattice solid fraction ~0.4
+  return std::max(0.1, 1.3 * lattice_height);
+}
+
+inline MixerGeometry bed_geometry(const BedConfig& c) {
+  MixerGeometry g = c.geometry;
+  g.blade = c.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
+  g.shaft_top_m = bed_domain_top(c);
+  return g;
+}
+
+inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
+  set_hare_contacts(sim, c.contacts);
+  sim.settings.dt_s = c.dt_s;
+  if (c.dt_s <= 0) {
+    if (c.dt_over_tc <= 0) throw InputError("time.dt_s = 0 needs time.dt_over_tc > 0");
+    sim.settings.dt_fraction_of_contact_time = c.dt_over_tc;
+  }
+  sim.settings.force_dt = c.force_dt != 0;
+  const MixerGeometry g = bed_geometry(c);
+  const double d = c.sizes.d_max();
+  sim.set_domain({-g.vessel_radius_m - d, -g.vessel_radius_m - d, -d}, {g.vessel_radius_m + d, g.vessel_radius_m + d, g.shaft_top_m});
+  add_mixer(sim, g, kVessel, kImpeller);
+}
+
+// Bed surface: mean over columns of width 2 d_med of the highest particle top;
+// solid fraction of the bed below it (annulus between hub and vessel).
+inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) {
+  const double R = c.geometry.vessel_radius_m, w = 2 * c.sizes.median_diameter_m;
+  const int nc = static_cast<int>(std::ceil(2 * R / w));
+  std::vector<double> top(std::size_t(nc) * nc, -1);
+  double solid = 0;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    const auto x = sim.particles.position[i];
+    const double r = sim.particles.radius[i];
+    const int ix = std::clamp(int((x.x + R) / w), 0, nc - 1), iy = std::clamp(int((x.y + R) / w), 0, nc - 1);
+    top[iy * nc + ix] = std::max(top[iy * nc + ix], x.z + r);
+    solid += 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  double sum = 0;
+  int cnt = 0;
+  for (int iy = 0; iy < nc; ++iy)
+    for (int ix = 0; ix < nc; ++ix) {
+      const double cx = -R + (ix + 0.5) * w, cy = -R + (iy + 0.5) * w;
+      if (std::hypot(cx, cy) > R - w || std::hypot(cx, cy) < c.geometry.inner_radius_m() + w) continue;
+      if (top[iy * nc + ix] > 0) { sum += top[iy * nc + ix]; ++cnt; }
+    }
+  out.height_m = cnt > 0 ? sum / cnt : 0;
+  const double ri = c.geometry.inner_radius_m();
+  out.solid_fraction = out.height_m > 0 ? solid / (M_PI * (R * R - ri * ri) * out.height_m) : 0;
+}
+
+// Fills and settles, or loads the settled bed saved by an earlier run with the
+// same inputs (the file name carries a hash of them; the key inside is
+// compared in full).
+inline SettledBed settled_bed(BedSim& sim, const BedConfig& c,
+                              const std::function<void(const BedSim&, double)>& progress = nullptr) {
+  SettledBed out;
+  const std::string key = settled_bed_key(c);
+  std::filesystem::create_directories(c.settled_dir);
+  out.file = (std::filesystem::path(c.settled_dir) / fmt::format("settled-{:016x}.h5", fnv1a(key))).string();
+  if (state_key(out.file) == key) {
+    load_state(sim, out.file, key);
+    out.reused = true;
+  } else {
+    const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg, 0, std::uint64_t(c.seed));
+    place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed));
+    sim.prepare();
+    const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress);
+    out.settle_time_s = st.time_s;
+    // The settled bed starts at t = 0 for every run that reuses it.
+    save_state(sim, out.file, key);
+  }
+  measure_bed(sim, c, out);
+  return out;
+}
+
+inline std::string run_key(const BedConfig& c) {
+  std::string key = "agitated-bed run v1";
+  BedConfig copy = c;
+  for (const auto& p : bed_params())
+    if (p.key != "threads" && p.key != "checkpoint_minutes") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+  return key + " blade=" + c.blade;
+}
+
+namespace detail {
+inline void write_run_state(h5::File& f, const BedRunState& s) {
+  f.group("run");
+  f.write_scalar<std::int32_t>("run/phase", static_cast<std::int32_t>(s.phase));
+  for (auto [name, v] : {std::pair{"start_time_s", s.start_time_s}, {"start_angle_rad", s.start_angle_rad},
+                         {"steady_revolution", s.steady_revolution}, {"measure_start_rev", s.measure_start_rev},
+                         {"torque_sum", s.torque_sum}, {"torque_steps", s.torque_steps}, {"next_sample_s", s.next_sample_s},
+                         {"next_snapshot_rev", s.next_snapshot_rev}})
+    f.write_scalar<double>(std::string("run/") + name, v);
+  f.write("run/half_rev_torque", s.half_rev_torque);
+  f.group("run/series");
+  TimeSeries series = s.series;
+  series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("run/series/") + name, v); });
+}
+inline void read_run_state(const h5::File& f, BedRunState& s) {
+  s.phase = static_cast<BedPhase>(f.read_scalar<std::int32_t>("run/phase"));
+  for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s}, {"start_angle_rad", &s.start_angle_rad},
+                         {"steady_revolution", &s.steady_revolution}, {"measure_start_rev", &s.measure_start_rev},
+                         {"torque_sum", &s.torque_sum}, {"torque_steps", &s.torque_steps}, {"next_sample_s", &s.next_sample_s},
+                         {"next_snapshot_rev", &s.next_snapshot_rev}})
+    *v = f.read_scalar<double>(std::string("run/") + name);
+  s.half_rev_torque.resize(f.rows("run/half_rev_torque"));
+  f.read("run/half_rev_torque", s.half_rev_torque.data(), s.half_rev_torque.size());
+  s.series.for_each([&](const char* name, std::vector<double>& v) {
+    const std::string path = std::string("run/series/") + name;
+    v.resize(f.rows(path));
+    f.read(path, v.data(), v.size());
+  });
+}
+}  // namespace detail
+
+inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  BedResult res;
+  BedSim sim(3);
+  build_bed_scene(sim, c);
+  const std::string key = run_key(c);
+  BedRunState& st = res.run;
+  std::vector<Snapshot>& snaps = res.snapshots;
+  const double omega = c.geometry.omega_rad_s();
+  if (!ctl.resume_path.empty()) {
+    load_state(sim, ctl.resume_path, key, [&](const h5::File& f) { detail::read_run_state(f, st); });
+    res.settled.reused = true;
+  } else {
+    res.settled = settled_bed(sim, c);
+    sim.time_s = 0;
+    sim.step_count = 0;
+    st.start_time_s = sim.time_s;
+    st.start_angle_rad = sim.bodies[0].angle_rad;
+  }
+  res.particles = sim.particles.size();
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) res.bed_mass_kg += 1 / sim.particles.inv_mass[i];
+  res.dt_s = sim.dt();
+  res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
+  res.contact_time_pair = sim.contact_time_report().pair;
+  auto revolution = [&] { return (sim.bodies[0].angle_rad - st.start_angle_rad) / (2 * M_PI); };
+  auto checkpoint = [&] {
+    if (ctl.checkpoint_path.empty()) return;
+    save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) { detail::write_run_state(f, st); });
+  };
+  auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
+  std::int64_t steps_at_progress = sim.step_count;
+  while (st.phase != BedPhase::done) {
+    if ((ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step) {
+      checkpoint();
+      res.interrupted = true;
+      break;
+    }
+    const double t_run = sim.time_s - st.start_time_s;
+    sim.bodies[0].omega_rad_s = c.ramp_s > 0 ? omega * std::min(1.0, t_run / c.ramp_s) : omega;
+    sim.step();
+    const double tz = sim.body_load(0).torque.z;
+    const double rev = revolution();
+    // Half-revolution means of the torque decide the steady state.
+    st.torque_sum += tz;
+    st.torque_steps += 1;
+    if (rev >= 0.5 * double(st.half_rev_torque.size() + 1)) {
+      st.half_rev_torque.push_back(st.torque_sum / st.torque_steps);
+      st.torque_sum = st.torque_steps = 0;
+      const std::size_t k = st.half_rev_torque.size();
+      // The first half revolution is the start-up transient: compare from the
+      // second and third on.
+      const bool agree = k >= 3 && std::abs(st.half_rev_torque[k - 1] - st.half_rev_torque[k - 2]) <=
+                                       c.steady_tolerance * std::max(std::abs(st.half_rev_torque[k - 1]), std::abs(st.half_rev_torque[k - 2]));
+      if (st.phase == BedPhase::spin_up) {
+        if (agree) {
+          st.phase = BedPhase::measure;
+          st.steady_revolution = rev;
+          st.measure_start_rev = rev;
+          st.next_snapshot_rev = rev;
+        }
+      }
+    }
+    if (sim.time_s >= st.next_sample_s) {
+      st.series.time_s.push_back(sim.time_s);
+      st.series.revolution.push_back(rev);
+      st.series.torque_z_Nm.push_back(tz);
+      st.series.power_W.push_back(-tz * sim.bodies[0].omega_rad_s);
+      st.series.kinetic_energy_J.push_back(sim.kinetic_energy());
+      st.series.contacts.push_back(double(sim.pair_contacts + sim.wall_contacts()));
+      st.series.phase.push_back(double(static_cast<int>(st.phase)));
+      st.next_sample_s += c.sample_interval_s;
+    }
+    if (st.phase == BedPhase::spin_up && rev >= c.max_spinup_revolutions) {
+      st.phase = BedPhase::measure;
+      st.steady_revolution = -rev;  // negative: the steady state was not reached
+      st.measure_start_rev = rev;
+      st.next_snapshot_rev = rev;
+    }
+    if (st.phase == BedPhase::measure) {
+      if (c.snapshot_interval_rev > 0 && rev >= st.next_snapshot_rev) {
+        snaps.push_back({sim.time_s, rev, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
+                         sim.particles.radius, sim.particles.id});
+        st.next_snapshot_rev += c.snapshot_interval_rev;
+      }
+      if (rev >= st.measure_start_rev + c.revolutions) st.phase = BedPhase::done;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if ((ctl.checkpoint_every_steps > 0 && sim.step_count % ctl.checkpoint_every_steps == 0) ||
+        std::chrono::duration<double>(now - last_checkpoint).count() > 60 * c.checkpoint_minutes) {
+      checkpoint();
+      last_checkpoint = now;
+    }
+    if (ctl.progress && std::chrono::duration<double>(now - last_progress).count() >= 1.0) {
+      const double rate = double(sim.step_count - steps_at_progress) / std::chrono::duration<double>(now - last_progress).count();
+      ctl.progress(sim, st, rate);
+      last_progress = now;
+      steps_at_progress = sim.step_count;
+    }
+  }
+  // Mean torque over the measured revolutions (from the series).
+  double sum = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < st.series.time_s.size(); ++k)
+    if (st.series.phase[k] == double(static_cast<int>(BedPhase::measure))) { sum += st.series.torque_z_Nm[k]; ++n; }
+  res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.final_position = sim.particles.position;
+  res.final_velocity = sim.particles.velocity;
+  res.final_id = sim.particles.id;
+  return res;
+}
+
+}  // namespace mixstress

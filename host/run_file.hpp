@@ -1,0 +1,93 @@
+#pragma once
+// The run's HDF5 file: configuration and provenance, time series, particle
+// snapshots, and an XDMF sidecar so ParaView opens the snapshots as a time
+// series. Both files are written under a temporary name and renamed at the
+// end, so an interrupted run never leaves a truncated file.
+#include <omp.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "bed_run.hpp"
+#include "hdf5_file.hpp"
+
+#ifndef MIXSTRESS_GIT_REVISION
+#define MIXSTRESS_GIT_REVISION "unknown"
+#endif
+#ifndef MIXSTRESS_BUILD_TYPE
+#define MIXSTRESS_BUILD_TYPE "unknown"
+#endif
+
+namespace mixstress {
+
+inline constexpr const char* kVersion = "0.1.0";
+
+inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
+  h5::File f = h5::File::create(path);
+  f.group("config");
+  BedConfig c = cfg;
+  for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
+  f.write_string("config/impeller.blade", cfg.blade);
+  f.group("provenance");
+  f.write_string("provenance/version", kVersion);
+  f.write_string("provenance/git_revision", MIXSTRESS_GIT_REVISION);
+  f.write_string("provenance/build_type", MIXSTRESS_BUILD_TYPE);
+  f.write_scalar<std::int32_t>("provenance/threads", omp_get_max_threads());
+  f.write_scalar<double>("provenance/wall_time_s", r.wall_s);
+  f.group("results");
+  f.write_scalar<std::int64_t>("results/particle_count", static_cast<std::int64_t>(r.particles));
+  f.write_scalar<double>("results/bed_mass_kg", r.bed_mass_kg);
+  f.write_scalar<double>("results/settled_bed_height_m", r.settled.height_m);
+  f.write_scalar<double>("results/settled_solid_fraction", r.settled.solid_fraction);
+  f.write_scalar<double>("results/dt_s", r.dt_s);
+  f.write_scalar<double>("results/dt_over_tc", r.dt_over_tc);
+  f.write_scalar<double>("results/steady_state_revolution", r.run.steady_revolution);
+  f.write_scalar<double>("results/mean_impeller_torque_z_Nm", r.mean_torque_measured_Nm);
+  f.write_scalar<std::int64_t>("results/particles_lost", r.particles_lost);
+  f.write("results/half_revolution_mean_torque_z_Nm", r.run.half_rev_torque);
+  f.group("timeseries");
+  TimeSeries series = r.run.series;
+  series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("timeseries/") + name, v); });
+  f.group("snapshots");
+  for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
+    const Snapshot& s = r.snapshots[k];
+    const std::string g = fmt::format("snapshots/{:05d}", k);
+    f.group(g);
+    f.write_scalar<double>(g + "/time_s", s.time_s);
+    f.write_scalar<double>(g + "/revolution", s.revolution);
+    f.write(g + "/position_m", &s.position[0].x, s.position.size(), 3);
+    f.write(g + "/velocity_m_s", &s.velocity[0].x, s.velocity.size(), 3);
+    f.write(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, s.angular_velocity.size(), 3);
+    f.write(g + "/radius_m", s.radius);
+    f.write(g + "/id", s.id);
+  }
+  // XDMF sidecar next to the file (written first, renamed with it).
+  const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
+  const std::string h5name = std::filesystem::path(path).filename().string();
+  {
+    std::ofstream x(xmf + ".part");
+    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n<Grid Name=\"particles\" GridType=\"Collection\" "
+         "CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
+      const auto n = r.snapshots[k].position.size();
+      const std::string g = fmt::format("snapshots/{:05d}", k);
+      x << fmt::format("<Grid Name=\"t{}\"><Time Value=\"{}\"/>\n", k, r.snapshots[k].time_s);
+      x << fmt::format("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\"/>\n", n);
+      x << fmt::format("<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
+                       n, h5name, g);
+      for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}})
+        x << fmt::format("<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
+                         "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
+                         name, dims == 3 ? "Vector" : "Scalar", n, dims == 3 ? " 3" : "", h5name, g, name);
+      x << "</Grid>\n";
+    }
+    x << "</Grid>\n</Domain>\n</Xdmf>\n";
+  }
+  f.commit();
+  std::filesystem::rename(xmf + ".part", xmf);
+}
+
+}  // namespace mixstress

@@ -1,0 +1,122 @@
+// agitated_bed: the agitated-bed scene of ../shared/spec/hare-bed.md. Fills
+// the vessel (or reuses the settled bed of an earlier run with the same
+// inputs), spins the impeller up to a cyclic steady state, measures the
+// chosen revolutions and writes one HDF5 file (+ XDMF) per run.
+#include <omp.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <spdlog/spdlog.h>
+
+#include "host/bed_config_file.hpp"
+#include "host/bed_run.hpp"
+#include "host/run_file.hpp"
+
+using namespace mixstress;
+
+namespace {
+std::atomic<int> g_stop{0};
+extern "C" void on_signal(int) { g_stop.store(1); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"agitated_bed: DEM of the agitated bed (spheres stirred by a retreat-curve impeller).\n"
+               "Defaults are the reference case (3 mm, 250 g, 78 rpm, dt = 7.5e-7 s). A scene file (TOML, units in the\n"
+               "key names, e.g. [impeller] rpm = 78) sets any parameter; flags override the file."};
+  app.set_help_flag("-h,--help", "print this help (every flag with its unit and default) and exit");
+  BedConfig defaults;
+  std::string scene, resume, log_level = "info", output, settled_dir, blade;
+  bool force_dt = false;
+  app.add_option("--scene", scene, "scene file (TOML)");
+  app.add_option("--resume", resume, "continue from this checkpoint (same inputs)");
+  app.add_option("--output", output, "run file (HDF5; an .xmf sidecar is written beside it) [default: agitated_bed.h5]");
+  app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]");
+  app.add_option("--blade", blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
+  app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error [default: info]")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  std::vector<double> given(bed_params().size(), 0);
+  for (std::size_t k = 0; k < bed_params().size(); ++k) {
+    const BedParam& p = bed_params()[k];
+    if (p.flag.empty()) continue;
+    const double def = p.ref(defaults) / p.scale;
+    app.add_option(p.flag, given[k], fmt::format("{} [{}] (default {:g}; file key {}.{})", p.help, p.unit, def, p.section, p.key))
+        ->check(CLI::Range(p.lo, p.hi));
+  }
+  app.footer([] {
+    std::string s = "Scene-file keys ([section] key, unit, range):\n";
+    BedConfig d;
+    for (const auto& p : bed_params())
+      s += fmt::format("  [{}] {} ({}; [{:g}, {:g}]; default {:g}): {}\n", p.section, p.key, p.unit, p.lo, p.hi, p.ref(d) / p.scale, p.help);
+    return s + "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n";
+  }());
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("[%H:%M:%S] [%^%l%$] %v");
+  try {
+    BedConfig cfg;
+    if (!scene.empty()) apply_scene_file(scene, cfg);
+    for (std::size_t k = 0; k < bed_params().size(); ++k) {
+      const BedParam& p = bed_params()[k];
+      if (!p.flag.empty() && app.count(p.flag) > 0) p.ref(cfg) = given[k] * p.scale;
+    }
+    if (!output.empty()) cfg.output = output;
+    if (!settled_dir.empty()) cfg.settled_dir = settled_dir;
+    if (!blade.empty()) cfg.blade = blade;
+    if (force_dt) cfg.force_dt = 1;
+    cfg.sizes.validate();
+    if (cfg.threads > 0) omp_set_num_threads(int(cfg.threads));
+    for (const auto& w : clearance_warnings(bed_geometry(cfg), 0.5 * cfg.sizes.d_min(), cfg.sizes.d_max())) spdlog::warn("{}", w);
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    BedRunControl ctl;
+    ctl.resume_path = resume;
+    ctl.checkpoint_path = std::filesystem::path(cfg.output).replace_extension(".checkpoint.h5").string();
+    ctl.stop = &g_stop;
+    const bool tty = isatty(STDERR_FILENO);
+    const double rpm = cfg.geometry.rpm;
+    ctl.progress = [&](const BedSim& s, const BedRunState& st, double steps_per_s) {
+      const double rev = st.series.revolution.empty() ? 0 : st.series.revolution.back();
+      double eta = -1;
+      if (st.phase == BedPhase::measure && steps_per_s > 0 && rpm > 0) {
+        const double left_rev = st.measure_start_rev + cfg.revolutions - rev;
+        eta = left_rev * 60 / rpm / s.dt() / steps_per_s;
+      }
+      const std::string line = fmt::format("{}: t = {:.4f} s, revolution {:.3f}, {:.0f} steps/s{}", phase_name(st.phase), s.time_s, rev,
+                                           steps_per_s, eta >= 0 ? fmt::format(", ETA {:.0f} s", eta) : std::string(", ETA after steady state"));
+      if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
+      else spdlog::info("{}", line);
+    };
+    spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades", cfg.bed_mass_kg,
+                 cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade);
+    const BedResult r = run_agitated_bed(cfg, ctl);
+    if (tty) std::fprintf(stderr, "\n");
+    if (r.interrupted) {
+      spdlog::warn("interrupted: checkpoint written to {}; continue with --resume {}", ctl.checkpoint_path, ctl.checkpoint_path);
+      return 130;
+    }
+    write_run_file(cfg.output, cfg, r);
+    std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
+                r.contact_time_pair.c_str());
+    std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
+                r.settled.reused ? "reused" : "settled now");
+    if (r.run.steady_revolution >= 0)
+      std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
+                  100 * cfg.steady_tolerance);
+    else
+      std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n",
+                  -r.run.steady_revolution);
+    std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
+    std::printf("particles lost: %lld; wall time %.1f s; output %s (%.2f MB)\n", static_cast<long long>(r.particles_lost), r.wall_s,
+                cfg.output.c_str(), double(std::filesystem::file_size(cfg.output)) / 1e6);
+    std::remove(ctl.checkpoint_path.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+}

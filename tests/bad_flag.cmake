@@ -1,0 +1,18 @@
+# Runs agitated_bed with bad flags; each must fail, name the flag, and leave
+# no output file.
+file(REMOVE ${OUT})
+foreach(args "--rpm;-5" "--bed-mass-kg;0" "--no-such-flag;1" "--d-med-mm;abc")
+  execute_process(COMMAND ${BIN} ${args} --output ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  list(GET args 0 flag)
+  if(rc EQUAL 0)
+    message(FATAL_ERROR "${flag}: accepted")
+  endif()
+  string(FIND "${out}${err}" "${flag}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${flag}: message does not name the flag: ${out}${err}")
+  endif()
+  if(EXISTS ${OUT} OR EXISTS ${OUT}.part)
+    message(FATAL_ERROR "${flag}: left an output file")
+  endif()
+endforeach()
+message(STATUS "4 bad flags refused")

@@ -1,0 +1,152 @@
+// The agitated-bed run end to end on a small bed: the run file, the settled-
+// bed reuse and its invalidation, bitwise restart from a checkpoint, and bad
+// scene files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "host/bed_config_file.hpp"
+#include "host/bed_run.hpp"
+#include "host/run_file.hpp"
+#include "test_support.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("mixstress_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// About 2,000 spheres of 4 mm in the spec's vessel, a coarse step and a short
+// run: a few thousand steps after settling.
+BedConfig small_bed(const fs::path& dir) {
+  BedConfig c;
+  c.bed_mass_kg = 0.087;
+  c.sizes.median_diameter_m = 0.004;
+  c.dt_s = 0;
+  c.dt_over_tc = 0.1;
+  c.settle_ke_J = 1e-7;
+  c.settle_max_s = 0.3;
+  c.max_spinup_revolutions = 0.03;
+  c.revolutions = 0.02;
+  c.snapshot_interval_rev = 0.01;
+  c.sample_interval_s = 2e-4;
+  c.settled_dir = dir.string();
+  c.output = (dir / "run.h5").string();
+  return c;
+}
+
+TEST(AgitatedBed, RunFileReusedBedAndRestart) {
+  omp_set_num_threads(2);
+  const fs::path dir = scratch_dir("bed");
+  const BedConfig c = small_bed(dir);
+  BedRunControl ctl;
+  const BedResult a = run_agitated_bed(c, ctl);
+  EXPECT_FALSE(a.settled.reused);
+  EXPECT_GT(a.particles, 1800u);
+  EXPECT_LT(a.particles, 2300u);
+  // The fill stops at the first particle that reaches the bed mass.
+  EXPECT_GE(a.bed_mass_kg, c.bed_mass_kg);
+  EXPECT_LT(a.bed_mass_kg, c.bed_mass_kg + 1300 * M_PI / 6 * std::pow(c.sizes.d_max(), 3));
+  EXPECT_GT(a.settled.height_m, 0.01);
+  EXPECT_LT(a.settled.height_m, 0.03);
+  EXPECT_GT(a.settled.solid_fraction, 0.4);
+  EXPECT_LT(a.settled.solid_fraction, 0.7);
+  ASSERT_GE(a.snapshots.size(), 2u);
+
+  write_run_file(c.output, c, a);
+  ASSERT_TRUE(fs::exists(c.output));
+  EXPECT_FALSE(fs::exists(c.output + ".part"));
+  EXPECT_TRUE(fs::exists(dir / "run.xmf"));
+  {
+    const h5::File f = h5::File::open(c.output);
+    EXPECT_EQ(f.read_scalar<std::int64_t>("results/particle_count"), static_cast<std::int64_t>(a.particles));
+    EXPECT_DOUBLE_EQ(f.read_scalar<double>("results/bed_mass_kg"), a.bed_mass_kg);
+    EXPECT_DOUBLE_EQ(f.read_scalar<double>("config/impeller.rpm"), 78);
+    EXPECT_EQ(f.read_string("config/impeller.blade"), "retreat");
+    EXPECT_GT(f.rows("timeseries/impeller_torque_z_Nm"), 10u);
+    // Every particle of every snapshot is inside the vessel.
+    const std::size_t n = f.rows("snapshots/00000/position_m");
+    EXPECT_EQ(n, a.particles);
+    std::vector<double> x(3 * n), r(n);
+    f.read("snapshots/00001/position_m", x.data(), n, 3);
+    f.read("snapshots/00001/radius_m", r.data(), n);
+    double mass = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_LE(std::hypot(x[3 * i], x[3 * i + 1]), c.geometry.vessel_radius_m);
+      EXPECT_GE(x[3 * i + 2], 0.0);
+      mass += 1300 * 4.0 / 3 * M_PI * r[i] * r[i] * r[i];
+    }
+    EXPECT_NEAR(mass, a.bed_mass_kg, 1e-12);
+  }
+
+  // Same inputs, another speed: the settled bed is reused, not settled again.
+  BedConfig faster = c;
+  faster.geometry.rpm = 100;
+  const BedResult b = run_agitated_bed(faster, ctl);
+  EXPECT_TRUE(b.settled.reused);
+  EXPECT_EQ(b.settled.file, a.settled.file);
+  EXPECT_EQ(b.settled.height_m, a.settled.height_m);
+  // A changed input (the seed) settles a new bed.
+  BedConfig reseeded = c;
+  reseeded.seed = 2;
+  reseeded.revolutions = 0.005;
+  const BedResult d = run_agitated_bed(reseeded, ctl);
+  EXPECT_FALSE(d.settled.reused);
+  EXPECT_NE(d.settled.file, a.settled.file);
+
+  // Stop at a step with a checkpoint, resume from it: bitwise the same end.
+  BedRunControl stop;
+  stop.checkpoint_path = (dir / "checkpoint.h5").string();
+  stop.stop_at_step = 1500;
+  const BedResult first = run_agitated_bed(c, stop);
+  EXPECT_TRUE(first.interrupted);
+  ASSERT_TRUE(fs::exists(stop.checkpoint_path));
+  BedRunControl resume;
+  resume.resume_path = stop.checkpoint_path;
+  const BedResult second = run_agitated_bed(c, resume);
+  EXPECT_FALSE(second.interrupted);
+  EXPECT_TRUE(same_bits(second.final_id, a.final_id));
+  EXPECT_TRUE(same_bits(second.final_position, a.final_position));
+  EXPECT_TRUE(same_bits(second.final_velocity, a.final_velocity));
+  EXPECT_TRUE(same_bits(second.run.series.torque_z_Nm, a.run.series.torque_z_Nm));
+  fs::remove_all(dir);
+}
+
+std::string scene_error(const std::string& text) {
+  const fs::path dir = scratch_dir("scene");
+  const fs::path p = dir / "scene.toml";
+  std::ofstream(p) << text;
+  BedConfig c;
+  try {
+    apply_scene_file(p.string(), c);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(AgitatedBed, BadSceneFilesAreRefusedByName) {
+  EXPECT_NE(scene_error("[impeller]\nrpmm = 78\n").find("unknown key impeller.rpmm"), std::string::npos);
+  EXPECT_NE(scene_error("[impeller]\nrpm = -3\n").find("impeller.rpm = -3 rev/min is out of range [0, 2000] rev/min"),
+            std::string::npos);
+  EXPECT_NE(scene_error("[bed]\nmass_kg = \"heavy\"\n").find("bed.mass_kg must be a number in kg"), std::string::npos);
+  EXPECT_NE(scene_error("[impeller]\nblade = \"curly\"\n").find("must be \"retreat\" or \"flat\""), std::string::npos);
+  EXPECT_NE(scene_error("[bed\nmass_kg = 1\n").find("scene.toml"), std::string::npos);
+  // A good file applies, with units converted.
+  const fs::path dir = scratch_dir("scene_ok");
+  std::ofstream(dir / "ok.toml") << "[bed]\nmedian_diameter_mm = 2\n[impeller]\nrpm = 60\n";
+  BedConfig c;
+  apply_scene_file((dir / "ok.toml").string(), c);
+  EXPECT_DOUBLE_EQ(c.sizes.median_diameter_m, 0.002);
+  EXPECT_DOUBLE_EQ(c.geometry.rpm, 60);
+}
+
+}  // namespace
+}  // namespace mixstress::testing
