@@ -79,6 +79,8 @@ inline const std::vector<BedParam>& bed_params() {
       {"impeller", "blade_thickness_mm", "", "mm", "blade thickness", 1e-3, 0.1, 50,
        [](BedConfig& c) -> double& { return c.geometry.blade_thickness_m; }},
       {"impeller", "shaft_radius_mm", "", "mm", "shaft radius", 1e-3, 0.1, 100, [](BedConfig& c) -> double& { return c.geometry.shaft_radius_m; }},
+      {"impeller", "shaft_bottom_mm", "", "mm", "shaft bottom height (the reference shaft starts on the hub)", 1e-3, 0, 500,
+       [](BedConfig& c) -> double& { return c.geometry.shaft_bottom_m; }},
       {"vessel", "radius_mm", "", "mm", "vessel inner radius", 1e-3, 5, 2000, [](BedConfig& c) -> double& { return c.geometry.vessel_radius_m; }},
       {"contact", "kn_particle_N_m", "", "N/m", "particle-particle normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pp; }},
       {"contact", "kt_particle_N_m", "", "N/m", "particle-particle tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pp; }},

@@ -41,6 +41,7 @@ struct Snapshot {
   std::vector<Vec3<double>> position, velocity, angular_velocity;
   std::vector<double> radius;
   std::vector<std::int32_t> id;
+  std::vector<Mat3<double>> contact_stress;  // N m, sum_c f (x) l per particle
 };
 
 // Everything of the run beyond the simulation that a checkpoint must keep.
@@ -69,6 +70,7 @@ struct BedRunControl {
   std::int64_t stop_at_step = -1;          // >= 0: checkpoint and stop at this step (tests of the restart)
   const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and return
   std::function<void(const BedSim&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
+  std::function<void(const BedSim&, double ke_per_particle_J)> settle_progress;
 };
 
 struct BedResult {
@@ -222,7 +224,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     load_state(sim, ctl.resume_path, key, [&](const h5::File& f) { detail::read_run_state(f, st); });
     res.settled.reused = true;
   } else {
-    res.settled = settled_bed(sim, c);
+    res.settled = settled_bed(sim, c, ctl.settle_progress);
     sim.time_s = 0;
     sim.step_count = 0;
     st.start_time_s = sim.time_s;
@@ -248,6 +250,9 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     }
     const double t_run = sim.time_s - st.start_time_s;
     sim.bodies[0].omega_rad_s = c.ramp_s > 0 ? omega * std::min(1.0, t_run / c.ramp_s) : omega;
+    // Contact stresses are summed only on the steps that end in a snapshot.
+    const double rev_after = revolution() + sim.bodies[0].omega_rad_s * sim.dt() / (2 * M_PI);
+    sim.record_stress = st.phase == BedPhase::measure && c.snapshot_interval_rev > 0 && rev_after >= st.next_snapshot_rev;
     sim.step();
     const double tz = sim.body_load(0).torque.z;
     const double rev = revolution();
@@ -289,8 +294,9 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     }
     if (st.phase == BedPhase::measure) {
       if (c.snapshot_interval_rev > 0 && rev >= st.next_snapshot_rev) {
+        std::vector<Mat3<double>> stress = sim.record_stress ? sim.contact_stress : std::vector<Mat3<double>>(sim.particles.size(), Mat3<double>{});
         snaps.push_back({sim.time_s, rev, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
-                         sim.particles.radius, sim.particles.id});
+                         sim.particles.radius, sim.particles.id, std::move(stress)});
         st.next_snapshot_rev += c.snapshot_interval_rev;
       }
       if (rev >= st.measure_start_rev + c.revolutions) st.phase = BedPhase::done;

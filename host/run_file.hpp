@@ -61,6 +61,7 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
     f.write(g + "/velocity_m_s", &s.velocity[0].x, s.velocity.size(), 3);
     f.write(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, s.angular_velocity.size(), 3);
     f.write(g + "/radius_m", s.radius);
+    f.write(g + "/contact_stress_Nm", &s.contact_stress[0].m[0], s.contact_stress.size(), 9);
     f.write(g + "/id", s.id);
   }
   // XDMF sidecar next to the file (written first, renamed with it).
@@ -78,10 +79,11 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
       x << fmt::format("<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
                        "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
                        n, h5name, g);
-      for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}})
+      for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}, {"contact_stress_Nm", 9}})
         x << fmt::format("<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
                          "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
-                         name, dims == 3 ? "Vector" : "Scalar", n, dims == 3 ? " 3" : "", h5name, g, name);
+                         name, dims == 3 ? "Vector" : dims == 9 ? "Tensor" : "Scalar", n, dims == 1 ? "" : fmt::format(" {}", dims),
+                         h5name, g, name);
       x << "</Grid>\n";
     }
     x << "</Grid>\n</Domain>\n</Xdmf>\n";

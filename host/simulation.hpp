@@ -182,6 +182,11 @@ class Simulation {
     prepared_ = true;
   }
 
+  // Per-particle contact stress sum_c f (x) l (N m) of the last step, filled
+  // only when record_stress was set before the step (sampling steps).
+  std::vector<Mat3<T>> contact_stress;
+  bool record_stress = false;
+
   void step() {
     if (!prepared_) prepare();
     const T dt = T(dt_);
@@ -413,11 +418,16 @@ class Simulation {
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
-    const WallPass<T> pass{&wall_groups_, static_cast<int>(walls.size()), motion, wall_history_.data(), wall_touching_.data(),
-                           wall_near_.data()};
+    WallPass<T> pass{&wall_groups_, static_cast<int>(walls.size()), motion, wall_history_.data(), wall_touching_.data(),
+                     wall_near_.data()};
+    if (record_stress) {
+      contact_stress.assign(particles.size(), Mat3<T>{});
+      pass.stress = contact_stress.data();
+    }
     finish_forces<Model, Kick>(particles, nlist_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
                                wall_block_loads_, load);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
+    if (record_stress) add_pair_contact_stress(particles, nlist_, pair_buffers_, contact_stress.data());
   }
 
   template <class G>

@@ -24,6 +24,7 @@ struct NeighborList {
   // its slot in the per-pair buffers. lower[lower_offset[i] ..) holds those
   // pair indices e where i is the partner.
   std::vector<std::int32_t> upper_offset, upper;
+  std::vector<std::int32_t> owner;  // per entry: the particle whose row holds it
   std::vector<std::int32_t> lower_offset, lower;
   // Fixed-width scratch rows for the build; the width grows only when a
   // particle has more candidates than fit.
@@ -99,11 +100,15 @@ struct NeighborList {
       lower_offset[i + 1] = lower_offset[i] + count_lower[i];
     }
     upper.resize(upper_offset[n]);
+    owner.resize(upper_offset[n]);
     lower.resize(lower_offset[n]);
     const int W = width;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i)
-      for (int k = 0; k < count_upper[i]; ++k) upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
+      for (int k = 0; k < count_upper[i]; ++k) {
+        upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
+        owner[upper_offset[i] + k] = static_cast<std::int32_t>(i);
+      }
     // Reverse index: where does i stand in each lower partner's upper row?
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i) {

@@ -117,4 +117,32 @@ MIXSTRESS_INLINE void gather_shares(const LowerView& nl, const PairView<T>& buf,
   }
 }
 
+// Adds the particle-particle part of each particle's contact stress sum
+// sum_c f_c (x) l_c (f: force on the particle, l: centre to contact point), from
+// the forces of the last evaluation. Diagnostic: run on sampling steps only.
+template <class T>
+void add_pair_contact_stress(ParticleStore<T>& store, const NeighborList& nl, PairBuffers<T>& buffers, Mat3<T>* stress) {
+  const std::int64_t n = static_cast<std::int64_t>(store.size());
+  const ParticleView<T> p = view(store);
+  const PairView<T> buf = view(buffers);
+#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Mat3<T> s = stress[i];
+    for (std::int32_t e = nl.upper_offset[i]; e < nl.upper_offset[i + 1]; ++e) {
+      if (!buf.touching[e]) continue;
+      const std::int32_t j = nl.upper[e];
+      const ContactGeometry<T> g = sphere_sphere_geometry(p.position[i], p.radius[i], p.position[j], p.radius[j]);
+      add_outer(s, -buf.force_j[e], g.branch_i);
+    }
+    for (std::int32_t k = nl.lower_offset[i]; k < nl.lower_offset[i + 1]; ++k) {
+      const std::int32_t e = nl.lower[k];
+      if (!buf.touching[e]) continue;
+      const std::int32_t o = nl.owner[e];
+      const ContactGeometry<T> g = sphere_sphere_geometry(p.position[o], p.radius[o], p.position[i], p.radius[i]);
+      add_outer(s, buf.force_j[e], g.branch_j);
+    }
+    stress[i] = s;
+  }
+}
+
 }  // namespace mixstress

@@ -36,6 +36,18 @@ template <class U, class T> inline Vec3<U> cast(Vec3<T> a) {
   return {static_cast<U>(a.x), static_cast<U>(a.y), static_cast<U>(a.z)};
 }
 
+// 3x3 tensor, row-major: m[3 a + b].
+template <class T>
+struct Mat3 {
+  T m[9];
+};
+template <class T> inline Mat3<T>& add_outer(Mat3<T>& t, Vec3<T> a, Vec3<T> b) {  // t += a (x) b
+  const T av[3] = {a.x, a.y, a.z}, bv[3] = {b.x, b.y, b.z};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) t.m[3 * i + j] += av[i] * bv[j];
+  return t;
+}
+
 // Rotation about the z axis by the angle whose cosine and sine are given.
 template <class T> inline Vec3<T> rotate_z(Vec3<T> a, T c, T s) {
   return {c * a.x - s * a.y, s * a.x + c * a.y, a.z};

@@ -57,7 +57,7 @@ inline constexpr int kMaxWallPieces = 32;  // bits of the per-particle contact m
 template <class Model, class T, class Geometry>
 MIXSTRESS_INLINE void wall_contact(const ParticleView<T>& p, std::int64_t i, const PlacedWall<T, Geometry>& w,
                          const RigidMotionZ<T>& motion, const PairTable<T>& table, Vec3<T>& xi_hist, std::uint32_t& touching,
-                         T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>& load) {
+                         T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>& load, Mat3<T>* stress) {
   const std::uint32_t bit = std::uint32_t(1) << w.piece;
   const Vec3<T> x = p.position[i];
   const T r = p.radius[i];
@@ -89,6 +89,7 @@ MIXSTRESS_INLINE void wall_contact(const ParticleView<T>& p, std::int64_t i, con
   touching |= bit;
   fi += res.force_i;
   ti += res.torque_i;
+  if (stress) add_outer(*stress, res.force_i, g.branch_i);
   load.force -= res.force_i;
   load.torque += res.torque_j;
   load.contacts += 1;
@@ -103,6 +104,7 @@ struct WallPass {
   Vec3<T>* history;                // n x pieces, m
   std::uint32_t* touching;         // n, bit k: touched piece k last step
   const std::uint32_t* near;       // n, bit k: piece k within reach since the last build
+  Mat3<T>* stress = nullptr;       // n, if set: add f (x) l of every wall contact (sampling steps)
 };
 
 // Adds all wall contacts of particle i to fi, ti and to the block's loads
@@ -120,7 +122,7 @@ MIXSTRESS_INLINE void walls_on_particle(const ParticleView<T>& p, std::int64_t i
         for (const auto& piece : group)
           if (near & (std::uint32_t(1) << piece.piece))
             wall_contact<Model>(p, i, piece, w.motion[piece.piece], table, hrow[piece.piece], mask, dt, fi, ti,
-                                block_load[piece.piece]);
+                                block_load[piece.piece], w.stress ? w.stress + i : nullptr);
       }(), ...);
     }, *w.groups);
   }

@@ -91,6 +91,12 @@ int main(int argc, char** argv) {
       if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
       else spdlog::info("{}", line);
     };
+    ctl.settle_progress = [&](const BedSim& s, double ke) {
+      const std::string line = fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s,
+                                           ke, cfg.settle_ke_J);
+      if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
+      else spdlog::info("{}", line);
+    };
     spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades", cfg.bed_mass_kg,
                  cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade);
     const BedResult r = run_agitated_bed(cfg, ctl);

@@ -84,6 +84,15 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
       mass += 1300 * 4.0 / 3 * M_PI * r[i] * r[i] * r[i];
     }
     EXPECT_NEAR(mass, a.bed_mass_kg, 1e-12);
+    // Contact stresses were recorded: the bed's total compressive sigma_zz is
+    // of the order of its weight times its height.
+    std::vector<double> sigma(9 * n);
+    f.read("snapshots/00001/contact_stress_Nm", sigma.data(), n, 9);
+    double szz = 0;
+    for (std::size_t i = 0; i < n; ++i) szz += sigma[9 * i + 8];
+    const double weight_moment = a.bed_mass_kg * 9.81 * a.settled.height_m;
+    EXPECT_LT(szz, -0.1 * weight_moment);
+    EXPECT_GT(szz, -10 * weight_moment);
   }
 
   // Same inputs, another speed: the settled bed is reused, not settled again.

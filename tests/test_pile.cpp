@@ -49,6 +49,26 @@ TEST(StaticPile, BaseForceEqualsWeight) {
               -fz, s.walls[1].load.force.z, s.kinetic_energy());
   // The load on the base points down (the particles push on it).
   EXPECT_NEAR(-fz, weight, 0.01 * weight);
+
+  // Contact stress sums (Love-Weber, per particle sum_c f (x) l): summed over a
+  // static assembly, internal contacts cancel except for their lever arms, and
+  // sum_i sum_c f_z l_z = sum_base f_z z_c - sum_i m_i g z_i, with z_c ~ 0 on
+  // the base: the total is -(sum_i m_i g z_i), the weight's moment.
+  s.record_stress = true;
+  s.step();
+  s.record_stress = false;
+  double szz = 0, moment = 0, antisym = 0, scale = 0;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const auto& t = s.contact_stress[i].m;
+    szz += t[8];
+    antisym += std::abs(t[1] - t[3]) + std::abs(t[2] - t[6]) + std::abs(t[5] - t[7]);
+    scale += std::abs(t[0]) + std::abs(t[4]) + std::abs(t[8]);
+    moment += 9.81 / s.particles.inv_mass[i] * s.particles.position[i].z;
+  }
+  std::printf("sum of sigma_zz %.6g N m, -sum m g z %.6g N m, antisymmetric/diagonal %.2g\n", szz, -moment, antisym / scale);
+  EXPECT_NEAR(szz, -moment, 0.01 * moment);
+  // (The antisymmetric part is not zero: rolling resistance torques balance
+  // part of sum l x f; printed for the record.)
 }
 
 }  // namespace
