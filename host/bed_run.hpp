@@ -54,6 +54,7 @@ struct BedRunState {
   std::vector<double> half_rev_torque;  // mean Tz of each completed half revolution
   double torque_sum = 0, torque_steps = 0;
   double next_sample_s = 0, next_snapshot_rev = 0;
+  double settled_height_m = 0, settled_solid_fraction = 0;  // of the bed this run started from
   TimeSeries series;
 };
 
@@ -89,14 +90,16 @@ struct BedResult {
   std::vector<std::int32_t> final_id;
 };
 
-// Room above the settled bed for the loose lattice (about 1.5 x the bed) and
-// for particles thrown up by the blades.
+// Room for the loose lattice the fill starts from (spacing 1.1 d_max, see
+// place_on_lattice), with a margin for particles thrown up by the blades.
 inline double bed_domain_top(const BedConfig& c) {
-  const double d = c.sizes.d_max();
-  const double R = c.geometry.vessel_radius_m;
-  const double solid = c.bed_mass_kg / c.contacts.density_kg_m3;
-  const double lattice_height = solid / (M_PI * R * R * 0.4) + 4 * d;  // lattice solid fraction ~0.4
-  return std::max(0.1, 1.3 * lattice_height);
+  const double d = c.sizes.d_max(), s = 1.1 * d;
+  const double R = c.geometry.vessel_radius_m - 0.5 * s, ri = c.geometry.inner_radius_m() + 0.5 * s;
+  const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
+  const double mean_mass = c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig);  // E[d^3]
+  const double count = c.bed_mass_kg / mean_mass + 1;
+  const double per_layer = 0.8 * M_PI * (R * R - ri * ri) / (s * s);  // some lattice points fall on the impeller
+  return std::max(0.1, 1.3 * s * (count / per_layer + 2));
 }
 
 inline MixerGeometry bed_geometry(const BedConfig& c) {
@@ -120,31 +123,38 @@ inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
   add_mixer(sim, g, kVessel, kImpeller);
 }
 
-// Bed surface: mean over columns of width 2 d_med of the highest particle top;
-// solid fraction of the bed below it (annulus between hub and vessel).
+// Bed height: the solid fraction is measured in horizontal slices one median
+// diameter thick (particle volume by centre, annulus between impeller core and
+// vessel); the bulk value is the mean over the slices from 2 d to half of the
+// highest centre; the height is where the slice value falls to half the bulk,
+// interpolated. The solid fraction is the solid volume over the annulus
+// volume up to that height.
 inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) {
-  const double R = c.geometry.vessel_radius_m, w = 2 * c.sizes.median_diameter_m;
-  const int nc = static_cast<int>(std::ceil(2 * R / w));
-  std::vector<double> top(std::size_t(nc) * nc, -1);
-  double solid = 0;
+  const double R = c.geometry.vessel_radius_m, ri = c.geometry.inner_radius_m(), dz = c.sizes.median_diameter_m;
+  const double area = M_PI * (R * R - ri * ri);
+  double zmax = 0, solid = 0;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) zmax = std::max(zmax, sim.particles.position[i].z);
+  const int slices = static_cast<int>(zmax / dz) + 2;
+  std::vector<double> vol(slices, 0);
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
-    const auto x = sim.particles.position[i];
-    const double r = sim.particles.radius[i];
-    const int ix = std::clamp(int((x.x + R) / w), 0, nc - 1), iy = std::clamp(int((x.y + R) / w), 0, nc - 1);
-    top[iy * nc + ix] = std::max(top[iy * nc + ix], x.z + r);
-    solid += 4.0 / 3.0 * M_PI * r * r * r;
+    const double r = sim.particles.radius[i], v = 4.0 / 3.0 * M_PI * r * r * r;
+    vol[std::min(slices - 1, static_cast<int>(sim.particles.position[i].z / dz))] += v;
+    solid += v;
   }
-  double sum = 0;
-  int cnt = 0;
-  for (int iy = 0; iy < nc; ++iy)
-    for (int ix = 0; ix < nc; ++ix) {
-      const double cx = -R + (ix + 0.5) * w, cy = -R + (iy + 0.5) * w;
-      if (std::hypot(cx, cy) > R - w || std::hypot(cx, cy) < c.geometry.inner_radius_m() + w) continue;
-      if (top[iy * nc + ix] > 0) { sum += top[iy * nc + ix]; ++cnt; }
+  double bulk = 0;
+  int nb = 0;
+  for (int k = 2; (k + 1) * dz <= 0.5 * zmax; ++k) { bulk += vol[k] / (area * dz); ++nb; }
+  bulk = nb > 0 ? bulk / nb : solid / (area * zmax);
+  out.height_m = zmax;
+  for (int k = 2; k < slices; ++k) {
+    const double phi = vol[k] / (area * dz), prev = vol[k - 1] / (area * dz);
+    if (phi < 0.5 * bulk) {
+      const double f = prev > phi ? (prev - 0.5 * bulk) / (prev - phi) : 0;
+      out.height_m = (k - 0.5 + f) * dz;  // between the slice centres
+      break;
     }
-  out.height_m = cnt > 0 ? sum / cnt : 0;
-  const double ri = c.geometry.inner_radius_m();
-  out.solid_fraction = out.height_m > 0 ? solid / (M_PI * (R * R - ri * ri) * out.height_m) : 0;
+  }
+  out.solid_fraction = solid / (area * out.height_m);
 }
 
 // Fills and settles, or loads the settled bed saved by an earlier run with the
@@ -187,7 +197,7 @@ inline void write_run_state(h5::File& f, const BedRunState& s) {
   for (auto [name, v] : {std::pair{"start_time_s", s.start_time_s}, {"start_angle_rad", s.start_angle_rad},
                          {"steady_revolution", s.steady_revolution}, {"measure_start_rev", s.measure_start_rev},
                          {"torque_sum", s.torque_sum}, {"torque_steps", s.torque_steps}, {"next_sample_s", s.next_sample_s},
-                         {"next_snapshot_rev", s.next_snapshot_rev}})
+                         {"next_snapshot_rev", s.next_snapshot_rev}, {"settled_height_m", s.settled_height_m}, {"settled_solid_fraction", s.settled_solid_fraction}})
     f.write_scalar<double>(std::string("run/") + name, v);
   f.write("run/half_rev_torque", s.half_rev_torque);
   f.group("run/series");
@@ -199,7 +209,7 @@ inline void read_run_state(const h5::File& f, BedRunState& s) {
   for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s}, {"start_angle_rad", &s.start_angle_rad},
                          {"steady_revolution", &s.steady_revolution}, {"measure_start_rev", &s.measure_start_rev},
                          {"torque_sum", &s.torque_sum}, {"torque_steps", &s.torque_steps}, {"next_sample_s", &s.next_sample_s},
-                         {"next_snapshot_rev", &s.next_snapshot_rev}})
+                         {"next_snapshot_rev", &s.next_snapshot_rev}, {"settled_height_m", &s.settled_height_m}, {"settled_solid_fraction", &s.settled_solid_fraction}})
     *v = f.read_scalar<double>(std::string("run/") + name);
   s.half_rev_torque.resize(f.rows("run/half_rev_torque"));
   f.read("run/half_rev_torque", s.half_rev_torque.data(), s.half_rev_torque.size());
@@ -223,12 +233,16 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   if (!ctl.resume_path.empty()) {
     load_state(sim, ctl.resume_path, key, [&](const h5::File& f) { detail::read_run_state(f, st); });
     res.settled.reused = true;
+    res.settled.height_m = st.settled_height_m;
+    res.settled.solid_fraction = st.settled_solid_fraction;
   } else {
     res.settled = settled_bed(sim, c, ctl.settle_progress);
     sim.time_s = 0;
     sim.step_count = 0;
     st.start_time_s = sim.time_s;
     st.start_angle_rad = sim.bodies[0].angle_rad;
+    st.settled_height_m = res.settled.height_m;
+    st.settled_solid_fraction = res.settled.solid_fraction;
   }
   res.particles = sim.particles.size();
   for (std::size_t i = 0; i < sim.particles.size(); ++i) res.bed_mass_kg += 1 / sim.particles.inv_mass[i];

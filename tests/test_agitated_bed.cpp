@@ -125,6 +125,7 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_TRUE(same_bits(second.final_position, a.final_position));
   EXPECT_TRUE(same_bits(second.final_velocity, a.final_velocity));
   EXPECT_TRUE(same_bits(second.run.series.torque_z_Nm, a.run.series.torque_z_Nm));
+  EXPECT_EQ(second.settled.height_m, a.settled.height_m);
   fs::remove_all(dir);
 }
 
