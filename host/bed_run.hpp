@@ -28,11 +28,15 @@ enum class BedPhase : int { spin_up = 0, measure = 1, done = 2 };
 inline const char* phase_name(BedPhase p) { return p == BedPhase::spin_up ? "spin-up" : p == BedPhase::measure ? "measure" : "done"; }
 
 struct TimeSeries {
-  std::vector<double> time_s, revolution, torque_z_Nm, power_W, kinetic_energy_J, contacts, phase;
+  std::vector<double> time_s, revolution, torque_z_Nm, power_W, kinetic_energy_J, contacts, particles_lost, phase;
   template <class F>
   void for_each(F&& f) {
     f("time_s", time_s); f("revolution", revolution); f("impeller_torque_z_Nm", torque_z_Nm); f("impeller_power_W", power_W);
-    f("kinetic_energy_J", kinetic_energy_J); f("contacts", contacts); f("phase", phase);
+    f("kinetic_energy_J", kinetic_energy_J); f("contacts", contacts);
+    // Always 0: a particle leaving the vessel stops the run with an error
+    // naming it (Simulation::step); kept so the series says so explicitly.
+    f("particles_lost", particles_lost);
+    f("phase", phase);
   }
 };
 
@@ -297,6 +301,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       st.series.power_W.push_back(-tz * sim.bodies[0].omega_rad_s);
       st.series.kinetic_energy_J.push_back(sim.kinetic_energy());
       st.series.contacts.push_back(double(sim.pair_contacts + sim.wall_contacts()));
+      st.series.particles_lost.push_back(0);
       st.series.phase.push_back(double(static_cast<int>(st.phase)));
       st.next_sample_s += c.sample_interval_s;
     }
