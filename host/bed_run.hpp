@@ -208,6 +208,44 @@ inline void write_run_state(h5::File& f, const BedRunState& s) {
   TimeSeries series = s.series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("run/series/") + name, v); });
 }
+// Snapshots under `prefix` (the run file's /snapshots, or a checkpoint's).
+inline void write_snapshots(h5::File& f, const std::string& prefix, const std::vector<Snapshot>& snaps) {
+  f.group(prefix);
+  for (std::size_t k = 0; k < snaps.size(); ++k) {
+    const Snapshot& s = snaps[k];
+    const std::string g = fmt::format("{}/{:05d}", prefix, k);
+    f.group(g);
+    f.write_scalar<double>(g + "/time_s", s.time_s);
+    f.write_scalar<double>(g + "/revolution", s.revolution);
+    f.write(g + "/position_m", &s.position[0].x, s.position.size(), 3);
+    f.write(g + "/velocity_m_s", &s.velocity[0].x, s.velocity.size(), 3);
+    f.write(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, s.angular_velocity.size(), 3);
+    f.write(g + "/radius_m", s.radius);
+    f.write(g + "/id", s.id);
+    f.write(g + "/contact_stress_Nm", &s.contact_stress[0].m[0], s.contact_stress.size(), 9);
+  }
+}
+inline void read_snapshots(const h5::File& f, const std::string& prefix, std::vector<Snapshot>& snaps) {
+  snaps.clear();
+  for (std::size_t k = 0;; ++k) {
+    const std::string g = fmt::format("{}/{:05d}", prefix, k);
+    if (!f.has(prefix) || !f.has(g)) break;
+    Snapshot s;
+    s.time_s = f.read_scalar<double>(g + "/time_s");
+    s.revolution = f.read_scalar<double>(g + "/revolution");
+    const std::size_t n = f.rows(g + "/radius_m");
+    s.position.resize(n); s.velocity.resize(n); s.angular_velocity.resize(n); s.radius.resize(n); s.id.resize(n);
+    s.contact_stress.resize(n);
+    f.read(g + "/position_m", &s.position[0].x, n, 3);
+    f.read(g + "/velocity_m_s", &s.velocity[0].x, n, 3);
+    f.read(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, n, 3);
+    f.read(g + "/radius_m", s.radius.data(), n);
+    f.read(g + "/id", s.id.data(), n);
+    f.read(g + "/contact_stress_Nm", &s.contact_stress[0].m[0], n, 9);
+    snaps.push_back(std::move(s));
+  }
+}
+
 inline void read_run_state(const h5::File& f, BedRunState& s) {
   s.phase = static_cast<BedPhase>(f.read_scalar<std::int32_t>("run/phase"));
   for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s}, {"start_angle_rad", &s.start_angle_rad},
@@ -235,7 +273,10 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   std::vector<Snapshot>& snaps = res.snapshots;
   const double omega = c.geometry.omega_rad_s();
   if (!ctl.resume_path.empty()) {
-    load_state(sim, ctl.resume_path, key, [&](const h5::File& f) { detail::read_run_state(f, st); });
+    load_state(sim, ctl.resume_path, key, [&](const h5::File& f) {
+      detail::read_run_state(f, st);
+      detail::read_snapshots(f, "run/snapshots", snaps);
+    });
     res.settled.reused = true;
     res.settled.height_m = st.settled_height_m;
     res.settled.solid_fraction = st.settled_solid_fraction;
@@ -256,7 +297,10 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   auto revolution = [&] { return (sim.bodies[0].angle_rad - st.start_angle_rad) / (2 * M_PI); };
   auto checkpoint = [&] {
     if (ctl.checkpoint_path.empty()) return;
-    save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) { detail::write_run_state(f, st); });
+    save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) {
+      detail::write_run_state(f, st);
+      detail::write_snapshots(f, "run/snapshots", snaps);
+    });
   };
   auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
   std::int64_t steps_at_progress = sim.step_count;
@@ -270,7 +314,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     sim.bodies[0].omega_rad_s = c.ramp_s > 0 ? omega * std::min(1.0, t_run / c.ramp_s) : omega;
     // Contact stresses are summed only on the steps that end in a snapshot.
     const double rev_after = revolution() + sim.bodies[0].omega_rad_s * sim.dt() / (2 * M_PI);
-    sim.record_stress = st.phase == BedPhase::measure && c.snapshot_interval_rev > 0 && rev_after >= st.next_snapshot_rev;
+    const bool snapshot_now = st.phase == BedPhase::measure && c.snapshot_interval_rev > 0 && rev_after >= st.next_snapshot_rev;
+    sim.record_stress = snapshot_now;
     sim.step();
     const double tz = sim.body_load(0).torque.z;
     const double rev = revolution();
@@ -312,10 +357,9 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       st.next_snapshot_rev = rev;
     }
     if (st.phase == BedPhase::measure) {
-      if (c.snapshot_interval_rev > 0 && rev >= st.next_snapshot_rev) {
-        std::vector<Mat3<double>> stress = sim.record_stress ? sim.contact_stress : std::vector<Mat3<double>>(sim.particles.size(), Mat3<double>{});
+      if (snapshot_now) {
         snaps.push_back({sim.time_s, rev, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
-                         sim.particles.radius, sim.particles.id, std::move(stress)});
+                         sim.particles.radius, sim.particles.id, sim.contact_stress});
         st.next_snapshot_rev += c.snapshot_interval_rev;
       }
       if (rev >= st.measure_start_rev + c.revolutions) st.phase = BedPhase::done;

@@ -50,20 +50,7 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.group("timeseries");
   TimeSeries series = r.run.series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("timeseries/") + name, v); });
-  f.group("snapshots");
-  for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
-    const Snapshot& s = r.snapshots[k];
-    const std::string g = fmt::format("snapshots/{:05d}", k);
-    f.group(g);
-    f.write_scalar<double>(g + "/time_s", s.time_s);
-    f.write_scalar<double>(g + "/revolution", s.revolution);
-    f.write(g + "/position_m", &s.position[0].x, s.position.size(), 3);
-    f.write(g + "/velocity_m_s", &s.velocity[0].x, s.velocity.size(), 3);
-    f.write(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, s.angular_velocity.size(), 3);
-    f.write(g + "/radius_m", s.radius);
-    f.write(g + "/contact_stress_Nm", &s.contact_stress[0].m[0], s.contact_stress.size(), 9);
-    f.write(g + "/id", s.id);
-  }
+  detail::write_snapshots(f, "snapshots", r.snapshots);
   // XDMF sidecar next to the file (written first, renamed with it).
   const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
   const std::string h5name = std::filesystem::path(path).filename().string();

@@ -111,11 +111,14 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_NE(d.settled.file, a.settled.file);
 
   // Stop at a step with a checkpoint, resume from it: bitwise the same end.
+  std::printf("uninterrupted run: %lld steps, %zu snapshots\n", static_cast<long long>(a.run.series.time_s.size()), a.snapshots.size());
   BedRunControl stop;
   stop.checkpoint_path = (dir / "checkpoint.h5").string();
-  stop.stop_at_step = 1500;
+  stop.stop_at_step = 16000;  // in the measured part, after the first snapshot
   const BedResult first = run_agitated_bed(c, stop);
   EXPECT_TRUE(first.interrupted);
+  EXPECT_GE(first.snapshots.size(), 1u);
+  EXPECT_LT(first.snapshots.size(), a.snapshots.size());
   ASSERT_TRUE(fs::exists(stop.checkpoint_path));
   BedRunControl resume;
   resume.resume_path = stop.checkpoint_path;
@@ -126,6 +129,13 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_TRUE(same_bits(second.final_velocity, a.final_velocity));
   EXPECT_TRUE(same_bits(second.run.series.torque_z_Nm, a.run.series.torque_z_Nm));
   EXPECT_EQ(second.settled.height_m, a.settled.height_m);
+  // Snapshots taken before the checkpoint come back with it.
+  ASSERT_EQ(second.snapshots.size(), a.snapshots.size());
+  for (std::size_t k = 0; k < a.snapshots.size(); ++k) {
+    EXPECT_TRUE(same_bits(second.snapshots[k].position, a.snapshots[k].position));
+    EXPECT_EQ(std::memcmp(second.snapshots[k].contact_stress.data(), a.snapshots[k].contact_stress.data(),
+                          a.snapshots[k].contact_stress.size() * sizeof(Mat3<double>)), 0);
+  }
   fs::remove_all(dir);
 }
 
