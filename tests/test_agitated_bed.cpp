@@ -111,7 +111,7 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_NE(d.settled.file, a.settled.file);
 
   // Stop at a step with a checkpoint, resume from it: bitwise the same end.
-  std::printf("uninterrupted run: %lld steps, %zu snapshots\n", static_cast<long long>(a.run.series.time_s.size()), a.snapshots.size());
+  std::printf("uninterrupted run: %lld samples, %zu snapshots\n", static_cast<long long>(a.run.series.time_s.size()), a.snapshots.size());
   BedRunControl stop;
   stop.checkpoint_path = (dir / "checkpoint.h5").string();
   stop.stop_at_step = 16000;  // in the measured part, after the first snapshot
