@@ -55,6 +55,16 @@ inline std::vector<double> draw_diameters(const SizeDistribution& dist, double d
   return d;
 }
 
+// Lattice spacing of place_on_lattice, and the domain height it needs for
+// `count` spheres (with a margin for particles thrown up by the blades).
+inline double lattice_spacing(double d_max) { return 1.1 * d_max; }
+inline double lattice_domain_top(const MixerGeometry& g, double d_max, double count) {
+  const double s = lattice_spacing(d_max);
+  const double R = g.vessel_radius_m - 0.5 * s, ri = g.inner_radius_m() + 0.5 * s;
+  const double per_layer = 0.8 * M_PI * (R * R - ri * ri) / (s * s);  // some lattice points fall on the impeller
+  return std::max(0.1, 1.3 * s * (count / per_layer + 2));
+}
+
 // Places spheres of the given diameters on a lattice of spacing 1.1 d_max in
 // the annulus between the impeller and the vessel wall, layer after layer from
 // the base up, each with a random offset that keeps the lattice gaps open.
@@ -64,7 +74,7 @@ void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const s
                       double density_kg_m3, int material, std::uint64_t seed) {
   if (diameters.empty()) return;
   const double d_max = *std::max_element(diameters.begin(), diameters.end());
-  const double s = 1.1 * d_max;
+  const double s = lattice_spacing(d_max);
   const double jitter = 0.45 * (s - d_max);
   SplitMix64 rng(seed ^ 0x5bd1e995ULL);
   std::size_t next = 0;

@@ -94,16 +94,11 @@ struct BedResult {
   std::vector<std::int32_t> final_id;
 };
 
-// Room for the loose lattice the fill starts from (spacing 1.1 d_max, see
-// place_on_lattice), with a margin for particles thrown up by the blades.
+// Room for the loose lattice the fill starts from.
 inline double bed_domain_top(const BedConfig& c) {
-  const double d = c.sizes.d_max(), s = 1.1 * d;
-  const double R = c.geometry.vessel_radius_m - 0.5 * s, ri = c.geometry.inner_radius_m() + 0.5 * s;
   const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
   const double mean_mass = c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig);  // E[d^3]
-  const double count = c.bed_mass_kg / mean_mass + 1;
-  const double per_layer = 0.8 * M_PI * (R * R - ri * ri) / (s * s);  // some lattice points fall on the impeller
-  return std::max(0.1, 1.3 * s * (count / per_layer + 2));
+  return lattice_domain_top(c.geometry, c.sizes.d_max(), c.bed_mass_kg / mean_mass + 1);
 }
 
 inline MixerGeometry bed_geometry(const BedConfig& c) {

@@ -309,7 +309,6 @@ class Simulation {
   const NeighborList& neighbor_list() const { return nlist_; }
   const ContactHistory<T>& history() const { return history_; }
   const ContactTimeReport& contact_time_report() const { return contact_time_; }
-  const CellGrid<T>& grid() const { return grid_; }
 
   RigidMotionZ<T> motion_of(const WallPiece<T>& w) const {
     RigidMotionZ<T> m;

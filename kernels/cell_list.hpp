@@ -18,7 +18,6 @@ template <class T>
 struct CellGrid {
   Vec3<T> lo{0, 0, 0};  // m, lower corner of the domain
   Vec3<T> hi{0, 0, 0};  // m, upper corner
-  T cell_size = 0;      // m, >= largest interaction range (2 r_max + skin)
   int nx = 1, ny = 1, nz = 1;
 
   static CellGrid make(Vec3<T> lo, Vec3<T> hi, T min_cell_size) {
@@ -26,9 +25,7 @@ struct CellGrid {
     g.lo = lo; g.hi = hi;
     auto count = [&](T extent) { return std::max(1, static_cast<int>(std::floor(extent / min_cell_size))); };
     g.nx = count(hi.x - lo.x); g.ny = count(hi.y - lo.y); g.nz = count(hi.z - lo.z);
-    // Cells may be larger than asked in each direction; keep them cubic-ish by
-    // storing the per-axis inverse sizes.
-    g.cell_size = min_cell_size;
+    // Each axis gets the most cells that are still at least min_cell_size wide.
     return g;
   }
   std::int64_t cell_count() const { return std::int64_t(nx) * ny * nz; }

@@ -34,7 +34,6 @@ struct NeighborList {
   std::int64_t builds = 0;
 
   std::int64_t pair_count() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
-  int upper_count(std::size_t i) const { return upper_offset[i + 1] - upper_offset[i]; }
 
   // Candidates: centre distance < r_i + r_j + skin. `position` etc. must be in
   // the order of `cells` (freshly sorted).

@@ -58,8 +58,7 @@ int run(const Options& o, const MixerGeometry& g) {
   if (o.skin_mm > 0) sim.settings.skin_m = o.skin_mm * 1e-3;
   const double d = o.diameter_mm * 1e-3;
   // Tall enough for the loose lattice (about 1.45 x the settled height).
-  const double layer = 1.1 * d, per_layer = M_PI * (g.vessel_radius_m * g.vessel_radius_m) / (layer * layer) * 0.85;
-  const double top = std::max(0.15, 1.3 * layer * (double(o.particles) / per_layer + 2));
+  const double top = lattice_domain_top(g, d, double(o.particles));
   sim.set_domain({-g.vessel_radius_m - d, -g.vessel_radius_m - d, -d}, {g.vessel_radius_m + d, g.vessel_radius_m + d, top});
   MixerGeometry geom = g;
   geom.shaft_top_m = top;
@@ -67,7 +66,7 @@ int run(const Options& o, const MixerGeometry& g) {
   for (const auto& w : clearance_warnings(geom, 0.5 * d, d)) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // Everything that determines the stirred state.
   const std::string key = fmt::format(
-      "bench_mixer v2 {} n={} d={} rpm={} dt={} seed={} settle_max={} stir={} skin={} blade={} hub={} root={} tip={} z={}..{} "
+      "bench_mixer v3 {} n={} d={} rpm={} dt={} seed={} settle_max={} stir={} skin={} blade={} hub={} root={} tip={} z={}..{} "
       "t={} psi={} shaft={} from {}",
       sizeof(T) == 8 ? "double" : "float", o.particles, d, geom.rpm, o.dt_s, o.seed, o.settle_max_s, o.stir_time_s, o.skin_mm,
       int(geom.blade), geom.hub_radius_m, geom.blade_root_radius_m, geom.tip_radius_m, geom.blade_bottom_m, geom.blade_top_m,
