@@ -42,6 +42,7 @@ struct TimeSeries {
 
 struct Snapshot {
   double time_s, revolution;
+  double impeller_angle_rad;  // lab-frame angle of blade 1's tip (body +x axis)
   std::vector<Vec3<double>> position, velocity, angular_velocity;
   std::vector<double> radius;
   std::vector<std::int32_t> id;
@@ -212,6 +213,7 @@ inline void write_snapshots(h5::File& f, const std::string& prefix, const std::v
     f.group(g);
     f.write_scalar<double>(g + "/time_s", s.time_s);
     f.write_scalar<double>(g + "/revolution", s.revolution);
+    f.write_scalar<double>(g + "/impeller_angle_rad", s.impeller_angle_rad);
     f.write(g + "/position_m", &s.position[0].x, s.position.size(), 3);
     f.write(g + "/velocity_m_s", &s.velocity[0].x, s.velocity.size(), 3);
     f.write(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, s.angular_velocity.size(), 3);
@@ -228,6 +230,7 @@ inline void read_snapshots(const h5::File& f, const std::string& prefix, std::ve
     Snapshot s;
     s.time_s = f.read_scalar<double>(g + "/time_s");
     s.revolution = f.read_scalar<double>(g + "/revolution");
+    s.impeller_angle_rad = f.read_scalar<double>(g + "/impeller_angle_rad");
     const std::size_t n = f.rows(g + "/radius_m");
     s.position.resize(n); s.velocity.resize(n); s.angular_velocity.resize(n); s.radius.resize(n); s.id.resize(n);
     s.contact_stress.resize(n);
@@ -353,7 +356,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     }
     if (st.phase == BedPhase::measure) {
       if (snapshot_now) {
-        snaps.push_back({sim.time_s, rev, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
+        snaps.push_back({sim.time_s, rev, sim.bodies[0].angle_rad, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
                          sim.particles.radius, sim.particles.id, sim.contact_stress});
         st.next_snapshot_rev += c.snapshot_interval_rev;
       }
