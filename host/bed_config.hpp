@@ -14,6 +14,7 @@
 #include "bed_fill.hpp"
 #include "errors.hpp"
 #include "hare_materials.hpp"
+#include "measurement.hpp"
 #include "mixer_geometry.hpp"
 
 namespace mixstress {
@@ -37,6 +38,7 @@ struct BedConfig {
   double snapshot_interval_rev = 0.25;
   double checkpoint_minutes = 30;
   double threads = 0;              // 0: all cores
+  MeasurementConfig measurement;   // cells, sampling, attrition law
   std::string output = "agitated_bed.h5";
   std::string settled_dir = ".";   // where settled beds are kept for reuse
   std::string blade = "retreat";   // or "flat"
@@ -112,6 +114,24 @@ inline const std::vector<BedParam>& bed_params() {
        [](BedConfig& c) -> double& { return c.snapshot_interval_rev; }},
       {"output", "checkpoint_minutes", "--checkpoint-minutes", "min", "wall time between checkpoints", 1, 0.01, 1e5,
        [](BedConfig& c) -> double& { return c.checkpoint_minutes; }},
+      {"measurement", "centre_deg", "--sector-centre-deg", "deg", "lab-frame angle of the measurement sectors' centre line", 1, -360, 360,
+       [](BedConfig& c) -> double& { return c.measurement.centre_deg; }},
+      {"measurement", "height_mm", "--cell-height-mm", "mm", "height of the cell grids (0: the settled bed height)", 1e-3, 0, 5000,
+       [](BedConfig& c) -> double& { return c.measurement.height_m; }},
+      {"measurement", "interval_deg", "--interval-deg", "deg", "measurement interval of impeller rotation (must divide 360)", 1, 0.1, 180,
+       [](BedConfig& c) -> double& { return c.measurement.interval_deg; }},
+      {"measurement", "sample_steps", "--sample-steps", "steps", "a sampling instant every this many time steps", 1, 1, 1e7,
+       [](BedConfig& c) -> double& { return c.measurement.sample_steps; }},
+      {"measurement", "report_cell", "--report-cell", "-", "cell (1-based) whose tau_D against impeller angle is printed", 1, 1, 400,
+       [](BedConfig& c) -> double& { return c.measurement.report_cell; }},
+      {"attrition", "tau_ref_MPa", "--tau-ref-mpa", "MPa", "reference shear stress of the shear-cell law", 1e6, 1e-9, 1e6,
+       [](BedConfig& c) -> double& { return c.measurement.law.tau_ref_Pa; }},
+      {"attrition", "K_N", "--attrition-kn", "%", "K_N of the shear-cell law (W in percent by mass)", 1, 0, 1e6,
+       [](BedConfig& c) -> double& { return c.measurement.law.K_N; }},
+      {"attrition", "phi", "--attrition-phi", "-", "strain exponent phi of the shear-cell law", 1, 0, 10,
+       [](BedConfig& c) -> double& { return c.measurement.law.phi; }},
+      {"attrition", "beta", "--attrition-beta", "-", "exponent beta of the shear-cell law", 1, 0, 10,
+       [](BedConfig& c) -> double& { return c.measurement.law.beta; }},
       {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 1024, [](BedConfig& c) -> double& { return c.threads; }},
   };
   return params;

@@ -36,6 +36,18 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
         }
         continue;
       }
+      if (name == "measurement.sectors_deg" || name == "measurement.divisions") {
+        const toml::array* a = value.as_array();
+        if (!a) throw InputError(fmt::format("{}: {} must be an array of numbers, e.g. [10, 25, 40]", path, name));
+        std::vector<double>& list = name == "measurement.sectors_deg" ? cfg.measurement.sectors_deg : cfg.measurement.divisions;
+        list.clear();
+        for (const auto& item : *a) {
+          const auto v = item.value<double>();
+          if (!v || item.is_boolean()) throw InputError(fmt::format("{}: {} must hold numbers only", path, name));
+          list.push_back(*v);
+        }
+        continue;
+      }
       const BedParam* param = nullptr;
       for (const auto& p : bed_params())
         if (p.section == section.str() && p.key == key.str()) param = &p;

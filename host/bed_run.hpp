@@ -15,6 +15,7 @@
 #include "bed_config.hpp"
 #include "bed_fill.hpp"
 #include "hare_materials.hpp"
+#include "measurement.hpp"
 #include "mixer_geometry.hpp"
 #include "simulation.hpp"
 #include "state_file.hpp"
@@ -93,6 +94,20 @@ struct BedResult {
   std::int64_t particles_lost = 0;  // a particle leaving the vessel is an error, so 0 on success
   std::vector<Vec3<double>> final_position, final_velocity;
   std::vector<std::int32_t> final_id;
+  MeasurementRecorder measurement;       // sums of every measurement system
+  std::vector<SystemResult> systems;     // their reports
+  // Wall time of the measured steps, with and without a sampling instant
+  // (stress recording + cell sums), to report what the measurement costs.
+  double plain_step_s = 0, sampled_step_s = 0;
+  std::int64_t plain_steps = 0, sampled_steps = 0;
+  // Cost of measuring as a fraction of the mean step: the extra time of a
+  // sampled step spread over the steps between samples.
+  double measurement_cost_fraction() const {
+    if (plain_steps == 0 || sampled_steps == 0) return 0;
+    const double plain = plain_step_s / plain_steps, sampled = sampled_step_s / sampled_steps;
+    const double every = double(plain_steps + sampled_steps) / double(sampled_steps);
+    return (sampled - plain) / (every * plain);
+  }
 };
 
 // Room for the loose lattice the fill starts from.
@@ -187,6 +202,8 @@ inline std::string run_key(const BedConfig& c) {
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (p.key != "threads" && p.key != "checkpoint_minutes") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+  for (double v : c.measurement.sectors_deg) key += fmt::format(" sector={}", v);
+  for (double v : c.measurement.divisions) key += fmt::format(" divisions={}", v);
   return key + " blade=" + c.blade;
 }
 
@@ -268,12 +285,15 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   build_bed_scene(sim, c);
   const std::string key = run_key(c);
   BedRunState& st = res.run;
+  std::vector<double> measurement_state;
   std::vector<Snapshot>& snaps = res.snapshots;
   const double omega = c.geometry.omega_rad_s();
   if (!ctl.resume_path.empty()) {
     load_state(sim, ctl.resume_path, key, [&](const h5::File& f) {
       detail::read_run_state(f, st);
       detail::read_snapshots(f, "run/snapshots", snaps);
+      measurement_state.resize(f.rows("run/measurement_state"));
+      f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
     });
     res.settled.reused = true;
     res.settled.height_m = st.settled_height_m;
@@ -287,6 +307,11 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     st.settled_height_m = res.settled.height_m;
     st.settled_solid_fraction = res.settled.solid_fraction;
   }
+  const double cell_height_m = c.measurement.height_m > 0 ? c.measurement.height_m : st.settled_height_m;
+  res.measurement = MeasurementRecorder(measurement_systems(c.measurement, c.geometry.vessel_radius_m, cell_height_m), c.measurement.interval_deg);
+  if (!measurement_state.empty()) res.measurement.restore(measurement_state);
+  MeasurementRecorder& rec = res.measurement;
+  const auto sample_steps = static_cast<std::int64_t>(c.measurement.sample_steps);
   res.particles = sim.particles.size();
   for (std::size_t i = 0; i < sim.particles.size(); ++i) res.bed_mass_kg += 1 / sim.particles.inv_mass[i];
   res.dt_s = sim.dt();
@@ -298,7 +323,14 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) {
       detail::write_run_state(f, st);
       detail::write_snapshots(f, "run/snapshots", snaps);
+      f.write("run/measurement_state", rec.state());
     });
+  };
+  auto begin_measuring = [&](double rev) {
+    st.phase = BedPhase::measure;
+    st.measure_start_rev = rev;
+    st.next_snapshot_rev = rev;
+    rec.start(sim.bodies[0].angle_rad);
   };
   auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
   std::int64_t steps_at_progress = sim.step_count;
@@ -313,8 +345,19 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     // Contact stresses are summed only on the steps that end in a snapshot.
     const double rev_after = revolution() + sim.bodies[0].omega_rad_s * sim.dt() / (2 * M_PI);
     const bool snapshot_now = st.phase == BedPhase::measure && c.snapshot_interval_rev > 0 && rev_after >= st.next_snapshot_rev;
-    sim.record_stress = snapshot_now;
+    const bool measuring = st.phase == BedPhase::measure;
+    const bool sample_now = measuring && sim.step_count % sample_steps == 0;
+    sim.record_stress = snapshot_now || sample_now;
+    const auto step0 = std::chrono::steady_clock::now();
     sim.step();
+    if (sample_now)
+      rec.sample(sim.bodies[0].angle_rad, std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
+                 sim.particles.inv_mass.data(), sim.contact_stress.data());
+    if (measuring) {
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count();
+      (sample_now ? res.sampled_step_s : res.plain_step_s) += secs;
+      ++(sample_now ? res.sampled_steps : res.plain_steps);
+    }
     const double tz = sim.body_load(0).torque.z;
     const double rev = revolution();
     // Half-revolution means of the torque decide the steady state.
@@ -330,10 +373,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
                                        c.steady_tolerance * std::max(std::abs(st.half_rev_torque[k - 1]), std::abs(st.half_rev_torque[k - 2]));
       if (st.phase == BedPhase::spin_up) {
         if (agree) {
-          st.phase = BedPhase::measure;
           st.steady_revolution = rev;
-          st.measure_start_rev = rev;
-          st.next_snapshot_rev = rev;
+          begin_measuring(rev);
         }
       }
     }
@@ -349,10 +390,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       st.next_sample_s += c.sample_interval_s;
     }
     if (st.phase == BedPhase::spin_up && rev >= c.max_spinup_revolutions) {
-      st.phase = BedPhase::measure;
       st.steady_revolution = -rev;  // negative: the steady state was not reached
-      st.measure_start_rev = rev;
-      st.next_snapshot_rev = rev;
+      begin_measuring(rev);
     }
     if (st.phase == BedPhase::measure) {
       if (snapshot_now) {
@@ -381,6 +420,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   for (std::size_t k = 0; k < st.series.time_s.size(); ++k)
     if (st.series.phase[k] == double(static_cast<int>(BedPhase::measure))) { sum += st.series.torque_z_Nm[k]; ++n; }
   res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
+  for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.final_position = sim.particles.position;
   res.final_velocity = sim.particles.velocity;

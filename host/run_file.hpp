@@ -24,16 +24,51 @@ namespace mixstress {
 
 inline constexpr const char* kVersion = "0.1.0";
 
+// /measurement/NN per system (layout in docs/measurement.md).
+inline void write_measurement(h5::File& f, const std::vector<SystemResult>& systems, const AttritionLaw& law) {
+  f.group("measurement");
+  f.write_scalar<std::int32_t>("measurement/count", static_cast<std::int32_t>(systems.size()));
+  f.write_scalar<double>("measurement/attrition_exponent_phi_beta", law.phi * law.beta);
+  for (std::size_t k = 0; k < systems.size(); ++k) {
+    const SystemResult& r = systems[k];
+    const std::string g = fmt::format("measurement/{:02d}", k);
+    f.group(g);
+    const MeasurementSystem& s = r.system;
+    for (auto [name, v] : {std::pair{"sector_deg", s.sector_deg}, {"centre_deg", s.centre_deg}, {"height_m", s.height_m},
+                           {"radius_m", s.radius_m}, {"interval_deg", 360.0 / r.intervals}, {"W_I1_percent", r.W_one_revolution_percent},
+                           {"Np_ave", r.particles_per_cell_mean}, {"cell_volume_m3", s.cell_volume_m3()}})
+      f.write_scalar<double>(g + "/" + name, v);
+    f.write_scalar<std::int32_t>(g + "/divisions", s.divisions);
+    f.write_scalar<std::int32_t>(g + "/empty_cell_intervals", r.empty_cell_intervals);
+    f.write(g + "/r_edges_m", s.r_edges());
+    f.write(g + "/z_edges_m", s.z_edges());
+    f.write(g + "/cell_tau_D_Pa", r.cell_tau_D_Pa);
+    f.write(g + "/cell_sqrt_J2_Pa", r.cell_sqrt_J2_Pa);
+    f.write(g + "/cell_strain_per_rev", r.cell_strain_per_rev);
+    f.write(g + "/cell_particles_mean", r.cell_particles_mean);
+    f.write(g + "/theta_imp_deg", r.theta_imp_deg);
+    const std::size_t rows = r.intervals, cols = std::size_t(s.divisions) * s.divisions;
+    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa}, {"sqrt_J2_Pa", &r.sqrt_J2_Pa}, {"v_theta_m_s", &r.v_theta_m_s},
+                           {"strain_rate_1_s", &r.strain_rate_1_s}, {"strain", &r.strain}, {"mass_fraction", &r.mass_fraction},
+                           {"particles", &r.particles}})
+      f.write(g + "/" + name, v->data(), rows, cols);
+    f.write(g + "/empty", r.empty.data(), rows, cols);
+  }
+}
+
 inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
   h5::File f = h5::File::create(path);
   f.group("config");
   BedConfig c = cfg;
   for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
   f.write_string("config/impeller.blade", cfg.blade);
+  f.write("config/measurement.sectors_deg", cfg.measurement.sectors_deg);
+  f.write("config/measurement.divisions", cfg.measurement.divisions);
   f.group("provenance");
   f.write_string("provenance/version", kVersion);
   f.write_string("provenance/git_revision", MIXSTRESS_GIT_REVISION);
   f.write_string("provenance/build_type", MIXSTRESS_BUILD_TYPE);
+  f.write_string("provenance/run_key", run_key(cfg));
   f.write_scalar<std::int32_t>("provenance/threads", omp_get_max_threads());
   f.write_scalar<double>("provenance/wall_time_s", r.wall_s);
   f.group("results");
@@ -47,6 +82,10 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.write_scalar<double>("results/mean_impeller_torque_z_Nm", r.mean_torque_measured_Nm);
   f.write_scalar<std::int64_t>("results/particles_lost", r.particles_lost);
   f.write("results/half_revolution_mean_torque_z_Nm", r.run.half_rev_torque);
+  f.write_scalar<double>("results/measurement_cost_fraction_of_step", r.measurement_cost_fraction());
+  f.write_scalar<double>("results/measurement_reduction_s_per_sample",
+                         r.measurement.sample_count() > 0 ? r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
+  write_measurement(f, r.systems, cfg.measurement.law);
   f.group("timeseries");
   TimeSeries series = r.run.series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("timeseries/") + name, v); });

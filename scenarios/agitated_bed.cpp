@@ -7,19 +7,86 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <spdlog/spdlog.h>
 
 #include "host/bed_config_file.hpp"
 #include "host/bed_run.hpp"
+#include "host/measurement_report.hpp"
 #include "host/run_file.hpp"
+#include "host/sweep.hpp"
 
 using namespace mixstress;
 
 namespace {
 std::atomic<int> g_stop{0};
 extern "C" void on_signal(int) { g_stop.store(1); }
+
+std::string checkpoint_path_of(const BedConfig& cfg) {
+  return std::filesystem::path(cfg.output).replace_extension(".checkpoint.h5").string();
+}
+
+struct CaseOutcome {
+  int exit_code = 0;
+};
+
+// One run: progress on stderr, the run file, the report on stdout.
+CaseOutcome run_case(const BedConfig& cfg, const std::string& resume) {
+  BedRunControl ctl;
+  ctl.resume_path = resume;
+  ctl.checkpoint_path = checkpoint_path_of(cfg);
+  ctl.stop = &g_stop;
+  const bool tty = isatty(STDERR_FILENO);
+  const double rpm = cfg.geometry.rpm;
+  ctl.progress = [&](const BedSim& s, const BedRunState& st, double steps_per_s) {
+    const double rev = st.series.revolution.empty() ? 0 : st.series.revolution.back();
+    double eta = -1;
+    if (st.phase == BedPhase::measure && steps_per_s > 0 && rpm > 0) {
+      const double left_rev = st.measure_start_rev + cfg.revolutions - rev;
+      eta = left_rev * 60 / rpm / s.dt() / steps_per_s;
+    }
+    const std::string line = fmt::format("{}: t = {:.4f} s, revolution {:.3f}, {:.0f} steps/s{}", phase_name(st.phase), s.time_s, rev,
+                                         steps_per_s, eta >= 0 ? fmt::format(", ETA {:.0f} s", eta) : std::string(", ETA after steady state"));
+    if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
+    else spdlog::info("{}", line);
+  };
+  ctl.settle_progress = [&](const BedSim& s, double ke) {
+    const std::string line = fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke,
+                                         cfg.settle_ke_J);
+    if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
+    else spdlog::info("{}", line);
+  };
+  spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades", cfg.bed_mass_kg,
+               cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade);
+  const BedResult r = run_agitated_bed(cfg, ctl);
+  if (tty) std::fprintf(stderr, "\n");
+  if (r.interrupted) {
+    spdlog::warn("interrupted: checkpoint written to {}; continue with --resume {}", ctl.checkpoint_path, ctl.checkpoint_path);
+    return {130};
+  }
+  write_run_file(cfg.output, cfg, r);
+  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
+              r.contact_time_pair.c_str());
+  std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
+              r.settled.reused ? "reused" : "settled now");
+  if (r.run.steady_revolution >= 0)
+    std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
+                100 * cfg.steady_tolerance);
+  else
+    std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n", -r.run.steady_revolution);
+  std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
+  std::printf("%s", measurement_tables(r.systems, cfg.measurement.law, int(cfg.measurement.report_cell)).c_str());
+  std::printf("measurement cost: %.2f %% of a step (a sampling instant every %g steps, %lld instants, cell sums %.0f us each)\n",
+              100 * r.measurement_cost_fraction(), cfg.measurement.sample_steps, static_cast<long long>(r.measurement.sample_count()),
+              r.measurement.sample_count() > 0 ? 1e6 * r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
+  std::printf("particles lost: %lld; wall time %.1f s; output %s (%.2f MB)\n", static_cast<long long>(r.particles_lost), r.wall_s,
+              cfg.output.c_str(), double(std::filesystem::file_size(cfg.output)) / 1e6);
+  std::fflush(stdout);
+  std::remove(ctl.checkpoint_path.c_str());
+  return {0};
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,6 +105,16 @@ int main(int argc, char** argv) {
   app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  std::vector<double> sectors, divisions, sweep_d_med_mm;
+  app.add_option("--sweep-d-med-mm", sweep_d_med_mm,
+                 "sweep: one run per median diameter [mm] (e.g. 2,3,4), files <output stem>_d<d>mm.h5 and <stem>_sweep.csv; "
+                 "finished cases are read back, interrupted ones resume")
+      ->delimiter(',')
+      ->check(CLI::Range(0.1, 20.0));
+  app.add_option("--sectors-deg", sectors, "measurement sector angles [deg] (default 10,25,40; file key measurement.sectors_deg)")
+      ->delimiter(',');
+  app.add_option("--divisions", divisions, "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
+      ->delimiter(',');
   std::vector<double> given(bed_params().size(), 0);
   for (std::size_t k = 0; k < bed_params().size(); ++k) {
     const BedParam& p = bed_params()[k];
@@ -51,7 +128,9 @@ int main(int argc, char** argv) {
     BedConfig d;
     for (const auto& p : bed_params())
       s += fmt::format("  [{}] {} ({}; [{:g}, {:g}]; default {:g}): {}\n", p.section, p.key, p.unit, p.lo, p.hi, p.ref(d) / p.scale, p.help);
-    return s + "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n";
+    return s + "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
+               "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
+               "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
   }());
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
@@ -67,59 +146,49 @@ int main(int argc, char** argv) {
     if (!settled_dir.empty()) cfg.settled_dir = settled_dir;
     if (!blade.empty()) cfg.blade = blade;
     if (force_dt) cfg.force_dt = 1;
+    if (!sectors.empty()) cfg.measurement.sectors_deg = sectors;
+    if (!divisions.empty()) cfg.measurement.divisions = divisions;
+    validate(cfg.measurement);
     cfg.sizes.validate();
     if (cfg.threads > 0) omp_set_num_threads(int(cfg.threads));
     for (const auto& w : clearance_warnings(bed_geometry(cfg), 0.5 * cfg.sizes.d_min(), cfg.sizes.d_max())) spdlog::warn("{}", w);
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    BedRunControl ctl;
-    ctl.resume_path = resume;
-    ctl.checkpoint_path = std::filesystem::path(cfg.output).replace_extension(".checkpoint.h5").string();
-    ctl.stop = &g_stop;
-    const bool tty = isatty(STDERR_FILENO);
-    const double rpm = cfg.geometry.rpm;
-    ctl.progress = [&](const BedSim& s, const BedRunState& st, double steps_per_s) {
-      const double rev = st.series.revolution.empty() ? 0 : st.series.revolution.back();
-      double eta = -1;
-      if (st.phase == BedPhase::measure && steps_per_s > 0 && rpm > 0) {
-        const double left_rev = st.measure_start_rev + cfg.revolutions - rev;
-        eta = left_rev * 60 / rpm / s.dt() / steps_per_s;
+    if (sweep_d_med_mm.empty()) return run_case(cfg, resume).exit_code;
+    // The sweep: one run per median diameter (everything else as given), each
+    // into its own file; a case whose file exists with the same inputs is read
+    // back, one with a checkpoint continues from it.
+    const auto wall0 = std::chrono::steady_clock::now();
+    std::vector<SweepCase> cases;
+    for (double d_mm : sweep_d_med_mm) {
+      BedConfig one = cfg;
+      one.sizes.median_diameter_m = d_mm * 1e-3;
+      one.sizes.validate();
+      const std::filesystem::path out(cfg.output);
+      one.output = (out.parent_path() / fmt::format("{}_d{:g}mm.h5", out.stem().string(), d_mm)).string();
+      SweepCase sc{d_mm, one.output, {}, 0, 0};
+      if (read_sweep_case(one.output, run_key(one), sc)) {
+        spdlog::info("sweep: d_med {:g} mm already done ({}), read back", d_mm, one.output);
+      } else {
+        spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
+        for (const auto& w : clearance_warnings(bed_geometry(one), 0.5 * one.sizes.d_min(), one.sizes.d_max())) spdlog::warn("{}", w);
+        const std::string ckpt = checkpoint_path_of(one);
+        const CaseOutcome o = run_case(one, state_key(ckpt) == run_key(one) ? ckpt : std::string());
+        if (o.exit_code != 0) return o.exit_code;
+        if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
       }
-      const std::string line = fmt::format("{}: t = {:.4f} s, revolution {:.3f}, {:.0f} steps/s{}", phase_name(st.phase), s.time_s, rev,
-                                           steps_per_s, eta >= 0 ? fmt::format(", ETA {:.0f} s", eta) : std::string(", ETA after steady state"));
-      if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
-      else spdlog::info("{}", line);
-    };
-    ctl.settle_progress = [&](const BedSim& s, double ke) {
-      const std::string line = fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s,
-                                           ke, cfg.settle_ke_J);
-      if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
-      else spdlog::info("{}", line);
-    };
-    spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades", cfg.bed_mass_kg,
-                 cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade);
-    const BedResult r = run_agitated_bed(cfg, ctl);
-    if (tty) std::fprintf(stderr, "\n");
-    if (r.interrupted) {
-      spdlog::warn("interrupted: checkpoint written to {}; continue with --resume {}", ctl.checkpoint_path, ctl.checkpoint_path);
-      return 130;
+      cases.push_back(sc);
     }
-    write_run_file(cfg.output, cfg, r);
-    std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
-                r.contact_time_pair.c_str());
-    std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
-                r.settled.reused ? "reused" : "settled now");
-    if (r.run.steady_revolution >= 0)
-      std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
-                  100 * cfg.steady_tolerance);
-    else
-      std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n",
-                  -r.run.steady_revolution);
-    std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
-    std::printf("particles lost: %lld; wall time %.1f s; output %s (%.2f MB)\n", static_cast<long long>(r.particles_lost), r.wall_s,
-                cfg.output.c_str(), double(std::filesystem::file_size(cfg.output)) / 1e6);
-    std::remove(ctl.checkpoint_path.c_str());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const std::filesystem::path out(cfg.output);
+    const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
+    write_sweep_csv(csv, cases);
+    std::printf("%s", sweep_tables(cases).c_str());
+    double runs_s = 0;
+    for (const auto& c : cases) runs_s += c.wall_s;
+    std::printf("sweep: %zu cases, %.0f s of run wall time in all (%.0f s in this invocation); table %s\n", cases.size(), runs_s, wall,
+                csv.c_str());
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

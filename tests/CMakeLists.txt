@@ -20,6 +20,7 @@ mixstress_test(test_input_errors)
 mixstress_test(test_wall_geometry)
 mixstress_test(test_restart)
 mixstress_test(test_agitated_bed)
+mixstress_test(test_measurement)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
 # output file behind.

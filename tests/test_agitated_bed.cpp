@@ -93,7 +93,25 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
     const double weight_moment = a.bed_mass_kg * 9.81 * a.settled.height_m;
     EXPECT_LT(szz, -0.1 * weight_moment);
     EXPECT_GT(szz, -10 * weight_moment);
+    // The nine measurement systems are in the file, with the cells that were
+    // sampled holding particles and stresses.
+    ASSERT_EQ(f.read_scalar<std::int32_t>("measurement/count"), 9);
+    ASSERT_EQ(a.systems.size(), 9u);
+    for (int k = 0; k < 9; ++k) {
+      const std::string g = fmt::format("measurement/{:02d}", k);
+      const int nd = f.read_scalar<std::int32_t>(g + "/divisions");
+      EXPECT_EQ(nd, a.systems[k].system.divisions);
+      EXPECT_EQ(f.rows(g + "/cell_tau_D_Pa"), std::size_t(nd * nd));
+      EXPECT_EQ(f.rows(g + "/tau_D_Pa"), 72u);
+      EXPECT_DOUBLE_EQ(f.read_scalar<double>(g + "/W_I1_percent"), a.systems[k].W_one_revolution_percent);
+      EXPECT_GT(a.systems[k].W_one_revolution_percent, 0);
+      EXPECT_GT(a.systems[k].particles_per_cell_mean, 0.5);
+      EXPECT_GT(a.systems[k].cell_tau_D_Pa[0], 0);
+    }
   }
+  // The sampled intervals are those the impeller turned through while measuring.
+  EXPECT_GE(a.systems[0].sampled_intervals, 1);
+  EXPECT_LE(a.systems[0].sampled_intervals, int(c.revolutions * 72) + 2);
 
   // Same inputs, another speed: the settled bed is reused, not settled again.
   BedConfig faster = c;
@@ -129,6 +147,11 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_TRUE(same_bits(second.final_velocity, a.final_velocity));
   EXPECT_TRUE(same_bits(second.run.series.torque_z_Nm, a.run.series.torque_z_Nm));
   EXPECT_EQ(second.settled.height_m, a.settled.height_m);
+  // The measurement sums travel with the checkpoint.
+  EXPECT_TRUE(same_bits(second.measurement.state(), a.measurement.state()));
+  ASSERT_EQ(second.systems.size(), a.systems.size());
+  for (std::size_t k = 0; k < a.systems.size(); ++k)
+    EXPECT_EQ(second.systems[k].W_one_revolution_percent, a.systems[k].W_one_revolution_percent);
   // Snapshots taken before the checkpoint come back with it.
   ASSERT_EQ(second.snapshots.size(), a.snapshots.size());
   for (std::size_t k = 0; k < a.snapshots.size(); ++k) {

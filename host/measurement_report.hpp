@@ -1,0 +1,51 @@
+#pragma once
+// The measurement systems' results as readable tables (stdout of the bed run).
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "measurement.hpp"
+
+namespace mixstress {
+
+inline std::string measurement_tables(const std::vector<SystemResult>& systems, const AttritionLaw& law, int report_cell) {
+  if (systems.empty()) return {};
+  std::string s;
+  const SystemResult& first = systems.front();
+  s += fmt::format("measurement: sectors centred on {:g} deg, cell grids 0..{:.1f} mm high, {} of {} intervals of {:g} deg sampled\n",
+                   first.system.centre_deg, first.system.height_m * 1e3, first.sampled_intervals, first.intervals, 360.0 / first.intervals);
+  s += fmt::format("attrition per revolution (K_N {:g}, tau_ref {:g} MPa, phi {:g}, beta {:g}; W_I = W_1 I^{:.4f}):\n", law.K_N,
+                   law.tau_ref_Pa / 1e6, law.phi, law.beta, law.phi * law.beta);
+  s += "  theta_sec(deg)  n_d  N_p,ave  W_I=1(%)    W_I=10(%)   W_I=100(%)  empty cell-intervals\n";
+  for (const auto& r : systems)
+    s += fmt::format("  {:14g}  {:3d}  {:7.1f}  {:10.4g}  {:10.4g}  {:10.4g}  {}\n", r.system.sector_deg, r.system.divisions,
+                     r.particles_per_cell_mean, r.W_one_revolution_percent, attrition_after(law, r.W_one_revolution_percent, 10),
+                     attrition_after(law, r.W_one_revolution_percent, 100), r.empty_cell_intervals);
+  for (const auto& r : systems) {
+    const auto re = r.system.r_edges(), ze = r.system.z_edges();
+    const int n = r.system.divisions;
+    s += fmt::format("cells of {} (cell: r range, z range; time means over the revolution):\n", r.system.name());
+    s += "  cell  r(mm)        z(mm)        N_p     tau_D(kPa)  sqrt(J2)(kPa)  strain/rev\n";
+    for (int k = 0; k < n * n; ++k)
+      s += fmt::format("  {:4d}  {:5.1f}-{:5.1f}  {:5.1f}-{:5.1f}  {:6.1f}  {:10.3f}  {:13.3f}  {:10.4g}\n", k + 1, re[k % n] * 1e3,
+                       re[k % n + 1] * 1e3, ze[k / n] * 1e3, ze[k / n + 1] * 1e3, r.cell_particles_mean[k], r.cell_tau_D_Pa[k] / 1e3,
+                       r.cell_sqrt_J2_Pa[k] / 1e3, r.cell_strain_per_rev[k]);
+  }
+  s += fmt::format("tau_D (kPa) of cell {} against impeller angle theta_imp (blade 1 tip from the sector centre line):\n  interval",
+                   report_cell);
+  for (const auto& r : systems) s += fmt::format("  {:>4g}/{}", r.system.sector_deg, r.system.divisions);
+  s += "  <- theta_sec(deg)/n_d; theta_imp(deg) of the first system\n";
+  for (int k = 0; k < first.intervals; ++k) {
+    s += fmt::format("  {:8d}", k + 1);
+    for (const auto& r : systems) {
+      const int cells = r.system.divisions * r.system.divisions;
+      s += report_cell <= cells ? fmt::format("  {:6.2f}", r.tau_D_Pa[std::size_t(k) * cells + report_cell - 1] / 1e3) : std::string("       -");
+    }
+    s += fmt::format("  {:6.1f}\n", first.theta_imp_deg[k]);
+  }
+  return s;
+}
+
+}  // namespace mixstress
