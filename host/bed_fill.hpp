@@ -116,17 +116,23 @@ struct SettleReport {
   std::int64_t steps = 0;
   double ke_per_particle_J = 0;
   bool converged = false;
+  bool interrupted = false;  // stop() said so; the state is consistent and can be saved
 };
 
 // Runs with the bodies at rest until the kinetic energy per particle falls
-// below the threshold (checked every `check_every` steps) or max_time passes.
+// below the threshold (checked every `check_every` steps) or max_time passes
+// since fill_time_s (the time the particles were placed; a settling resumed
+// from a saved state passes the original one, and keeps the checks on the
+// same steps because they follow the step count). stop() is asked at every
+// check.
 template <class T, class Model>
 SettleReport settle(Simulation<T, Model>& sim, double ke_threshold_J, double max_time_s, std::int64_t check_every = 2000,
-                    const std::function<void(const Simulation<T, Model>&, double)>& progress = nullptr) {
+                    const std::function<void(const Simulation<T, Model>&, double)>& progress = nullptr, double fill_time_s = 0,
+                    const std::function<bool()>& stop = nullptr) {
   std::vector<double> omega;
   for (auto& b : sim.bodies) { omega.push_back(b.omega_rad_s); b.omega_rad_s = 0; }
   SettleReport r;
-  const double t0 = sim.time_s;
+  const double t0 = fill_time_s;
   const double n = double(sim.particles.size());
   for (;;) {
     sim.run(check_every);
@@ -136,6 +142,7 @@ SettleReport settle(Simulation<T, Model>& sim, double ke_threshold_J, double max
     // Do not stop while particles are still falling from the lattice.
     if (sim.time_s - t0 > 0.02 && r.ke_per_particle_J < ke_threshold_J) { r.converged = true; break; }
     if (sim.time_s - t0 >= max_time_s) break;
+    if (stop && stop()) { r.interrupted = true; break; }
   }
   r.time_s = sim.time_s - t0;
   for (std::size_t k = 0; k < sim.bodies.size(); ++k) sim.bodies[k].omega_rad_s = omega[k];

@@ -67,7 +67,9 @@ struct BedRunState {
 struct SettledBed {
   double height_m = 0, solid_fraction = 0, settle_time_s = 0;
   bool reused = false;
-  std::string file;
+  bool continued = false;    // settling went on from a partial bed
+  bool interrupted = false;  // settling stopped; the partial bed is saved
+  std::string file, partial_file;
 };
 
 struct BedRunControl {
@@ -174,24 +176,38 @@ inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) 
 
 // Fills and settles, or loads the settled bed saved by an earlier run with the
 // same inputs (the file name carries a hash of them; the key inside is
-// compared in full).
-inline SettledBed settled_bed(BedSim& sim, const BedConfig& c,
-                              const std::function<void(const BedSim&, double)>& progress = nullptr) {
+// compared in full). A settling stopped by stop() is saved beside it as
+// settled-<hash>.partial.h5 and continued by the next run with these inputs.
+inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::function<void(const BedSim&, double)>& progress = nullptr,
+                              const std::function<bool()>& stop = nullptr) {
   SettledBed out;
-  const std::string key = settled_bed_key(c);
+  const std::string key = settled_bed_key(c), partial_key = key + " partial";
   std::filesystem::create_directories(c.settled_dir);
-  out.file = (std::filesystem::path(c.settled_dir) / fmt::format("settled-{:016x}.h5", fnv1a(key))).string();
+  const std::string stem = fmt::format("settled-{:016x}", fnv1a(key));
+  out.file = (std::filesystem::path(c.settled_dir) / (stem + ".h5")).string();
+  out.partial_file = (std::filesystem::path(c.settled_dir) / (stem + ".partial.h5")).string();
   if (state_key(out.file) == key) {
     load_state(sim, out.file, key);
     out.reused = true;
   } else {
-    const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg, 0, std::uint64_t(c.seed));
-    place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed));
-    sim.prepare();
-    const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress);
+    if (state_key(out.partial_file) == partial_key) {
+      load_state(sim, out.partial_file, partial_key);
+      out.continued = true;
+    } else {
+      const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg, 0, std::uint64_t(c.seed));
+      place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed));
+      sim.prepare();  // (a loaded state is ready as saved: preparing again would change the rebuild schedule)
+    }
+    const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
     out.settle_time_s = st.time_s;
+    if (st.interrupted) {
+      save_state(sim, out.partial_file, partial_key);
+      out.interrupted = true;
+      return out;
+    }
     // The settled bed starts at t = 0 for every run that reuses it.
     save_state(sim, out.file, key);
+    std::filesystem::remove(out.partial_file);
   }
   measure_bed(sim, c, out);
   return out;
@@ -299,7 +315,11 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     res.settled.height_m = st.settled_height_m;
     res.settled.solid_fraction = st.settled_solid_fraction;
   } else {
-    res.settled = settled_bed(sim, c, ctl.settle_progress);
+    res.settled = settled_bed(sim, c, ctl.settle_progress, [&] { return ctl.stop && ctl.stop->load() != 0; });
+    if (res.settled.interrupted) {
+      res.interrupted = true;
+      return res;
+    }
     sim.time_s = 0;
     sim.step_count = 0;
     st.start_time_s = sim.time_s;

@@ -62,6 +62,11 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume) {
                cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade);
   const BedResult r = run_agitated_bed(cfg, ctl);
   if (tty) std::fprintf(stderr, "\n");
+  if (r.interrupted && r.settled.interrupted) {
+    spdlog::warn("interrupted while settling: the partial bed is saved in {}; the next run with the same inputs continues it",
+                 r.settled.partial_file);
+    return {130};
+  }
   if (r.interrupted) {
     spdlog::warn("interrupted: checkpoint written to {}; continue with --resume {}", ctl.checkpoint_path, ctl.checkpoint_path);
     return {130};
@@ -70,7 +75,7 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume) {
   std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
               r.contact_time_pair.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
-              r.settled.reused ? "reused" : "settled now");
+              r.settled.reused ? "reused" : r.settled.continued ? "settled now, continuing an interrupted settling" : "settled now");
   if (r.run.steady_revolution >= 0)
     std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
                 100 * cfg.steady_tolerance);

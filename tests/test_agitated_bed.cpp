@@ -128,6 +128,32 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_FALSE(d.settled.reused);
   EXPECT_NE(d.settled.file, a.settled.file);
 
+  // Settling stopped part way is saved and continued by the next run with the
+  // same inputs, ending bitwise on the bed of an uninterrupted settling.
+  {
+    BedConfig p = c;
+    p.settled_dir = (dir / "partial").string();
+    int checks = 0;
+    BedSim s1(3);
+    build_bed_scene(s1, p);
+    const SettledBed stopped = settled_bed(s1, p, nullptr, [&] { return ++checks == 3; });
+    EXPECT_TRUE(stopped.interrupted);
+    EXPECT_TRUE(fs::exists(stopped.partial_file));
+    EXPECT_FALSE(fs::exists(stopped.file));
+    BedSim s2(3);
+    build_bed_scene(s2, p);
+    const SettledBed continued = settled_bed(s2, p);
+    EXPECT_TRUE(continued.continued);
+    EXPECT_FALSE(continued.interrupted);
+    EXPECT_FALSE(fs::exists(continued.partial_file));
+    BedSim ref(3);
+    build_bed_scene(ref, c);
+    load_state(ref, a.settled.file, settled_bed_key(c));
+    EXPECT_TRUE(same_bits(s2.particles.position, ref.particles.position));
+    EXPECT_TRUE(same_bits(s2.particles.velocity, ref.particles.velocity));
+    EXPECT_EQ(continued.height_m, a.settled.height_m);
+  }
+
   // Stop at a step with a checkpoint, resume from it: bitwise the same end.
   std::printf("uninterrupted run: %lld samples, %zu snapshots\n", static_cast<long long>(a.run.series.time_s.size()), a.snapshots.size());
   BedRunControl stop;
