@@ -9,6 +9,7 @@
 #include "host/bed_config_file.hpp"
 #include "host/bed_run.hpp"
 #include "host/run_file.hpp"
+#include "host/sweep.hpp"
 #include "test_support.hpp"
 
 namespace mixstress::testing {
@@ -108,6 +109,30 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
       EXPECT_GT(a.systems[k].particles_per_cell_mean, 0.5);
       EXPECT_GT(a.systems[k].cell_tau_D_Pa[0], 0);
     }
+  }
+  // The sweep reads a finished case back from its run file (and only with the
+  // same inputs), and tabulates it.
+  {
+    SweepCase sc{4, "", {}, 0, 0};
+    ASSERT_TRUE(read_sweep_case(c.output, run_key(c), sc));
+    ASSERT_EQ(sc.systems.size(), 9u);
+    for (int k = 0; k < 9; ++k) {
+      EXPECT_EQ(sc.systems[k].W_I1_percent, a.systems[k].W_one_revolution_percent);
+      EXPECT_EQ(sc.systems[k].Np_ave, a.systems[k].particles_per_cell_mean);
+      EXPECT_EQ(sc.systems[k].divisions, a.systems[k].system.divisions);
+    }
+    EXPECT_EQ(sc.particles, double(a.particles));
+    BedConfig other = c;
+    other.geometry.rpm = 60;
+    SweepCase none;
+    EXPECT_FALSE(read_sweep_case(c.output, run_key(other), none));
+    const std::string csv = (dir / "sweep.csv").string();
+    write_sweep_csv(csv, {sc, sc});
+    std::ifstream in(csv);
+    int lines = 0;
+    for (std::string line; std::getline(in, line);) ++lines;
+    EXPECT_EQ(lines, 1 + 18);
+    EXPECT_NE(sweep_tables({sc}).find(fmt::format("{:.4g}", sc.systems[4].W_I1_percent)), std::string::npos);
   }
   // The sampled intervals are those the impeller turned through while measuring.
   EXPECT_GE(a.systems[0].sampled_intervals, 1);
