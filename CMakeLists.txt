@@ -32,6 +32,7 @@ if(FALSE)
 endif()
 
 add_subdirectory(host)
+add_subdirectory(render)
 add_subdirectory(scenarios)
 
 include(CTest)

@@ -10,6 +10,12 @@ function(mixstress_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
 endfunction()
 
+# Render tests also link render/ (libOSMesa first, the GLX shims exported).
+function(mixstress_render_test name)
+  mixstress_test(${name})
+  target_link_libraries(${name} PRIVATE mixstress_render)
+endfunction()
+
 mixstress_test(test_impact)
 mixstress_test(test_friction)
 mixstress_test(test_conservation)
@@ -20,6 +26,8 @@ mixstress_test(test_input_errors)
 mixstress_test(test_wall_geometry)
 mixstress_test(test_restart)
 mixstress_test(test_agitated_bed)
+mixstress_render_test(test_render_image)
+mixstress_render_test(test_render_file)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
 # output file behind.

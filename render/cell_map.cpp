@@ -1,0 +1,153 @@
+#include "cell_map.hpp"
+
+#include <fmt/format.h>
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCoordinate.h>
+#include <vtkDoubleArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkLookupTable.h>
+#include <vtkNew.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <cmath>
+
+#include "host/errors.hpp"
+#include "mixer_view.hpp"
+#include "offscreen_window.hpp"
+#include "style.hpp"
+
+namespace mixstress::render {
+
+CellQuantity parse_cell_quantity(const std::string& s) {
+  if (s == "tau_D") return CellQuantity::tau_D;
+  if (s == "strain") return CellQuantity::strain_per_rev;
+  if (s == "sqrt_j2") return CellQuantity::sqrt_J2;
+  throw InputError("unknown cell quantity '" + s + "' (choose tau_D, strain or sqrt_j2)");
+}
+
+void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path) {
+  const int nd = m.divisions;
+  const std::vector<double>& src = q == CellQuantity::tau_D ? m.cell_tau_D_Pa : q == CellQuantity::sqrt_J2 ? m.cell_sqrt_J2_Pa : m.cell_strain_per_rev;
+  const std::string what = q == CellQuantity::tau_D ? "time-averaged tau_D [Pa]" : q == CellQuantity::sqrt_J2 ? "time-averaged sqrt(J2) [Pa]"
+                                                                                                               : "strain per revolution [-]";
+  if (src.size() != m.cells() || m.r_edges_m.size() != std::size_t(nd) + 1 || m.z_edges_m.size() != std::size_t(nd) + 1)
+    throw InputError(fmt::format("measurement system {}: {} cells but {} values", system_index, m.cells(), src.size()));
+  OffscreenWindow win(width_px, height_px);
+  vtkNew<vtkRenderer> ren;
+  ren->SetBackground(1, 1, 1);
+  win.window()->AddRenderer(ren);
+
+  // Quads in (r, z) in mm, in the plane z = 0 of the scene.
+  vtkNew<vtkPoints> pts;
+  for (int row = 0; row <= nd; ++row)
+    for (int col = 0; col <= nd; ++col) pts->InsertNextPoint(m.r_edges_m[col] * 1e3, m.z_edges_m[row] * 1e3, 0);
+  vtkNew<vtkCellArray> quads;
+  vtkNew<vtkDoubleArray> val;
+  std::vector<double> shown;
+  for (int row = 0; row < nd; ++row)
+    for (int col = 0; col < nd; ++col) {
+      const vtkIdType a = row * (nd + 1) + col;
+      const vtkIdType qd[4] = {a, a + 1, a + nd + 2, a + nd + 1};
+      quads->InsertNextCell(4, qd);
+      const std::size_t k = std::size_t(row) * nd + col;
+      const bool empty = !(m.cell_particles_mean[k] > 0) || !std::isfinite(src[k]);
+      val->InsertNextValue(empty ? std::nan("") : src[k]);
+      if (!empty) shown.push_back(src[k]);
+    }
+  vtkNew<vtkPolyData> grid;
+  grid->SetPoints(pts);
+  grid->SetPolys(quads);
+  grid->GetCellData()->SetScalars(val);
+  vtkNew<vtkLookupTable> lut;
+  style_lut(lut);
+  double lo = 0, hi = 1;
+  if (!shown.empty()) {
+    lo = std::min(0.0, *std::min_element(shown.begin(), shown.end()));
+    hi = *std::max_element(shown.begin(), shown.end());
+    if (!(hi > lo)) hi = lo + 1;
+  }
+  lut->SetTableRange(lo, hi);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(grid);
+  mapper->SetLookupTable(lut);
+  mapper->SetScalarModeToUseCellData();
+  mapper->UseLookupTableScalarRangeOn();
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->EdgeVisibilityOn();
+  actor->GetProperty()->SetEdgeColor(0.1, 0.1, 0.1);
+  actor->GetProperty()->SetLineWidth(float(std::max(1.0, height_px / 600.0)));
+  actor->GetProperty()->LightingOff();
+  ren->AddActor(actor);
+
+  const int font = std::max(8, std::min(height_px / 45, int(0.55 * height_px / nd / 3)));
+  auto text_at = [&](const std::string& s, double x, double y, int size, bool centre_v, double r, double g, double b) {
+    vtkNew<vtkTextActor> t;
+    t->SetInput(s.c_str());
+    t->GetTextProperty()->SetFontSize(size);
+    t->GetTextProperty()->SetColor(r, g, b);
+    t->GetTextProperty()->SetJustificationToCentered();
+    if (centre_v) t->GetTextProperty()->SetVerticalJustificationToCentered();
+    else t->GetTextProperty()->SetVerticalJustificationToTop();
+    t->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+    t->GetPositionCoordinate()->SetValue(x, y, 0);
+    ren->AddViewProp(t);
+  };
+  for (int row = 0; row < nd; ++row)
+    for (int col = 0; col < nd; ++col) {
+      const std::size_t k = std::size_t(row) * nd + col;
+      const double x = 0.5e3 * (m.r_edges_m[col] + m.r_edges_m[col + 1]), y = 0.5e3 * (m.z_edges_m[row] + m.z_edges_m[row + 1]);
+      const double v = val->GetValue(vtkIdType(k));
+      std::string s = std::isnan(v) ? fmt::format("{}\nempty", k + 1) : fmt::format("{}\n{:.3g}", k + 1, v);
+      // Dark text on the light middle of the map, white on the dark ends.
+      const double f = std::isnan(v) ? 0.5 : (v - lo) / (hi - lo);
+      const bool light = f > 0.2 && f < 0.8;
+      text_at(s, x, y, font, true, light ? 0 : 1, light ? 0 : 1, light ? 0 : 1);
+    }
+  // Edge values along the axes.
+  const double r0 = m.r_edges_m.front() * 1e3, r1 = m.r_edges_m.back() * 1e3, z0 = m.z_edges_m.front() * 1e3, z1 = m.z_edges_m.back() * 1e3;
+  const double pad = 0.03 * std::max(r1 - r0, z1 - z0);
+  const int small = std::max(8, height_px / 60);
+  for (int i = 0; i <= nd; ++i) {
+    text_at(fmt::format("{:.3g}", m.r_edges_m[i] * 1e3), m.r_edges_m[i] * 1e3, z0 - pad * 0.4, small, false, 0, 0, 0);
+    text_at(fmt::format("{:.3g}", m.z_edges_m[i] * 1e3), r0 - 1.8 * pad, m.z_edges_m[i] * 1e3, small, true, 0, 0, 0);
+  }
+  text_at("r [mm]", 0.5 * (r0 + r1), z0 - 2.2 * pad, small, false, 0, 0, 0);
+  text_at("z [mm]", r0 - 1.8 * pad, z1 + 1.6 * pad, small, true, 0, 0, 0);
+
+  vtkNew<vtkTextActor> title;
+  style_title(title, height_px);
+  title->SetInput(fmt::format("measurement system {:02d}: {:.3g} deg sector centred at {:.3g} deg, {}x{} cells, {:.3g} deg intervals\n"
+                              "{}; W(I=1) = {:.3g} %, N_p,ave = {:.3g} particles per cell",
+                              system_index, m.sector_deg, m.centre_deg, nd, nd, m.interval_deg, what, m.W_I1_percent, m.Np_ave)
+                      .c_str());
+  ren->AddViewProp(title);
+  vtkNew<vtkScalarBarActor> bar;
+  style_scalar_bar(bar, lut, what, auto_label_format(lo, hi), height_px);
+  ren->AddViewProp(bar);
+
+  vtkCamera* cam = ren->GetActiveCamera();
+  cam->ParallelProjectionOn();
+  const double cx = 0.5 * (r0 + r1), cy = 0.5 * (z0 + z1);
+  cam->SetFocalPoint(cx, cy, 0);
+  cam->SetPosition(cx, cy, 100);
+  cam->SetViewUp(0, 1, 0);
+  const double aspect = double(width_px) / height_px;
+  // Grid plus labels in ~75 % of the height, left of the scalar bar.
+  cam->SetParallelScale(std::max(0.5 * (z1 - z0), 0.5 * (r1 - r0) / (0.7 * aspect)) / 0.72);
+  cam->SetWindowCenter(0.12, 0.02);
+  ren->ResetCameraClippingRange();
+  win.write_png(path);
+}
+
+}  // namespace mixstress::render

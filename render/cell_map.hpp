@@ -1,0 +1,16 @@
+#pragma once
+// Measurement-cell map: the r-z grid of one measurement system coloured by a
+// per-cell value (time-averaged tau_D, or strain per revolution), each cell
+// labelled with its number (k + 1) and value; empty cells grey.
+#include <string>
+
+#include "run_data.hpp"
+
+namespace mixstress::render {
+
+enum class CellQuantity { tau_D, strain_per_rev, sqrt_J2 };
+CellQuantity parse_cell_quantity(const std::string& s);  // tau_D, strain, sqrt_j2
+
+void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path);
+
+}  // namespace mixstress::render

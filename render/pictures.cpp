@@ -1,0 +1,391 @@
+#include "pictures.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "cell_map.hpp"
+#include "plots.hpp"
+#include "style.hpp"
+
+namespace mixstress::render {
+
+namespace fs = std::filesystem;
+
+std::vector<double> frame_values(const ParticleFrame& f, Measure m) {
+  std::vector<double> v(f.size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = particle_measure(m, &f.stress_Nm[9 * i], f.radius_m[i], &f.velocity_m_s[3 * i]);
+  return v;
+}
+
+namespace {
+
+double wrap_deg(double rad) {
+  double d = std::fmod(rad * 180 / M_PI, 360.0);
+  return d < 0 ? d + 360 : d;
+}
+
+std::string frame_title(const ParticleFrame& f, std::size_t k, const std::string& extra = "") {
+  return fmt::format("t = {:.4f} s, revolution {:.3f}, impeller (blade 1) at {:.1f} deg, snapshot {}{}", f.time_s, f.revolution,
+                     wrap_deg(f.impeller_angle_rad), k, extra);
+}
+
+std::pair<double, double> colour_range(const PictureSettings& s, const std::vector<double>& v) {
+  if (std::isfinite(s.range_lo) && std::isfinite(s.range_hi)) return {s.range_lo, s.range_hi};
+  auto r = robust_range(v);
+  if (std::isfinite(s.range_lo)) r.first = s.range_lo;
+  if (std::isfinite(s.range_hi)) r.second = s.range_hi;
+  if (!(r.second > r.first)) throw InputError(fmt::format("colour range [{}, {}] is empty", r.first, r.second));
+  return r;
+}
+
+MixerViewOptions view_options(const PictureSettings& s, CameraPreset c, bool cutaway, bool base_map, const std::pair<double, double>& range) {
+  MixerViewOptions o;
+  o.width_px = s.width_px;
+  o.height_px = s.height_px;
+  o.camera = c;
+  o.cutaway = cutaway;
+  o.base_map = base_map;
+  o.point_gaussian = s.point_gaussian;
+  o.scalar_title = measure_label(s.measure);
+  o.label_format = auto_label_format(range.first, range.second);
+  return o;
+}
+
+// Columns of a CSV file by header name.
+std::map<std::string, std::vector<double>> read_csv(const std::string& path, const std::vector<std::string>& needed) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open CSV file " + path);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path + " is empty");
+  std::vector<std::string> names;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  }
+  for (const auto& n : needed)
+    if (std::find(names.begin(), names.end(), n) == names.end()) throw InputError(path + ": no column '" + n + "' in the header");
+  std::map<std::string, std::vector<double>> cols;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::size_t i = 0;
+    for (std::string c; std::getline(ss, c, ','); ++i) {
+      if (i >= names.size()) break;
+      try {
+        cols[names[i]].push_back(std::stod(c));
+      } catch (const std::exception&) {
+        throw InputError(fmt::format("{}: row {}, column '{}': '{}' is not a number", path, row, names[i], c));
+      }
+    }
+  }
+  if (cols.empty()) throw InputError(path + " has a header but no rows");
+  return cols;
+}
+
+const MeasurementSystem& system_at(const std::vector<MeasurementSystem>& ms, int system, const std::string& path) {
+  if (ms.empty()) throw InputError(path + " has no /measurement data");
+  if (system < 0 || std::size_t(system) >= ms.size())
+    throw InputError(fmt::format("measurement system {} out of range [0, {}] of {}", system, ms.size() - 1, path));
+  return ms[std::size_t(system)];
+}
+
+}  // namespace
+
+void mixer_picture(const RunData& run, std::size_t snapshot, CameraPreset camera, bool cutaway, const PictureSettings& s,
+                   const std::string& path) {
+  const ParticleFrame f = run.snapshot(snapshot);
+  const std::vector<double> v = frame_values(f, s.measure);
+  const auto range = colour_range(s, v);
+  MixerView view(run.geometry(), view_options(s, camera, cutaway, false, range));
+  view.set_particles(f.position_m, f.radius_m, v);
+  view.set_range(range.first, range.second);
+  view.set_impeller_angle_rad(f.impeller_angle_rad);
+  view.set_title(frame_title(f, snapshot, cutaway ? " (front half cut away)" : ""));
+  view.write_png(path);
+}
+
+void base_map_picture(const RunData& run, std::size_t snapshot, double slice_z_m, double thickness_m, const PictureSettings& s,
+                      const std::string& path) {
+  const ParticleFrame f = run.snapshot(snapshot);
+  const double d = run.config().sizes.median_diameter_m;
+  double z0 = 0, z1 = d;  // lowest layer: centres below one median diameter
+  if (std::isfinite(slice_z_m) || std::isfinite(thickness_m)) {
+    const double t = std::isfinite(thickness_m) ? thickness_m : d;
+    const double zc = std::isfinite(slice_z_m) ? slice_z_m : 0.5 * d;
+    if (!(t > 0)) throw InputError(fmt::format("slice thickness {} m must be positive", t));
+    z0 = zc - 0.5 * t;
+    z1 = zc + 0.5 * t;
+  }
+  const std::vector<double> all = frame_values(f, s.measure);
+  std::vector<double> pos, rad, val;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const double z = f.position_m[3 * i + 2];
+    if (z < z0 || z > z1) continue;
+    pos.insert(pos.end(), {f.position_m[3 * i], f.position_m[3 * i + 1], z});
+    rad.push_back(f.radius_m[i]);
+    val.push_back(all[i]);
+  }
+  if (val.empty()) throw InputError(fmt::format("no particle centre in the slice z = {:.4g} .. {:.4g} mm of snapshot {}", z0 * 1e3, z1 * 1e3, snapshot));
+  const auto range = colour_range(s, val);
+  MixerView view(run.geometry(), view_options(s, CameraPreset::top, false, true, range));
+  view.set_particles(pos, rad, val);
+  view.set_range(range.first, range.second);
+  view.set_impeller_angle_rad(f.impeller_angle_rad);
+  view.set_title(frame_title(f, snapshot) + fmt::format("\nbase layer: {} particles with centres at z = {:.3g} .. {:.3g} mm, seen from above; "
+                                                        "the impeller turns anticlockwise",
+                                                        val.size(), z0 * 1e3, z1 * 1e3));
+  view.write_png(path);
+}
+
+std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir) {
+  const auto ms = run.measurement();
+  std::vector<std::string> out;
+  fs::create_directories(dir);
+  const int first = system < 0 ? 0 : system, last = system < 0 ? int(ms.size()) - 1 : system;
+  if (system >= 0) system_at(ms, system, run.path());
+  if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
+  for (int k = first; k <= last; ++k) {
+    for (auto [q, name] : {std::pair{CellQuantity::tau_D, "tau_D"}, {CellQuantity::strain_per_rev, "strain"}}) {
+      const std::string p = (fs::path(dir) / fmt::format("cells_{}_system_{:02d}.png", name, k)).string();
+      write_cell_map(ms[std::size_t(k)], k, q, s.width_px, s.height_px, p);
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path) {
+  const RunSeries ts = run.series();
+  if (ts.time_s.empty()) throw InputError(run.path() + ": the time series is empty");
+  PlotSeries spin{"spin-up", {}, {}, 0.6, 0.6, 0.6}, meas{"measurement", {}, {}, 0.1, 0.3, 0.8};
+  for (std::size_t i = 0; i < ts.time_s.size(); ++i) {
+    PlotSeries& p = (!ts.phase.empty() && ts.phase[i] >= 1) ? meas : spin;
+    p.x.push_back(ts.time_s[i]);
+    p.y.push_back(ts.torque_z_Nm[i]);
+  }
+  PlotSpec spec;
+  spec.title = "Impeller torque";
+  spec.x_title = "time [s]";
+  spec.y_title = "impeller torque T_z [N m]";
+  spec.width_px = s.width_px;
+  spec.height_px = s.height_px;
+  if (!spin.x.empty()) spec.series.push_back(spin);
+  if (!meas.x.empty()) spec.series.push_back(meas);
+  write_plot(spec, path);
+}
+
+void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path) {
+  const auto ms = run.measurement();
+  const MeasurementSystem& m = system_at(ms, system, run.path());
+  if (cell < 1 || std::size_t(cell) > m.cells())
+    throw InputError(fmt::format("cell {} out of range [1, {}] of measurement system {}", cell, m.cells(), system));
+  const std::size_t k = std::size_t(cell - 1), nc = m.cells();
+  PlotSeries p{fmt::format("cell {}", cell), {}, {}, 0.8, 0.2, 0.1};
+  p.points = true;
+  for (std::size_t i = 0; i < m.intervals(); ++i)
+    if (m.empty[i * nc + k] == 0) {
+      p.x.push_back(m.theta_imp_deg[i]);
+      p.y.push_back(m.tau_D_Pa[i * nc + k]);
+    }
+  if (p.x.empty()) throw InputError(fmt::format("cell {} of measurement system {} is empty in every interval", cell, system));
+  PlotSeries line = p;
+  line.points = false;
+  line.name = "";
+  PlotSpec spec;
+  spec.title = fmt::format("tau_D in cell {} of system {:02d} ({:.3g} deg sector, {}x{} cells) against the impeller angle", cell, system,
+                           m.sector_deg, m.divisions, m.divisions);
+  spec.x_title = "impeller angle (blade 1) at the middle of the interval [deg]";
+  spec.y_title = "tau_D [Pa]";
+  spec.width_px = s.width_px;
+  spec.height_px = s.height_px;
+  spec.series = {line, p};
+  write_plot(spec, path);
+}
+
+static void w_vs_np(std::map<std::string, PlotSeries> groups, const std::string& title, const PictureSettings& s, const std::string& path) {
+  static const double colours[][3] = {{0.1, 0.3, 0.8}, {0.8, 0.2, 0.1}, {0.1, 0.6, 0.2}, {0.6, 0.2, 0.7}, {0.9, 0.6, 0.0}};
+  PlotSpec spec;
+  spec.title = title;
+  spec.x_title = "N_p,ave: mean particles per measurement cell [-]";
+  spec.y_title = "W(I=1) [%]";
+  spec.width_px = s.width_px;
+  spec.height_px = s.height_px;
+  spec.log_x = true;
+  int c = 0;
+  for (auto& [name, p] : groups) {
+    p.name = name;
+    p.points = true;
+    p.r = colours[c % 5][0]; p.g = colours[c % 5][1]; p.b = colours[c % 5][2];
+    ++c;
+    spec.series.push_back(p);
+  }
+  for (const auto& p : spec.series)
+    for (double x : p.x)
+      if (!(x > 0)) spec.log_x = false;
+  write_plot(spec, path);
+}
+
+void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path) {
+  const auto ms = run.measurement();
+  if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
+  std::map<std::string, PlotSeries> g;
+  for (const auto& m : ms) {
+    PlotSeries& p = g[fmt::format("{:.3g} deg sector", m.sector_deg)];
+    p.x.push_back(m.Np_ave);
+    p.y.push_back(m.W_I1_percent);
+  }
+  w_vs_np(g, fmt::format("W(I=1) against particles per cell: {} measurement systems of one run (d_med {:.3g} mm)", ms.size(),
+                         run.config().sizes.median_diameter_m * 1e3),
+          s, path);
+}
+
+void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path) {
+  auto cols = read_csv(csv, {"d_med_mm", "sector_deg", "divisions", "W_I1_percent", "Np_ave"});
+  std::map<std::string, PlotSeries> g;
+  for (std::size_t i = 0; i < cols["Np_ave"].size(); ++i) {
+    PlotSeries& p = g[fmt::format("d_med {:.3g} mm", cols["d_med_mm"][i])];
+    p.x.push_back(cols["Np_ave"][i]);
+    p.y.push_back(cols["W_I1_percent"][i]);
+  }
+  w_vs_np(g, "W(I=1) against particles per cell (sweep " + fs::path(csv).filename().string() + ")", s, path);
+}
+
+void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const std::string& path) {
+  auto cols = read_csv(csv, {"threads", "speedup", "efficiency"});
+  PlotSeries speed{"speed-up", cols["threads"], cols["speedup"], 0.1, 0.3, 0.8};
+  PlotSeries ideal{"ideal speed-up", cols["threads"], cols["threads"], 0.6, 0.6, 0.6};
+  PlotSeries eff{"parallel efficiency (right axis)", cols["threads"], cols["efficiency"], 0.8, 0.2, 0.1};
+  eff.right_axis = true;
+  PlotSpec spec;
+  spec.title = "Thread scaling (" + fs::path(csv).filename().string() + ")";
+  spec.x_title = "threads";
+  spec.y_title = "speed-up over 1 thread [-]";
+  spec.y_right_title = "parallel efficiency [-]";
+  spec.y_right_min = 0;
+  spec.y_right_max = 1.1;
+  spec.width_px = s.width_px;
+  spec.height_px = s.height_px;
+  spec.series = {ideal, speed, eff};
+  write_plot(spec, path);
+}
+
+SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, const PictureSettings& s, const std::string& dir) {
+  const std::size_t n_snap = run.snapshot_count();
+  if (n_snap == 0) throw InputError(run.path() + " has no snapshots to make a sequence of");
+  if (o.every_deg < 0 || o.every_deg > 360) throw InputError(fmt::format("sequence step {} deg out of range (0, 360]", o.every_deg));
+  // Frame plan: (snapshot, impeller angle). Rotating mode: one revolution in
+  // steps of every_deg from the first snapshot of the last revolution; each
+  // frame shows the particles of the snapshot nearest in revolution.
+  std::vector<std::pair<std::size_t, double>> plan;
+  std::vector<double> revs(n_snap);
+  for (std::size_t k = 0; k < n_snap; ++k) revs[k] = run.snapshot_revolution(k);
+  if (o.every_deg == 0) {
+    for (std::size_t k = 0; k < n_snap; ++k) plan.emplace_back(k, std::nan(""));
+  } else {
+    std::size_t k0 = 0;
+    while (k0 + 1 < n_snap && revs[k0] <= revs.back() - 1 + 1e-9) ++k0;
+    const double a0 = run.snapshot_angle_rad(k0);
+    const int frames = std::max(1, int(std::lround(360.0 / o.every_deg)));
+    for (int j = 0; j < frames; ++j) {
+      const double rev = revs[k0] + j * o.every_deg / 360;
+      std::size_t best = k0;
+      for (std::size_t k = k0; k < n_snap; ++k)
+        if (std::abs(revs[k] - rev) < std::abs(revs[best] - rev)) best = k;
+      plan.emplace_back(best, a0 + j * o.every_deg * M_PI / 180);
+    }
+  }
+  // One colour range for the whole movie.
+  std::vector<double> pool;
+  std::size_t loaded = SIZE_MAX;
+  ParticleFrame f;
+  for (std::size_t k = 0; k < n_snap; ++k) {
+    const auto v = frame_values(run.snapshot(k), s.measure);
+    pool.insert(pool.end(), v.begin(), v.end());
+  }
+  const auto range = colour_range(s, pool);
+  pool.clear();
+  pool.shrink_to_fit();
+  fs::create_directories(dir);
+  MixerView view(run.geometry(), view_options(s, o.camera, o.cutaway, false, range));
+  view.set_range(range.first, range.second);
+  SequenceResult res;
+  res.pattern = (fs::path(dir) / "frame_%04d.png").string();
+  double rest_s = 0;
+  for (std::size_t j = 0; j < plan.size(); ++j) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto [k, angle] = plan[j];
+    if (k != loaded) {
+      f = run.snapshot(k);
+      view.set_particles(f.position_m, f.radius_m, frame_values(f, s.measure));
+      loaded = k;
+    }
+    const double a = std::isnan(angle) ? f.impeller_angle_rad : angle;
+    view.set_impeller_angle_rad(a);
+    view.set_title(std::isnan(angle) ? frame_title(f, k)
+                                     : fmt::format("impeller (blade 1) at {:.1f} deg; particles of snapshot {} (t = {:.4f} s, revolution {:.3f}, "
+                                                   "impeller at {:.1f} deg)",
+                                                   wrap_deg(a), k, f.time_s, f.revolution, wrap_deg(f.impeller_angle_rad)));
+    view.write_png((fs::path(dir) / fmt::format("frame_{:04d}.png", j)).string());
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (j == 0) res.first_frame_s = dt;
+    else rest_s += dt;
+  }
+  res.frames = plan.size();
+  res.mean_frame_s = plan.size() > 1 ? rest_s / double(plan.size() - 1) : res.first_frame_s;
+  return res;
+}
+
+std::vector<std::string> write_default_pictures(const std::string& run_path, const std::string& dir, const PictureSettings& s) {
+  const RunData run(run_path);
+  fs::create_directories(dir);
+  std::vector<std::string> out;
+  auto at = [&](const std::string& name) {
+    out.push_back((fs::path(dir) / name).string());
+    return out.back();
+  };
+  if (run.snapshot_count() > 0) {
+    const std::size_t last = run.snapshot_count() - 1;
+    mixer_picture(run, last, CameraPreset::oblique, false, s, at("mixer_oblique.png"));
+    mixer_picture(run, last, CameraPreset::oblique, true, s, at("mixer_oblique_cutaway.png"));
+    mixer_picture(run, last, CameraPreset::top, false, s, at("mixer_top.png"));
+    mixer_picture(run, last, CameraPreset::side, true, s, at("mixer_side_cutaway.png"));
+    base_map_picture(run, last, std::nan(""), std::nan(""), s, at("base_layer.png"));
+  }
+  torque_plot(run, s, at("torque.png"));
+  const auto ms = run.measurement();
+  if (!ms.empty()) {
+    for (auto& p : cell_map_pictures(run, -1, s, dir)) out.push_back(p);
+    // The cell of system 0 with the highest time-averaged tau_D.
+    const auto& m = ms[0];
+    std::size_t hot = 0;
+    for (std::size_t k = 0; k < m.cells(); ++k)
+      if (m.cell_tau_D_Pa[k] > m.cell_tau_D_Pa[hot] && m.cell_particles_mean[k] > 0) hot = k;
+    tau_vs_angle_plot(run, 0, int(hot) + 1, s, at(fmt::format("tau_D_vs_angle_system_00_cell_{}.png", hot + 1)));
+    if (ms.size() > 1) w_vs_np_plot_from_run(run, s, at("W_vs_Np.png"));
+  }
+  return out;
+}
+
+bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir) {
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto files = write_default_pictures(run_path, dir);
+    std::fprintf(stderr, "pictures: %zu PNG files in %s (%.1f s)\n", files.size(), dir.c_str(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pictures not written (%s); redraw them with render_run %s\n", e.what(), run_path.c_str());
+    return false;
+  }
+}
+
+}  // namespace mixstress::render

@@ -1,0 +1,58 @@
+#pragma once
+// The pictures of a finished run, drawn from its HDF5 file: mixer views,
+// base-layer map, measurement-cell maps, plots, and a frame sequence.
+// Every function writes PNGs via "<name>.part" renamed when complete, and
+// throws InputError naming the bad value (snapshot, system, cell, file).
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mixer_view.hpp"
+#include "run_data.hpp"
+#include "stress_measure.hpp"
+
+namespace mixstress::render {
+
+struct PictureSettings {
+  int width_px = 1600, height_px = 1200;
+  Measure measure = Measure::sqrt_j2;
+  double range_lo = std::nan(""), range_hi = std::nan("");  // colour range; NaN: 1st-99th percentile
+  bool point_gaussian = false;
+};
+
+std::vector<double> frame_values(const ParticleFrame& f, Measure m);
+
+void mixer_picture(const RunData& run, std::size_t snapshot, CameraPreset camera, bool cutaway, const PictureSettings& s,
+                   const std::string& path);
+// Particles whose centre lies within thickness_m / 2 of slice_z_m (NaN: the
+// lowest layer, centres below one median diameter; thickness NaN: d_med).
+void base_map_picture(const RunData& run, std::size_t snapshot, double slice_z_m, double thickness_m, const PictureSettings& s,
+                      const std::string& path);
+// system < 0: every system. Returns the files written (tau_D and strain maps).
+std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir);
+void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path);
+// cell: the 1-based number shown on the maps.
+void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path);
+void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path);
+void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path);
+void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const std::string& path);
+
+struct SequenceOptions {
+  double every_deg = 0;  // > 0: one revolution of the impeller in steps of this; 0: one frame per snapshot
+  CameraPreset camera = CameraPreset::oblique;
+  bool cutaway = false;
+};
+struct SequenceResult {
+  std::size_t frames = 0;
+  double first_frame_s = 0, mean_frame_s = 0;  // wall time per frame (read, draw, write) after the first
+  std::string pattern;                          // e.g. DIR/frame_%04d.png
+};
+SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, const PictureSettings& s, const std::string& dir);
+
+// The standard set (mixer views, base layer, torque, cell maps, tau_D of the
+// hottest cell, W vs N_p,ave). Returns the files written.
+std::vector<std::string> write_default_pictures(const std::string& run_path, const std::string& dir, const PictureSettings& s = {});
+// For the end of a simulation: never throws, reports on stderr, true on success.
+bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir);
+
+}  // namespace mixstress::render

@@ -1,0 +1,91 @@
+#include "plots.hpp"
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextScene.h>
+#include <vtkContextView.h>
+#include <vtkDoubleArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkNew.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkRenderer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+
+#include <cmath>
+
+#include "host/errors.hpp"
+#include "offscreen_window.hpp"
+
+namespace mixstress::render {
+
+void write_plot(const PlotSpec& spec, const std::string& path) {
+  if (spec.series.empty()) throw InputError("plot '" + spec.title + "' has no series");
+  for (const auto& s : spec.series)
+    if (s.x.empty() || s.x.size() != s.y.size())
+      throw InputError("plot '" + spec.title + "': series '" + s.name + "' has " + std::to_string(s.x.size()) + " x and " +
+                       std::to_string(s.y.size()) + " y values");
+  OffscreenWindow win(spec.width_px, spec.height_px);
+  vtkNew<vtkContextView> view;
+  view->SetRenderWindow(win.window());
+  view->GetRenderer()->SetBackground(1, 1, 1);
+  vtkNew<vtkChartXY> chart;
+  view->GetScene()->AddItem(chart);
+  const int big = std::max(10, spec.height_px / 40), small = std::max(8, spec.height_px / 55);
+  chart->SetTitle(spec.title);
+  chart->GetTitleProperties()->SetFontSize(big);
+  bool right = false;
+  for (const auto& s : spec.series) {
+    vtkNew<vtkTable> t;
+    vtkNew<vtkDoubleArray> x, y;
+    x->SetName("x");
+    y->SetName(s.name.c_str());
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      x->InsertNextValue(s.x[i]);
+      y->InsertNextValue(s.y[i]);
+    }
+    t->AddColumn(x);
+    t->AddColumn(y);
+    vtkPlot* p = chart->AddPlot(s.points ? vtkChart::POINTS : vtkChart::LINE);
+    p->SetInputData(t, 0, 1);
+    p->SetColor(static_cast<unsigned char>(255 * s.r), static_cast<unsigned char>(255 * s.g), static_cast<unsigned char>(255 * s.b), 255);
+    p->SetWidth(float(std::max(1.5, spec.height_px / 400.0)));
+    if (s.points)
+      if (auto* pp = vtkPlotPoints::SafeDownCast(p)) {
+        pp->SetMarkerStyle(vtkPlotPoints::CIRCLE);
+        pp->SetMarkerSize(float(std::max(6.0, spec.height_px / 100.0)));
+      }
+    if (s.right_axis) {
+      chart->SetPlotCorner(p, 1);
+      right = true;
+    }
+  }
+  auto style_axis = [&](vtkAxis* a, const std::string& title) {
+    a->SetTitle(title);
+    a->GetTitleProperties()->SetFontSize(small);
+    a->GetTitleProperties()->BoldOff();
+    a->GetLabelProperties()->SetFontSize(small);
+  };
+  style_axis(chart->GetAxis(vtkAxis::BOTTOM), spec.x_title);
+  style_axis(chart->GetAxis(vtkAxis::LEFT), spec.y_title);
+  if (spec.log_x) chart->GetAxis(vtkAxis::BOTTOM)->SetLogScale(true);
+  if (std::isfinite(spec.y_min) && std::isfinite(spec.y_max)) {
+    chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
+    chart->GetAxis(vtkAxis::LEFT)->SetRange(spec.y_min, spec.y_max);
+  }
+  if (right) {
+    style_axis(chart->GetAxis(vtkAxis::RIGHT), spec.y_right_title);
+    if (std::isfinite(spec.y_right_min) && std::isfinite(spec.y_right_max)) {
+      chart->GetAxis(vtkAxis::RIGHT)->SetBehavior(vtkAxis::FIXED);
+      chart->GetAxis(vtkAxis::RIGHT)->SetRange(spec.y_right_min, spec.y_right_max);
+    }
+  }
+  chart->SetShowLegend(spec.series.size() > 1);
+  chart->GetLegend()->GetLabelProperties()->SetFontSize(small);
+  win.write_png(path);
+}
+
+}  // namespace mixstress::render

@@ -1,0 +1,192 @@
+// render_run: redraws the pictures of a finished agitated-bed run from its
+// HDF5 file (no re-simulation), off-screen (no X server, DISPLAY may be
+// unset); --benchmark times a synthetic 100,000-particle mixer view.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "render/offscreen_window.hpp"
+#include "render/pictures.hpp"
+#include "render/style.hpp"
+#include "render/synthetic_bed.hpp"
+
+using namespace mixstress;
+using namespace mixstress::render;
+namespace fs = std::filesystem;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Synthetic bed of n spheres (stress rising with height and angle), timed:
+// the first view (context, shaders, upload), then `frames` frames of a
+// rotating impeller with new particle data each frame, as in a sequence.
+int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::string& dir) {
+  const MixerGeometry g = MixerGeometry::reference();
+  // Radius so that n spheres fill the vessel to about 1.3 vessel radii.
+  const double vol = M_PI * g.vessel_radius_m * g.vessel_radius_m * 1.3 * g.vessel_radius_m * 0.55;
+  const double r = std::cbrt(vol / double(n) * 3 / (4 * M_PI));
+  const SyntheticBed bed = synthetic_bed(g, n, r);
+  std::vector<double> v(bed.radius_m.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    v[i] = 1000 * bed.position_m[3 * i + 2] / g.vessel_radius_m * (1.5 + std::sin(std::atan2(bed.position_m[3 * i + 1], bed.position_m[3 * i])));
+  fs::create_directories(dir);
+  MixerViewOptions o;
+  o.width_px = s.width_px;
+  o.height_px = s.height_px;
+  o.point_gaussian = s.point_gaussian;
+  o.label_format = auto_label_format(0, 3000);
+  auto t0 = std::chrono::steady_clock::now();
+  MixerView view(g, o);
+  view.set_particles(bed.position_m, bed.radius_m, v);
+  view.set_range(0, 3000);
+  view.set_title(fmt::format("render benchmark: {} synthetic particles", v.size()));
+  view.write_png((fs::path(dir) / "bench_view.png").string());
+  const double first_s = seconds_since(t0);
+  const OffscreenWindow& w = view.window();
+  std::printf("mapper: %s; image %d x %d px; particles %zu (radius %.2f mm)\n", s.point_gaussian ? "vtkPointGaussianMapper" : "vtkOpenGLSphereMapper",
+              s.width_px, s.height_px, v.size(), r * 1e3);
+  std::printf("first view: %.3f s (draw %.3f s, read-back %.3f s, PNG %.3f s; rest: context, scene, upload)\n", first_s, w.last_render_s,
+              w.last_readback_s, w.last_png_s);
+  double sum = 0, draw = 0, png = 0;
+  for (int f = 0; f < frames; ++f) {
+    t0 = std::chrono::steady_clock::now();
+    view.set_particles(bed.position_m, bed.radius_m, v);
+    view.set_impeller_angle_rad(f * 5 * M_PI / 180);
+    view.write_png((fs::path(dir) / fmt::format("bench_frame_{:04d}.png", f)).string());
+    const double dt = seconds_since(t0);
+    sum += dt;
+    draw += w.last_render_s;
+    png += w.last_readback_s + w.last_png_s;
+  }
+  if (frames > 0)
+    std::printf("sequence frame (new particle data, new angle, PNG): %.3f s mean over %d frames (draw %.3f s, read-back + PNG %.3f s)\n",
+                sum / frames, frames, draw / frames, png / frames);
+  std::printf("view of %zu particles: %.3f s first, %.3f s per further view\n", v.size(), first_s, frames > 0 ? sum / frames : first_s);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
+               "With no --picture, writes the standard set (mixer views, base layer, torque, cell maps, tau_D of the\n"
+               "hottest cell, W vs N_p,ave). PNG files are written as NAME.part and renamed when complete."};
+  app.set_help_flag("-h,--help", "print this help and exit");
+  std::string run_path, out, measure = "sqrt_j2", camera = "oblique", mapper = "sphere", size = "1600x1200", sweep_csv, bench_csv;
+  std::vector<std::string> pictures;
+  long snapshot = -1;
+  int system = -1, cell = 0, frames = 10;
+  double range_lo = std::nan(""), range_hi = std::nan(""), slice_z_mm = std::nan(""), slice_mm = std::nan(""), every_deg = 5;
+  bool cutaway = false, bench = false;
+  std::size_t bench_particles = 100000;
+  app.add_option("run", run_path, "run file (HDF5) written by agitated_bed");
+  app.add_option("--out", out, "folder of the pictures [default: <run file stem>_pictures]");
+  app.add_option("--picture", pictures,
+                 "picture(s) to draw (repeatable): mixer, base, cells, torque, tau-angle, w-np, scaling, sequence, all [default: all = "
+                 "the standard set]");
+  app.add_option("--snapshot", snapshot, "snapshot index 0.. for mixer and base [default: the last]");
+  app.add_option("--measure", measure, "particle colour: sqrt_j2 [Pa], von_mises [Pa], pressure [Pa] or speed [m/s] [default: sqrt_j2]");
+  app.add_option("--camera", camera, "camera of the mixer view and sequence: oblique, top or side [default: oblique]");
+  app.add_flag("--cutaway", cutaway, "cut away the front half (y < 0) of the vessel and bed");
+  app.add_option("--size", size, "image size WIDTHxHEIGHT in pixels [default: 1600x1200]");
+  app.add_option("--range-lo", range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]");
+  app.add_option("--range-hi", range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]");
+  app.add_option("--slice-z-mm", slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]");
+  app.add_option("--slice-thickness-mm", slice_mm, "base map: slice thickness [mm] [default: d_med]");
+  app.add_option("--system", system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)");
+  app.add_option("--cell", cell, "cell number 1..n_d^2 (as on the cell maps) for tau-angle [default: highest tau_D]");
+  app.add_option("--sweep-csv", sweep_csv, "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
+  app.add_option("--bench-csv", bench_csv, "scaling: thread-scaling CSV written by bench_mixer [default: bench_mixer.csv]");
+  app.add_option("--every-deg", every_deg,
+                 "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
+                 "frame per snapshot, in order [default: 5]");
+  app.add_option("--mapper", mapper, "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
+  app.add_flag("--benchmark", bench, "time a synthetic mixer view and sequence frames (no run file needed)");
+  app.add_option("--particles", bench_particles, "benchmark: particle count [default: 100000]");
+  app.add_option("--frames", frames, "benchmark: sequence frames timed after the first view [default: 10]");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    check_gl_binding();
+    PictureSettings s;
+    s.measure = parse_measure(measure);
+    if (std::sscanf(size.c_str(), "%dx%d", &s.width_px, &s.height_px) != 2)
+      throw InputError("--size '" + size + "' is not WIDTHxHEIGHT (e.g. 1600x1200)");
+    if (mapper != "sphere" && mapper != "gaussian") throw InputError("--mapper '" + mapper + "' unknown (choose sphere or gaussian)");
+    s.point_gaussian = mapper == "gaussian";
+    s.range_lo = range_lo;
+    s.range_hi = range_hi;
+    const CameraPreset cam = parse_camera(camera);
+    if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
+    const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
+    if (run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
+    if (out.empty()) out = run_path.empty() ? "pictures" : (fs::path(run_path).parent_path() / (fs::path(run_path).stem().string() + "_pictures")).string();
+    fs::create_directories(out);
+    auto file = [&](const std::string& n) { return (fs::path(out) / n).string(); };
+    if (pictures.empty() || (pictures.size() == 1 && pictures[0] == "all")) {
+      const auto files = write_default_pictures(run_path, out, s);
+      for (const auto& f : files) std::printf("%s\n", f.c_str());
+      return 0;
+    }
+    for (const auto& p : pictures)
+      if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" && p != "sequence")
+        throw InputError("unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
+    std::unique_ptr<RunData> run;
+    if (!run_path.empty()) run = std::make_unique<RunData>(run_path);
+    if (snapshot < -1) throw InputError("--snapshot " + std::to_string(snapshot) + " must be >= 0");
+    const std::size_t snap = snapshot >= 0 ? std::size_t(snapshot) : (run && run->snapshot_count() > 0 ? run->snapshot_count() - 1 : 0);
+    for (const auto& p : pictures) {
+      const auto t0 = std::chrono::steady_clock::now();
+      std::string what;
+      if (p == "mixer") {
+        what = file(fmt::format("mixer_{}{}_{:05d}.png", camera_name(cam), cutaway ? "_cutaway" : "", snap));
+        mixer_picture(*run, snap, cam, cutaway, s, what);
+      } else if (p == "base") {
+        what = file(fmt::format("base_layer_{:05d}.png", snap));
+        base_map_picture(*run, snap, slice_z_mm * 1e-3, slice_mm * 1e-3, s, what);
+      } else if (p == "cells") {
+        for (const auto& f : cell_map_pictures(*run, system, s, out)) what += (what.empty() ? "" : "\n") + f;
+      } else if (p == "torque") {
+        what = file("torque.png");
+        torque_plot(*run, s, what);
+      } else if (p == "tau-angle") {
+        const int sys = system < 0 ? 0 : system;
+        int c = cell;
+        if (c == 0) {
+          const auto ms = run->measurement();
+          if (ms.empty() || std::size_t(sys) >= ms.size()) c = 1;  // the plot names the problem
+          else {
+            std::size_t hot = 0;
+            for (std::size_t k = 0; k < ms[std::size_t(sys)].cells(); ++k)
+              if (ms[std::size_t(sys)].cell_tau_D_Pa[k] > ms[std::size_t(sys)].cell_tau_D_Pa[hot]) hot = k;
+            c = int(hot) + 1;
+          }
+        }
+        what = file(fmt::format("tau_D_vs_angle_system_{:02d}_cell_{}.png", sys, c));
+        tau_vs_angle_plot(*run, sys, c, s, what);
+      } else if (p == "w-np") {
+        what = file("W_vs_Np.png");
+        if (!sweep_csv.empty()) w_vs_np_plot_from_csv(sweep_csv, s, what);
+        else w_vs_np_plot_from_run(*run, s, what);
+      } else if (p == "scaling") {
+        what = file("thread_scaling.png");
+        thread_scaling_plot(bench_csv.empty() ? "bench_mixer.csv" : bench_csv, s, what);
+      } else if (p == "sequence") {
+        SequenceOptions so;
+        so.every_deg = every_deg;
+        so.camera = cam;
+        so.cutaway = cutaway;
+        const auto r = write_sequence(*run, so, s, (fs::path(out) / "frames").string());
+        what = fmt::format("{} ({} frames; first {:.2f} s, then {:.2f} s per frame)", r.pattern, r.frames, r.first_frame_s, r.mean_frame_s);
+      }
+      std::printf("%s  [%.2f s]\n", what.c_str(), seconds_since(t0));
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "render_run: error: %s\n", e.what());
+    return 2;
+  }
+}

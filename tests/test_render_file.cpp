@@ -1,0 +1,252 @@
+// A small synthetic run file in the layout of host/run_file.hpp plus
+// /measurement is read back and every picture type is drawn from it; bad
+// inputs are refused with a message naming the value and leave no PNG.
+#include <gtest/gtest.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGReader.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "host/bed_config.hpp"
+#include "host/hdf5_file.hpp"
+#include "render/pictures.hpp"
+#include "render/synthetic_bed.hpp"
+
+using namespace mixstress;
+using namespace mixstress::render;
+namespace fs = std::filesystem;
+
+namespace {
+const bool display_unset = [] { return unsetenv("DISPLAY") == 0; }();
+
+constexpr int kSnapshots = 3, kSystems = 2, kDivisions = 3, kIntervals = 8, kParticles = 600;
+
+// Writes the run file; particles' contact stress is a pressure p = 100 z/mm Pa.
+void write_run(const std::string& path) {
+  h5::File f = h5::File::create(path);
+  f.group("config");
+  BedConfig c;
+  for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
+  f.write_string("config/impeller.blade", "retreat");
+  f.group("snapshots");
+  const SyntheticBed bed = synthetic_bed(c.geometry, kParticles, 0.0015);
+  const std::size_t n = bed.radius_m.size();
+  for (int k = 0; k < kSnapshots; ++k) {
+    const std::string g = fmt::format("snapshots/{:05d}", k);
+    f.group(g);
+    f.write_scalar<double>(g + "/time_s", 1.0 + 0.2 * k);
+    f.write_scalar<double>(g + "/revolution", 2.0 + 0.25 * k);
+    f.write_scalar<double>(g + "/impeller_angle_rad", 0.5 * M_PI * k);
+    std::vector<double> vel(3 * n, 0.01), stress(9 * n, 0);
+    std::vector<std::int32_t> id(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = bed.radius_m[i], V = 4.0 / 3.0 * M_PI * r * r * r, p = 100 * bed.position_m[3 * i + 2] * 1e3;
+      stress[9 * i + 0] = -p * V;  // uniaxial: sqrt(J2) = p / sqrt(3)
+      id[i] = std::int32_t(i);
+    }
+    f.write(g + "/position_m", bed.position_m.data(), n, 3);
+    f.write(g + "/velocity_m_s", vel.data(), n, 3);
+    f.write(g + "/angular_velocity_rad_s", vel.data(), n, 3);
+    f.write(g + "/radius_m", bed.radius_m);
+    f.write(g + "/id", id);
+    f.write(g + "/contact_stress_Nm", stress.data(), n, 9);
+  }
+  f.group("timeseries");
+  std::vector<double> t, rev, tz, pw, ke, con, ph;
+  for (int i = 0; i < 200; ++i) {
+    t.push_back(i * 0.01);
+    rev.push_back(i * 0.01 * 78 / 60);
+    tz.push_back(-0.1 - 0.02 * std::sin(i * 0.2));
+    pw.push_back(0.8);
+    ke.push_back(1e-3);
+    con.push_back(5000);
+    ph.push_back(i < 120 ? 0 : 1);
+  }
+  for (auto [name, v] : {std::pair{"time_s", &t}, {"revolution", &rev}, {"impeller_torque_z_Nm", &tz}, {"impeller_power_W", &pw},
+                         {"kinetic_energy_J", &ke}, {"contacts", &con}, {"phase", &ph}})
+    f.write(std::string("timeseries/") + name, *v);
+  f.group("measurement");
+  f.write_scalar<std::int32_t>("measurement/count", kSystems);
+  const int nd = kDivisions, nc = nd * nd;
+  for (int s = 0; s < kSystems; ++s) {
+    const std::string g = fmt::format("measurement/{:02d}/", s);
+    f.group(g.substr(0, g.size() - 1));
+    f.write_scalar<double>(g + "sector_deg", 10.0 * (s + 1));
+    f.write_scalar<double>(g + "centre_deg", 45.0);
+    f.write_scalar<std::int32_t>(g + "divisions", nd);
+    f.write_scalar<double>(g + "height_m", 0.03);
+    f.write_scalar<double>(g + "radius_m", 0.04);
+    f.write_scalar<double>(g + "interval_deg", 45.0);
+    f.write_scalar<double>(g + "W_I1_percent", 1.5 + s);
+    f.write_scalar<double>(g + "Np_ave", 20.0 * (s + 1));
+    std::vector<double> re, ze;
+    for (int i = 0; i <= nd; ++i) {
+      re.push_back(0.007 + i * 0.011);
+      ze.push_back(i * 0.01);
+    }
+    f.write(g + "r_edges_m", re);
+    f.write(g + "z_edges_m", ze);
+    std::vector<double> tau(nc), j2(nc), strain(nc), np(nc);
+    for (int k = 0; k < nc; ++k) {
+      tau[k] = 50.0 * (k + 1);
+      j2[k] = 60.0 * (k + 1);
+      strain[k] = 0.01 * (k + 1);
+      np[k] = k == nc - 1 ? 0 : 10;  // the top outer cell is empty
+    }
+    f.write(g + "cell_tau_D_Pa", tau);
+    f.write(g + "cell_sqrt_J2_Pa", j2);
+    f.write(g + "cell_strain_per_rev", strain);
+    f.write(g + "cell_particles_mean", np);
+    std::vector<double> th, tt(kIntervals * nc), st(kIntervals * nc), mf(kIntervals * nc, 1.0 / nc);
+    std::vector<std::int32_t> em(kIntervals * nc, 0);
+    for (int i = 0; i < kIntervals; ++i) {
+      th.push_back(22.5 + 45 * i);
+      for (int k = 0; k < nc; ++k) {
+        tt[i * nc + k] = tau[k] * (1 + 0.5 * std::cos(th.back() * M_PI / 180));
+        st[i * nc + k] = strain[k] / kIntervals;
+        em[i * nc + k] = k == nc - 1;
+      }
+    }
+    f.write(g + "theta_imp_deg", th);
+    f.write(g + "tau_D_Pa", tt.data(), kIntervals, nc);
+    f.write(g + "strain", st.data(), kIntervals, nc);
+    f.write(g + "mass_fraction", mf.data(), kIntervals, nc);
+    f.write(g + "empty", em.data(), kIntervals, nc);
+  }
+  f.commit();
+}
+
+struct RenderFile : ::testing::Test {
+  fs::path dir, run;
+  PictureSettings s;
+  void SetUp() override {
+    dir = fs::temp_directory_path() / "mixstress_render_file";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    run = dir / "run.h5";
+    write_run(run.string());
+    s.width_px = 640;
+    s.height_px = 480;
+  }
+  void expect_png(const fs::path& p, int w, int h) {
+    ASSERT_TRUE(fs::exists(p)) << p;
+    EXPECT_FALSE(fs::exists(p.string() + ".part"));
+    vtkNew<vtkPNGReader> r;
+    r->SetFileName(p.c_str());
+    r->Update();
+    int* d = r->GetOutput()->GetDimensions();
+    EXPECT_EQ(d[0], w) << p;
+    EXPECT_EQ(d[1], h) << p;
+    // Not blank: the image's value range is wide.
+    double range[2];
+    r->GetOutput()->GetScalarRange(range);
+    EXPECT_GT(range[1] - range[0], 100) << p;
+  }
+  std::string expect_input_error(const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no InputError";
+    return "";
+  }
+};
+}  // namespace
+
+TEST_F(RenderFile, ReadsTheLayout) {
+  EXPECT_TRUE(display_unset);
+  const RunData r(run.string());
+  EXPECT_EQ(r.snapshot_count(), std::size_t(kSnapshots));
+  EXPECT_DOUBLE_EQ(r.geometry().vessel_radius_m, 0.047);
+  const ParticleFrame f = r.snapshot(2);
+  EXPECT_DOUBLE_EQ(f.impeller_angle_rad, M_PI);
+  ASSERT_EQ(f.size(), std::size_t(kParticles));
+  const auto v = frame_values(f, Measure::sqrt_j2);
+  EXPECT_NEAR(v[0], 100 * f.position_m[2] * 1e3 / std::sqrt(3.0), 1e-6 * v[0]);
+  const auto ms = r.measurement();
+  ASSERT_EQ(ms.size(), std::size_t(kSystems));
+  EXPECT_EQ(ms[1].divisions, kDivisions);
+  EXPECT_EQ(ms[1].intervals(), std::size_t(kIntervals));
+  EXPECT_DOUBLE_EQ(ms[1].Np_ave, 40);
+  EXPECT_EQ(ms[0].empty[kDivisions * kDivisions - 1], 1);
+}
+
+TEST_F(RenderFile, EveryPictureType) {
+  const RunData r(run.string());
+  for (auto cam : {CameraPreset::oblique, CameraPreset::top, CameraPreset::side}) {
+    const fs::path p = dir / ("mixer_" + camera_name(cam) + ".png");
+    mixer_picture(r, 1, cam, cam == CameraPreset::side, s, p.string());
+    expect_png(p, 640, 480);
+  }
+  PictureSettings vm = s;
+  vm.measure = Measure::von_mises;
+  mixer_picture(r, 0, CameraPreset::oblique, true, vm, (dir / "vm.png").string());
+  expect_png(dir / "vm.png", 640, 480);
+  base_map_picture(r, 2, std::nan(""), std::nan(""), s, (dir / "base.png").string());
+  expect_png(dir / "base.png", 640, 480);
+  base_map_picture(r, 2, 0.0015, 0.001, s, (dir / "base_slice.png").string());
+  expect_png(dir / "base_slice.png", 640, 480);
+  const auto cells = cell_map_pictures(r, -1, s, (dir / "cells").string());
+  EXPECT_EQ(cells.size(), std::size_t(2 * kSystems));
+  for (const auto& c : cells) expect_png(c, 640, 480);
+  torque_plot(r, s, (dir / "torque.png").string());
+  expect_png(dir / "torque.png", 640, 480);
+  tau_vs_angle_plot(r, 1, 5, s, (dir / "tau.png").string());
+  expect_png(dir / "tau.png", 640, 480);
+  w_vs_np_plot_from_run(r, s, (dir / "wnp.png").string());
+  expect_png(dir / "wnp.png", 640, 480);
+  {
+    std::ofstream csv(dir / "sweep.csv");
+    csv << "d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave\n3,10,4,2.5,12\n3,20,4,1.5,40\n2,10,4,1.2,60\n";
+  }
+  w_vs_np_plot_from_csv((dir / "sweep.csv").string(), s, (dir / "wnp_csv.png").string());
+  expect_png(dir / "wnp_csv.png", 640, 480);
+  {
+    std::ofstream csv(dir / "bench.csv");
+    csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency\n1,100,13500,1,1e7,1,1\n2,100,13500,0.6,1.6e7,1.64,0.82\n";
+  }
+  thread_scaling_plot((dir / "bench.csv").string(), s, (dir / "scaling.png").string());
+  expect_png(dir / "scaling.png", 640, 480);
+  // A revolution in 90 deg steps (4 frames), and one frame per snapshot.
+  SequenceOptions so;
+  so.every_deg = 90;
+  const auto seq = write_sequence(r, so, s, (dir / "frames").string());
+  EXPECT_EQ(seq.frames, 4u);
+  for (int j = 0; j < 4; ++j) expect_png(dir / "frames" / fmt::format("frame_{:04d}.png", j), 640, 480);
+  so.every_deg = 0;
+  EXPECT_EQ(write_sequence(r, so, s, (dir / "frames_snap").string()).frames, std::size_t(kSnapshots));
+  std::printf("sequence frame of %d particles at 640 x 480: first %.3f s, then %.3f s\n", kParticles, seq.first_frame_s, seq.mean_frame_s);
+}
+
+TEST_F(RenderFile, DefaultSet) {
+  const auto files = write_default_pictures(run.string(), (dir / "default").string(), s);
+  // 4 mixer views, base layer, torque, 2 x 2 cell maps, tau_D vs angle, W vs N_p.
+  EXPECT_EQ(files.size(), 12u);
+  for (const auto& f : files) expect_png(f, 640, 480);
+  EXPECT_TRUE(write_default_pictures_or_warn(run.string(), (dir / "default2").string()));
+  EXPECT_FALSE(write_default_pictures_or_warn((dir / "missing.h5").string(), (dir / "default3").string()));
+}
+
+TEST_F(RenderFile, BadInputsNameTheValueAndLeaveNoPicture) {
+  const RunData r(run.string());
+  const fs::path p = dir / "bad.png";
+  EXPECT_NE(expect_input_error([&] { mixer_picture(r, 7, CameraPreset::oblique, false, s, p.string()); }).find("snapshot 7 out of range [0, 2]"),
+            std::string::npos);
+  EXPECT_NE(expect_input_error([&] { RunData((dir / "nope.h5").string()); }).find("nope.h5"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { parse_measure("stress"); }).find("'stress'"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { parse_camera("front"); }).find("'front'"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { tau_vs_angle_plot(r, 0, 10, s, p.string()); }).find("cell 10 out of range [1, 9]"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { tau_vs_angle_plot(r, 0, 9, s, p.string()); }).find("empty in every interval"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { cell_map_pictures(r, 5, s, dir.string()); }).find("measurement system 5 out of range [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(expect_input_error([&] { base_map_picture(r, 0, 0.5, 0.001, s, p.string()); }).find("no particle centre in the slice"),
+            std::string::npos);
+  EXPECT_NE(expect_input_error([&] { thread_scaling_plot((dir / "none.csv").string(), s, p.string()); }).find("none.csv"), std::string::npos);
+  EXPECT_FALSE(fs::exists(p));
+  EXPECT_FALSE(fs::exists(p.string() + ".part"));
+}
