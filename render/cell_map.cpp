@@ -133,7 +133,8 @@ void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q
                       .c_str());
   ren->AddViewProp(title);
   vtkNew<vtkScalarBarActor> bar;
-  style_scalar_bar(bar, lut, what, auto_label_format(lo, hi), height_px);
+  const std::string bar_title = q == CellQuantity::tau_D ? "tau_D [Pa]" : q == CellQuantity::sqrt_J2 ? "sqrt(J2) [Pa]" : "strain per rev [-]";
+  style_scalar_bar(bar, lut, bar_title, auto_label_format(lo, hi), height_px);
   ren->AddViewProp(bar);
 
   vtkCamera* cam = ren->GetActiveCamera();

@@ -183,6 +183,17 @@ void torque_plot(const RunData& run, const PictureSettings& s, const std::string
   write_plot(spec, path);
 }
 
+int hottest_cell(const MeasurementSystem& m) {
+  std::size_t hot = 0;
+  double best = -INFINITY;
+  for (std::size_t k = 0; k < m.cells(); ++k)
+    if (m.cell_particles_mean[k] > 0 && m.cell_tau_D_Pa[k] > best) {
+      best = m.cell_tau_D_Pa[k];
+      hot = k;
+    }
+  return int(hot) + 1;
+}
+
 void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path) {
   const auto ms = run.measurement();
   const MeasurementSystem& m = system_at(ms, system, run.path());
@@ -364,15 +375,16 @@ std::vector<std::string> write_default_pictures(const std::string& run_path, con
   const auto ms = run.measurement();
   if (!ms.empty()) {
     for (auto& p : cell_map_pictures(run, -1, s, dir)) out.push_back(p);
-    // The cell of system 0 with the highest time-averaged tau_D.
-    const auto& m = ms[0];
-    std::size_t hot = 0;
-    for (std::size_t k = 0; k < m.cells(); ++k)
-      if (m.cell_tau_D_Pa[k] > m.cell_tau_D_Pa[hot] && m.cell_particles_mean[k] > 0) hot = k;
-    tau_vs_angle_plot(run, 0, int(hot) + 1, s, at(fmt::format("tau_D_vs_angle_system_00_cell_{}.png", hot + 1)));
+    const int hot = hottest_cell(ms[0]);
+    tau_vs_angle_plot(run, 0, hot, s, at(fmt::format("tau_D_vs_angle_system_00_cell_{}.png", hot)));
     if (ms.size() > 1) w_vs_np_plot_from_run(run, s, at("W_vs_Np.png"));
   }
   return out;
+}
+
+std::string default_picture_dir(const std::string& run_path) {
+  const fs::path p(run_path);
+  return (p.parent_path() / (p.stem().string() + "_pictures")).string();
 }
 
 bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir) {

@@ -32,6 +32,8 @@ void base_map_picture(const RunData& run, std::size_t snapshot, double slice_z_m
 std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir);
 void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path);
 // cell: the 1-based number shown on the maps.
+// The non-empty cell with the highest time-averaged tau_D (1-based number).
+int hottest_cell(const MeasurementSystem& m);
 void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path);
@@ -52,6 +54,8 @@ SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, cons
 // The standard set (mixer views, base layer, torque, cell maps, tau_D of the
 // hottest cell, W vs N_p,ave). Returns the files written.
 std::vector<std::string> write_default_pictures(const std::string& run_path, const std::string& dir, const PictureSettings& s = {});
+// "<dir of run>/<stem of run>_pictures".
+std::string default_picture_dir(const std::string& run_path);
 // For the end of a simulation: never throws, reports on stderr, true on success.
 bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir);
 

@@ -6,7 +6,7 @@ target_link_libraries(bench_mixer PRIVATE mixstress_host CLI11::CLI11 mixstress_
 find_package(spdlog REQUIRED)
 find_package(tomlplusplus REQUIRED)
 add_executable(agitated_bed agitated_bed.cpp)
-target_link_libraries(agitated_bed PRIVATE mixstress_host CLI11::CLI11 spdlog::spdlog tomlplusplus::tomlplusplus mixstress_warnings)
+target_link_libraries(agitated_bed PRIVATE mixstress_host mixstress_render CLI11::CLI11 spdlog::spdlog tomlplusplus::tomlplusplus mixstress_warnings)
 
 # Pictures of a finished run (render/: VTK on OSMesa, no X server).
 add_executable(render_run render_run.cpp)

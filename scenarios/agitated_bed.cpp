@@ -14,6 +14,7 @@
 #include "host/bed_config_file.hpp"
 #include "host/bed_run.hpp"
 #include "host/run_file.hpp"
+#include "render/pictures.hpp"
 
 using namespace mixstress;
 
@@ -36,6 +37,10 @@ int main(int argc, char** argv) {
   app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]");
   app.add_option("--blade", blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
   app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
+  std::string pictures;
+  bool no_pictures = false;
+  app.add_option("--pictures", pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
+  app.add_flag("--no-pictures", no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   std::vector<double> given(bed_params().size(), 0);
@@ -106,6 +111,7 @@ int main(int argc, char** argv) {
       return 130;
     }
     write_run_file(cfg.output, cfg, r);
+    if (!no_pictures) render::write_default_pictures_or_warn(cfg.output, pictures.empty() ? render::default_picture_dir(cfg.output) : pictures);
     std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
                 r.contact_time_pair.c_str());
     std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
     const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
     if (run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
-    if (out.empty()) out = run_path.empty() ? "pictures" : (fs::path(run_path).parent_path() / (fs::path(run_path).stem().string() + "_pictures")).string();
+    if (out.empty()) out = run_path.empty() ? "pictures" : default_picture_dir(run_path);
     fs::create_directories(out);
     auto file = [&](const std::string& n) { return (fs::path(out) / n).string(); };
     if (pictures.empty() || (pictures.size() == 1 && pictures[0] == "all")) {
@@ -157,13 +157,7 @@ int main(int argc, char** argv) {
         int c = cell;
         if (c == 0) {
           const auto ms = run->measurement();
-          if (ms.empty() || std::size_t(sys) >= ms.size()) c = 1;  // the plot names the problem
-          else {
-            std::size_t hot = 0;
-            for (std::size_t k = 0; k < ms[std::size_t(sys)].cells(); ++k)
-              if (ms[std::size_t(sys)].cell_tau_D_Pa[k] > ms[std::size_t(sys)].cell_tau_D_Pa[hot]) hot = k;
-            c = int(hot) + 1;
-          }
+          c = std::size_t(sys) < ms.size() ? hottest_cell(ms[std::size_t(sys)]) : 1;  // else the plot names the problem
         }
         what = file(fmt::format("tau_D_vs_angle_system_{:02d}_cell_{}.png", sys, c));
         tau_vs_angle_plot(*run, sys, c, s, what);

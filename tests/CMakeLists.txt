@@ -28,6 +28,8 @@ mixstress_test(test_restart)
 mixstress_test(test_agitated_bed)
 mixstress_render_test(test_render_image)
 mixstress_render_test(test_render_file)
+target_compile_definitions(test_render_file PRIVATE MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")
+add_dependencies(test_render_file render_run)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
 # output file behind.

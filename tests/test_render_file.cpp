@@ -250,3 +250,40 @@ TEST_F(RenderFile, BadInputsNameTheValueAndLeaveNoPicture) {
   EXPECT_FALSE(fs::exists(p));
   EXPECT_FALSE(fs::exists(p.string() + ".part"));
 }
+
+#ifdef MIXSTRESS_RENDER_RUN
+// The binary: a bad value gives a message naming it, a non-zero exit and no
+// PNG; a good call writes the picture.
+TEST_F(RenderFile, RenderRunBinary) {
+  const fs::path out = dir / "cli", err = dir / "err.txt";
+  auto run_cli = [&](const std::string& args) {
+    const std::string cmd = std::string("env -u DISPLAY ") + MIXSTRESS_RENDER_RUN + " " + args + " --out " + out.string() +
+                            (args.find("--size") == std::string::npos ? " --size 320x240" : "") + " > " +
+                            (dir / "out.txt").string() + " 2> " + err.string();
+    const int rc = std::system(cmd.c_str());
+    std::ifstream in(err);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return std::pair{rc, text};
+  };
+  auto pngs = [&] {
+    int n = 0;
+    if (fs::exists(out))
+      for (const auto& e : fs::recursive_directory_iterator(out)) n += e.path().extension() == ".png" || e.path().extension() == ".part";
+    return n;
+  };
+  for (auto [args, says] : {std::pair{run.string() + " --picture mixer --snapshot 7", "snapshot 7 out of range [0, 2]"},
+                            {run.string() + " --picture mixer --measure tresca", "'tresca'"},
+                            {(dir / "missing.h5").string(), "missing.h5"},
+                            {run.string() + " --picture cells --system 4", "measurement system 4 out of range"},
+                            {run.string() + " --picture fancy", "'fancy'"},
+                            {run.string() + " --picture mixer --size 10x10", "10 x 10"}}) {
+    const auto [rc, text] = run_cli(args);
+    EXPECT_NE(rc, 0) << args;
+    EXPECT_NE(text.find(says), std::string::npos) << args << " printed: " << text;
+    EXPECT_EQ(pngs(), 0) << args;
+  }
+  const auto [rc, text] = run_cli(run.string() + " --picture mixer --picture tau-angle --snapshot 1 --camera top --cutaway");
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_EQ(pngs(), 2);
+}
+#endif
