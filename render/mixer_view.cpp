@@ -237,6 +237,10 @@ void MixerView::set_impeller_angle_rad(double a) { impl_->impeller_actor->SetOri
 
 void MixerView::set_range(double lo, double hi) {
   if (!(hi > lo)) throw InputError("colour range [" + std::to_string(lo) + ", " + std::to_string(hi) + "] is empty");
+  if (impl_->o.log_colour) {
+    if (!(lo > 0)) throw InputError("a logarithmic colour range needs a positive low end, not " + std::to_string(lo));
+    impl_->lut->SetScaleToLog10();
+  }
   impl_->lut->SetTableRange(lo, hi);
 }
 

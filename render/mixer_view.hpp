@@ -25,6 +25,7 @@ struct MixerViewOptions {
   bool point_gaussian = false; // vtkPointGaussianMapper instead of vtkOpenGLSphereMapper
   std::string scalar_title = "sqrt(J2) [Pa]";
   std::string label_format = "%.3g";
+  bool log_colour = false;     // logarithmic colour scale (heavy-tailed stresses); the range must be positive
 };
 
 class OffscreenWindow;

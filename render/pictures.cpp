@@ -41,6 +41,7 @@ std::pair<double, double> colour_range(const PictureSettings& s, const std::vect
   auto r = robust_range(v);
   if (std::isfinite(s.range_lo)) r.first = s.range_lo;
   if (std::isfinite(s.range_hi)) r.second = s.range_hi;
+  if (s.log_colour && !std::isfinite(s.range_lo) && !(r.first > 0)) r.first = 1e-3 * r.second;
   if (!(r.second > r.first)) throw InputError(fmt::format("colour range [{}, {}] is empty", r.first, r.second));
   return r;
 }
@@ -54,7 +55,8 @@ MixerViewOptions view_options(const PictureSettings& s, CameraPreset c, bool cut
   o.base_map = base_map;
   o.point_gaussian = s.point_gaussian;
   o.scalar_title = measure_label(s.measure);
-  o.label_format = auto_label_format(range.first, range.second);
+  o.label_format = s.log_colour ? "%.2g" : auto_label_format(range.first, range.second);
+  o.log_colour = s.log_colour;
   return o;
 }
 

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   long snapshot = -1;
   int system = -1, cell = 0, frames = 10;
   double range_lo = std::nan(""), range_hi = std::nan(""), slice_z_mm = std::nan(""), slice_mm = std::nan(""), every_deg = 5;
-  bool cutaway = false, bench = false;
+  bool cutaway = false, bench = false, log_colour = false;
   std::size_t bench_particles = 100000;
   app.add_option("run", run_path, "run file (HDF5) written by agitated_bed");
   app.add_option("--out", out, "folder of the pictures [default: <run file stem>_pictures]");
@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "image size WIDTHxHEIGHT in pixels [default: 1600x1200]");
   app.add_option("--range-lo", range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]");
   app.add_option("--range-hi", range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]");
+  app.add_flag("--log-colour", log_colour, "logarithmic colour scale for the particles (stresses are heavy-tailed)");
   app.add_option("--slice-z-mm", slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]");
   app.add_option("--slice-thickness-mm", slice_mm, "base map: slice thickness [mm] [default: d_med]");
   app.add_option("--system", system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)");
@@ -119,6 +120,7 @@ int main(int argc, char** argv) {
     s.point_gaussian = mapper == "gaussian";
     s.range_lo = range_lo;
     s.range_hi = range_hi;
+    s.log_colour = log_colour;
     const CameraPreset cam = parse_camera(camera);
     if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
     const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";

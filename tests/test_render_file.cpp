@@ -187,6 +187,14 @@ TEST_F(RenderFile, EveryPictureType) {
   vm.measure = Measure::von_mises;
   mixer_picture(r, 0, CameraPreset::oblique, true, vm, (dir / "vm.png").string());
   expect_png(dir / "vm.png", 640, 480);
+  PictureSettings lg = s;
+  lg.log_colour = true;
+  mixer_picture(r, 0, CameraPreset::oblique, false, lg, (dir / "log.png").string());
+  expect_png(dir / "log.png", 640, 480);
+  lg.range_lo = 0;
+  lg.range_hi = 10;
+  EXPECT_THROW(mixer_picture(r, 0, CameraPreset::oblique, false, lg, (dir / "log0.png").string()), InputError);
+  EXPECT_FALSE(fs::exists(dir / "log0.png"));
   base_map_picture(r, 2, std::nan(""), std::nan(""), s, (dir / "base.png").string());
   expect_png(dir / "base.png", 640, 480);
   base_map_picture(r, 2, 0.0015, 0.001, s, (dir / "base_slice.png").string());
