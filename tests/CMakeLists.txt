@@ -30,6 +30,16 @@ mixstress_render_test(test_render_image)
 mixstress_render_test(test_render_file)
 target_compile_definitions(test_render_file PRIVATE MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")
 add_dependencies(test_render_file render_run)
+# The guard against the wrong link order: glvnd's libOpenGL and VTK first,
+# OSMesa last.
+find_package(VTK 9.1 REQUIRED COMPONENTS RenderingOpenGL2 IOImage)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+find_library(MIXSTRESS_OSMESA_LIBRARY OSMesa REQUIRED)
+add_executable(test_render_link_order test_render_link_order.cpp ${PROJECT_SOURCE_DIR}/render/offscreen_window.cpp)
+target_link_libraries(test_render_link_order PRIVATE mixstress_host OpenGL::OpenGL VTK::RenderingOpenGL2 VTK::IOImage ${MIXSTRESS_OSMESA_LIBRARY}
+                      ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main)
+target_link_options(test_render_link_order PRIVATE "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/render/glx_exports.list")
+add_test(NAME test_render_link_order COMMAND test_render_link_order)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
 # output file behind.
