@@ -206,13 +206,21 @@ void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSe
   p.points = true;
   for (std::size_t i = 0; i < m.intervals(); ++i)
     if (m.empty[i * nc + k] == 0) {
-      p.x.push_back(m.theta_imp_deg[i]);
+      p.x.push_back(std::fmod(std::fmod(m.theta_imp_deg[i], 360.0) + 360.0, 360.0));
       p.y.push_back(m.tau_D_Pa[i * nc + k]);
     }
   if (p.x.empty()) throw InputError(fmt::format("cell {} of measurement system {} is empty in every interval", cell, system));
+  // The line joins the points in angle order (intervals of several
+  // revolutions repeat the angles).
   PlotSeries line = p;
   line.points = false;
   line.name = "";
+  {
+    std::vector<std::pair<double, double>> xy;
+    for (std::size_t i = 0; i < p.x.size(); ++i) xy.emplace_back(p.x[i], p.y[i]);
+    std::sort(xy.begin(), xy.end());
+    for (std::size_t i = 0; i < xy.size(); ++i) { line.x[i] = xy[i].first; line.y[i] = xy[i].second; }
+  }
   PlotSpec spec;
   spec.title = fmt::format("tau_D in cell {} of system {:02d} ({:.3g} deg sector, {}x{} cells) against the impeller angle", cell, system,
                            m.sector_deg, m.divisions, m.divisions);
@@ -285,6 +293,8 @@ void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const
   spec.y_right_title = "parallel efficiency [-]";
   spec.y_right_min = 0;
   spec.y_right_max = 1.1;
+  spec.y_min = 0;
+  spec.y_max = 1.05 * *std::max_element(cols["threads"].begin(), cols["threads"].end());
   spec.width_px = s.width_px;
   spec.height_px = s.height_px;
   spec.series = {ideal, speed, eff};

@@ -49,11 +49,12 @@ void write_plot(const PlotSpec& spec, const std::string& path) {
     }
     t->AddColumn(x);
     t->AddColumn(y);
-    vtkPlot* p = chart->AddPlot(s.points ? vtkChart::POINTS : vtkChart::LINE);
+    const bool points = s.points || s.x.size() < 2;  // a line needs two points
+    vtkPlot* p = chart->AddPlot(points ? vtkChart::POINTS : vtkChart::LINE);
     p->SetInputData(t, 0, 1);
     p->SetColor(static_cast<unsigned char>(255 * s.r), static_cast<unsigned char>(255 * s.g), static_cast<unsigned char>(255 * s.b), 255);
     p->SetWidth(float(std::max(1.5, spec.height_px / 400.0)));
-    if (s.points)
+    if (points)
       if (auto* pp = vtkPlotPoints::SafeDownCast(p)) {
         pp->SetMarkerStyle(vtkPlotPoints::CIRCLE);
         pp->SetMarkerSize(float(std::max(6.0, spec.height_px / 100.0)));
@@ -69,6 +70,31 @@ void write_plot(const PlotSpec& spec, const std::string& path) {
     a->GetTitleProperties()->BoldOff();
     a->GetLabelProperties()->SetFontSize(small);
   };
+  // Axis ranges padded around the data, so points at the extremes (or a
+  // single point) are not drawn on the frame. Fixed ranges of the spec win.
+  auto padded = [&](vtkAxis* a, bool use_right, bool x, bool log) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& s : spec.series) {
+      if (!x && s.right_axis != use_right) continue;
+      for (double v : x ? s.x : s.y)
+        if (std::isfinite(v) && (!log || v > 0)) { lo = std::min(lo, v); hi = std::max(hi, v); }
+    }
+    if (!(hi >= lo)) return;
+    if (log) {
+      const double f = hi > lo ? std::pow(hi / lo, 0.06) : 1.5;
+      lo /= f;
+      hi *= f;
+    } else {
+      const double d = hi > lo ? 0.06 * (hi - lo) : (lo != 0 ? 0.1 * std::abs(lo) : 1);
+      lo -= d;
+      hi += x ? d : 3 * d;  // room for the legend above the data
+    }
+    a->SetBehavior(vtkAxis::FIXED);
+    a->SetRange(lo, hi);
+  };
+  padded(chart->GetAxis(vtkAxis::BOTTOM), false, true, spec.log_x);
+  padded(chart->GetAxis(vtkAxis::LEFT), false, false, false);
+  padded(chart->GetAxis(vtkAxis::RIGHT), true, false, false);
   style_axis(chart->GetAxis(vtkAxis::BOTTOM), spec.x_title);
   style_axis(chart->GetAxis(vtkAxis::LEFT), spec.y_title);
   if (spec.log_x) chart->GetAxis(vtkAxis::BOTTOM)->SetLogScale(true);

@@ -146,6 +146,20 @@ struct RenderFile : ::testing::Test {
     r->GetOutput()->GetScalarRange(range);
     EXPECT_GT(range[1] - range[0], 100) << p;
   }
+  template <class F>
+  int count_pixels(const fs::path& p, F&& f) {
+    vtkNew<vtkPNGReader> r;
+    r->SetFileName(p.c_str());
+    r->Update();
+    int* d = r->GetOutput()->GetDimensions();
+    int n = 0;
+    for (int y = 0; y < d[1]; ++y)
+      for (int x = 0; x < d[0]; ++x) {
+        auto* c = static_cast<unsigned char*>(r->GetOutput()->GetScalarPointer(x, y, 0));
+        n += f(c[0], c[1], c[2]);
+      }
+    return n;
+  }
   std::string expect_input_error(const std::function<void()>& f) {
     try {
       f();
@@ -208,6 +222,9 @@ TEST_F(RenderFile, EveryPictureType) {
   expect_png(dir / "tau.png", 640, 480);
   w_vs_np_plot_from_run(r, s, (dir / "wnp.png").string());
   expect_png(dir / "wnp.png", 640, 480);
+  // Both systems' markers are drawn (blue and red, one point each).
+  EXPECT_GT(count_pixels(dir / "wnp.png", [](int red, int g, int b) { return red > 150 && g < 90 && b < 90; }), 10);
+  EXPECT_GT(count_pixels(dir / "wnp.png", [](int red, int g, int b) { return b > 150 && red < 90 && g < 120; }), 10);
   {
     std::ofstream csv(dir / "sweep.csv");
     csv << "d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave\n3,10,4,2.5,12\n3,20,4,1.5,40\n2,10,4,1.2,60\n";
