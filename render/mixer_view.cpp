@@ -9,6 +9,7 @@
 #include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkOpenGLSphereMapper.h>
+#include <vtkPlane.h>
 #include <vtkPointData.h>
 #include <vtkPointGaussianMapper.h>
 #include <vtkPoints.h>
@@ -95,6 +96,12 @@ struct MixerView::Impl {
     vtkNew<vtkPolyDataMapper> im;
     im->SetInputData(impeller_m(g, o.base_map ? g.blade_top_m : std::min(g.shaft_top_m, H + 0.25 * R)));
     im->ScalarVisibilityOff();
+    if (o.cutaway) {  // the impeller is cut by the same plane as the bed (y = 0, lab frame)
+      vtkNew<vtkPlane> cut;
+      cut->SetOrigin(0, 0, 0);
+      cut->SetNormal(0, 1, 0);
+      im->AddClippingPlane(cut);
+    }
     impeller_actor->SetMapper(im);
     impeller_actor->GetProperty()->SetColor(0.55, 0.56, 0.6);
     impeller_actor->GetProperty()->SetSpecular(0.4);
