@@ -7,6 +7,7 @@
 #include <vtkIdTypeArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkLookupTable.h>
+#include <vtkMatrix4x4.h>
 #include <vtkNew.h>
 #include <vtkOpenGLSphereMapper.h>
 #include <vtkPlane.h>
@@ -25,6 +26,7 @@
 #include <cmath>
 
 #include "host/errors.hpp"
+#include "occlusion.hpp"
 #include "offscreen_window.hpp"
 #include "scene_parts.hpp"
 #include "style.hpp"
@@ -64,7 +66,8 @@ struct MixerView::Impl {
   vtkNew<vtkTextActor> title;
   vtkNew<vtkScalarBarActor> bar;
   double view_height_m = -1;
-  bool camera_set = false;
+  bool camera_set = false, dirty = false;
+  std::vector<double> pos, rad, val;  // the particles kept after the cut-away, before culling
   std::size_t drawn = 0;
 
   Impl(const MixerGeometry& geom, const MixerViewOptions& opt) : g(geom), o(opt), window(opt.width_px, opt.height_px) {}
@@ -109,6 +112,7 @@ struct MixerView::Impl {
     ren->AddActor(impeller_actor);
   }
 
+  void upload();  // the particles that may show, into the VTK poly data
   void set_camera() {
     vtkCamera* cam = ren->GetActiveCamera();
     const double R = g.vessel_radius_m, H = view_height_m;
@@ -203,26 +207,58 @@ void MixerView::set_particles(const std::vector<double>& position_m, const std::
     throw InputError("particle arrays disagree: " + std::to_string(position_m.size()) + " coordinates, " + std::to_string(n) + " radii, " +
                      std::to_string(value.size()) + " values");
   double top = 0;
-  vtkPoints* pts = m.particles->GetPoints();
-  pts->SetNumberOfPoints(vtkIdType(n));
-  vtkNew<vtkFloatArray> val, rad;
-  val->SetName("value");
-  rad->SetName("radius_m");
-  val->SetNumberOfTuples(vtkIdType(n));
-  rad->SetNumberOfTuples(vtkIdType(n));
-  vtkIdType k = 0;
+  m.pos.clear();
+  m.rad.clear();
+  m.val.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const double* p = &position_m[3 * i];
     top = std::max(top, p[2] + radius_m[i]);
     if (m.o.cutaway && p[1] < 0) continue;
-    pts->SetPoint(k, p);
-    val->SetValue(k, float(value[i]));
-    rad->SetValue(k, float(radius_m[i]));
+    m.pos.insert(m.pos.end(), p, p + 3);
+    m.rad.push_back(radius_m[i]);
+    m.val.push_back(value[i]);
+  }
+  m.dirty = true;
+  set_view_height_m(top + 0.1 * m.g.vessel_radius_m);
+}
+
+void MixerView::Impl::upload() {
+  std::vector<std::uint8_t> keep;
+  if (o.cull_hidden) {
+    vtkCamera* cam = ren->GetActiveCamera();
+    const double aspect = double(o.width_px) / o.height_px;
+    CameraProjection c{};
+    vtkMatrix4x4* clip = cam->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+    vtkMatrix4x4* view = cam->GetViewTransformMatrix();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        c.world_to_clip[4 * i + j] = clip->GetElement(i, j);
+        c.world_to_view[4 * i + j] = view->GetElement(i, j);
+      }
+    c.proj_yy = cam->GetProjectionTransformMatrix(aspect, -1, 1)->GetElement(1, 1);
+    c.width_px = o.width_px;
+    c.height_px = o.height_px;
+    keep = visible_spheres(pos, rad, c);
+  }
+  const std::size_t n = rad.size();
+  vtkPoints* pts = particles->GetPoints();
+  pts->SetNumberOfPoints(vtkIdType(n));
+  vtkNew<vtkFloatArray> va, ra;
+  va->SetName("value");
+  ra->SetName("radius_m");
+  va->SetNumberOfTuples(vtkIdType(n));
+  ra->SetNumberOfTuples(vtkIdType(n));
+  vtkIdType k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep.empty() && !keep[i]) continue;
+    pts->SetPoint(k, &pos[3 * i]);
+    va->SetValue(k, float(val[i]));
+    ra->SetValue(k, float(rad[i]));
     ++k;
   }
   pts->SetNumberOfPoints(k);
-  val->SetNumberOfTuples(k);
-  rad->SetNumberOfTuples(k);
+  va->SetNumberOfTuples(k);
+  ra->SetNumberOfTuples(k);
   // One vertex cell per particle, built as the two arrays a cell array is.
   vtkNew<vtkIdTypeArray> offsets, conn;
   offsets->SetNumberOfValues(k + 1);
@@ -231,13 +267,13 @@ void MixerView::set_particles(const std::vector<double>& position_m, const std::
   for (vtkIdType i = 0; i < k; ++i) conn->SetValue(i, i);
   vtkNew<vtkCellArray> verts;
   verts->SetData(offsets, conn);
-  m.particles->SetVerts(verts);
-  m.particles->GetPointData()->SetScalars(val);
-  m.particles->GetPointData()->AddArray(rad);
+  particles->SetVerts(verts);
+  particles->GetPointData()->SetScalars(va);
+  particles->GetPointData()->AddArray(ra);
   pts->Modified();
-  m.particles->Modified();
-  m.drawn = std::size_t(k);
-  set_view_height_m(top + 0.1 * m.g.vessel_radius_m);
+  particles->Modified();
+  drawn = std::size_t(k);
+  dirty = false;
 }
 
 void MixerView::set_impeller_angle_rad(double a) { impl_->impeller_actor->SetOrientation(0, 0, a * 180 / M_PI); }
@@ -266,6 +302,7 @@ std::pair<double, double> MixerView::pixel_of(double x_m, double y_m, double z_m
 void MixerView::write_png(const std::string& path) {
   if (impl_->view_height_m <= 0) set_view_height_m(impl_->g.blade_top_m);
   if (!impl_->camera_set) impl_->set_camera();
+  if (impl_->dirty) impl_->upload();
   impl_->window.write_png(path);
 }
 

@@ -25,7 +25,9 @@ struct MixerViewOptions {
   bool point_gaussian = false; // vtkPointGaussianMapper instead of vtkOpenGLSphereMapper
   std::string scalar_title = "sqrt(J2) [Pa]";
   std::string label_format = "%.3g";
-  bool log_colour = false;     // logarithmic colour scale (heavy-tailed stresses); the range must be positive
+  bool log_colour = false;
+  bool cull_hidden = true;     // send only the spheres that may show (render/occlusion.hpp); same picture, less fill
+     // logarithmic colour scale (heavy-tailed stresses); the range must be positive
 };
 
 class OffscreenWindow;
@@ -41,7 +43,7 @@ class MixerView {
   void set_impeller_angle_rad(double a);
   void set_range(double lo, double hi);
   void set_title(const std::string& t);
-  std::size_t particles_drawn() const;
+  std::size_t particles_drawn() const;  // sent to the GPU in the last picture (after cut-away and culling)
   void write_png(const std::string& path);
   OffscreenWindow& window();  // timings of the last picture
   // Pixel (from the lower left, as in the PNG read back by VTK) where a

@@ -57,6 +57,7 @@ MixerViewOptions view_options(const PictureSettings& s, CameraPreset c, bool cut
   o.scalar_title = measure_label(s.measure);
   o.label_format = s.log_colour ? "%.2g" : auto_label_format(range.first, range.second);
   o.log_colour = s.log_colour;
+  o.cull_hidden = s.cull_hidden;
   return o;
 }
 

@@ -18,6 +18,7 @@ struct PictureSettings {
   Measure measure = Measure::sqrt_j2;
   double range_lo = std::nan(""), range_hi = std::nan("");  // colour range; NaN: 1st-99th percentile
   bool point_gaussian = false;
+  bool cull_hidden = true;  // draw only the spheres that may show (same picture, less time)
   bool log_colour = false;  // log10 colour scale; default low end then 1e-3 of the high end if the 1st percentile is <= 0
 };
 

@@ -38,6 +38,7 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
   o.width_px = s.width_px;
   o.height_px = s.height_px;
   o.point_gaussian = s.point_gaussian;
+  o.cull_hidden = s.cull_hidden;
   o.label_format = auto_label_format(0, 3000);
   auto t0 = std::chrono::steady_clock::now();
   MixerView view(g, o);
@@ -49,6 +50,7 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
   const OffscreenWindow& w = view.window();
   std::printf("mapper: %s; image %d x %d px; particles %zu (radius %.2f mm)\n", s.point_gaussian ? "vtkPointGaussianMapper" : "vtkOpenGLSphereMapper",
               s.width_px, s.height_px, v.size(), r * 1e3);
+  std::printf("spheres drawn after occlusion culling: %zu of %zu\n", view.particles_drawn(), v.size());
   std::printf("first view: %.3f s (draw %.3f s, read-back %.3f s, PNG %.3f s; rest: context, scene, upload)\n", first_s, w.last_render_s,
               w.last_readback_s, w.last_png_s);
   double sum = 0, draw = 0, png = 0;
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
   long snapshot = -1;
   int system = -1, cell = 0, frames = 10;
   double range_lo = std::nan(""), range_hi = std::nan(""), slice_z_mm = std::nan(""), slice_mm = std::nan(""), every_deg = 5;
-  bool cutaway = false, bench = false, log_colour = false;
+  bool cutaway = false, bench = false, log_colour = false, no_cull = false;
   std::size_t bench_particles = 100000;
   app.add_option("run", run_path, "run file (HDF5) written by agitated_bed");
   app.add_option("--out", out, "folder of the pictures [default: <run file stem>_pictures]");
@@ -106,6 +108,7 @@ int main(int argc, char** argv) {
                  "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
                  "frame per snapshot, in order [default: 5]");
   app.add_option("--mapper", mapper, "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
+  app.add_flag("--no-cull", no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
   app.add_flag("--benchmark", bench, "time a synthetic mixer view and sequence frames (no run file needed)");
   app.add_option("--particles", bench_particles, "benchmark: particle count [default: 100000]");
   app.add_option("--frames", frames, "benchmark: sequence frames timed after the first view [default: 10]");
@@ -121,6 +124,7 @@ int main(int argc, char** argv) {
     s.range_lo = range_lo;
     s.range_hi = range_hi;
     s.log_colour = log_colour;
+    s.cull_hidden = !no_cull;
     const CameraPreset cam = parse_camera(camera);
     if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
     const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";

@@ -8,6 +8,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fmt/format.h>
+
 #include <set>
 
 #include "render/mixer_view.hpp"
@@ -171,5 +173,43 @@ TEST(StressMeasure, UniaxialCompression) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("tresca"), std::string::npos);
+  }
+}
+
+TEST(RenderImage, CullingHiddenSpheresKeepsThePicture) {
+  const fs::path dir = temp_dir("render_cull");
+  const MixerGeometry g = MixerGeometry::reference();
+  const SyntheticBed bed = synthetic_bed(g, 30000, 0.0012);
+  std::vector<double> v(bed.radius_m.size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = 1000 * bed.position_m[3 * i + 2] / 0.05 + 300 * std::sin(40 * bed.position_m[3 * i]);
+  for (auto cam : {CameraPreset::oblique, CameraPreset::top, CameraPreset::side}) {
+    std::size_t drawn[2];
+    for (int cull = 0; cull < 2; ++cull) {
+      MixerViewOptions o;
+      o.width_px = 640;
+      o.height_px = 480;
+      o.camera = cam;
+      o.cull_hidden = cull == 1;
+      MixerView view(g, o);
+      view.set_particles(bed.position_m, bed.radius_m, v);
+      view.set_range(0, 1500);
+      view.set_impeller_angle_rad(0.3);
+      view.write_png((dir / fmt::format("{}_{}.png", camera_name(cam), cull)).string());
+      drawn[cull] = view.particles_drawn();
+    }
+    EXPECT_EQ(drawn[0], bed.radius_m.size());
+    // Obliquely the bed hides most of its particles; straight from the top
+    // or side the synthetic lattice has lines of sight through its gaps.
+    if (cam == CameraPreset::oblique) EXPECT_LT(drawn[1], drawn[0] / 2) << "the bed hides most of its particles";
+    else EXPECT_LE(drawn[1], drawn[0]);
+    Png a((dir / fmt::format("{}_0.png", camera_name(cam))).string()), b((dir / fmt::format("{}_1.png", camera_name(cam))).string());
+    int differ = 0;
+    for (int y = 0; y < a.h; ++y)
+      for (int x = 0; x < a.w; ++x) {
+        const Rgb p = a.at(x, y), q = b.at(x, y);
+        differ += std::abs(p.r - q.r) > 8 || std::abs(p.g - q.g) > 8 || std::abs(p.b - q.b) > 8;
+      }
+    EXPECT_LT(differ, a.w * a.h / 1000) << camera_name(cam) << ": " << differ << " pixels differ";
+    std::printf("%s: %zu of %zu spheres drawn, %d pixels differ\n", camera_name(cam).c_str(), drawn[1], drawn[0], differ);
   }
 }
