@@ -105,10 +105,14 @@ const MeasurementSystem& system_at(const std::vector<MeasurementSystem>& ms, int
 
 void mixer_picture(const RunData& run, std::size_t snapshot, CameraPreset camera, bool cutaway, const PictureSettings& s,
                    const std::string& path) {
-  const ParticleFrame f = run.snapshot(snapshot);
+  mixer_picture(run.geometry(), run.snapshot(snapshot), snapshot, camera, cutaway, s, path);
+}
+
+void mixer_picture(const MixerGeometry& g, const ParticleFrame& f, std::size_t snapshot, CameraPreset camera, bool cutaway,
+                   const PictureSettings& s, const std::string& path) {
   const std::vector<double> v = frame_values(f, s.measure);
   const auto range = colour_range(s, v);
-  MixerView view(run.geometry(), view_options(s, camera, cutaway, false, range));
+  MixerView view(g, view_options(s, camera, cutaway, false, range));
   view.set_particles(f.position_m, f.radius_m, v);
   view.set_range(range.first, range.second);
   view.set_impeller_angle_rad(f.impeller_angle_rad);

@@ -26,6 +26,9 @@ std::vector<double> frame_values(const ParticleFrame& f, Measure m);
 
 void mixer_picture(const RunData& run, std::size_t snapshot, CameraPreset camera, bool cutaway, const PictureSettings& s,
                    const std::string& path);
+// The same from in-memory data (a run still in memory: frame_of(Snapshot)).
+void mixer_picture(const MixerGeometry& g, const ParticleFrame& f, std::size_t snapshot, CameraPreset camera, bool cutaway,
+                   const PictureSettings& s, const std::string& path);
 // Particles whose centre lies within thickness_m / 2 of slice_z_m (NaN: the
 // lowest layer, centres below one median diameter; thickness NaN: d_med).
 void base_map_picture(const RunData& run, std::size_t snapshot, double slice_z_m, double thickness_m, const PictureSettings& s,

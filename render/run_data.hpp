@@ -9,6 +9,9 @@
 #include "host/bed_config.hpp"
 #include "host/hdf5_file.hpp"
 
+namespace mixstress {
+struct Snapshot;
+}
 namespace mixstress::render {
 
 struct ParticleFrame {
@@ -16,6 +19,9 @@ struct ParticleFrame {
   std::vector<double> position_m, velocity_m_s, radius_m, stress_Nm;  // 3n, 3n, n, 9n
   std::size_t size() const { return radius_m.size(); }
 };
+
+// A snapshot of a run in memory, as the pictures take it.
+ParticleFrame frame_of(const mixstress::Snapshot& s);  // host/bed_run.hpp
 
 struct RunSeries {
   std::vector<double> time_s, revolution, torque_z_Nm, power_W, phase;

@@ -12,6 +12,7 @@
 #include <functional>
 
 #include "host/bed_config.hpp"
+#include "host/bed_run.hpp"
 #include "host/hdf5_file.hpp"
 #include "render/pictures.hpp"
 #include "render/synthetic_bed.hpp"
@@ -246,6 +247,32 @@ TEST_F(RenderFile, EveryPictureType) {
   so.every_deg = 0;
   EXPECT_EQ(write_sequence(r, so, s, (dir / "frames_snap").string()).frames, std::size_t(kSnapshots));
   std::printf("sequence frame of %d particles at 640 x 480: first %.3f s, then %.3f s\n", kParticles, seq.first_frame_s, seq.mean_frame_s);
+}
+
+TEST_F(RenderFile, InMemorySnapshotAsInTheFile) {
+  // A host Snapshot (a run still in memory) gives the same frame as the file.
+  const RunData r(run.string());
+  const ParticleFrame f = r.snapshot(1);
+  mixstress::Snapshot snap;
+  snap.time_s = f.time_s;
+  snap.revolution = f.revolution;
+  snap.impeller_angle_rad = f.impeller_angle_rad;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    snap.position.push_back({f.position_m[3 * i], f.position_m[3 * i + 1], f.position_m[3 * i + 2]});
+    snap.velocity.push_back({f.velocity_m_s[3 * i], f.velocity_m_s[3 * i + 1], f.velocity_m_s[3 * i + 2]});
+    snap.radius.push_back(f.radius_m[i]);
+    Mat3<double> m{};
+    for (int k = 0; k < 9; ++k) m.m[k] = f.stress_Nm[9 * i + k];
+    snap.contact_stress.push_back(m);
+  }
+  const ParticleFrame g = frame_of(snap);
+  EXPECT_EQ(g.position_m, f.position_m);
+  EXPECT_EQ(g.stress_Nm, f.stress_Nm);
+  mixer_picture(r.geometry(), g, 1, CameraPreset::oblique, false, s, (dir / "memory.png").string());
+  mixer_picture(r, 1, CameraPreset::oblique, false, s, (dir / "file.png").string());
+  expect_png(dir / "memory.png", 640, 480);
+  std::ifstream a(dir / "memory.png", std::ios::binary), b(dir / "file.png", std::ios::binary);
+  EXPECT_TRUE(std::equal(std::istreambuf_iterator<char>(a), {}, std::istreambuf_iterator<char>(b)));
 }
 
 TEST_F(RenderFile, DefaultSet) {
