@@ -17,6 +17,7 @@
 #include "host/measurement_report.hpp"
 #include "host/run_file.hpp"
 #include "host/sweep.hpp"
+#include "render/pictures.hpp"
 
 using namespace mixstress;
 
@@ -32,8 +33,10 @@ struct CaseOutcome {
   int exit_code = 0;
 };
 
-// One run: progress on stderr, the run file, the report on stdout.
-CaseOutcome run_case(const BedConfig& cfg, const std::string& resume) {
+// One run: progress on stderr, the run file, its pictures (unless
+// no_pictures; into pictures_dir, default beside the run file), the report on
+// stdout.
+CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {}) {
   BedRunControl ctl;
   ctl.resume_path = resume;
   ctl.checkpoint_path = checkpoint_path_of(cfg);
@@ -72,6 +75,8 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume) {
     return {130};
   }
   write_run_file(cfg.output, cfg, r);
+  if (!no_pictures)
+    render::write_default_pictures_or_warn(cfg.output, pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
   std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
               r.contact_time_pair.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
@@ -108,6 +113,10 @@ int main(int argc, char** argv) {
   app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]");
   app.add_option("--blade", blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
   app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
+  std::string pictures;
+  bool no_pictures = false;
+  app.add_option("--pictures", pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
+  app.add_flag("--no-pictures", no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   std::vector<double> sectors, divisions, sweep_d_med_mm;
@@ -160,7 +169,7 @@ int main(int argc, char** argv) {
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (sweep_d_med_mm.empty()) return run_case(cfg, resume).exit_code;
+    if (sweep_d_med_mm.empty()) return run_case(cfg, resume, no_pictures, pictures).exit_code;
     // The sweep: one run per median diameter (everything else as given), each
     // into its own file; a case whose file exists with the same inputs is read
     // back, one with a checkpoint continues from it.
@@ -179,7 +188,7 @@ int main(int argc, char** argv) {
         spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
         for (const auto& w : clearance_warnings(bed_geometry(one), 0.5 * one.sizes.d_min(), one.sizes.d_max())) spdlog::warn("{}", w);
         const std::string ckpt = checkpoint_path_of(one);
-        const CaseOutcome o = run_case(one, state_key(ckpt) == run_key(one) ? ckpt : std::string());
+        const CaseOutcome o = run_case(one, state_key(ckpt) == run_key(one) ? ckpt : std::string(), no_pictures);
         if (o.exit_code != 0) return o.exit_code;
         if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
       }

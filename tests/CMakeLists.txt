@@ -10,6 +10,12 @@ function(mixstress_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
 endfunction()
 
+# Render tests also link render/ (libOSMesa first, the GLX shims exported).
+function(mixstress_render_test name)
+  mixstress_test(${name})
+  target_link_libraries(${name} PRIVATE mixstress_render)
+endfunction()
+
 mixstress_test(test_impact)
 mixstress_test(test_friction)
 mixstress_test(test_conservation)
@@ -21,6 +27,20 @@ mixstress_test(test_wall_geometry)
 mixstress_test(test_restart)
 mixstress_test(test_agitated_bed)
 mixstress_test(test_measurement)
+mixstress_render_test(test_render_image)
+mixstress_render_test(test_render_file)
+target_compile_definitions(test_render_file PRIVATE MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")
+add_dependencies(test_render_file render_run)
+# The guard against the wrong link order: glvnd's libOpenGL and VTK first,
+# OSMesa last.
+find_package(VTK 9.1 REQUIRED COMPONENTS RenderingOpenGL2 IOImage)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+find_library(MIXSTRESS_OSMESA_LIBRARY OSMesa REQUIRED)
+add_executable(test_render_link_order test_render_link_order.cpp ${PROJECT_SOURCE_DIR}/render/offscreen_window.cpp)
+target_link_libraries(test_render_link_order PRIVATE mixstress_host OpenGL::OpenGL VTK::RenderingOpenGL2 VTK::IOImage ${MIXSTRESS_OSMESA_LIBRARY}
+                      ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main)
+target_link_options(test_render_link_order PRIVATE "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/render/glx_exports.list")
+add_test(NAME test_render_link_order COMMAND test_render_link_order)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
 # output file behind.
