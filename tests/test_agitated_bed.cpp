@@ -44,7 +44,7 @@ BedConfig small_bed(const fs::path& dir) {
 }
 
 TEST(AgitatedBed, RunFileReusedBedAndRestart) {
-  omp_set_num_threads(2);
+  omp_set_num_threads(1);  // one thread: robust when ctest runs other tests beside it (thread counts: test_determinism)
   const fs::path dir = scratch_dir("bed");
   const BedConfig c = small_bed(dir);
   BedRunControl ctl;
