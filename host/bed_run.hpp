@@ -61,6 +61,7 @@ struct BedRunState {
   double torque_sum = 0, torque_steps = 0;
   double next_sample_s = 0, next_snapshot_rev = 0;
   double settled_height_m = 0, settled_solid_fraction = 0;  // of the bed this run started from
+  double earlier_wall_s = 0;      // wall time of the invocations before a resume (0 in checkpoints of older versions)
   TimeSeries series;
 };
 
@@ -308,6 +309,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     load_state(sim, ctl.resume_path, key, [&](const h5::File& f) {
       detail::read_run_state(f, st);
       detail::read_snapshots(f, "run/snapshots", snaps);
+      st.earlier_wall_s = f.has("run/wall_s") ? f.read_scalar<double>("run/wall_s") : 0.0;
       measurement_state.resize(f.rows("run/measurement_state"));
       f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
     });
@@ -344,6 +346,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       detail::write_run_state(f, st);
       detail::write_snapshots(f, "run/snapshots", snaps);
       f.write("run/measurement_state", rec.state());
+      f.write_scalar<double>("run/wall_s", st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
     });
   };
   auto begin_measuring = [&](double rev) {
@@ -441,7 +444,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     if (st.series.phase[k] == double(static_cast<int>(BedPhase::measure))) { sum += st.series.torque_z_Nm[k]; ++n; }
   res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
   for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // Wall time of the whole run, across resumes.
+  res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.final_position = sim.particles.position;
   res.final_velocity = sim.particles.velocity;
   res.final_id = sim.particles.id;

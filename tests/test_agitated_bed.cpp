@@ -3,6 +3,7 @@
 // scene files.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -191,7 +192,11 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   ASSERT_TRUE(fs::exists(stop.checkpoint_path));
   BedRunControl resume;
   resume.resume_path = stop.checkpoint_path;
+  const auto resumed_at = std::chrono::steady_clock::now();
   const BedResult second = run_agitated_bed(c, resume);
+  // Its wall time counts the interrupted invocation too.
+  const double own_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - resumed_at).count();
+  EXPECT_GT(second.wall_s, own_s + 0.5 * first.wall_s);
   EXPECT_FALSE(second.interrupted);
   EXPECT_TRUE(same_bits(second.final_id, a.final_id));
   EXPECT_TRUE(same_bits(second.final_position, a.final_position));
