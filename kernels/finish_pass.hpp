@@ -31,8 +31,11 @@ void finish_forces(ParticleStore<T>& store, const NeighborList& list, PairBuffer
     WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
     const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
     for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
-      Vec3<T> f = p.force[i], t = p.torque[i];
-      gather_shares(nl, buf, i, f, t);
+      // Gathered in locals that nothing else sees, so they stay in registers
+      // (the wall code takes its sums by reference).
+      Vec3<T> fg = p.force[i], tg = p.torque[i];
+      gather_shares(nl, buf, i, fg, tg);
+      Vec3<T> f = fg, t = tg;
       if (pieces > 0) walls_on_particle<Model>(p, i, walls, table, dt, f, t, bl);
       p.force[i] = f;
       p.torque[i] = t;

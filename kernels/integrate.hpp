@@ -24,8 +24,10 @@ struct DriftStatus {
 };
 
 // Opening half kick and drift of a step, with the two checks every step
-// needs folded into the same pass. NaN fails every comparison, hence the
-// negated form of the box test.
+// needs folded into the same pass. The checks are reductions (a count and a
+// largest displacement) rather than "first bad index", so the loop
+// vectorises; the offending slot is looked for only when there is one. NaN
+// fails every comparison, hence the negated form of the box test.
 template <class T>
 DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
                        const std::vector<Vec3<T>>& position_at_build, T skin) {
@@ -33,18 +35,29 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
   const ParticleView<T> p = view(store);
   const Vec3<T>* __restrict x_build = position_at_build.data();
   const T limit2 = T(0.25) * skin * skin, h = T(0.5) * dt;
-  std::int64_t bad = n;
-  bool rebuild = false;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(min : bad) reduction(|| : rebuild)
+  std::int64_t outside = 0;
+  T moved2 = 0;
+#pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2)
   for (std::int64_t i = 0; i < n; ++i) {
     kick_one(p, i, h, gravity);
     const Vec3<T> x = p.position[i] + dt * p.velocity[i];
     p.position[i] = x;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
-    if (!ok && i < bad) bad = i;
-    rebuild = rebuild || norm2(x - x_build[i]) > limit2;
+    outside += ok ? 0 : 1;
+    const T d2 = norm2(x - x_build[i]);
+    moved2 = d2 > moved2 ? d2 : moved2;
   }
-  return {bad < n ? bad : -1, rebuild};
+  DriftStatus status;
+  status.rebuild = moved2 > limit2;
+  if (outside > 0)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const Vec3<T> x = p.position[i];
+      if (!(x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z)) {
+        status.bad_slot = i;
+        break;
+      }
+    }
+  return status;
 }
 
 }  // namespace mixstress

@@ -4,9 +4,9 @@
 // Each pair is owned by its member with the smaller persistent id: the owner
 // computes the contact once and keeps the contact history. The owner's row
 // `upper` lists the partners with a larger id; the row `lower` lists, for every
-// particle, the slots in its partners' `upper` rows where it appears, so the
-// gather pass can add the partner's share without atomics and in a fixed
-// order. Rows have a fixed width that grows (and the build repeats) only when
+// particle, the slots in its partners' `upper` rows where it appears (and
+// `lower_slot` the way back), so the gather pass can add the partner's share
+// without atomics and in a fixed order. Rows have a fixed width that grows (and the build repeats) only when
 // a particle has more candidates than fit.
 #include <algorithm>
 #include <cstdint>
@@ -26,6 +26,10 @@ struct NeighborList {
   std::vector<std::int32_t> upper_offset, upper;
   std::vector<std::int32_t> owner;  // per entry: the particle whose row holds it
   std::vector<std::int32_t> lower_offset, lower;
+  // Per entry e: its position in `lower` (lower[lower_slot[e]] == e). The
+  // pair pass writes the partner's share there, so the gather reads each
+  // particle's incoming shares from one contiguous run.
+  std::vector<std::int32_t> lower_slot;
   // Fixed-width scratch rows for the build; the width grows only when a
   // particle has more candidates than fit.
   int width = 32;
@@ -101,6 +105,7 @@ struct NeighborList {
     upper.resize(upper_offset[n]);
     owner.resize(upper_offset[n]);
     lower.resize(lower_offset[n]);
+    lower_slot.resize(upper_offset[n]);
     const int W = width;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i)
@@ -116,6 +121,7 @@ struct NeighborList {
         std::int32_t e = upper_offset[j];
         while (upper[e] != i) ++e;  // present by symmetry of the cutoff
         lower[lower_offset[i] + k] = e;
+        lower_slot[e] = lower_offset[i] + k;
       }
     }
   }
