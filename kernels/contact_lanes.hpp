@@ -33,6 +33,7 @@ struct ContactLanes {
   // Bookkeeping for the scatter back: pair entry and owner slot.
   std::int32_t* __restrict entry;
   std::int64_t* __restrict owner;
+  std::uint8_t* __restrict touch;  // per candidate of the block (not per listed contact)
 };
 
 inline constexpr int kLaneRealFields = 28;
@@ -44,6 +45,7 @@ struct LaneStorage {
   std::vector<T> real;
   std::vector<std::int32_t> index;  // pair_constants, entry
   std::vector<std::int64_t> owner;
+  std::vector<std::uint8_t> touch;
   std::int64_t capacity = 0;
 
   void reserve(std::int64_t c) {
@@ -52,6 +54,7 @@ struct LaneStorage {
     real.assign(std::size_t(kLaneRealFields) * c, T(0));
     index.assign(std::size_t(2) * c, 0);
     owner.assign(std::size_t(c), 0);
+    touch.assign(std::size_t(c), 0);
   }
   ContactLanes<T> lanes() {
     T* f = real.data();
@@ -70,6 +73,7 @@ struct LaneStorage {
     l.pair_constants = index.data();
     l.entry = index.data() + c;
     l.owner = owner.data();
+    l.touch = touch.data();
     return l;
   }
 };

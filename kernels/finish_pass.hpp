@@ -31,15 +31,24 @@ void finish_forces(ParticleStore<T>& store, const NeighborList& list, PairBuffer
     WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
     const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
     for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
-      // Gathered in locals that nothing else sees, so they stay in registers
-      // (the wall code takes its sums by reference).
-      Vec3<T> fg = p.force[i], tg = p.torque[i];
-      gather_shares(nl, buf, i, fg, tg);
-      Vec3<T> f = fg, t = tg;
-      if (pieces > 0) walls_on_particle<Model>(p, i, walls, table, dt, f, t, bl);
+      // The sums live in locals whose address nothing takes, so they stay in
+      // registers; the wall code (which takes its sums by reference) gets
+      // copies, and only for the few particles near a wall.
+      Vec3<T> f = p.force[i], t = p.torque[i];
+      gather_shares(nl, buf, i, f, t);
+      if (pieces > 0) {
+        if (walls.near[i] != 0) {
+          Vec3<T> fw = f, tw = t;
+          walls_on_particle<Model>(p, i, walls, table, dt, fw, tw, bl);
+          f = fw;
+          t = tw;
+        } else {
+          walls.touching[i] = 0;
+        }
+      }
       p.force[i] = f;
       p.torque[i] = t;
-      if constexpr (Kick) kick_one(p, i, h, gravity);
+      if constexpr (Kick) kick_one(p, i, h, gravity, f, t);
     }
   }
   for (int k = 0; k < pieces; ++k) {

@@ -12,10 +12,13 @@
 
 namespace mixstress {
 
+// Half kick of particle i with the force and torque given (the finish pass
+// passes the sums it holds in registers).
 template <class T>
-MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity) {
-  p.velocity[i] += half_dt * (p.inv_mass[i] * p.force[i] + gravity);
-  p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * p.torque[i];
+MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity, Vec3<T> force,
+                               Vec3<T> torque) {
+  p.velocity[i] += half_dt * (p.inv_mass[i] * force + gravity);
+  p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * torque;
 }
 
 struct DriftStatus {
@@ -39,7 +42,7 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
   T moved2 = 0;
 #pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2)
   for (std::int64_t i = 0; i < n; ++i) {
-    kick_one(p, i, h, gravity);
+    kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
     const Vec3<T> x = p.position[i] + dt * p.velocity[i];
     p.position[i] = x;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;

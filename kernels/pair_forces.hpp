@@ -51,10 +51,10 @@ inline constexpr std::int64_t kPairBlock = 64;  // particles listed into the lan
 // Writes force and torque of every particle (overwrites: this is the first
 // contribution of a step) and updates the pairs' history in place. Returns
 // the number of touching pairs. Per block of particles: (1) test the
-// candidate pairs and list the touching ones into the thread's lanes, (2)
-// evaluate the contact law over the lanes (vectorised, contact_lanes.hpp),
-// (3) write the partners' shares and sum each particle's own, in
-// neighbour-list order, so the sums do not depend on the thread count.
+// candidate pairs and list the touching ones into the thread's lanes (1a-c),
+// (2) evaluate the contact law over the lanes (vectorised,
+// contact_lanes.hpp), (3) write the partners' shares and sum each particle's
+// own, in neighbour-list order, so the sums do not depend on the thread count.
 template <class Model, class T>
 std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const PairTable<T>& table, PairBuffers<T>& buffers,
                          T dt) {
@@ -78,6 +78,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
   const PairView<T> shared_buf = view(buffers);
   const std::int32_t* shared_upper = nl.upper.data();
   const std::int32_t* shared_lower_slot = nl.lower_slot.data();
+  const std::int32_t* shared_owner = nl.owner.data();
   const PairConstants<T>* __restrict constants = table.constants.data();
   const int materials = table.materials;
   LaneStorage<T>* storage = buffers.lanes.data();
@@ -90,30 +91,34 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
     const PairView<T> buf = shared_buf;
     const std::int32_t* __restrict upper = shared_upper;
     const std::int32_t* __restrict lower_slot = shared_lower_slot;
+    const std::int32_t* __restrict owner = shared_owner;
     const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
     const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
-    // (1a) Which candidates touch: branch-free (the outcome is close to a coin
-    // toss, so a branch here mispredicts); every candidate is written to the
-    // list and only a touching one advances it.
-    std::int64_t count = 0;
-    for (std::int64_t i = first; i < last; ++i) {
-      const Vec3<T> xi = p.position[i];
-      const T ri = p.radius[i];
-      const std::int32_t end = upper_offset[i + 1];
-      for (std::int32_t e = upper_offset[i]; e < end; ++e) {
-        const std::int32_t j = upper[e];
-        const T rsum = ri + p.radius[j];
-        const std::uint8_t touch = norm2(xi - p.position[j]) < rsum * rsum;
-        // Only a contact that just ended has history to clear.
-        if constexpr (Model::has_history)
-          if (buf.touching[e] > touch) buf.tangential[e] = {0, 0, 0};
-        buf.touching[e] = touch;
-        l.entry[count] = e;
-        l.owner[count] = i;
-        count += touch;
-      }
+    // (1a) Which candidates touch, over the block's entries as one flat loop
+    // (vectorised with gathers), then (1b) the touching ones listed. The list
+    // is built branch-free: the outcome is close to a coin toss, so a branch
+    // would mispredict; every entry is written and only a touching one
+    // advances the list.
+    const std::int32_t e_first = upper_offset[first], e_last = upper_offset[last];
+    std::uint8_t* __restrict touch = l.touch;
+#pragma GCC ivdep
+    for (std::int32_t e = e_first; e < e_last; ++e) {
+      const std::int32_t i = owner[e], j = upper[e];
+      const T rsum = p.radius[i] + p.radius[j];
+      touch[e - e_first] = norm2(p.position[i] - p.position[j]) < rsum * rsum;
     }
-    // (1b) The touching pairs' data into the lanes.
+    std::int64_t count = 0;
+    for (std::int32_t e = e_first; e < e_last; ++e) {
+      const std::uint8_t t = touch[e - e_first];
+      // Only a contact that just ended has history to clear.
+      if constexpr (Model::has_history)
+        if (buf.touching[e] > t) buf.tangential[e] = {0, 0, 0};
+      buf.touching[e] = t;
+      l.entry[count] = e;
+      l.owner[count] = owner[e];
+      count += t;
+    }
+    // (1c) The touching pairs' data into the lanes.
     for (std::int64_t k = 0; k < count; ++k) {
       const std::int32_t e = l.entry[k];
       const std::int64_t i = l.owner[k];
@@ -146,7 +151,6 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
         buf.force_j[s] = -f;
         buf.torque_j[s] = {l.tjx[k], l.tjy[k], l.tjz[k]};
         if constexpr (Model::has_history) buf.tangential[e] = {l.hx[k], l.hy[k], l.hz[k]};
-        buf.touching[e] = 1;
       }
       p.force[i] = fi;
       p.torque[i] = ti;
