@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "contact_model.hpp"
+#include "sphere_contact.hpp"
 
 namespace mixstress {
 
@@ -79,7 +80,9 @@ struct LaneStorage {
 };
 
 // Sphere-sphere contact law over lanes [0, count): geometry from the centre
-// distance, kinematics at the contact point, then the scene's model.
+// offset, kinematics at the contact point, then the scene's model. An
+// oriented shape lists its own geometry (closest points of two segments)
+// into the same kind of lanes.
 template <class Model, class T>
 void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
   // Local copies of the pointers: the compiler must see that no store in the
@@ -98,14 +101,7 @@ void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairCon
   // give up; ivdep lets the vectoriser see through them.
 #pragma GCC ivdep
   for (std::int64_t k = 0; k < count; ++k) {
-    const Vec3<T> d{dx[k], dy[k], dz[k]};
-    const T dist = std::sqrt(norm2(d));
-    ContactGeometry<T> g;
-    g.normal = (T(1) / dist) * d;
-    g.overlap = r_i[k] + r_j[k] - dist;
-    const T half = T(0.5) * g.overlap;
-    g.branch_i = -(r_i[k] - half) * g.normal;
-    g.branch_j = (r_j[k] - half) * g.normal;
+    const ContactGeometry<T> g = sphere_sphere_geometry(Vec3<T>{dx[k], dy[k], dz[k]}, r_i[k], r_j[k]);
     const Vec3<T> wi{wix[k], wiy[k], wiz[k]}, wj{wjx[k], wjy[k], wjz[k]};
     ContactKinematics<T> kin;
     kin.v_rel = Vec3<T>{vx[k], vy[k], vz[k]} + cross(wi, g.branch_i) - cross(wj, g.branch_j);

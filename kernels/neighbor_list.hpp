@@ -6,8 +6,8 @@
 // `upper` lists the partners with a larger id; the row `lower` lists, for every
 // particle, the slots in its partners' `upper` rows where it appears (and
 // `lower_slot` the way back), so the gather pass can add the partner's share
-// without atomics and in a fixed order. Rows have a fixed width that grows (and the build repeats) only when
-// a particle has more candidates than fit.
+// without atomics and in a fixed order. Rows have a fixed width that grows
+// (and the build repeats) only when a particle has more candidates than fit.
 #include <algorithm>
 #include <cstdint>
 #include <vector>

@@ -5,11 +5,11 @@
 
 namespace mixstress {
 
-// The contact geometry of two spheres known to overlap.
+// The contact geometry of two spheres known to overlap, from the centre
+// offset d = x_i - x_j (the pair pass's lanes hold d, not the positions).
 template <class T>
-MIXSTRESS_INLINE ContactGeometry<T> sphere_sphere_geometry(Vec3<T> xi, T ri, Vec3<T> xj, T rj) {
+MIXSTRESS_INLINE ContactGeometry<T> sphere_sphere_geometry(Vec3<T> d, T ri, T rj) {
   ContactGeometry<T> g;
-  const Vec3<T> d = xi - xj;
   const T dist = std::sqrt(norm2(d));
   g.normal = (T(1) / dist) * d;
   g.overlap = ri + rj - dist;
@@ -17,6 +17,10 @@ MIXSTRESS_INLINE ContactGeometry<T> sphere_sphere_geometry(Vec3<T> xi, T ri, Vec
   g.branch_i = -(ri - half) * g.normal;
   g.branch_j = (rj - half) * g.normal;
   return g;
+}
+template <class T>
+MIXSTRESS_INLINE ContactGeometry<T> sphere_sphere_geometry(Vec3<T> xi, T ri, Vec3<T> xj, T rj) {
+  return sphere_sphere_geometry(xi - xj, ri, rj);
 }
 
 // Returns false when the spheres do not overlap.
