@@ -6,6 +6,7 @@
 // whole loop.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -18,6 +19,7 @@
 #include "../kernels/contact_model.hpp"
 #include "../kernels/finish_pass.hpp"
 #include "../kernels/integrate.hpp"
+#include "../kernels/near_list.hpp"
 #include "../kernels/neighbor_list.hpp"
 #include "../kernels/pair_forces.hpp"
 #include "../kernels/particle_store.hpp"
@@ -55,6 +57,7 @@ struct SimulationSettings {
   double max_dt_fraction = 0.2;    // dt above max_dt_fraction * t_c is refused ...
   bool force_dt = false;           // ... unless forced
   double skin_m = 0;               // > 0: given; else 0.1 x largest diameter
+  double near_shell_fraction = 0.1;  // near-list shell / skin, in (0, 1] (kernels/near_list.hpp)
   Vec3<double> gravity_m_s2{0, 0, -9.81};
   int history_slots = 16;          // contact history slots per particle (used across rebuilds)
 };
@@ -197,6 +200,9 @@ class Simulation {
       ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_);
       if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
+    // No particle has moved more than near_travel_m_ since the near list was
+    // built (the largest speed of each step times dt, summed).
+    near_travel_m_ += dt_ * std::sqrt(double(ds.max_speed2));
     time_s += dt_;
     ++step_count;
     bool walls_moved = false;
@@ -205,6 +211,7 @@ class Simulation {
       walls_moved = walls_moved || std::abs(b.angle_rad - b.angle_at_build_rad) * b.reach_m > 0.5 * double(skin_);
     }
     if (ds.rebuild || walls_moved) rebuild();
+    else if (near_travel_m_ >= kNearTravelLimit * double(near_shell_)) rebuild_near();
     evaluate_forces<true>(dt);
   }
 
@@ -293,8 +300,13 @@ class Simulation {
       if (sort_.order[k] != static_cast<std::int32_t>(k))
         throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
     nlist_.build(grid_, sort_, position_at_build_, particles.radius, particles.id, skin_);
+    pair_buffers_.fit(nlist_);
     if constexpr (Model::has_history)
       restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
+    else
+      std::fill(pair_buffers_.touching.begin(), pair_buffers_.touching.end(), std::uint8_t(0));
+    zero_idle_shares(nlist_, pair_buffers_);
+    rebuild_near();
     // Wall candidates as at the last build: positions and angles of then.
     std::vector<Vec3<T>> now = particles.position;
     std::vector<double> angles;
@@ -307,6 +319,8 @@ class Simulation {
   }
 
   const NeighborList& neighbor_list() const { return nlist_; }
+  const NearList& near_list() const { return near_; }
+  double near_shell() const { return double(near_shell_); }
   const ContactHistory<T>& history() const { return history_; }
   const ContactTimeReport& contact_time_report() const { return contact_time_; }
 
@@ -342,6 +356,9 @@ class Simulation {
     T r_max = 0;
     for (T r : particles.radius) r_max = std::max(r_max, r);
     skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;
+    if (!(settings.near_shell_fraction > 0 && settings.near_shell_fraction <= 1))
+      throw InputError(fmt::format("near-list shell fraction {} out of range (0, 1]", settings.near_shell_fraction));
+    near_shell_ = T(settings.near_shell_fraction) * skin_;
     grid_ = CellGrid<T>::make(lo_, hi_, T(2) * r_max + skin_);
     history_.slots = settings.history_slots;
     group_walls();
@@ -377,10 +394,22 @@ class Simulation {
     }
     ScopedTimer t(timers, Kernel::neighbor);
     nlist_.build(grid_, sort_, particles.position, particles.radius, particles.id, skin_);
+    pair_buffers_.fit(nlist_);
     if constexpr (Model::has_history)
       restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
+    else
+      std::fill(pair_buffers_.touching.begin(), pair_buffers_.touching.end(), std::uint8_t(0));
+    zero_idle_shares(nlist_, pair_buffers_);
+    rebuild_near();
     position_at_build_ = particles.position;
     mark_near();
+  }
+
+  // The near list from the neighbour list, for the positions now.
+  void rebuild_near() {
+    ScopedTimer t(timers, Kernel::neighbor);
+    near_.build(nlist_, particles, near_shell_, pair_buffers_);
+    near_travel_m_ = 0;
   }
 
  private:
@@ -411,7 +440,7 @@ class Simulation {
   void evaluate_forces(T dt) {
     {
       ScopedTimer t(timers, Kernel::pair_forces);
-      pair_contacts = pair_forces<Model>(particles, nlist_, table, pair_buffers_, dt);
+      pair_contacts = pair_forces<Model>(particles, nlist_, near_, table, pair_buffers_, dt);
     }
     ScopedTimer t(timers, Kernel::finish);
     RigidMotionZ<T> motion[kMaxWallPieces];
@@ -423,7 +452,7 @@ class Simulation {
       contact_stress.assign(particles.size(), Mat3<T>{});
       pass.stress = contact_stress.data();
     }
-    finish_forces<Model, Kick>(particles, nlist_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
+    finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
                                wall_block_loads_, load);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, pair_buffers_, contact_stress.data());
@@ -470,6 +499,12 @@ class Simulation {
   CellGrid<T> grid_;
   CellSort sort_;
   NeighborList nlist_;
+  NearList near_;
+  T near_shell_ = 0;            // m
+  double near_travel_m_ = 0;    // bound on any particle's displacement since the near build
+  // Rebuild the near list when a particle may have moved this fraction of
+  // the shell (half of it closes a gap; the rest is margin for rounding).
+  static constexpr double kNearTravelLimit = 0.45;
   ContactHistory<T> history_;
   PairBuffers<T> pair_buffers_;
   std::vector<Vec3<T>> position_at_build_;

@@ -31,9 +31,10 @@ struct ContactLanes {
   T *__restrict fx, *__restrict fy, *__restrict fz;        // N on i
   T *__restrict tix, *__restrict tiy, *__restrict tiz;     // N m on i
   T *__restrict tjx, *__restrict tjy, *__restrict tjz;     // N m on j
-  // Bookkeeping for the scatter back: pair entry and owner slot.
+  // Bookkeeping: pair entry, owner and partner slots.
   std::int32_t* __restrict entry;
-  std::int64_t* __restrict owner;
+  std::int32_t* __restrict owner;
+  std::int32_t* __restrict partner;
   std::uint8_t* __restrict touch;  // per candidate of the block (not per listed contact)
 };
 
@@ -44,8 +45,7 @@ inline constexpr int kLaneRealFields = 28;
 template <class T>
 struct LaneStorage {
   std::vector<T> real;
-  std::vector<std::int32_t> index;  // pair_constants, entry
-  std::vector<std::int64_t> owner;
+  std::vector<std::int32_t> index;  // pair_constants, entry, owner, partner
   std::vector<std::uint8_t> touch;
   std::int64_t capacity = 0;
 
@@ -53,8 +53,7 @@ struct LaneStorage {
     if (c <= capacity) return;
     capacity = c;
     real.assign(std::size_t(kLaneRealFields) * c, T(0));
-    index.assign(std::size_t(2) * c, 0);
-    owner.assign(std::size_t(c), 0);
+    index.assign(std::size_t(4) * c, 0);
     touch.assign(std::size_t(c), 0);
   }
   ContactLanes<T> lanes() {
@@ -73,7 +72,8 @@ struct LaneStorage {
     l.tjx = next(); l.tjy = next(); l.tjz = next();
     l.pair_constants = index.data();
     l.entry = index.data() + c;
-    l.owner = owner.data();
+    l.owner = index.data() + 2 * c;
+    l.partner = index.data() + 3 * c;
     l.touch = touch.data();
     return l;
   }

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "integrate.hpp"
+#include "near_list.hpp"
+#include "pair_buffers.hpp"
 #include "pair_forces.hpp"
 #include "parallel.hpp"
 #include "reductions.hpp"
@@ -16,12 +18,14 @@ namespace mixstress {
 
 // Kick = false: forces only (the initial evaluation of a run).
 template <class Model, bool Kick, class T>
-void finish_forces(ParticleStore<T>& store, const NeighborList& list, PairBuffers<T>& buffers, const WallPass<T>& walls,
+void finish_forces(ParticleStore<T>& store, const NearList& near, PairBuffers<T>& buffers, const WallPass<T>& walls,
                    const PairTable<T>& table, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);
   const PairView<T> buf = view(buffers);
-  const LowerView nl = lower_view(list);
+  const std::int32_t* __restrict lower_offset = near.lower_offset.data();
+  const std::int32_t* __restrict lower = near.lower.data();
+  const std::int32_t* __restrict lower_owner = near.lower_owner.data();
   const std::int64_t blocks = block_count(n);
   const int pieces = walls.pieces;
   block_loads.assign(std::size_t(blocks) * pieces, WallLoad<T>{});
@@ -30,25 +34,41 @@ void finish_forces(ParticleStore<T>& store, const NeighborList& list, PairBuffer
   for (std::int64_t b = 0; b < blocks; ++b) {
     WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
     const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
-    for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
-      // The sums live in locals whose address nothing takes, so they stay in
-      // registers; the wall code (which takes its sums by reference) gets
-      // copies, and only for the few particles near a wall.
-      Vec3<T> f = p.force[i], t = p.torque[i];
-      gather_shares(nl, buf, i, f, t);
-      if (pieces > 0) {
-        if (walls.near[i] != 0) {
-          Vec3<T> fw = f, tw = t;
-          walls_on_particle<Model>(p, i, walls, table, dt, fw, tw, bl);
-          f = fw;
-          t = tw;
-        } else {
-          walls.touching[i] = 0;
-        }
+    for (std::int64_t first = b * kReductionBlock; first < end; first += kPairBlock) {
+      const std::int64_t last = std::min(end, first + kPairBlock);
+      // The partners' shares of the sub-block, as one flat loop over its
+      // near lower slots in order (a loop per particle would mispredict its
+      // exit at nearly every particle). Non-touching slots hold exact zeros.
+      Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
+      for (std::int64_t i = first; i < last; ++i) {
+        acc_f[i - first] = p.force[i];
+        acc_t[i - first] = p.torque[i];
       }
-      p.force[i] = f;
-      p.torque[i] = t;
-      if constexpr (Kick) kick_one(p, i, h, gravity, f, t);
+      const std::int32_t k_end = lower_offset[last];
+      for (std::int32_t k = lower_offset[first]; k < k_end; ++k) {
+        const std::int64_t q = lower_owner[k] - first;
+        acc_f[q] += buf.force_j[lower[k]];
+        acc_t[q] += buf.torque_j[lower[k]];
+      }
+      for (std::int64_t i = first; i < last; ++i) {
+        // The sums live in locals whose address nothing takes, so they stay
+        // in registers; the wall code (which takes its sums by reference)
+        // gets copies, and only for the few particles near a wall.
+        Vec3<T> f = acc_f[i - first], t = acc_t[i - first];
+        if (pieces > 0) {
+          if (walls.near[i] != 0) {
+            Vec3<T> fw = f, tw = t;
+            walls_on_particle<Model>(p, i, walls, table, dt, fw, tw, bl);
+            f = fw;
+            t = tw;
+          } else {
+            walls.touching[i] = 0;
+          }
+        }
+        p.force[i] = f;
+        p.torque[i] = t;
+        if constexpr (Kick) kick_one(p, i, h, gravity, f, t);
+      }
     }
   }
   for (int k = 0; k < pieces; ++k) {

@@ -24,6 +24,7 @@ MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_
 struct DriftStatus {
   std::int64_t bad_slot = -1;  // smallest slot that left the box or is not finite, or -1
   bool rebuild = false;        // some particle moved more than half the skin since the last build
+  double max_speed2 = 0;       // m^2/s^2, largest |v|^2 of the drift (bounds the displacement)
 };
 
 // Opening half kick and drift of a step, with the two checks every step
@@ -39,12 +40,15 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
   const Vec3<T>* __restrict x_build = position_at_build.data();
   const T limit2 = T(0.25) * skin * skin, h = T(0.5) * dt;
   std::int64_t outside = 0;
-  T moved2 = 0;
-#pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2)
+  T moved2 = 0, speed2 = 0;
+#pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
   for (std::int64_t i = 0; i < n; ++i) {
     kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
-    const Vec3<T> x = p.position[i] + dt * p.velocity[i];
+    const Vec3<T> v = p.velocity[i];
+    const Vec3<T> x = p.position[i] + dt * v;
     p.position[i] = x;
+    const T s2 = norm2(v);
+    speed2 = s2 > speed2 ? s2 : speed2;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
     outside += ok ? 0 : 1;
     const T d2 = norm2(x - x_build[i]);
@@ -52,6 +56,7 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
   }
   DriftStatus status;
   status.rebuild = moved2 > limit2;
+  status.max_speed2 = double(speed2);
   if (outside > 0)
     for (std::int64_t i = 0; i < n; ++i) {
       const Vec3<T> x = p.position[i];

@@ -30,6 +30,7 @@ struct NeighborList {
   // pair pass writes the partner's share there, so the gather reads each
   // particle's incoming shares from one contiguous run.
   std::vector<std::int32_t> lower_slot;
+  std::vector<std::int32_t> lower_owner;  // per lower slot: the particle whose row holds it
   // Fixed-width scratch rows for the build; the width grows only when a
   // particle has more candidates than fit.
   int width = 32;
@@ -106,6 +107,7 @@ struct NeighborList {
     owner.resize(upper_offset[n]);
     lower.resize(lower_offset[n]);
     lower_slot.resize(upper_offset[n]);
+    lower_owner.resize(lower_offset[n]);
     const int W = width;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i)
@@ -122,6 +124,7 @@ struct NeighborList {
         while (upper[e] != i) ++e;  // present by symmetry of the cutoff
         lower[lower_offset[i] + k] = e;
         lower_slot[e] = lower_offset[i] + k;
+        lower_owner[lower_offset[i] + k] = static_cast<std::int32_t>(i);
       }
     }
   }

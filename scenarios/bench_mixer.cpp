@@ -36,6 +36,7 @@ struct Options {
   double stir_time_s = 0.1;
   double settle_max_s = 0.3;
   double skin_mm = -1;
+  double near_shell = 0.1;
   std::string precision = "double";
   std::string csv = "bench_mixer.csv";
   std::uint64_t seed = 1;
@@ -56,6 +57,7 @@ int run(const Options& o, const MixerGeometry& g) {
   set_hare_contacts(sim, contacts);
   sim.settings.dt_s = o.dt_s;
   if (o.skin_mm > 0) sim.settings.skin_m = o.skin_mm * 1e-3;
+  sim.settings.near_shell_fraction = o.near_shell;
   const double d = o.diameter_mm * 1e-3;
   // Tall enough for the loose lattice (about 1.45 x the settled height).
   const double top = lattice_domain_top(g, d, double(o.particles));
@@ -124,13 +126,15 @@ int run(const Options& o, const MixerGeometry& g) {
     Sim s = sim;
     omp_set_num_threads(threads);
     s.timers.reset();
-    const std::int64_t builds0 = s.neighbor_list().builds;
+    const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
+    double near_sum = 0;
     double torque = 0, contacts_sum = 0;
     const double t0 = now_s();
     for (std::int64_t k = 0; k < o.steps; ++k) {
       s.step();
       torque += double(s.body_load(impeller).torque.z);
       contacts_sum += double(s.pair_contacts + s.wall_contacts());
+      near_sum += double(s.near_list().size());
     }
     const double secs = now_s() - t0;
     const double n = double(s.particles.size());
@@ -152,6 +156,8 @@ int run(const Options& o, const MixerGeometry& g) {
                 "neighbours/particle %.2f (half list)\n",
                 torque / double(o.steps), contacts_sum / double(o.steps) / n,
                 static_cast<long long>(s.neighbor_list().builds - builds0), double(s.neighbor_list().pair_count()) / n);
+    std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", s.near_shell() * 1e3,
+                static_cast<long long>(s.near_list().builds - near_builds0), near_sum / double(o.steps) / n);
     csv << threads << ',' << o.steps << ',' << s.particles.size() << ',' << secs << ',' << rate << ',' << speedup << ','
         << speedup / threads;
     for (double x : s.timers.seconds) csv << ',' << x;
@@ -185,6 +191,8 @@ int main(int argc, char** argv) {
   app.add_option("--rpm", o.rpm, "impeller speed [rev/min]")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--dt", o.dt_s, "time step [s]")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--skin-mm", o.skin_mm, "neighbour-list skin [mm] (default 0.1 d)");
+  app.add_option("--near-shell", o.near_shell, "near-list shell as a fraction of the skin [-] (default 0.1)")
+      ->check(CLI::Range(1e-6, 1.0));
   app.add_option("--threads", o.threads, "run only this thread count (default: 1..nproc)")->check(CLI::Range(1, 256));
   app.add_option("--steps", o.steps, "timed steps per thread count")->check(CLI::Range(1, 100000000))->capture_default_str();
   app.add_option("--stir-time", o.stir_time_s, "stirring before timing [s]")->check(CLI::NonNegativeNumber)->capture_default_str();

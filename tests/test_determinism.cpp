@@ -15,9 +15,10 @@ struct Final {
   double torque_z;
 };
 
-Final run_on(int threads) {
+Final run_on(int threads, double near_shell_fraction = 0.1) {
   omp_set_num_threads(threads);
   auto s = small_mixer(1500, 200);  // faster impeller: more contacts and sliding in a short run
+  s.settings.near_shell_fraction = near_shell_fraction;
   s.run(6000);
   return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id,
           double(s.body_load(0).torque.z)};
@@ -37,6 +38,19 @@ TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
     EXPECT_TRUE(same_bits(one.w, other.w)) << threads << " threads: angular velocities differ";
     EXPECT_EQ(std::memcmp(&one.torque_z, &other.torque_z, sizeof(double)), 0) << threads << " threads: torque differs";
   }
+}
+
+// The near list only narrows the pairs that are tested: a thin shell (many
+// near rebuilds) and a shell as wide as the skin (near list = neighbour
+// list) give the same bits.
+TEST(Determinism, BitwiseIndependentOfTheNearShell) {
+  const Final wide = run_on(1, 1.0);
+  const Final thin = run_on(1, 0.01);
+  EXPECT_TRUE(same_bits(wide.id, thin.id));
+  EXPECT_TRUE(same_bits(wide.x, thin.x));
+  EXPECT_TRUE(same_bits(wide.v, thin.v));
+  EXPECT_TRUE(same_bits(wide.w, thin.w));
+  EXPECT_EQ(std::memcmp(&wide.torque_z, &thin.torque_z, sizeof(double)), 0);
 }
 
 }  // namespace

@@ -76,6 +76,31 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
   const auto touching = brute_force_pairs(s, 0.0);
   EXPECT_EQ(static_cast<std::int64_t>(touching.size()), s.pair_contacts);
   for (const auto& pr : touching) EXPECT_TRUE(listed.count(pr)) << pr.first << "-" << pr.second;
+
+  // The near list holds exactly the pairs closer than r_i + r_j + shell, in
+  // its owner rows and (the same set) in its partner rows.
+  const auto& near = s.near_list();
+  const auto& nl = s.neighbor_list();
+  std::set<Pair> near_owned, near_received;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    for (int q = near.upper_offset[i]; q < near.upper_offset[i + 1]; ++q) {
+      EXPECT_EQ(near.owner[q], int(i));
+      EXPECT_EQ(near.partner[q], nl.upper[near.entry[q]]);
+      const int a = s.particles.id[i], b = s.particles.id[near.partner[q]];
+      near_owned.insert({std::min(a, b), std::max(a, b)});
+    }
+    for (int q = near.lower_offset[i]; q < near.lower_offset[i + 1]; ++q) {
+      EXPECT_EQ(near.lower_owner[q], int(i));
+      const int e = nl.lower[near.lower[q]];
+      const int a = s.particles.id[i], b = s.particles.id[nl.owner[e]];
+      near_received.insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  const auto near_brute = brute_force_pairs(s, s.near_shell());
+  EXPECT_GT(near_brute.size(), touching.size());
+  EXPECT_LT(near_brute.size(), brute.size());
+  EXPECT_TRUE(near_owned == near_brute);
+  EXPECT_TRUE(near_received == near_brute);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, NeighborSearch, ::testing::Values(1, 2, 3, 4));

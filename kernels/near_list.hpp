@@ -1,0 +1,131 @@
+#pragma once
+// Second-level pair list: the neighbour-list entries whose surfaces are
+// closer than a thin shell (a few per cent of the skin). The neighbour list
+// (skin ~0.1 d) is built from the cell list a few times per thousand steps
+// and holds ~4 candidates per touching pair; the near list is built from it
+// whenever any particle may have moved half the shell since its last build,
+// and holds little more than the touching pairs. The pair pass tests and the
+// gather reads only near entries.
+//
+// Results do not depend on the shell: a pair left out cannot touch before
+// the next build, and a near entry that does not touch contributes an exact
+// zero share (a slot is zeroed after each neighbour build and whenever its
+// contact ends), which leaves every sum unchanged (sums start from +0).
+#include <cstdint>
+#include <vector>
+
+#include "neighbor_list.hpp"
+#include "pair_buffers.hpp"
+#include "parallel.hpp"
+#include "particle_store.hpp"
+
+namespace mixstress {
+
+struct NearList {
+  // Owner rows: entries upper_offset[i] .. upper_offset[i+1] of particle i,
+  // in neighbour-list order. Per near entry: the neighbour-list entry (index
+  // of the per-pair buffers), its owner and its partner.
+  std::vector<std::int32_t> upper_offset, entry, owner, partner;
+  // Partner rows: lower slots (NeighborList::lower positions, where the
+  // partner's share is written) in lower-row order, and the particle whose
+  // row each belongs to.
+  std::vector<std::int32_t> lower_offset, lower, lower_owner;
+  std::vector<std::uint8_t> keep;   // per neighbour-list entry, scratch
+  std::vector<std::int32_t> slot;   // per neighbour-list entry or lower slot: its place in the near list, scratch
+  std::int64_t builds = 0;
+
+  std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
+
+  // Pairs with centre distance < r_i + r_j + shell. Every non-touching entry
+  // of the neighbour list holds a zero share (zero_idle_shares after a
+  // neighbour build, then the pair pass keeps it so), so entering the near
+  // list needs no work; a touching entry left out (which cannot happen: it
+  // overlaps) would lose its history.
+  template <class T>
+  void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
+    const std::int64_t n = static_cast<std::int64_t>(store.size());
+    const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
+    ++builds;
+    buffers.fit(nl);
+    keep.resize(m);
+    slot.resize(std::max(m, std::int64_t(nl.lower.size())) + 1);
+    upper_offset.resize(n + 1);
+    lower_offset.resize(n + 1);
+    const Vec3<T>* __restrict x = store.position.data();
+    const T* __restrict r = store.radius.data();
+    const std::int32_t* __restrict own = nl.owner.data();
+    const std::int32_t* __restrict par = nl.upper.data();
+    std::uint8_t* __restrict kp = keep.data();
+    // Which entries are near: a flat loop, vectorised with gathers.
+#pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles)
+    for (std::int64_t e = 0; e < m; ++e) {
+      const std::int32_t i = own[e], j = par[e];
+      const T reach = r[i] + r[j] + shell;
+      kp[e] = norm2(x[i] - x[j]) < reach * reach;
+    }
+    std::uint8_t* __restrict touching = buffers.touching.data();
+    for (std::int64_t e = 0; e < m; ++e)
+      if (touching[e] > kp[e]) {  // never taken in practice: a touching pair is near
+        touching[e] = 0;
+        buffers.tangential[e] = {0, 0, 0};
+        buffers.force_j[nl.lower_slot[e]] = {0, 0, 0};
+        buffers.torque_j[nl.lower_slot[e]] = {0, 0, 0};
+      }
+    // Compaction, serial and branch-free (keep is close to a coin toss): the
+    // place of each entry is the count of kept ones before it; a row starts
+    // at the place of its first entry.
+    compact(m, [&](std::int64_t e) { return kp[e]; }, nl.upper_offset, n, upper_offset);
+    entry.resize(upper_offset[n] + 1);
+    owner.resize(upper_offset[n] + 1);
+    partner.resize(upper_offset[n] + 1);
+    for (std::int64_t e = 0; e < m; ++e) {  // a dropped entry is overwritten by the next kept one
+      const std::int32_t q = slot[e];
+      entry[q] = static_cast<std::int32_t>(e);
+      owner[q] = own[e];
+      partner[q] = par[e];
+    }
+    const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
+    const std::int32_t* __restrict low = nl.lower.data();
+    const std::int32_t* __restrict low_owner = nl.lower_owner.data();
+    compact(ml, [&](std::int64_t s) { return kp[low[s]]; }, nl.lower_offset, n, lower_offset);
+    lower.resize(lower_offset[n] + 1);
+    lower_owner.resize(lower_offset[n] + 1);
+    for (std::int64_t s = 0; s < ml; ++s) {
+      const std::int32_t q = slot[s];
+      lower[q] = static_cast<std::int32_t>(s);
+      lower_owner[q] = low_owner[s];
+    }
+  }
+
+ private:
+  // slot[k] = number of kept items before k; out_offset[i] = slot of the
+  // first item of row i (rows given by in_offset).
+  template <class Kept>
+  void compact(std::int64_t items, Kept kept, const std::vector<std::int32_t>& in_offset, std::int64_t rows,
+               std::vector<std::int32_t>& out_offset) {
+    std::int32_t q = 0;
+    for (std::int64_t k = 0; k < items; ++k) {
+      slot[k] = q;
+      q += kept(k);
+    }
+    slot[items] = q;
+    for (std::int64_t i = 0; i <= rows; ++i) out_offset[i] = slot[in_offset[i]];
+  }
+};
+
+// After a neighbour build: every entry that is not touching gets a zero
+// share, the invariant the near list and the gather rely on (touching ones
+// are overwritten or cleared by the next pair pass).
+template <class T>
+void zero_idle_shares(const NeighborList& nl, PairBuffers<T>& buffers) {
+  buffers.fit(nl);
+  const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
+#pragma omp parallel for schedule(static) if (m >= kParallelMinParticles)
+  for (std::int64_t e = 0; e < m; ++e)
+    if (!buffers.touching[e]) {
+      buffers.force_j[nl.lower_slot[e]] = {0, 0, 0};
+      buffers.torque_j[nl.lower_slot[e]] = {0, 0, 0};
+    }
+}
+
+}  // namespace mixstress
