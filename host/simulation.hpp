@@ -385,10 +385,10 @@ class Simulation {
       sort_.sort(grid_, particles.position);
       particles.for_each_field([&](auto& field) { permute(field); });
       permute_gather(history_.count, sort_.order, scratch_i32_);
-      permute_gather_rows(history_.partner, history_.slots, sort_.order, scratch_i32_);
-      permute_gather_rows(history_.tangential, history_.slots, sort_.order, scratch_vec_);
+      permute_gather_rows(history_.partner, history_.slots, sort_.order, scratch_partner_);
+      permute_gather_rows(history_.tangential, history_.slots, sort_.order, scratch_tangential_);
       if (!walls.empty()) {
-        permute_gather_rows(wall_history_, walls.size(), sort_.order, scratch_vec_);
+        permute_gather_rows(wall_history_, walls.size(), sort_.order, scratch_wall_history_);
         permute_gather(wall_touching_, sort_.order, scratch_u32_);
       }
     }
@@ -512,6 +512,10 @@ class Simulation {
   std::vector<T> scratch_real_;
   std::vector<std::int32_t> scratch_i32_;
   std::vector<Quat<T>> scratch_quat_;
+  // One scratch per array size: a shared one would be reallocated (and its
+  // pages faulted in) at every switch between sizes, ~20 ms per rebuild.
+  std::vector<std::int32_t> scratch_partner_;
+  std::vector<Vec3<T>> scratch_tangential_, scratch_wall_history_;
   WallGroups<T> wall_groups_;
   std::vector<Vec3<T>> wall_history_;  // n x pieces, m
   std::vector<std::uint32_t> wall_touching_;  // n, bit k: touching piece k
