@@ -319,7 +319,7 @@ class Simulation {
   }
 
   const NeighborList& neighbor_list() const { return nlist_; }
-  const NearList& near_list() const { return near_; }
+  const NearList<T>& near_list() const { return near_; }
   double near_shell() const { return double(near_shell_); }
   const ContactHistory<T>& history() const { return history_; }
   const ContactTimeReport& contact_time_report() const { return contact_time_; }
@@ -499,7 +499,7 @@ class Simulation {
   CellGrid<T> grid_;
   CellSort sort_;
   NeighborList nlist_;
-  NearList near_;
+  NearList<T> near_;
   T near_shell_ = 0;            // m
   double near_travel_m_ = 0;    // bound on any particle's displacement since the near build
   // Rebuild the near list when a particle may have moved this fraction of

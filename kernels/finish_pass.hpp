@@ -18,7 +18,7 @@ namespace mixstress {
 
 // Kick = false: forces only (the initial evaluation of a run).
 template <class Model, bool Kick, class T>
-void finish_forces(ParticleStore<T>& store, const NearList& near, PairBuffers<T>& buffers, const WallPass<T>& walls,
+void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers<T>& buffers, const WallPass<T>& walls,
                    const PairTable<T>& table, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);

@@ -21,11 +21,15 @@
 
 namespace mixstress {
 
+template <class T>
 struct NearList {
   // Owner rows: entries upper_offset[i] .. upper_offset[i+1] of particle i,
   // in neighbour-list order. Per near entry: the neighbour-list entry (index
   // of the per-pair buffers), its owner and its partner.
   std::vector<std::int32_t> upper_offset, entry, owner, partner;
+  // Per near entry, m^2: (r_i + r_j)^2, touching below it (read
+  // contiguously instead of from both particles; sizes are fixed in a run).
+  std::vector<T> touch_reach2;
   // Partner rows: lower slots (NeighborList::lower positions, where the
   // partner's share is written) in lower-row order, and the particle whose
   // row each belongs to.
@@ -41,7 +45,6 @@ struct NearList {
   // neighbour build, then the pair pass keeps it so), so entering the near
   // list needs no work; a touching entry left out (which cannot happen: it
   // overlaps) would lose its history.
-  template <class T>
   void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
     const std::int64_t n = static_cast<std::int64_t>(store.size());
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
@@ -78,11 +81,14 @@ struct NearList {
     entry.resize(upper_offset[n] + 1);
     owner.resize(upper_offset[n] + 1);
     partner.resize(upper_offset[n] + 1);
+    touch_reach2.resize(upper_offset[n] + 1);
     for (std::int64_t e = 0; e < m; ++e) {  // a dropped entry is overwritten by the next kept one
       const std::int32_t q = slot[e];
       entry[q] = static_cast<std::int32_t>(e);
       owner[q] = own[e];
       partner[q] = par[e];
+      const T rsum = r[own[e]] + r[par[e]];
+      touch_reach2[q] = rsum * rsum;
     }
     const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
     const std::int32_t* __restrict low = nl.lower.data();

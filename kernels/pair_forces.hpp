@@ -31,7 +31,7 @@ inline constexpr std::int64_t kPairBlock = 64;  // particles listed into the lan
 // contact_lanes.hpp), (3) write the partners' shares and sum each particle's
 // own, in list order, so the sums do not depend on the thread count.
 template <class Model, class T>
-std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const NearList& near, const PairTable<T>& table,
+std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const NearList<T>& near, const PairTable<T>& table,
                          PairBuffers<T>& buffers, T dt) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int32_t* __restrict near_offset = near.upper_offset.data();
@@ -48,6 +48,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
   const std::int32_t* shared_entry = near.entry.data();
   const std::int32_t* shared_owner = near.owner.data();
   const std::int32_t* shared_partner = near.partner.data();
+  const T* shared_reach2 = near.touch_reach2.data();
   const std::int32_t* shared_lower_slot = nl.lower_slot.data();
   const PairConstants<T>* __restrict constants = table.constants.data();
   const int materials = table.materials;
@@ -62,6 +63,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
     const std::int32_t* __restrict near_entry = shared_entry;
     const std::int32_t* __restrict owner = shared_owner;
     const std::int32_t* __restrict partner = shared_partner;
+    const T* __restrict reach2 = shared_reach2;
     const std::int32_t* __restrict lower_slot = shared_lower_slot;
     const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
     const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
@@ -74,8 +76,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
 #pragma GCC ivdep
     for (std::int32_t q = q_first; q < q_last; ++q) {
       const std::int32_t i = owner[q], j = partner[q];
-      const T rsum = p.radius[i] + p.radius[j];
-      touch[q - q_first] = norm2(p.position[i] - p.position[j]) < rsum * rsum;
+      touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
     }
     std::int64_t count = 0;
     for (std::int32_t q = q_first; q < q_last; ++q) {
