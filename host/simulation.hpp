@@ -300,13 +300,7 @@ class Simulation {
       if (sort_.order[k] != static_cast<std::int32_t>(k))
         throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
     nlist_.build(grid_, sort_, position_at_build_, particles.radius, particles.id, skin_);
-    pair_buffers_.fit(nlist_);
-    if constexpr (Model::has_history)
-      restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
-    else
-      std::fill(pair_buffers_.touching.begin(), pair_buffers_.touching.end(), std::uint8_t(0));
-    zero_idle_shares(nlist_, pair_buffers_);
-    rebuild_near();
+    refill_pair_buffers();
     // Wall candidates as at the last build: positions and angles of then.
     std::vector<Vec3<T>> now = particles.position;
     std::vector<double> angles;
@@ -394,13 +388,7 @@ class Simulation {
     }
     ScopedTimer t(timers, Kernel::neighbor);
     nlist_.build(grid_, sort_, particles.position, particles.radius, particles.id, skin_);
-    pair_buffers_.fit(nlist_);
-    if constexpr (Model::has_history)
-      restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
-    else
-      std::fill(pair_buffers_.touching.begin(), pair_buffers_.touching.end(), std::uint8_t(0));
-    zero_idle_shares(nlist_, pair_buffers_);
-    rebuild_near();
+    refill_pair_buffers();
     position_at_build_ = particles.position;
     mark_near();
   }
@@ -408,8 +396,7 @@ class Simulation {
   // The near list from the neighbour list, for the positions now.
   void rebuild_near() {
     ScopedTimer t(timers, Kernel::neighbor);
-    near_.build(nlist_, particles, near_shell_, pair_buffers_);
-    near_travel_m_ = 0;
+    build_near();
   }
 
  private:
@@ -420,6 +407,24 @@ class Simulation {
     else if constexpr (std::is_same_v<X, std::int32_t>) permute_gather(v, sort_.order, scratch_i32_);
     else if constexpr (std::is_same_v<X, Quat<T>>) permute_gather(v, sort_.order, scratch_quat_);
     else static_assert(sizeof(X) == 0, "no scratch buffer for this field type");
+  }
+
+  // After a neighbour build: the per-pair buffers for the new entries (history
+  // restored from the slots, zero shares for every non-touching entry) and
+  // the near list.
+  void refill_pair_buffers() {
+    pair_buffers_.fit(nlist_);
+    if constexpr (Model::has_history)
+      restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
+    else
+      std::fill(pair_buffers_.touching.begin(), pair_buffers_.touching.end(), std::uint8_t(0));
+    zero_idle_shares(nlist_, pair_buffers_);
+    build_near();
+  }
+
+  void build_near() {
+    near_.build(nlist_, particles, near_shell_, pair_buffers_);
+    near_travel_m_ = 0;
   }
 
   bool inside_domain(Vec3<T> x) const {

@@ -1,10 +1,11 @@
 #pragma once
 // Second-level pair list: the neighbour-list entries whose surfaces are
-// closer than a thin shell (a few per cent of the skin). The neighbour list
-// (skin ~0.1 d) is built from the cell list a few times per thousand steps
-// and holds ~4 candidates per touching pair; the near list is built from it
-// whenever any particle may have moved half the shell since its last build,
-// and holds little more than the touching pairs. The pair pass tests and the
+// closer than a thin shell (a tenth of the skin by default). The neighbour
+// list (skin ~0.1 d) is built from the cell list a few times per thousand
+// steps and holds ~4 candidates per touching pair; the near list is built
+// from it whenever any particle may have moved half the shell since its last
+// build (every few tens of steps), and holds two thirds of the candidates in
+// a dense bed (gaps there are mostly tiny). The pair pass tests and the
 // gather reads only near entries.
 //
 // Results do not depend on the shell: a pair left out cannot touch before
