@@ -48,6 +48,7 @@ struct RotatingBody {
   double angle_rad = 0;
   double omega_rad_s = 0;
   double angle_at_build_rad = 0;  // at the last neighbour build (wall candidates)
+  double angle_at_near_build_rad = 0;  // at the last near-list build (close wall pieces)
   double reach_m = 0;             // farthest point of its pieces from the axis
 };
 
@@ -210,8 +211,13 @@ class Simulation {
       b.angle_rad += b.omega_rad_s * dt_;
       walls_moved = walls_moved || std::abs(b.angle_rad - b.angle_at_build_rad) * b.reach_m > 0.5 * double(skin_);
     }
+    // A particle-particle gap closes by twice a particle's travel, a
+    // particle-wall gap by a particle's plus a wall's.
+    double wall_travel_m = 0;
+    for (const auto& b : bodies) wall_travel_m = std::max(wall_travel_m, std::abs(b.angle_rad - b.angle_at_near_build_rad) * b.reach_m);
+    const double limit = kNearTravelLimit * double(near_shell_);
     if (ds.rebuild || walls_moved) rebuild();
-    else if (near_travel_m_ >= kNearTravelLimit * double(near_shell_)) rebuild_near();
+    else if (near_travel_m_ >= limit || near_travel_m_ + wall_travel_m >= 2 * limit) rebuild_near();
     evaluate_forces<true>(dt);
   }
 
@@ -309,6 +315,7 @@ class Simulation {
     mark_near();
     particles.position = now;
     for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k].angle_rad = angles[k];
+    mark_close();
     prepared_ = true;
   }
 
@@ -391,12 +398,14 @@ class Simulation {
     refill_pair_buffers();
     position_at_build_ = particles.position;
     mark_near();
+    mark_close();
   }
 
   // The near list from the neighbour list, for the positions now.
   void rebuild_near() {
     ScopedTimer t(timers, Kernel::neighbor);
     build_near();
+    mark_close();
   }
 
  private:
@@ -452,7 +461,7 @@ class Simulation {
     WallLoad<T> load[kMaxWallPieces];
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
     WallPass<T> pass{&wall_groups_, static_cast<int>(walls.size()), motion, wall_history_.data(), wall_touching_.data(),
-                     wall_near_.data()};
+                     wall_close_.data()};
     if (record_stress) {
       contact_stress.assign(particles.size(), Mat3<T>{});
       pass.stress = contact_stress.data();
@@ -475,6 +484,15 @@ class Simulation {
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
     mark_near_walls(particles, wall_groups_, motion, skin_, wall_near_);
     for (auto& b : bodies) b.angle_at_build_rad = b.angle_rad;
+  }
+
+  // Of those, the pieces within the near shell now: the wall pass tests only
+  // these (valid while a particle's and a wall's travel stay below the shell).
+  void mark_close() {
+    RigidMotionZ<T> motion[kMaxWallPieces];
+    for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
+    mark_near_walls(particles, wall_groups_, motion, near_shell_, wall_close_, wall_near_.data());
+    for (auto& b : bodies) b.angle_at_near_build_rad = b.angle_rad;
   }
 
   // Sorts the pieces into the per-type arrays the wall kernel loops over, and
@@ -525,6 +543,7 @@ class Simulation {
   std::vector<Vec3<T>> wall_history_;  // n x pieces, m
   std::vector<std::uint32_t> wall_touching_;  // n, bit k: touching piece k
   std::vector<std::uint32_t> wall_near_;      // n, bit k: piece k within reach since the last build
+  std::vector<std::uint32_t> wall_close_;     // n, bit k: piece k within the near shell since the near build
   std::vector<std::uint32_t> scratch_u32_;
   std::vector<WallLoad<T>> wall_block_loads_;
 };

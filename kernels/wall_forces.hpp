@@ -130,18 +130,23 @@ MIXSTRESS_INLINE void walls_on_particle(const ParticleView<T>& p, std::int64_t i
 }
 
 // Marks, per particle, the pieces within r + skin (at the build; particles
-// and walls each move less than half the skin before the next build).
+// and walls each move less than half the skin before the next build). With
+// `among`, only the pieces marked there are tested (the near shell narrows
+// the neighbour build's marks).
 template <class T>
 void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, const RigidMotionZ<T>* motion, T skin,
-                     std::vector<std::uint32_t>& near) {
+                     std::vector<std::uint32_t>& near, const std::uint32_t* among = nullptr) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   near.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
   for (std::int64_t i = 0; i < n; ++i) {
     std::uint32_t m = 0;
+    const std::uint32_t candidates = among ? among[i] : ~std::uint32_t(0);
+    if (candidates != 0)
     std::apply([&](const auto&... group) {
       ([&] {
         for (const auto& piece : group) {
+          if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
           const RigidMotionZ<T>& mo = motion[piece.piece];
           Vec3<T> nb;
           T ov;
