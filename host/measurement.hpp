@@ -167,6 +167,7 @@ struct SystemResult {
   double W_one_revolution_percent = 0;
   int empty_cell_intervals = 0;  // of the sampled intervals
   int sampled_intervals = 0;
+  std::size_t cells() const { return std::size_t(system.divisions) * system.divisions; }
 };
 
 // Turns the sums of system s into its report. omega_rad_s gives the duration

@@ -12,6 +12,7 @@
 
 #include "bed_run.hpp"
 #include "hdf5_file.hpp"
+#include "measurement_file.hpp"
 
 #ifndef MIXSTRESS_GIT_REVISION
 #define MIXSTRESS_GIT_REVISION "unknown"
@@ -23,38 +24,6 @@
 namespace mixstress {
 
 inline constexpr const char* kVersion = "0.1.0";
-
-// /measurement/NN per system (layout in docs/measurement.md).
-inline void write_measurement(h5::File& f, const std::vector<SystemResult>& systems, const AttritionLaw& law) {
-  f.group("measurement");
-  f.write_scalar<std::int32_t>("measurement/count", static_cast<std::int32_t>(systems.size()));
-  f.write_scalar<double>("measurement/attrition_exponent_phi_beta", law.phi * law.beta);
-  for (std::size_t k = 0; k < systems.size(); ++k) {
-    const SystemResult& r = systems[k];
-    const std::string g = fmt::format("measurement/{:02d}", k);
-    f.group(g);
-    const MeasurementSystem& s = r.system;
-    for (auto [name, v] : {std::pair{"sector_deg", s.sector_deg}, {"centre_deg", s.centre_deg}, {"height_m", s.height_m},
-                           {"radius_m", s.radius_m}, {"interval_deg", 360.0 / r.intervals}, {"W_I1_percent", r.W_one_revolution_percent},
-                           {"Np_ave", r.particles_per_cell_mean}, {"cell_volume_m3", s.cell_volume_m3()}})
-      f.write_scalar<double>(g + "/" + name, v);
-    f.write_scalar<std::int32_t>(g + "/divisions", s.divisions);
-    f.write_scalar<std::int32_t>(g + "/empty_cell_intervals", r.empty_cell_intervals);
-    f.write(g + "/r_edges_m", s.r_edges());
-    f.write(g + "/z_edges_m", s.z_edges());
-    f.write(g + "/cell_tau_D_Pa", r.cell_tau_D_Pa);
-    f.write(g + "/cell_sqrt_J2_Pa", r.cell_sqrt_J2_Pa);
-    f.write(g + "/cell_strain_per_rev", r.cell_strain_per_rev);
-    f.write(g + "/cell_particles_mean", r.cell_particles_mean);
-    f.write(g + "/theta_imp_deg", r.theta_imp_deg);
-    const std::size_t rows = r.intervals, cols = std::size_t(s.divisions) * s.divisions;
-    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa}, {"sqrt_J2_Pa", &r.sqrt_J2_Pa}, {"v_theta_m_s", &r.v_theta_m_s},
-                           {"strain_rate_1_s", &r.strain_rate_1_s}, {"strain", &r.strain}, {"mass_fraction", &r.mass_fraction},
-                           {"particles", &r.particles}})
-      f.write(g + "/" + name, v->data(), rows, cols);
-    f.write(g + "/empty", r.empty.data(), rows, cols);
-  }
-}
 
 inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
   h5::File f = h5::File::create(path);

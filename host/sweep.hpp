@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hdf5_file.hpp"
+#include "measurement_file.hpp"
 
 namespace mixstress {
 
@@ -39,12 +40,8 @@ inline bool read_sweep_case(const std::string& path, const std::string& run_key,
   out.wall_s = f.read_scalar<double>("provenance/wall_time_s");
   out.particles = double(f.read_scalar<std::int64_t>("results/particle_count"));
   out.systems.clear();
-  const int n = f.read_scalar<std::int32_t>("measurement/count");
-  for (int k = 0; k < n; ++k) {
-    const std::string g = fmt::format("measurement/{:02d}", k);
-    out.systems.push_back({f.read_scalar<double>(g + "/sector_deg"), f.read_scalar<std::int32_t>(g + "/divisions"),
-                           f.read_scalar<double>(g + "/W_I1_percent"), f.read_scalar<double>(g + "/Np_ave")});
-  }
+  for (const SystemResult& r : read_measurement(f))
+    out.systems.push_back({r.system.sector_deg, r.system.divisions, r.W_one_revolution_percent, r.particles_per_cell_mean});
   return true;
 }
 

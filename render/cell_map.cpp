@@ -35,12 +35,13 @@ CellQuantity parse_cell_quantity(const std::string& s) {
   throw InputError("unknown cell quantity '" + s + "' (choose tau_D, strain or sqrt_j2)");
 }
 
-void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path) {
-  const int nd = m.divisions;
+void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path) {
+  const int nd = m.system.divisions;
+  const std::vector<double> r_edges_m = m.system.r_edges(), z_edges_m = m.system.z_edges();
   const std::vector<double>& src = q == CellQuantity::tau_D ? m.cell_tau_D_Pa : q == CellQuantity::sqrt_J2 ? m.cell_sqrt_J2_Pa : m.cell_strain_per_rev;
   const std::string what = q == CellQuantity::tau_D ? "time-averaged tau_D [Pa]" : q == CellQuantity::sqrt_J2 ? "time-averaged sqrt(J2) [Pa]"
                                                                                                                : "strain per revolution [-]";
-  if (src.size() != m.cells() || m.r_edges_m.size() != std::size_t(nd) + 1 || m.z_edges_m.size() != std::size_t(nd) + 1)
+  if (src.size() != m.cells())
     throw InputError(fmt::format("measurement system {}: {} cells but {} values", system_index, m.cells(), src.size()));
   OffscreenWindow win(width_px, height_px);
   vtkNew<vtkRenderer> ren;
@@ -50,7 +51,7 @@ void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q
   // Quads in (r, z) in mm, in the plane z = 0 of the scene.
   vtkNew<vtkPoints> pts;
   for (int row = 0; row <= nd; ++row)
-    for (int col = 0; col <= nd; ++col) pts->InsertNextPoint(m.r_edges_m[col] * 1e3, m.z_edges_m[row] * 1e3, 0);
+    for (int col = 0; col <= nd; ++col) pts->InsertNextPoint(r_edges_m[col] * 1e3, z_edges_m[row] * 1e3, 0);
   vtkNew<vtkCellArray> quads;
   vtkNew<vtkDoubleArray> val;
   std::vector<double> shown;
@@ -106,7 +107,7 @@ void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q
   for (int row = 0; row < nd; ++row)
     for (int col = 0; col < nd; ++col) {
       const std::size_t k = std::size_t(row) * nd + col;
-      const double x = 0.5e3 * (m.r_edges_m[col] + m.r_edges_m[col + 1]), y = 0.5e3 * (m.z_edges_m[row] + m.z_edges_m[row + 1]);
+      const double x = 0.5e3 * (r_edges_m[col] + r_edges_m[col + 1]), y = 0.5e3 * (z_edges_m[row] + z_edges_m[row + 1]);
       const double v = val->GetValue(vtkIdType(k));
       std::string s = std::isnan(v) ? fmt::format("{}\nempty", k + 1) : fmt::format("{}\n{:.3g}", k + 1, v);
       // Dark text on the light middle of the map, white on the dark ends.
@@ -115,12 +116,12 @@ void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q
       text_at(s, x, y, font, true, light ? 0 : 1, light ? 0 : 1, light ? 0 : 1);
     }
   // Edge values along the axes.
-  const double r0 = m.r_edges_m.front() * 1e3, r1 = m.r_edges_m.back() * 1e3, z0 = m.z_edges_m.front() * 1e3, z1 = m.z_edges_m.back() * 1e3;
+  const double r0 = r_edges_m.front() * 1e3, r1 = r_edges_m.back() * 1e3, z0 = z_edges_m.front() * 1e3, z1 = z_edges_m.back() * 1e3;
   const double pad = 0.03 * std::max(r1 - r0, z1 - z0);
   const int small = std::max(8, height_px / 60);
   for (int i = 0; i <= nd; ++i) {
-    text_at(fmt::format("{:.3g}", m.r_edges_m[i] * 1e3), m.r_edges_m[i] * 1e3, z0 - pad * 0.4, small, false, 0, 0, 0);
-    text_at(fmt::format("{:.3g}", m.z_edges_m[i] * 1e3), r0 - 1.8 * pad, m.z_edges_m[i] * 1e3, small, true, 0, 0, 0);
+    text_at(fmt::format("{:.3g}", r_edges_m[i] * 1e3), r_edges_m[i] * 1e3, z0 - pad * 0.4, small, false, 0, 0, 0);
+    text_at(fmt::format("{:.3g}", z_edges_m[i] * 1e3), r0 - 1.8 * pad, z_edges_m[i] * 1e3, small, true, 0, 0, 0);
   }
   text_at("r [mm]", 0.5 * (r0 + r1), z0 - 2.2 * pad, small, false, 0, 0, 0);
   text_at("z [mm]", r0 - 1.8 * pad, z1 + 1.6 * pad, small, true, 0, 0, 0);
@@ -129,7 +130,8 @@ void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q
   style_title(title, height_px);
   title->SetInput(fmt::format("measurement system {:02d}: {:.3g} deg sector centred at {:.3g} deg, {}x{} cells, {:.3g} deg intervals\n"
                               "{}; W(I=1) = {:.3g} %, N_p,ave = {:.3g} particles per cell",
-                              system_index, m.sector_deg, m.centre_deg, nd, nd, m.interval_deg, what, m.W_I1_percent, m.Np_ave)
+                              system_index, m.system.sector_deg, m.system.centre_deg, nd, nd, 360.0 / m.intervals, what, m.W_one_revolution_percent,
+                              m.particles_per_cell_mean)
                       .c_str());
   ren->AddViewProp(title);
   vtkNew<vtkScalarBarActor> bar;

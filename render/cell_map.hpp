@@ -11,6 +11,6 @@ namespace mixstress::render {
 enum class CellQuantity { tau_D, strain_per_rev, sqrt_J2 };
 CellQuantity parse_cell_quantity(const std::string& s);  // tau_D, strain, sqrt_j2
 
-void write_cell_map(const MeasurementSystem& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path);
+void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path);
 
 }  // namespace mixstress::render

@@ -94,7 +94,7 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path, con
   return cols;
 }
 
-const MeasurementSystem& system_at(const std::vector<MeasurementSystem>& ms, int system, const std::string& path) {
+const SystemResult& system_at(const std::vector<SystemResult>& ms, int system, const std::string& path) {
   if (ms.empty()) throw InputError(path + " has no /measurement data");
   if (system < 0 || std::size_t(system) >= ms.size())
     throw InputError(fmt::format("measurement system {} out of range [0, {}] of {}", system, ms.size() - 1, path));
@@ -190,7 +190,7 @@ void torque_plot(const RunData& run, const PictureSettings& s, const std::string
   write_plot(spec, path);
 }
 
-int hottest_cell(const MeasurementSystem& m) {
+int hottest_cell(const SystemResult& m) {
   std::size_t hot = 0;
   double best = -INFINITY;
   for (std::size_t k = 0; k < m.cells(); ++k)
@@ -203,13 +203,13 @@ int hottest_cell(const MeasurementSystem& m) {
 
 void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path) {
   const auto ms = run.measurement();
-  const MeasurementSystem& m = system_at(ms, system, run.path());
+  const SystemResult& m = system_at(ms, system, run.path());
   if (cell < 1 || std::size_t(cell) > m.cells())
     throw InputError(fmt::format("cell {} out of range [1, {}] of measurement system {}", cell, m.cells(), system));
   const std::size_t k = std::size_t(cell - 1), nc = m.cells();
   PlotSeries p{fmt::format("cell {}", cell), {}, {}, 0.8, 0.2, 0.1};
   p.points = true;
-  for (std::size_t i = 0; i < m.intervals(); ++i)
+  for (std::size_t i = 0; i < std::size_t(m.intervals); ++i)
     if (m.empty[i * nc + k] == 0) {
       p.x.push_back(std::fmod(std::fmod(m.theta_imp_deg[i], 360.0) + 360.0, 360.0));
       p.y.push_back(m.tau_D_Pa[i * nc + k]);
@@ -228,7 +228,7 @@ void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSe
   }
   PlotSpec spec;
   spec.title = fmt::format("tau_D in cell {} of system {:02d} ({:.3g} deg sector, {}x{} cells) against the impeller angle", cell, system,
-                           m.sector_deg, m.divisions, m.divisions);
+                           m.system.sector_deg, m.system.divisions, m.system.divisions);
   spec.x_title = "impeller angle (blade 1) at the middle of the interval [deg]";
   spec.y_title = "tau_D [Pa]";
   spec.width_px = s.width_px;
@@ -265,9 +265,9 @@ void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const s
   if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
   std::map<std::string, PlotSeries> g;
   for (const auto& m : ms) {
-    PlotSeries& p = g[fmt::format("{:.3g} deg sector", m.sector_deg)];
-    p.x.push_back(m.Np_ave);
-    p.y.push_back(m.W_I1_percent);
+    PlotSeries& p = g[fmt::format("{:.3g} deg sector", m.system.sector_deg)];
+    p.x.push_back(m.particles_per_cell_mean);
+    p.y.push_back(m.W_one_revolution_percent);
   }
   w_vs_np(g, fmt::format("W(I=1) against particles per cell: {} measurement systems of one run (d_med {:.3g} mm)", ms.size(),
                          run.config().sizes.median_diameter_m * 1e3),

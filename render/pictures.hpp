@@ -38,7 +38,7 @@ std::vector<std::string> cell_map_pictures(const RunData& run, int system, const
 void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path);
 // cell: the 1-based number shown on the maps.
 // The non-empty cell with the highest time-averaged tau_D (1-based number).
-int hottest_cell(const MeasurementSystem& m);
+int hottest_cell(const SystemResult& m);
 void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path);

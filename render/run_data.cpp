@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "host/bed_run.hpp"
+#include "host/measurement_file.hpp"
 
 namespace mixstress::render {
 
@@ -90,44 +91,6 @@ RunSeries RunData::series() const {
   return s;
 }
 
-std::vector<MeasurementSystem> RunData::measurement() const {
-  std::vector<MeasurementSystem> out;
-  if (!file_.has("measurement") || !file_.has("measurement/count")) return out;
-  const int count = file_.read_scalar<std::int32_t>("measurement/count");
-  for (int s = 0; s < count; ++s) {
-    const std::string g = fmt::format("measurement/{:02d}/", s);
-    MeasurementSystem m;
-    m.sector_deg = file_.read_scalar<double>(g + "sector_deg");
-    m.centre_deg = file_.read_scalar<double>(g + "centre_deg");
-    m.divisions = file_.read_scalar<std::int32_t>(g + "divisions");
-    m.height_m = file_.read_scalar<double>(g + "height_m");
-    m.radius_m = file_.read_scalar<double>(g + "radius_m");
-    m.interval_deg = file_.read_scalar<double>(g + "interval_deg");
-    m.W_I1_percent = file_.read_scalar<double>(g + "W_I1_percent");
-    m.Np_ave = file_.read_scalar<double>(g + "Np_ave");
-    if (m.divisions < 1 || m.divisions > 1000) throw InputError(fmt::format("{}: {}divisions = {} out of range [1, 1000]", path(), g, m.divisions));
-    const std::size_t nd = m.divisions, nc = nd * nd;
-    auto vec = [&](const char* name, std::size_t n) {
-      std::vector<double> v(n);
-      file_.read(g + name, v.data(), n);
-      return v;
-    };
-    m.r_edges_m = vec("r_edges_m", nd + 1);
-    m.z_edges_m = vec("z_edges_m", nd + 1);
-    m.cell_tau_D_Pa = vec("cell_tau_D_Pa", nc);
-    m.cell_sqrt_J2_Pa = vec("cell_sqrt_J2_Pa", nc);
-    m.cell_strain_per_rev = vec("cell_strain_per_rev", nc);
-    m.cell_particles_mean = vec("cell_particles_mean", nc);
-    const std::size_t ni = file_.rows(g + "theta_imp_deg");
-    m.theta_imp_deg = vec("theta_imp_deg", ni);
-    m.tau_D_Pa = vec("tau_D_Pa", ni * nc);
-    m.strain = vec("strain", ni * nc);
-    m.mass_fraction = vec("mass_fraction", ni * nc);
-    m.empty.resize(ni * nc);
-    file_.read(g + "empty", m.empty.data(), ni, nc);
-    out.push_back(std::move(m));
-  }
-  return out;
-}
+std::vector<SystemResult> RunData::measurement() const { return read_measurement(file_); }
 
 }  // namespace mixstress::render

@@ -8,6 +8,7 @@
 
 #include "host/bed_config.hpp"
 #include "host/hdf5_file.hpp"
+#include "host/measurement.hpp"
 
 namespace mixstress {
 struct Snapshot;
@@ -27,18 +28,6 @@ struct RunSeries {
   std::vector<double> time_s, revolution, torque_z_Nm, power_W, phase;
 };
 
-struct MeasurementSystem {
-  double sector_deg = 0, centre_deg = 0, height_m = 0, radius_m = 0, interval_deg = 0, W_I1_percent = 0, Np_ave = 0;
-  int divisions = 0;
-  std::vector<double> r_edges_m, z_edges_m;  // n_d + 1
-  std::vector<double> cell_tau_D_Pa, cell_sqrt_J2_Pa, cell_strain_per_rev, cell_particles_mean;  // n_d^2, k = row n_d + col
-  std::vector<double> theta_imp_deg;                     // n_int
-  std::vector<double> tau_D_Pa, strain, mass_fraction;   // n_int x n_d^2
-  std::vector<std::int32_t> empty;                       // n_int x n_d^2, 1 = no particle
-  std::size_t cells() const { return std::size_t(divisions) * divisions; }
-  std::size_t intervals() const { return theta_imp_deg.size(); }
-};
-
 class RunData {
  public:
   explicit RunData(const std::string& path);  // InputError if missing or not a run file
@@ -52,7 +41,7 @@ class RunData {
   double snapshot_time_s(std::size_t k) const;
   double snapshot_revolution(std::size_t k) const;
   RunSeries series() const;
-  std::vector<MeasurementSystem> measurement() const;  // empty if the file has none
+  std::vector<SystemResult> measurement() const;  // empty if the file has none (host/measurement_file.hpp)
 
  private:
   h5::File file_;

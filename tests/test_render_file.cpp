@@ -13,6 +13,7 @@
 
 #include "host/bed_config.hpp"
 #include "host/bed_run.hpp"
+#include "host/measurement_file.hpp"
 #include "host/hdf5_file.hpp"
 #include "render/pictures.hpp"
 #include "render/synthetic_bed.hpp"
@@ -70,54 +71,34 @@ void write_run(const std::string& path) {
   for (auto [name, v] : {std::pair{"time_s", &t}, {"revolution", &rev}, {"impeller_torque_z_Nm", &tz}, {"impeller_power_W", &pw},
                          {"kinetic_energy_J", &ke}, {"contacts", &con}, {"phase", &ph}})
     f.write(std::string("timeseries/") + name, *v);
-  f.group("measurement");
-  f.write_scalar<std::int32_t>("measurement/count", kSystems);
   const int nd = kDivisions, nc = nd * nd;
+  std::vector<SystemResult> systems(kSystems);
   for (int s = 0; s < kSystems; ++s) {
-    const std::string g = fmt::format("measurement/{:02d}/", s);
-    f.group(g.substr(0, g.size() - 1));
-    f.write_scalar<double>(g + "sector_deg", 10.0 * (s + 1));
-    f.write_scalar<double>(g + "centre_deg", 45.0);
-    f.write_scalar<std::int32_t>(g + "divisions", nd);
-    f.write_scalar<double>(g + "height_m", 0.03);
-    f.write_scalar<double>(g + "radius_m", 0.04);
-    f.write_scalar<double>(g + "interval_deg", 45.0);
-    f.write_scalar<double>(g + "W_I1_percent", 1.5 + s);
-    f.write_scalar<double>(g + "Np_ave", 20.0 * (s + 1));
-    std::vector<double> re, ze;
-    for (int i = 0; i <= nd; ++i) {
-      re.push_back(0.007 + i * 0.011);
-      ze.push_back(i * 0.01);
-    }
-    f.write(g + "r_edges_m", re);
-    f.write(g + "z_edges_m", ze);
-    std::vector<double> tau(nc), j2(nc), strain(nc), np(nc);
+    SystemResult& m = systems[s];
+    m.system = {10.0 * (s + 1), 45.0, nd, 0.04, 0.03};
+    m.intervals = kIntervals;  // 45 deg each
+    m.W_one_revolution_percent = 1.5 + s;
+    m.particles_per_cell_mean = 20.0 * (s + 1);
     for (int k = 0; k < nc; ++k) {
-      tau[k] = 50.0 * (k + 1);
-      j2[k] = 60.0 * (k + 1);
-      strain[k] = 0.01 * (k + 1);
-      np[k] = k == nc - 1 ? 0 : 10;  // the top outer cell is empty
+      m.cell_tau_D_Pa.push_back(50.0 * (k + 1));
+      m.cell_sqrt_J2_Pa.push_back(60.0 * (k + 1));
+      m.cell_strain_per_rev.push_back(0.01 * (k + 1));
+      m.cell_particles_mean.push_back(k == nc - 1 ? 0 : 10);  // the top outer cell is empty
     }
-    f.write(g + "cell_tau_D_Pa", tau);
-    f.write(g + "cell_sqrt_J2_Pa", j2);
-    f.write(g + "cell_strain_per_rev", strain);
-    f.write(g + "cell_particles_mean", np);
-    std::vector<double> th, tt(kIntervals * nc), st(kIntervals * nc), mf(kIntervals * nc, 1.0 / nc);
-    std::vector<std::int32_t> em(kIntervals * nc, 0);
+    for (auto* v : {&m.tau_D_Pa, &m.sqrt_J2_Pa, &m.v_theta_m_s, &m.strain_rate_1_s, &m.strain, &m.mass_fraction, &m.particles})
+      v->assign(kIntervals * nc, 0.0);
+    m.empty.assign(kIntervals * nc, 0);
     for (int i = 0; i < kIntervals; ++i) {
-      th.push_back(22.5 + 45 * i);
+      m.theta_imp_deg.push_back(22.5 + 45 * i);
       for (int k = 0; k < nc; ++k) {
-        tt[i * nc + k] = tau[k] * (1 + 0.5 * std::cos(th.back() * M_PI / 180));
-        st[i * nc + k] = strain[k] / kIntervals;
-        em[i * nc + k] = k == nc - 1;
+        m.tau_D_Pa[i * nc + k] = m.cell_tau_D_Pa[k] * (1 + 0.5 * std::cos(m.theta_imp_deg.back() * M_PI / 180));
+        m.strain[i * nc + k] = m.cell_strain_per_rev[k] / kIntervals;
+        m.mass_fraction[i * nc + k] = 1.0 / nc;
+        m.empty[i * nc + k] = k == nc - 1;
       }
     }
-    f.write(g + "theta_imp_deg", th);
-    f.write(g + "tau_D_Pa", tt.data(), kIntervals, nc);
-    f.write(g + "strain", st.data(), kIntervals, nc);
-    f.write(g + "mass_fraction", mf.data(), kIntervals, nc);
-    f.write(g + "empty", em.data(), kIntervals, nc);
   }
+  write_measurement(f, systems, AttritionLaw{});
   f.commit();
 }
 
@@ -185,9 +166,12 @@ TEST_F(RenderFile, ReadsTheLayout) {
   EXPECT_NEAR(v[0], 100 * f.position_m[2] * 1e3 / std::sqrt(3.0), 1e-6 * v[0]);
   const auto ms = r.measurement();
   ASSERT_EQ(ms.size(), std::size_t(kSystems));
-  EXPECT_EQ(ms[1].divisions, kDivisions);
-  EXPECT_EQ(ms[1].intervals(), std::size_t(kIntervals));
-  EXPECT_DOUBLE_EQ(ms[1].Np_ave, 40);
+  EXPECT_EQ(ms[1].system.divisions, kDivisions);
+  EXPECT_EQ(ms[1].intervals, kIntervals);
+  EXPECT_DOUBLE_EQ(ms[1].particles_per_cell_mean, 40);
+  EXPECT_DOUBLE_EQ(ms[1].system.sector_deg, 20);
+  EXPECT_DOUBLE_EQ(ms[1].cell_tau_D_Pa[2], 150);
+  EXPECT_DOUBLE_EQ(ms[1].tau_D_Pa[kDivisions * kDivisions], 50 * (1 + 0.5 * std::cos(67.5 * M_PI / 180)));
   EXPECT_EQ(ms[0].empty[kDivisions * kDivisions - 1], 1);
 }
 
