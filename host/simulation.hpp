@@ -536,7 +536,8 @@ class Simulation {
   std::vector<std::int32_t> scratch_i32_;
   std::vector<Quat<T>> scratch_quat_;
   // One scratch per array size: a shared one would be reallocated (and its
-  // pages faulted in) at every switch between sizes, ~20 ms per rebuild.
+  // pages faulted in) at every switch between sizes (measured: 10 ms per
+  // rebuild instead of 3).
   std::vector<std::int32_t> scratch_partner_;
   std::vector<Vec3<T>> scratch_tangential_, scratch_wall_history_;
   WallGroups<T> wall_groups_;

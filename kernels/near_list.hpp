@@ -45,12 +45,12 @@ struct NearList {
   // of the neighbour list holds a zero share (zero_idle_shares after a
   // neighbour build, then the pair pass keeps it so), so entering the near
   // list needs no work; a touching entry left out (which cannot happen: it
-  // overlaps) would lose its history.
+  // overlaps) would lose its history. The buffers are sized for `nl`
+  // (PairBuffers::fit after its build).
   void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
     const std::int64_t n = static_cast<std::int64_t>(store.size());
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
     ++builds;
-    buffers.fit(nl);
     keep.resize(m);
     slot.resize(std::max(m, std::int64_t(nl.lower.size())) + 1);
     upper_offset.resize(n + 1);
@@ -125,7 +125,6 @@ struct NearList {
 // are overwritten or cleared by the next pair pass).
 template <class T>
 void zero_idle_shares(const NeighborList& nl, PairBuffers<T>& buffers) {
-  buffers.fit(nl);
   const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
 #pragma omp parallel for schedule(static) if (m >= kParallelMinParticles)
   for (std::int64_t e = 0; e < m; ++e)

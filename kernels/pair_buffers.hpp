@@ -20,7 +20,8 @@ struct PairBuffers {
   std::vector<LaneStorage<T>> lanes;   // per thread, the listed contacts of a block
 
   // Sizes the buffers for a freshly built list (new entries: no history, not
-  // touching; their shares are zeroed when they enter the near list).
+  // touching). Called once after each neighbour build, before the history is
+  // restored and zero_idle_shares (near_list.hpp) zeroes the idle shares.
   void fit(const NeighborList& nl) {
     const std::size_t m = nl.upper.size();
     force_j.resize(m);

@@ -103,7 +103,7 @@ struct WallPass {
   const RigidMotionZ<T>* motion;  // per piece
   Vec3<T>* history;                // n x pieces, m
   std::uint32_t* touching;         // n, bit k: touched piece k last step
-  const std::uint32_t* near;       // n, bit k: piece k within reach since the last build
+  const std::uint32_t* near;       // n, bit k: piece k within the near shell since the last near build
   Mat3<T>* stress = nullptr;       // n, if set: add f (x) l of every wall contact (sampling steps)
 };
 
@@ -143,18 +143,18 @@ void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, con
     std::uint32_t m = 0;
     const std::uint32_t candidates = among ? among[i] : ~std::uint32_t(0);
     if (candidates != 0)
-    std::apply([&](const auto&... group) {
-      ([&] {
-        for (const auto& piece : group) {
-          if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
-          const RigidMotionZ<T>& mo = motion[piece.piece];
-          Vec3<T> nb;
-          T ov;
-          if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
-            m |= std::uint32_t(1) << piece.piece;
-        }
-      }(), ...);
-    }, groups);
+      std::apply([&](const auto&... group) {
+        ([&] {
+          for (const auto& piece : group) {
+            if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
+            const RigidMotionZ<T>& mo = motion[piece.piece];
+            Vec3<T> nb;
+            T ov;
+            if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
+              m |= std::uint32_t(1) << piece.piece;
+          }
+        }(), ...);
+      }, groups);
     near[i] = m;
   }
 }

@@ -13,6 +13,7 @@ struct Final {
   std::vector<Vec3<double>> x, v, w;
   std::vector<std::int32_t> id;
   double torque_z;
+  std::int64_t near_builds;
 };
 
 Final run_on(int threads, double near_shell_fraction = 0.1) {
@@ -21,7 +22,7 @@ Final run_on(int threads, double near_shell_fraction = 0.1) {
   s.settings.near_shell_fraction = near_shell_fraction;
   s.run(6000);
   return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id,
-          double(s.body_load(0).torque.z)};
+          double(s.body_load(0).torque.z), s.near_list().builds};
 }
 
 TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
@@ -46,6 +47,10 @@ TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
 TEST(Determinism, BitwiseIndependentOfTheNearShell) {
   const Final wide = run_on(1, 1.0);
   const Final thin = run_on(1, 0.01);
+  // The thin shell must really have been rebuilt often, or this proves nothing.
+  EXPECT_GT(thin.near_builds, 10 * wide.near_builds);
+  std::printf("near builds: %lld (shell 0.01 skin), %lld (shell = skin)\n", static_cast<long long>(thin.near_builds),
+              static_cast<long long>(wide.near_builds));
   EXPECT_TRUE(same_bits(wide.id, thin.id));
   EXPECT_TRUE(same_bits(wide.x, thin.x));
   EXPECT_TRUE(same_bits(wide.v, thin.v));
