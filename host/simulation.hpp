@@ -305,6 +305,7 @@ class Simulation {
     for (std::size_t k = 0; k < sort_.order.size(); ++k)
       if (sort_.order[k] != static_cast<std::int32_t>(k))
         throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
+    near_.invalidate();
     nlist_.build(grid_, sort_, position_at_build_, particles.radius, particles.id, skin_);
     refill_pair_buffers();
     // Wall candidates as at the last build: positions and angles of then.
@@ -368,6 +369,7 @@ class Simulation {
   // Moves the pairs' history into the per-particle slots (before a sort, or
   // before the state is saved).
   void stash_pair_history() {
+    near_.put_back(pair_buffers_);
     if constexpr (Model::has_history) {
       if (nlist_.upper_offset.empty()) return;
       const std::int64_t bad = stash_history(nlist_, pair_buffers_.tangential, particles.id, history_);
@@ -383,6 +385,7 @@ class Simulation {
     {
       ScopedTimer t(timers, Kernel::sort);
       stash_pair_history();
+      near_.invalidate();
       sort_.sort(grid_, particles.position);
       particles.for_each_field([&](auto& field) { permute(field); });
       permute_gather(history_.count, sort_.order, scratch_i32_);
@@ -404,6 +407,7 @@ class Simulation {
   // The near list from the neighbour list, for the positions now.
   void rebuild_near() {
     ScopedTimer t(timers, Kernel::neighbor);
+    near_.put_back(pair_buffers_);
     build_near();
     mark_close();
   }
@@ -419,15 +423,13 @@ class Simulation {
   }
 
   // After a neighbour build: the per-pair buffers for the new entries (history
-  // restored from the slots, zero shares for every non-touching entry) and
-  // the near list.
+  // restored from the slots) and the near list (which zeroes the shares).
   void refill_pair_buffers() {
     pair_buffers_.fit(nlist_);
     if constexpr (Model::has_history)
       restore_history(nlist_, particles.id, history_, pair_buffers_.tangential, pair_buffers_.touching);
     else
       std::fill(pair_buffers_.touching.begin(), pair_buffers_.touching.end(), std::uint8_t(0));
-    zero_idle_shares(nlist_, pair_buffers_);
     build_near();
   }
 
@@ -454,7 +456,7 @@ class Simulation {
   void evaluate_forces(T dt) {
     {
       ScopedTimer t(timers, Kernel::pair_forces);
-      pair_contacts = pair_forces<Model>(particles, nlist_, near_, table, pair_buffers_, dt);
+      pair_contacts = pair_forces<Model>(particles, near_, table, pair_buffers_, dt);
     }
     ScopedTimer t(timers, Kernel::finish);
     RigidMotionZ<T> motion[kMaxWallPieces];
@@ -469,7 +471,7 @@ class Simulation {
     finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
                                wall_block_loads_, load);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
-    if (record_stress) add_pair_contact_stress(particles, nlist_, pair_buffers_, contact_stress.data());
+    if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
   }
 
   template <class G>

@@ -24,7 +24,6 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
   const ParticleView<T> p = view(store);
   const PairView<T> buf = view(buffers);
   const std::int32_t* __restrict lower_offset = near.lower_offset.data();
-  const std::int32_t* __restrict lower = near.lower.data();
   const std::int32_t* __restrict lower_owner = near.lower_owner.data();
   const std::int64_t blocks = block_count(n);
   const int pieces = walls.pieces;
@@ -37,7 +36,7 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
     for (std::int64_t first = b * kReductionBlock; first < end; first += kPairBlock) {
       const std::int64_t last = std::min(end, first + kPairBlock);
       // The partners' shares of the sub-block, as one flat loop over its
-      // near lower slots in order (a loop per particle would mispredict its
+      // near partner slots in order (a stream: shares are stored so) (a loop per particle would mispredict its
       // exit at nearly every particle). Non-touching slots hold exact zeros.
       Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
       for (std::int64_t i = first; i < last; ++i) {
@@ -47,8 +46,8 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
       const std::int32_t k_end = lower_offset[last];
       for (std::int32_t k = lower_offset[first]; k < k_end; ++k) {
         const std::int64_t q = lower_owner[k] - first;
-        acc_f[q] += buf.force_j[lower[k]];
-        acc_t[q] += buf.torque_j[lower[k]];
+        acc_f[q] += buf.force_j[k];
+        acc_t[q] += buf.torque_j[k];
       }
       for (std::int64_t i = first; i < last; ++i) {
         // The sums live in locals whose address nothing takes, so they stay

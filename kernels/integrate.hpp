@@ -17,8 +17,8 @@ namespace mixstress {
 template <class T>
 MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity, Vec3<T> force,
                                Vec3<T> torque) {
-  p.velocity[i] += half_dt * (p.inv_mass[i] * force + gravity);
-  p.angular_velocity[i] += (half_dt * p.inv_inertia[i]) * torque;
+  store_vec(p.velocity, i, load_vec(p.velocity, i) + half_dt * (p.inv_mass[i] * force + gravity));
+  store_vec(p.angular_velocity, i, load_vec(p.angular_velocity, i) + (half_dt * p.inv_inertia[i]) * torque);
 }
 
 struct DriftStatus {
@@ -43,15 +43,16 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
   T moved2 = 0, speed2 = 0;
 #pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
   for (std::int64_t i = 0; i < n; ++i) {
-    kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
-    const Vec3<T> v = p.velocity[i];
-    const Vec3<T> x = p.position[i] + dt * v;
-    p.position[i] = x;
+    const Vec3<T> v = load_vec(p.velocity, i) + h * (p.inv_mass[i] * load_vec(p.force, i) + gravity);
+    store_vec(p.velocity, i, v);
+    store_vec(p.angular_velocity, i, load_vec(p.angular_velocity, i) + (h * p.inv_inertia[i]) * load_vec(p.torque, i));
+    const Vec3<T> x = load_vec(p.position, i) + dt * v;
+    store_vec(p.position, i, x);
     const T s2 = norm2(v);
     speed2 = s2 > speed2 ? s2 : speed2;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
     outside += ok ? 0 : 1;
-    const T d2 = norm2(x - x_build[i]);
+    const T d2 = norm2(x - load_vec(x_build, i));
     moved2 = d2 > moved2 ? d2 : moved2;
   }
   DriftStatus status;

@@ -10,8 +10,14 @@
 //
 // Results do not depend on the shell: a pair left out cannot touch before
 // the next build, and a near entry that does not touch contributes an exact
-// zero share (a slot is zeroed after each neighbour build and whenever its
-// contact ends), which leaves every sum unchanged (sums start from +0).
+// zero share (the shares are zeroed at each near build and a share whenever
+// its contact ends), which leaves every sum unchanged (sums start from +0).
+//
+// The partners' shares are stored in the order of the partner rows
+// (PairBuffers::force_j[k] for partner slot k), so the gather streams them;
+// the pair pass writes each contact's share at `share[q]`. The history and
+// touching flags are copied into near order at each build (put_back copies
+// them out), so the pair pass reads its entries in order.
 #include <cstdint>
 #include <vector>
 
@@ -35,18 +41,21 @@ struct NearList {
   // partner's share is written) in lower-row order, and the particle whose
   // row each belongs to.
   std::vector<std::int32_t> lower_offset, lower, lower_owner;
+  // Per near entry: its partner slot (the index of its share).
+  std::vector<std::int32_t> share;
   std::vector<std::uint8_t> keep;   // per neighbour-list entry, scratch
   std::vector<std::int32_t> slot;   // per neighbour-list entry or lower slot: its place in the near list, scratch
   std::int64_t builds = 0;
+  bool current = false;  // built from the neighbour list as it is now
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
-  // Pairs with centre distance < r_i + r_j + shell. Every non-touching entry
-  // of the neighbour list holds a zero share (zero_idle_shares after a
-  // neighbour build, then the pair pass keeps it so), so entering the near
-  // list needs no work; a touching entry left out (which cannot happen: it
-  // overlaps) would lose its history. The buffers are sized for `nl`
-  // (PairBuffers::fit after its build).
+  // Pairs with centre distance < r_i + r_j + shell. The shares are sized for
+  // the new list and zeroed: every touching entry is near (it overlaps) and
+  // gets its share from the next pair pass. A touching entry left out (which
+  // cannot happen) would lose its history. The per-entry buffers are sized
+  // for `nl` (PairBuffers::fit after its build) and hold the history
+  // (put_back before a rebuild).
   void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
     const std::int64_t n = static_cast<std::int64_t>(store.size());
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
@@ -72,8 +81,6 @@ struct NearList {
       if (touching[e] > kp[e]) {  // never taken in practice: a touching pair is near
         touching[e] = 0;
         buffers.tangential[e] = {0, 0, 0};
-        buffers.force_j[nl.lower_slot[e]] = {0, 0, 0};
-        buffers.torque_j[nl.lower_slot[e]] = {0, 0, 0};
       }
     // Compaction, serial and branch-free (keep is close to a coin toss): the
     // place of each entry is the count of kept ones before it; a row starts
@@ -102,7 +109,36 @@ struct NearList {
       lower[q] = static_cast<std::int32_t>(s);
       lower_owner[q] = low_owner[s];
     }
+    // slot[] now holds the partner slots of the kept lower slots.
+    const std::int64_t size_near = upper_offset[n];
+    share.resize(size_near + 1);
+    const std::int32_t* __restrict lower_slot = nl.lower_slot.data();
+    for (std::int64_t q = 0; q < size_near; ++q) share[q] = slot[lower_slot[entry[q]]];
+    buffers.force_j.assign(size_near, Vec3<T>{0, 0, 0});
+    buffers.torque_j.assign(size_near, Vec3<T>{0, 0, 0});
+    buffers.near_tangential.resize(size_near);
+    buffers.near_touching.resize(size_near);
+    for (std::int64_t q = 0; q < size_near; ++q) {
+      buffers.near_tangential[q] = buffers.tangential[entry[q]];
+      buffers.near_touching[q] = buffers.touching[entry[q]];
+    }
+    current = true;
   }
+
+  // The near entries' history and touching flags back into the per-entry
+  // arrays of the neighbour list (before the near list is rebuilt or the
+  // history stashed). The other entries hold no contact there already.
+  void put_back(PairBuffers<T>& buffers) const {
+    if (!current) return;  // never built, or the neighbour list has changed since
+    const std::int64_t m = size();
+    for (std::int64_t q = 0; q < m; ++q) {
+      buffers.tangential[entry[q]] = buffers.near_tangential[q];
+      buffers.touching[entry[q]] = buffers.near_touching[q];
+    }
+  }
+
+  // Before the neighbour list is rebuilt (its entries are what `entry` indexes).
+  void invalidate() { current = false; }
 
  private:
   // slot[k] = number of kept items before k; out_offset[i] = slot of the
@@ -119,19 +155,5 @@ struct NearList {
     for (std::int64_t i = 0; i <= rows; ++i) out_offset[i] = slot[in_offset[i]];
   }
 };
-
-// After a neighbour build: every entry that is not touching gets a zero
-// share, the invariant the near list and the gather rely on (touching ones
-// are overwritten or cleared by the next pair pass).
-template <class T>
-void zero_idle_shares(const NeighborList& nl, PairBuffers<T>& buffers) {
-  const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
-#pragma omp parallel for schedule(static) if (m >= kParallelMinParticles)
-  for (std::int64_t e = 0; e < m; ++e)
-    if (!buffers.touching[e]) {
-      buffers.force_j[nl.lower_slot[e]] = {0, 0, 0};
-      buffers.torque_j[nl.lower_slot[e]] = {0, 0, 0};
-    }
-}
 
 }  // namespace mixstress

@@ -1,7 +1,10 @@
 #pragma once
-// Per-pair data of the neighbour list: the partner's share of each contact,
-// the tangential history and the touching flag. Indexed by the entries of
-// NeighborList (upper rows) or by its lower slots (see lower_slot).
+// Per-pair data. The tangential history and the touching flag live per
+// entry of NeighborList (upper rows) across near builds, and per near entry
+// while a near list lasts (what the pair pass reads and writes: its entries
+// in order, no gather through the neighbour list); NearList::build copies
+// them in and NearList::put_back out. The partner's share of each contact is
+// indexed by the partner slots of the near list (NearList::share).
 #include <cstdint>
 #include <vector>
 
@@ -13,19 +16,19 @@ namespace mixstress {
 
 template <class T>
 struct PairBuffers {
-  std::vector<Vec3<T>> force_j;     // per lower slot, N on the partner (0 unless touching, for near entries)
-  std::vector<Vec3<T>> torque_j;    // per lower slot, N m on the partner
+  std::vector<Vec3<T>> force_j;     // per near partner slot, N on the partner (0 unless touching)
+  std::vector<Vec3<T>> torque_j;    // per near partner slot, N m on the partner (sized by NearList::build)
   std::vector<Vec3<T>> tangential;  // per upper entry, m, contact history (see contact_history.hpp)
   std::vector<std::uint8_t> touching;  // per upper entry: in contact at the last evaluation
+  std::vector<Vec3<T>> near_tangential;    // per near entry, the same while the near list lasts
+  std::vector<std::uint8_t> near_touching;  // per near entry
   std::vector<LaneStorage<T>> lanes;   // per thread, the listed contacts of a block
 
-  // Sizes the buffers for a freshly built list (new entries: no history, not
-  // touching). Called once after each neighbour build, before the history is
-  // restored and zero_idle_shares (near_list.hpp) zeroes the idle shares.
+  // Sizes the per-entry buffers for a freshly built list (new entries: no
+  // history, not touching). Called once after each neighbour build, before
+  // the history is restored and the near list built.
   void fit(const NeighborList& nl) {
     const std::size_t m = nl.upper.size();
-    force_j.resize(m);
-    torque_j.resize(m);
     tangential.resize(m, Vec3<T>{0, 0, 0});
     touching.resize(m, 0);
   }
@@ -35,12 +38,12 @@ template <class T>
 struct PairView {
   Vec3<T>* __restrict force_j;
   Vec3<T>* __restrict torque_j;
-  Vec3<T>* __restrict tangential;
-  std::uint8_t* __restrict touching;
+  Vec3<T>* __restrict tangential;   // per near entry
+  std::uint8_t* __restrict touching;  // per near entry
 };
 template <class T>
 PairView<T> view(PairBuffers<T>& b) {
-  return {b.force_j.data(), b.torque_j.data(), b.tangential.data(), b.touching.data()};
+  return {b.force_j.data(), b.torque_j.data(), b.near_tangential.data(), b.near_touching.data()};
 }
 
 }  // namespace mixstress

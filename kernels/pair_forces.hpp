@@ -31,7 +31,7 @@ inline constexpr std::int64_t kPairBlock = 64;  // particles listed into the lan
 // contact_lanes.hpp), (3) write the partners' shares and sum each particle's
 // own, in list order, so the sums do not depend on the thread count.
 template <class Model, class T>
-std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const NearList<T>& near, const PairTable<T>& table,
+std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table,
                          PairBuffers<T>& buffers, T dt) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int32_t* __restrict near_offset = near.upper_offset.data();
@@ -45,11 +45,10 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
 
   const ParticleView<T> shared_p = view(store);
   const PairView<T> shared_buf = view(buffers);
-  const std::int32_t* shared_entry = near.entry.data();
   const std::int32_t* shared_owner = near.owner.data();
   const std::int32_t* shared_partner = near.partner.data();
   const T* shared_reach2 = near.touch_reach2.data();
-  const std::int32_t* shared_lower_slot = nl.lower_slot.data();
+  const std::int32_t* shared_share = near.share.data();
   const PairConstants<T>* __restrict constants = table.constants.data();
   const int materials = table.materials;
   LaneStorage<T>* storage = buffers.lanes.data();
@@ -60,11 +59,10 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
     // the shared ones, and every pointer would be reloaded per pair.
     const ParticleView<T> p = shared_p;
     const PairView<T> buf = shared_buf;
-    const std::int32_t* __restrict near_entry = shared_entry;
     const std::int32_t* __restrict owner = shared_owner;
     const std::int32_t* __restrict partner = shared_partner;
     const T* __restrict reach2 = shared_reach2;
-    const std::int32_t* __restrict lower_slot = shared_lower_slot;
+    const std::int32_t* __restrict share = shared_share;
     const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
     const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
     // (1a) Which near entries touch, as one flat loop (vectorised with
@@ -81,28 +79,28 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
     std::int64_t count = 0;
     for (std::int32_t q = q_first; q < q_last; ++q) {
       const std::uint8_t t = touch[q - q_first];
-      const std::int32_t e = near_entry[q];
       // A contact that just ended: clear its history and its share (rare,
       // so the branch predicts well).
-      if (buf.touching[e] > t) {
-        if constexpr (Model::has_history) buf.tangential[e] = {0, 0, 0};
-        buf.force_j[lower_slot[e]] = {0, 0, 0};
-        buf.torque_j[lower_slot[e]] = {0, 0, 0};
+      if (buf.touching[q] > t) {
+        if constexpr (Model::has_history) buf.tangential[q] = {0, 0, 0};
+        buf.force_j[share[q]] = {0, 0, 0};
+        buf.torque_j[share[q]] = {0, 0, 0};
       }
-      buf.touching[e] = t;
-      l.entry[count] = e;
+      buf.touching[q] = t;
+      l.near_entry[count] = q;
       l.owner[count] = owner[q];
       l.partner[count] = partner[q];
+      l.share[count] = share[q];
       count += t;
     }
     // (1c) The touching pairs' data into the lanes.
     for (std::int64_t k = 0; k < count; ++k) {
-      const std::int32_t e = l.entry[k];
+      const std::int32_t q = l.near_entry[k];
       const std::int32_t i = l.owner[k], j = l.partner[k];
       const Vec3<T> d = p.position[i] - p.position[j];
       const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
       Vec3<T> h{0, 0, 0};
-      if constexpr (Model::has_history) h = buf.tangential[e];
+      if constexpr (Model::has_history) h = buf.tangential[q];
       l.dx[k] = d.x; l.dy[k] = d.y; l.dz[k] = d.z;
       l.r_i[k] = p.radius[i]; l.r_j[k] = p.radius[j];
       l.inv_mass_sum[k] = p.inv_mass[i] + p.inv_mass[j];
@@ -121,15 +119,14 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
     Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
     for (std::int64_t q = 0; q < kPairBlock; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
     for (std::int64_t k = 0; k < count; ++k) {
-      const std::int32_t e = l.entry[k];
-      const std::int64_t q = l.owner[k] - first;
+      const std::int64_t o = l.owner[k] - first;
       const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
-      acc_f[q] += f;
-      acc_t[q] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
-      const std::int32_t s = lower_slot[e];
+      acc_f[o] += f;
+      acc_t[o] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
+      const std::int32_t s = l.share[k];
       buf.force_j[s] = -f;
       buf.torque_j[s] = {l.tjx[k], l.tjy[k], l.tjz[k]};
-      if constexpr (Model::has_history) buf.tangential[e] = {l.hx[k], l.hy[k], l.hz[k]};
+      if constexpr (Model::has_history) buf.tangential[l.near_entry[k]] = {l.hx[k], l.hy[k], l.hz[k]};
     }
     for (std::int64_t i = first; i < last; ++i) {
       p.force[i] = acc_f[i - first];
@@ -143,23 +140,24 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NeighborList& nl, const 
 // sum_c f_c (x) l_c (f: force on the particle, l: centre to contact point), from
 // the forces of the last evaluation. Diagnostic: run on sampling steps only.
 template <class T>
-void add_pair_contact_stress(ParticleStore<T>& store, const NeighborList& nl, PairBuffers<T>& buffers, Mat3<T>* stress) {
+void add_pair_contact_stress(ParticleStore<T>& store, const NeighborList& nl, const NearList<T>& near, PairBuffers<T>& buffers,
+                             Mat3<T>* stress) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);
   const PairView<T> buf = view(buffers);
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
   for (std::int64_t i = 0; i < n; ++i) {
     Mat3<T> s = stress[i];
-    for (std::int32_t e = nl.upper_offset[i]; e < nl.upper_offset[i + 1]; ++e) {
-      if (!buf.touching[e]) continue;
-      const std::int32_t j = nl.upper[e];
+    for (std::int32_t q = near.upper_offset[i]; q < near.upper_offset[i + 1]; ++q) {
+      if (!buf.touching[q]) continue;
+      const std::int32_t j = near.partner[q];
       const ContactGeometry<T> g = sphere_sphere_geometry(p.position[i], p.radius[i], p.position[j], p.radius[j]);
-      add_outer(s, -buf.force_j[nl.lower_slot[e]], g.branch_i);
+      add_outer(s, -buf.force_j[near.share[q]], g.branch_i);
     }
-    for (std::int32_t k = nl.lower_offset[i]; k < nl.lower_offset[i + 1]; ++k) {
-      const std::int32_t e = nl.lower[k];
-      if (!buf.touching[e]) continue;
-      const std::int32_t o = nl.owner[e];
+    for (std::int32_t k = near.lower_offset[i]; k < near.lower_offset[i + 1]; ++k) {
+      // Non-touching entries hold exact zero shares.
+      if (buf.force_j[k] == Vec3<T>{0, 0, 0} && buf.torque_j[k] == Vec3<T>{0, 0, 0}) continue;
+      const std::int32_t o = nl.owner[nl.lower[near.lower[k]]];
       const ContactGeometry<T> g = sphere_sphere_geometry(p.position[o], p.radius[o], p.position[i], p.radius[i]);
       add_outer(s, buf.force_j[k], g.branch_j);
     }

@@ -2,6 +2,7 @@
 // Small 3-vector used inside pointwise kernels. Plain aggregate: trivially
 // copyable, so arrays of it are flat memory a GPU port can copy as is.
 #include <cmath>
+#include <cstdint>
 
 // Pointwise kernels are small and called from hot loops; GCC's inlining
 // heuristics give up on some of them (measured: ~2x in the wall loop).
@@ -31,6 +32,13 @@ template <class T> inline T norm2(Vec3<T> a) { return dot(a, a); }
 template <class T> inline T norm(Vec3<T> a) { return std::sqrt(dot(a, a)); }
 template <class T> inline bool is_finite(Vec3<T> a) {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+}
+// Element i of a Vec3 array read and written component by component. In an
+// `omp simd` loop GCC does not vectorise a whole-struct copy ("more than one
+// data ref"): the plain `a[i]` made kick_drift scalar (docs/performance.md).
+template <class T> MIXSTRESS_INLINE Vec3<T> load_vec(const Vec3<T>* __restrict a, std::int64_t i) { return {a[i].x, a[i].y, a[i].z}; }
+template <class T> MIXSTRESS_INLINE void store_vec(Vec3<T>* __restrict a, std::int64_t i, Vec3<T> v) {
+  a[i].x = v.x; a[i].y = v.y; a[i].z = v.z;
 }
 template <class U, class T> inline Vec3<U> cast(Vec3<T> a) {
   return {static_cast<U>(a.x), static_cast<U>(a.y), static_cast<U>(a.z)};

@@ -86,6 +86,10 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
     for (int q = near.upper_offset[i]; q < near.upper_offset[i + 1]; ++q) {
       EXPECT_EQ(near.owner[q], int(i));
       EXPECT_EQ(near.partner[q], nl.upper[near.entry[q]]);
+      // Its share goes to the partner's row, at the slot of this entry.
+      const int k = near.share[q];
+      EXPECT_EQ(near.lower_owner[k], near.partner[q]);
+      EXPECT_EQ(nl.lower[near.lower[k]], near.entry[q]);
       const int a = s.particles.id[i], b = s.particles.id[near.partner[q]];
       near_owned.insert({std::min(a, b), std::max(a, b)});
     }
