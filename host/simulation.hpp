@@ -6,7 +6,10 @@
 // whole loop.
 #include <fmt/format.h>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -317,6 +320,7 @@ class Simulation {
     particles.position = now;
     for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k].angle_rad = angles[k];
     mark_close();
+    balance_blocks();
     prepared_ = true;
   }
 
@@ -402,6 +406,7 @@ class Simulation {
     position_at_build_ = particles.position;
     mark_near();
     mark_close();
+    balance_blocks();
   }
 
   // The near list from the neighbour list, for the positions now.
@@ -410,6 +415,7 @@ class Simulation {
     near_.put_back(pair_buffers_);
     build_near();
     mark_close();
+    balance_blocks();
   }
 
  private:
@@ -456,7 +462,7 @@ class Simulation {
   void evaluate_forces(T dt) {
     {
       ScopedTimer t(timers, Kernel::pair_forces);
-      pair_contacts = pair_forces<Model>(particles, near_, table, pair_buffers_, dt);
+      pair_contacts = pair_forces<Model>(particles, near_, table, pair_buffers_, dt, pair_split_);
     }
     ScopedTimer t(timers, Kernel::finish);
     RigidMotionZ<T> motion[kMaxWallPieces];
@@ -469,7 +475,7 @@ class Simulation {
       pass.stress = contact_stress.data();
     }
     finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
-                               wall_block_loads_, load);
+                               wall_block_loads_, load, finish_split_);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
   }
@@ -495,6 +501,30 @@ class Simulation {
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
     mark_near_walls(particles, wall_groups_, motion, near_shell_, wall_close_, wall_near_.data());
     for (auto& b : bodies) b.angle_at_near_build_rad = b.angle_rad;
+  }
+
+  // The threads' ranges of blocks for the pair and finish passes, balanced
+  // by the work of each block at the near build (weights: cycles per item
+  // measured on one thread, docs/performance.md): the pair pass tests every
+  // near entry (~10 cycles) and evaluates every contact (~70); the finish
+  // pass adds every partner share (~8), tests every close wall piece (~70)
+  // and kicks every particle (~15). Results do not depend on it.
+  void balance_blocks() {
+    const std::int64_t n = static_cast<std::int64_t>(particles.size());
+    const std::int64_t blocks = pair_block_count(n);
+    pair_cost_.assign(blocks, 1.0);
+    finish_cost_.assign(blocks, 1.0);
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
+      double touching = 0, close = 0;
+      for (std::int32_t q = near_.upper_offset[first]; q < near_.upper_offset[last]; ++q) touching += pair_buffers_.near_touching[q];
+      for (std::int64_t i = first; i < last; ++i) close += std::popcount(wall_close_[i]);
+      pair_cost_[b] += 4.0 * (near_.upper_offset[last] - near_.upper_offset[first]) + 100.0 * touching;
+      finish_cost_[b] += 8.0 * (near_.lower_offset[last] - near_.lower_offset[first]) + 70.0 * close + 15.0 * double(last - first);
+    }
+    const int threads = omp_get_max_threads();
+    pair_split_.balance(pair_cost_, threads);
+    finish_split_.balance(finish_cost_, threads);
   }
 
   // Sorts the pieces into the per-type arrays the wall kernel loops over, and
@@ -549,6 +579,8 @@ class Simulation {
   std::vector<std::uint32_t> wall_close_;     // n, bit k: piece k within the near shell since the near build
   std::vector<std::uint32_t> scratch_u32_;
   std::vector<WallLoad<T>> wall_block_loads_;
+  std::vector<double> pair_cost_, finish_cost_;  // per block, estimated cycles
+  BlockSplit pair_split_, finish_split_;
 };
 
 }  // namespace mixstress

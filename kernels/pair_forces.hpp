@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "block_split.hpp"
 #include "parallel.hpp"
 #include "contact_lanes.hpp"
 #include "contact_model.hpp"
@@ -21,7 +22,6 @@
 
 namespace mixstress {
 
-inline constexpr std::int64_t kPairBlock = 64;  // particles listed into the lanes at a time
 
 // Writes force and torque of every particle (overwrites: this is the first
 // contribution of a step) and updates the pairs' history in place. Returns
@@ -32,10 +32,10 @@ inline constexpr std::int64_t kPairBlock = 64;  // particles listed into the lan
 // own, in list order, so the sums do not depend on the thread count.
 template <class Model, class T>
 std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table,
-                         PairBuffers<T>& buffers, T dt) {
+                         PairBuffers<T>& buffers, T dt, const BlockSplit& split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int32_t* __restrict near_offset = near.upper_offset.data();
-  const std::int64_t blocks = (n + kPairBlock - 1) / kPairBlock;
+  const std::int64_t blocks = pair_block_count(n);
   std::int64_t widest = 0;  // most near entries of any block: the lanes' size
   for (std::int64_t b = 0; b < blocks; ++b)
     widest = std::max<std::int64_t>(widest, near_offset[std::min(n, (b + 1) * kPairBlock)] - near_offset[b * kPairBlock]);
@@ -53,84 +53,88 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
   const int materials = table.materials;
   LaneStorage<T>* storage = buffers.lanes.data();
   std::int64_t contacts = 0;
-#pragma omp parallel for schedule(static) if (parallel) reduction(+ : contacts)
-  for (std::int64_t b = 0; b < blocks; ++b) {
-    // Private copies of the views: the lanes' stores could otherwise alias
-    // the shared ones, and every pointer would be reloaded per pair.
-    const ParticleView<T> p = shared_p;
-    const PairView<T> buf = shared_buf;
-    const std::int32_t* __restrict owner = shared_owner;
-    const std::int32_t* __restrict partner = shared_partner;
-    const T* __restrict reach2 = shared_reach2;
-    const std::int32_t* __restrict share = shared_share;
-    const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
-    const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
-    // (1a) Which near entries touch, as one flat loop (vectorised with
-    // gathers), then (1b) the touching ones listed. The list is built
-    // branch-free: every entry is written and only a touching one advances
-    // the list.
-    const std::int32_t q_first = near_offset[first], q_last = near_offset[last];
-    std::uint8_t* __restrict touch = l.touch;
-#pragma GCC ivdep
-    for (std::int32_t q = q_first; q < q_last; ++q) {
-      const std::int32_t i = owner[q], j = partner[q];
-      touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
-    }
-    std::int64_t count = 0;
-    for (std::int32_t q = q_first; q < q_last; ++q) {
-      const std::uint8_t t = touch[q - q_first];
-      // A contact that just ended: clear its history and its share (rare,
-      // so the branch predicts well).
-      if (buf.touching[q] > t) {
-        if constexpr (Model::has_history) buf.tangential[q] = {0, 0, 0};
-        buf.force_j[share[q]] = {0, 0, 0};
-        buf.torque_j[share[q]] = {0, 0, 0};
+#pragma omp parallel if (parallel) reduction(+ : contacts)
+  {
+    std::int64_t b_first, b_last;
+    split.range(omp_get_thread_num(), omp_get_num_threads(), blocks, b_first, b_last);
+    for (std::int64_t b = b_first; b < b_last; ++b) {
+      // Private copies of the views: the lanes' stores could otherwise alias
+      // the shared ones, and every pointer would be reloaded per pair.
+      const ParticleView<T> p = shared_p;
+      const PairView<T> buf = shared_buf;
+      const std::int32_t* __restrict owner = shared_owner;
+      const std::int32_t* __restrict partner = shared_partner;
+      const T* __restrict reach2 = shared_reach2;
+      const std::int32_t* __restrict share = shared_share;
+      const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
+      const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
+      // (1a) Which near entries touch, as one flat loop (vectorised with
+      // gathers), then (1b) the touching ones listed. The list is built
+      // branch-free: every entry is written and only a touching one advances
+      // the list.
+      const std::int32_t q_first = near_offset[first], q_last = near_offset[last];
+      std::uint8_t* __restrict touch = l.touch;
+  #pragma GCC ivdep
+      for (std::int32_t q = q_first; q < q_last; ++q) {
+        const std::int32_t i = owner[q], j = partner[q];
+        touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
       }
-      buf.touching[q] = t;
-      l.near_entry[count] = q;
-      l.owner[count] = owner[q];
-      l.partner[count] = partner[q];
-      l.share[count] = share[q];
-      count += t;
-    }
-    // (1c) The touching pairs' data into the lanes.
-    for (std::int64_t k = 0; k < count; ++k) {
-      const std::int32_t q = l.near_entry[k];
-      const std::int32_t i = l.owner[k], j = l.partner[k];
-      const Vec3<T> d = p.position[i] - p.position[j];
-      const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
-      Vec3<T> h{0, 0, 0};
-      if constexpr (Model::has_history) h = buf.tangential[q];
-      l.dx[k] = d.x; l.dy[k] = d.y; l.dz[k] = d.z;
-      l.r_i[k] = p.radius[i]; l.r_j[k] = p.radius[j];
-      l.inv_mass_sum[k] = p.inv_mass[i] + p.inv_mass[j];
-      l.inv_inertia_sum[k] = p.inv_inertia[i] + p.inv_inertia[j];
-      l.vx[k] = dv.x; l.vy[k] = dv.y; l.vz[k] = dv.z;
-      l.wix[k] = wi.x; l.wiy[k] = wi.y; l.wiz[k] = wi.z;
-      l.wjx[k] = wj.x; l.wjy[k] = wj.y; l.wjz[k] = wj.z;
-      l.hx[k] = h.x; l.hy[k] = h.y; l.hz[k] = h.z;
-      l.pair_constants[k] = p.material[i] * materials + p.material[j];
-    }
-    evaluate_lanes<Model>(l, count, constants, dt);
-    contacts += count;
-    // (3) Each contact's shares, in list order: the partner's into its slot,
-    // the owner's added to a per-block accumulator. One flat loop: a loop
-    // per owner would mispredict its exit at nearly every particle.
-    Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
-    for (std::int64_t q = 0; q < kPairBlock; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
-    for (std::int64_t k = 0; k < count; ++k) {
-      const std::int64_t o = l.owner[k] - first;
-      const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
-      acc_f[o] += f;
-      acc_t[o] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
-      const std::int32_t s = l.share[k];
-      buf.force_j[s] = -f;
-      buf.torque_j[s] = {l.tjx[k], l.tjy[k], l.tjz[k]};
-      if constexpr (Model::has_history) buf.tangential[l.near_entry[k]] = {l.hx[k], l.hy[k], l.hz[k]};
-    }
-    for (std::int64_t i = first; i < last; ++i) {
-      p.force[i] = acc_f[i - first];
-      p.torque[i] = acc_t[i - first];
+      std::int64_t count = 0;
+      for (std::int32_t q = q_first; q < q_last; ++q) {
+        const std::uint8_t t = touch[q - q_first];
+        // A contact that just ended: clear its history and its share (rare,
+        // so the branch predicts well).
+        if (buf.touching[q] > t) {
+          if constexpr (Model::has_history) buf.tangential[q] = {0, 0, 0};
+          buf.force_j[share[q]] = {0, 0, 0};
+          buf.torque_j[share[q]] = {0, 0, 0};
+        }
+        buf.touching[q] = t;
+        l.near_entry[count] = q;
+        l.owner[count] = owner[q];
+        l.partner[count] = partner[q];
+        l.share[count] = share[q];
+        count += t;
+      }
+      // (1c) The touching pairs' data into the lanes.
+      for (std::int64_t k = 0; k < count; ++k) {
+        const std::int32_t q = l.near_entry[k];
+        const std::int32_t i = l.owner[k], j = l.partner[k];
+        const Vec3<T> d = p.position[i] - p.position[j];
+        const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
+        Vec3<T> h{0, 0, 0};
+        if constexpr (Model::has_history) h = buf.tangential[q];
+        l.dx[k] = d.x; l.dy[k] = d.y; l.dz[k] = d.z;
+        l.r_i[k] = p.radius[i]; l.r_j[k] = p.radius[j];
+        l.inv_mass_sum[k] = p.inv_mass[i] + p.inv_mass[j];
+        l.inv_inertia_sum[k] = p.inv_inertia[i] + p.inv_inertia[j];
+        l.vx[k] = dv.x; l.vy[k] = dv.y; l.vz[k] = dv.z;
+        l.wix[k] = wi.x; l.wiy[k] = wi.y; l.wiz[k] = wi.z;
+        l.wjx[k] = wj.x; l.wjy[k] = wj.y; l.wjz[k] = wj.z;
+        l.hx[k] = h.x; l.hy[k] = h.y; l.hz[k] = h.z;
+        l.pair_constants[k] = p.material[i] * materials + p.material[j];
+      }
+      evaluate_lanes<Model>(l, count, constants, dt);
+      contacts += count;
+      // (3) Each contact's shares, in list order: the partner's into its slot,
+      // the owner's added to a per-block accumulator. One flat loop: a loop
+      // per owner would mispredict its exit at nearly every particle.
+      Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
+      for (std::int64_t q = 0; q < kPairBlock; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
+      for (std::int64_t k = 0; k < count; ++k) {
+        const std::int64_t o = l.owner[k] - first;
+        const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
+        acc_f[o] += f;
+        acc_t[o] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
+        const std::int32_t s = l.share[k];
+        buf.force_j[s] = -f;
+        buf.torque_j[s] = {l.tjx[k], l.tjy[k], l.tjz[k]};
+        if constexpr (Model::has_history) buf.tangential[l.near_entry[k]] = {l.hx[k], l.hy[k], l.hz[k]};
+      }
+      for (std::int64_t i = first; i < last; ++i) {
+        p.force[i] = acc_f[i - first];
+        p.torque[i] = acc_t[i - first];
+      }
     }
   }
   return contacts;

@@ -6,4 +6,9 @@
 
 namespace mixstress {
 inline constexpr std::int64_t kParallelMinParticles = 1024;
+
+// Particles per block of the force passes (the pair pass lists a block's
+// touching pairs into the lanes at a time).
+inline constexpr std::int64_t kPairBlock = 64;
+inline std::int64_t pair_block_count(std::int64_t n) { return (n + kPairBlock - 1) / kPairBlock; }
 }
