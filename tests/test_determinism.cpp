@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "../kernels/block_split.hpp"
 #include "mixer_fixture.hpp"
 
 namespace mixstress::testing {
@@ -56,6 +57,41 @@ TEST(Determinism, BitwiseIndependentOfTheNearShell) {
   EXPECT_TRUE(same_bits(wide.v, thin.v));
   EXPECT_TRUE(same_bits(wide.w, thin.w));
   EXPECT_EQ(std::memcmp(&wide.torque_z, &thin.torque_z, sizeof(double)), 0);
+}
+
+// The threads' block ranges (which the runs above vary with the thread
+// count) are contiguous, cover every block once, and share the work: no
+// thread gets more than its share plus one block.
+TEST(Determinism, BlockSplitBalancesContiguousRanges) {
+  std::vector<double> cost;
+  for (int b = 0; b < 211; ++b) cost.push_back(b < 100 ? 3.0 + (b % 7) : 1.0 + (b % 3));  // heavier bottom half
+  double total = 0, heaviest = 0;
+  for (double c : cost) { total += c; heaviest = std::max(heaviest, c); }
+  for (int threads : {1, 2, 3, 4}) {
+    BlockSplit split;
+    split.balance(cost, threads);
+    ASSERT_EQ(split.begin.size(), std::size_t(threads) + 1);
+    EXPECT_EQ(split.begin.front(), 0);
+    EXPECT_EQ(split.begin.back(), 211);
+    for (int t = 0; t < threads; ++t) {
+      std::int64_t first, last;
+      split.range(t, threads, 211, first, last);
+      EXPECT_EQ(first, split.begin[t]);
+      EXPECT_LE(first, last);
+      double mine = 0;
+      for (std::int64_t b = first; b < last; ++b) mine += cost[b];
+      EXPECT_LE(mine, total / threads + heaviest) << threads << " threads, thread " << t;
+    }
+    // Balanced for another team size: an even split instead.
+    std::int64_t first, last;
+    split.range(0, threads + 1, 211, first, last);
+    EXPECT_EQ(first, 0);
+    EXPECT_EQ(last, 211 / (threads + 1));
+  }
+  // An even split of this cost would give thread 0 far more than half.
+  double even_half = 0;
+  for (int b = 0; b < 105; ++b) even_half += cost[b];
+  EXPECT_GT(even_half, 0.6 * total);
 }
 
 }  // namespace
