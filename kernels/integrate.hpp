@@ -4,11 +4,19 @@
 // kick (the closing kick is fused into the force pass, finish_pass.hpp). Gravity enters the kick as an acceleration. Oriented shapes will
 // replace the rotational part of the kick with a quaternion update; the
 // translational part is shared.
+#include <omp.h>
+
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "parallel.hpp"
 #include "particle_store.hpp"
+
+#if defined(__AVX512F__) && !defined(MIXSTRESS_PORTABLE_KERNELS)
+#include <immintrin.h>
+#define MIXSTRESS_AVX512 1
+#endif
 
 namespace mixstress {
 
@@ -32,17 +40,20 @@ struct DriftStatus {
 // largest displacement) rather than "first bad index", so the loop
 // vectorises; the offending slot is looked for only when there is one. NaN
 // fails every comparison, hence the negated form of the box test.
+struct DriftSums {
+  std::int64_t outside = 0;  // coordinates outside the box (or NaN)
+  double moved2 = 0;         // m^2, largest |x - x_build|^2
+  double speed2 = 0;         // m^2/s^2, largest |v|^2
+};
+
 template <class T>
-DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
-                       const std::vector<Vec3<T>>& position_at_build, T skin) {
-  const std::int64_t n = static_cast<std::int64_t>(store.size());
-  const ParticleView<T> p = view(store);
-  const Vec3<T>* __restrict x_build = position_at_build.data();
-  const T limit2 = T(0.25) * skin * skin, h = T(0.5) * dt;
+DriftSums kick_drift_range(const ParticleView<T>& p, const Vec3<T>* __restrict x_build, std::int64_t first, std::int64_t last,
+                           T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi) {
+  const T h = T(0.5) * dt;
   std::int64_t outside = 0;
   T moved2 = 0, speed2 = 0;
-#pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
-  for (std::int64_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(+ : outside) reduction(max : moved2, speed2)
+  for (std::int64_t i = first; i < last; ++i) {
     const Vec3<T> v = load_vec(p.velocity, i) + h * (p.inv_mass[i] * load_vec(p.force, i) + gravity);
     store_vec(p.velocity, i, v);
     store_vec(p.angular_velocity, i, load_vec(p.angular_velocity, i) + (h * p.inv_inertia[i]) * load_vec(p.torque, i));
@@ -55,9 +66,121 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
     const T d2 = norm2(x - load_vec(x_build, i));
     moved2 = d2 > moved2 ? d2 : moved2;
   }
+  return {outside, double(moved2), double(speed2)};
+}
+
+#ifdef MIXSTRESS_AVX512
+// GCC 12 warns about the deliberately undefined source register inside its
+// own permute and reduce intrinsics (a false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+// The same in double with AVX-512, 8 particles at a time: their Vec3s are 24
+// consecutive doubles, i.e. three registers, and the per-particle scalars
+// (1/m, 1/I) are spread over them with one permutation each. The compiler's
+// version of the loop above permutes every field into x, y, z registers and
+// back, ~3x slower (docs/performance.md). The arithmetic is the loop's,
+// operation for operation (the same bits, test_integrate), except the order
+// of the three squares in |v|^2 and |x - x_build|^2, which the compiler
+// picks for the loop (and not the same in its vector body and its
+// remainder). A last partial group is masked, so every particle goes
+// through the same instructions, whatever the thread count.
+inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<double>* __restrict x_build, std::int64_t first,
+                                  std::int64_t last, double dt, Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+  static_assert(sizeof(Vec3<double>) == 3 * sizeof(double));
+  double* X = &p.position[0].x;
+  double* V = &p.velocity[0].x;
+  double* W = &p.angular_velocity[0].x;
+  const double* F = &p.force[0].x;
+  const double* Tq = &p.torque[0].x;
+  const double* XB = &x_build[0].x;
+  // Particle of each of the 24 doubles, per register; the x, y, z of 8
+  // particles picked out of three registers.
+  const __m512i p0 = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2), p1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5),
+                p2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
+  const __m512i ix01 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), ix2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
+  const __m512i iy01 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), iy2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
+  const __m512i iz01 = _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), iz2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15);
+  auto pattern = [](Vec3<double> a, int r) {  // a.x a.y a.z repeated, register r of three
+    const double c[3] = {a.x, a.y, a.z};
+    const int o = (8 * r) % 3;
+    return _mm512_setr_pd(c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3],
+                          c[(o + 1) % 3]);
+  };
+  const __m512d G[3] = {pattern(g, 0), pattern(g, 1), pattern(g, 2)};
+  const __m512d L[3] = {pattern(lo, 0), pattern(lo, 1), pattern(lo, 2)};
+  const __m512d U[3] = {pattern(hi, 0), pattern(hi, 1), pattern(hi, 2)};
+  const __m512i P[3] = {p0, p1, p2};
+  const __m512d H = _mm512_set1_pd(0.5 * dt), DT = _mm512_set1_pd(dt);
+  auto pick = [](__m512d a, __m512d b, __m512d c, __m512i i01, __m512i i2) {
+    return _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, i01, b), i2, c);
+  };
+  __m512d speed_max = _mm512_setzero_pd(), moved_max = _mm512_setzero_pd();
+  std::int64_t outside = 0;
+  for (std::int64_t i = first; i < last; i += 8) {
+    const std::int64_t m = last - i < 8 ? last - i : 8;  // particles in this group
+    const __mmask8 km = static_cast<__mmask8>((1u << m) - 1u);
+    __mmask8 k[3];
+    for (int r = 0; r < 3; ++r) {
+      const std::int64_t d = 3 * m - 8 * r;
+      k[r] = static_cast<__mmask8>(d >= 8 ? 0xFFu : d <= 0 ? 0u : (1u << d) - 1u);
+    }
+    const std::int64_t base = 3 * i;
+    const __m512d im = _mm512_maskz_loadu_pd(km, p.inv_mass + i);
+    const __m512d hii = _mm512_mul_pd(H, _mm512_maskz_loadu_pd(km, p.inv_inertia + i));
+    __m512d v[3], x[3];
+    for (int r = 0; r < 3; ++r) {
+      const std::int64_t o = base + 8 * r;
+      const __m512d a = _mm512_fmadd_pd(_mm512_permutexvar_pd(P[r], im), _mm512_maskz_loadu_pd(k[r], F + o), G[r]);
+      v[r] = _mm512_fmadd_pd(H, a, _mm512_maskz_loadu_pd(k[r], V + o));
+      _mm512_mask_storeu_pd(V + o, k[r], v[r]);
+      const __m512d w = _mm512_fmadd_pd(_mm512_permutexvar_pd(P[r], hii), _mm512_maskz_loadu_pd(k[r], Tq + o),
+                                        _mm512_maskz_loadu_pd(k[r], W + o));
+      _mm512_mask_storeu_pd(W + o, k[r], w);
+      x[r] = _mm512_fmadd_pd(DT, v[r], _mm512_maskz_loadu_pd(k[r], X + o));
+      _mm512_mask_storeu_pd(X + o, k[r], x[r]);
+      const __mmask8 ok = _mm512_cmp_pd_mask(x[r], L[r], _CMP_GE_OQ) & _mm512_cmp_pd_mask(x[r], U[r], _CMP_LE_OQ);
+      outside += __builtin_popcount(static_cast<unsigned>(k[r] & ~ok));
+    }
+    const __m512d vx = pick(v[0], v[1], v[2], ix01, ix2), vy = pick(v[0], v[1], v[2], iy01, iy2),
+                  vz = pick(v[0], v[1], v[2], iz01, iz2);
+    speed_max = _mm512_max_pd(speed_max, _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx))));
+    __m512d d[3];
+    for (int r = 0; r < 3; ++r) d[r] = _mm512_sub_pd(x[r], _mm512_maskz_loadu_pd(k[r], XB + base + 8 * r));
+    const __m512d dx = pick(d[0], d[1], d[2], ix01, ix2), dy = pick(d[0], d[1], d[2], iy01, iy2),
+                  dz = pick(d[0], d[1], d[2], iz01, iz2);
+    moved_max = _mm512_max_pd(moved_max, _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx))));
+  }
+  return {outside, _mm512_reduce_max_pd(moved_max), _mm512_reduce_max_pd(speed_max)};
+}
+#pragma GCC diagnostic pop
+#endif
+
+template <class T>
+DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
+                       const std::vector<Vec3<T>>& position_at_build, T skin) {
+  const std::int64_t n = static_cast<std::int64_t>(store.size());
+  const ParticleView<T> p = view(store);
+  const Vec3<T>* x_build = position_at_build.data();
+  // Thread ranges in whole groups of 8 particles, so that only the last
+  // group of all is partial, whatever the thread count.
+  const std::int64_t groups = (n + 7) / 8;
+  std::int64_t outside = 0;
+  double moved2 = 0, speed2 = 0;
+#pragma omp parallel if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
+  {
+    const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    const std::int64_t first = std::min(n, 8 * (groups * t / team)), last = std::min(n, 8 * (groups * (t + 1) / team));
+    if (first < last) {
+      const DriftSums s = kick_drift_range(p, x_build, first, last, dt, gravity, lo, hi);
+      outside += s.outside;
+      moved2 = std::max(moved2, s.moved2);
+      speed2 = std::max(speed2, s.speed2);
+    }
+  }
   DriftStatus status;
-  status.rebuild = moved2 > limit2;
-  status.max_speed2 = double(speed2);
+  status.rebuild = moved2 > double(T(0.25) * skin * skin);
+  status.max_speed2 = speed2;
   if (outside > 0)
     for (std::int64_t i = 0; i < n; ++i) {
       const Vec3<T> x = p.position[i];

@@ -1,0 +1,70 @@
+// kick_drift's AVX-512 path (double) against the portable loop it stands in
+// for: the same bits of every particle's position and velocities, a partial
+// last group included, and the same checks (largest displacement and speed,
+// a particle outside the box, a NaN).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "../kernels/integrate.hpp"
+
+namespace mixstress {
+namespace {
+
+ParticleStore<double> random_store(int n, unsigned seed) {
+  ParticleStore<double> s;
+  std::mt19937 g(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < n; ++i) {
+    s.push_back({0.05 * u(g), 0.05 * u(g), 0.05 * u(g)}, {u(g), u(g), u(g)}, {100 * u(g), 100 * u(g), 100 * u(g)}, 0.0015,
+                1e4 * (1.5 + u(g)), 1e9 * (1.5 + u(g)), 0);
+    s.force[i] = {1e-3 * u(g), 1e-3 * u(g), 1e-3 * u(g)};
+    s.torque[i] = {1e-6 * u(g), 1e-6 * u(g), 1e-6 * u(g)};
+  }
+  return s;
+}
+
+bool same_bits(const std::vector<Vec3<double>>& a, const std::vector<Vec3<double>>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3<double>)) == 0;
+}
+
+TEST(KickDrift, VectorPathGivesThePortableBits) {
+#ifndef MIXSTRESS_AVX512
+  GTEST_SKIP() << "built without AVX-512: only the portable loop exists";
+#else
+  const Vec3<double> g{0, 0, -9.81}, lo{-0.06, -0.06, -0.06}, hi{0.06, 0.06, 0.06};
+  for (int n : {1, 7, 8, 13, 64, 1003}) {
+    ParticleStore<double> a = random_store(n, 17u + unsigned(n)), b = a;
+    const std::vector<Vec3<double>> x_build = a.position;
+    // Round 1 puts the last particle outside the box, round 2 also makes a
+    // velocity NaN (in a and b alike).
+    for (int round = 0; round < 3; ++round) {
+      if (round == 1) a.position[n - 1].x = b.position[n - 1].x = 0.07;
+      if (round == 2) a.velocity[0].y = b.velocity[0].y = std::nan("");
+      const DriftSums vec = kick_drift_range(view(a), x_build.data(), 0, n, 1e-4, g, lo, hi);
+      const DriftSums port = kick_drift_range<double>(view(b), x_build.data(), 0, n, 1e-4, g, lo, hi);
+      EXPECT_TRUE(same_bits(a.position, b.position)) << n << " particles, round " << round;
+      EXPECT_TRUE(same_bits(a.velocity, b.velocity)) << n << " particles, round " << round;
+      EXPECT_TRUE(same_bits(a.angular_velocity, b.angular_velocity)) << n << " particles, round " << round;
+      if (round == 0) {
+        // Sums of three squares, whose order of addition the compiler picks
+        // for the portable loop (it differs between its vector body and its
+        // remainder): equal to the last bit or so.
+        EXPECT_NEAR(vec.moved2, port.moved2, 4e-16 * port.moved2);
+        EXPECT_NEAR(vec.speed2, port.speed2, 4e-16 * port.speed2);
+        EXPECT_GT(vec.moved2, 1e-12);
+        EXPECT_GT(vec.speed2, 0.1);
+      }
+      // One counts coordinates, the other particles: only none against
+      // some is compared.
+      EXPECT_EQ(vec.outside > 0, round > 0) << n << " particles, round " << round;
+      EXPECT_EQ(port.outside > 0, round > 0) << n << " particles, round " << round;
+    }
+  }
+#endif
+}
+
+}  // namespace
+}  // namespace mixstress
