@@ -20,6 +20,36 @@
 
 namespace mixstress {
 
+// The block's sums stored as the particles' force and torque, and (Kick)
+// the closing half kick.
+template <bool Kick, class T>
+MIXSTRESS_INLINE void store_and_kick(const ParticleView<T>& p, std::int64_t first, std::int64_t last, const Vec3<T>* acc_f,
+                                     const Vec3<T>* acc_t, T h, Vec3<T> gravity) {
+#ifdef MIXSTRESS_AVX512
+  if constexpr (std::is_same_v<T, double>) {
+    const GroupKick kick(h, gravity);
+    for (std::int64_t i = first; i < last; i += 8) {
+      const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
+      const double *f = &acc_f[i - first].x, *t = &acc_t[i - first].x;
+      for (int r = 0; r < 3; ++r) {
+        _mm512_mask_storeu_pd(&p.force[i].x + 8 * r, k.reg[r], _mm512_maskz_loadu_pd(k.reg[r], f + 8 * r));
+        _mm512_mask_storeu_pd(&p.torque[i].x + 8 * r, k.reg[r], _mm512_maskz_loadu_pd(k.reg[r], t + 8 * r));
+      }
+      if constexpr (Kick) {
+        __m512d v[3];
+        kick.apply(k, &p.velocity[i].x, &p.angular_velocity[i].x, f, t, p.inv_mass + i, p.inv_inertia + i, v);
+      }
+    }
+    return;
+  }
+#endif
+  for (std::int64_t i = first; i < last; ++i) {
+    p.force[i] = acc_f[i - first];
+    p.torque[i] = acc_t[i - first];
+    if constexpr (Kick) kick_one(p, i, h, gravity, acc_f[i - first], acc_t[i - first]);
+  }
+}
+
 // Kick = false: forces only (the initial evaluation of a run).
 template <class Model, bool Kick, class T>
 void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers<T>& buffers, const WallPass<T>& walls,
@@ -56,25 +86,12 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
         acc_f[q] += buf.force_j[k];
         acc_t[q] += buf.torque_j[k];
       }
-      for (std::int64_t i = first; i < last; ++i) {
-        // The sums live in locals whose address nothing takes, so they stay
-        // in registers; the wall code (which takes its sums by reference)
-        // gets copies, and only for the few particles near a wall.
-        Vec3<T> f = acc_f[i - first], t = acc_t[i - first];
-        if (pieces > 0) {
-          if (walls.near[i] != 0) {
-            Vec3<T> fw = f, tw = t;
-            walls_on_particle<Model>(p, i, walls, table, dt, fw, tw, bl);
-            f = fw;
-            t = tw;
-          } else {
-            walls.touching[i] = 0;
-          }
+      if (pieces > 0)
+        for (std::int64_t i = first; i < last; ++i) {
+          if (walls.near[i] != 0) walls_on_particle<Model>(p, i, walls, table, dt, acc_f[i - first], acc_t[i - first], bl);
+          else walls.touching[i] = 0;
         }
-        p.force[i] = f;
-        p.torque[i] = t;
-        if constexpr (Kick) kick_one(p, i, h, gravity, f, t);
-      }
+      store_and_kick<Kick>(p, first, last, acc_f, acc_t, h, gravity);
     }
   }
   for (int k = 0; k < pieces; ++k) {

@@ -75,11 +75,60 @@ DriftSums kick_drift_range(const ParticleView<T>& p, const Vec3<T>* __restrict x
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
-// The same in double with AVX-512, 8 particles at a time: their Vec3s are 24
-// consecutive doubles, i.e. three registers, and the per-particle scalars
-// (1/m, 1/I) are spread over them with one permutation each. The compiler's
-// version of the loop above permutes every field into x, y, z registers and
-// back, ~3x slower (docs/performance.md). The arithmetic is the loop's,
+// Groups of 8 particles in AVX-512 (double): their Vec3s are 24
+// consecutive doubles, i.e. three registers, and a per-particle scalar
+// (1/m, 1/I) is spread over them with one permutation each. The compiler's
+// vectorisation of the AoS loops permutes every field into x, y, z
+// registers and back instead, ~3x slower (docs/performance.md).
+struct GroupMasks {
+  __mmask8 particles;  // the group's particles (8 but in a last, partial group)
+  __mmask8 reg[3];     // their doubles in each of the three registers
+};
+inline GroupMasks group_masks(std::int64_t m) {
+  GroupMasks k;
+  k.particles = static_cast<__mmask8>((1u << m) - 1u);
+  for (int r = 0; r < 3; ++r) {
+    const std::int64_t d = 3 * m - 8 * r;
+    k.reg[r] = static_cast<__mmask8>(d >= 8 ? 0xFFu : d <= 0 ? 0u : (1u << d) - 1u);
+  }
+  return k;
+}
+// a.x a.y a.z repeated, as register r of the three.
+inline __m512d vec3_pattern(Vec3<double> a, int r) {
+  const double c[3] = {a.x, a.y, a.z};
+  const int o = (8 * r) % 3;
+  return _mm512_setr_pd(c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3],
+                        c[(o + 1) % 3]);
+}
+
+// kick_one for a group: V, W, F, Tq point at the group's first Vec3, IM, II
+// at its first particle; the new velocities are also left in v. The same
+// operations as kick_one (the same bits, test_integrate).
+struct GroupKick {
+  __m512i spread[3];  // particle of each double, per register
+  __m512d gravity[3], half_dt;
+  GroupKick(double h, Vec3<double> g)
+      : spread{_mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2), _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5),
+               _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7)},
+        gravity{vec3_pattern(g, 0), vec3_pattern(g, 1), vec3_pattern(g, 2)},
+        half_dt(_mm512_set1_pd(h)) {}
+  MIXSTRESS_INLINE void apply(const GroupMasks& k, double* V, double* W, const double* F, const double* Tq, const double* IM,
+                              const double* II, __m512d v[3]) const {
+    const __m512d im = _mm512_maskz_loadu_pd(k.particles, IM);
+    const __m512d hii = _mm512_mul_pd(half_dt, _mm512_maskz_loadu_pd(k.particles, II));
+    for (int r = 0; r < 3; ++r) {
+      const __m512d a = _mm512_fmadd_pd(_mm512_permutexvar_pd(spread[r], im), _mm512_maskz_loadu_pd(k.reg[r], F + 8 * r), gravity[r]);
+      v[r] = _mm512_fmadd_pd(half_dt, a, _mm512_maskz_loadu_pd(k.reg[r], V + 8 * r));
+      _mm512_mask_storeu_pd(V + 8 * r, k.reg[r], v[r]);
+      const __m512d w = _mm512_fmadd_pd(_mm512_permutexvar_pd(spread[r], hii), _mm512_maskz_loadu_pd(k.reg[r], Tq + 8 * r),
+                                        _mm512_maskz_loadu_pd(k.reg[r], W + 8 * r));
+      _mm512_mask_storeu_pd(W + 8 * r, k.reg[r], w);
+    }
+  }
+};
+static_assert(sizeof(Vec3<double>) == 3 * sizeof(double));
+
+// The loop above in groups of 8 (double, AVX-512). The arithmetic is the loop's,
 // operation for operation (the same bits, test_integrate), except the order
 // of the three squares in |v|^2 and |x - x_build|^2, which the compiler
 // picks for the loop (and not the same in its vector body and its
@@ -87,66 +136,42 @@ DriftSums kick_drift_range(const ParticleView<T>& p, const Vec3<T>* __restrict x
 // through the same instructions, whatever the thread count.
 inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<double>* __restrict x_build, std::int64_t first,
                                   std::int64_t last, double dt, Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
-  static_assert(sizeof(Vec3<double>) == 3 * sizeof(double));
   double* X = &p.position[0].x;
   double* V = &p.velocity[0].x;
   double* W = &p.angular_velocity[0].x;
   const double* F = &p.force[0].x;
   const double* Tq = &p.torque[0].x;
   const double* XB = &x_build[0].x;
-  // Particle of each of the 24 doubles, per register; the x, y, z of 8
-  // particles picked out of three registers.
-  const __m512i p0 = _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2), p1 = _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5),
-                p2 = _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
+  // The x, y, z of 8 particles picked out of three registers.
   const __m512i ix01 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), ix2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
   const __m512i iy01 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), iy2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
   const __m512i iz01 = _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), iz2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15);
-  auto pattern = [](Vec3<double> a, int r) {  // a.x a.y a.z repeated, register r of three
-    const double c[3] = {a.x, a.y, a.z};
-    const int o = (8 * r) % 3;
-    return _mm512_setr_pd(c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3],
-                          c[(o + 1) % 3]);
-  };
-  const __m512d G[3] = {pattern(g, 0), pattern(g, 1), pattern(g, 2)};
-  const __m512d L[3] = {pattern(lo, 0), pattern(lo, 1), pattern(lo, 2)};
-  const __m512d U[3] = {pattern(hi, 0), pattern(hi, 1), pattern(hi, 2)};
-  const __m512i P[3] = {p0, p1, p2};
-  const __m512d H = _mm512_set1_pd(0.5 * dt), DT = _mm512_set1_pd(dt);
+  const GroupKick kick(0.5 * dt, g);
+  const __m512d L[3] = {vec3_pattern(lo, 0), vec3_pattern(lo, 1), vec3_pattern(lo, 2)};
+  const __m512d U[3] = {vec3_pattern(hi, 0), vec3_pattern(hi, 1), vec3_pattern(hi, 2)};
+  const __m512d DT = _mm512_set1_pd(dt);
   auto pick = [](__m512d a, __m512d b, __m512d c, __m512i i01, __m512i i2) {
     return _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, i01, b), i2, c);
   };
   __m512d speed_max = _mm512_setzero_pd(), moved_max = _mm512_setzero_pd();
   std::int64_t outside = 0;
   for (std::int64_t i = first; i < last; i += 8) {
-    const std::int64_t m = last - i < 8 ? last - i : 8;  // particles in this group
-    const __mmask8 km = static_cast<__mmask8>((1u << m) - 1u);
-    __mmask8 k[3];
-    for (int r = 0; r < 3; ++r) {
-      const std::int64_t d = 3 * m - 8 * r;
-      k[r] = static_cast<__mmask8>(d >= 8 ? 0xFFu : d <= 0 ? 0u : (1u << d) - 1u);
-    }
+    const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
     const std::int64_t base = 3 * i;
-    const __m512d im = _mm512_maskz_loadu_pd(km, p.inv_mass + i);
-    const __m512d hii = _mm512_mul_pd(H, _mm512_maskz_loadu_pd(km, p.inv_inertia + i));
     __m512d v[3], x[3];
+    kick.apply(k, V + base, W + base, F + base, Tq + base, p.inv_mass + i, p.inv_inertia + i, v);
     for (int r = 0; r < 3; ++r) {
       const std::int64_t o = base + 8 * r;
-      const __m512d a = _mm512_fmadd_pd(_mm512_permutexvar_pd(P[r], im), _mm512_maskz_loadu_pd(k[r], F + o), G[r]);
-      v[r] = _mm512_fmadd_pd(H, a, _mm512_maskz_loadu_pd(k[r], V + o));
-      _mm512_mask_storeu_pd(V + o, k[r], v[r]);
-      const __m512d w = _mm512_fmadd_pd(_mm512_permutexvar_pd(P[r], hii), _mm512_maskz_loadu_pd(k[r], Tq + o),
-                                        _mm512_maskz_loadu_pd(k[r], W + o));
-      _mm512_mask_storeu_pd(W + o, k[r], w);
-      x[r] = _mm512_fmadd_pd(DT, v[r], _mm512_maskz_loadu_pd(k[r], X + o));
-      _mm512_mask_storeu_pd(X + o, k[r], x[r]);
+      x[r] = _mm512_fmadd_pd(DT, v[r], _mm512_maskz_loadu_pd(k.reg[r], X + o));
+      _mm512_mask_storeu_pd(X + o, k.reg[r], x[r]);
       const __mmask8 ok = _mm512_cmp_pd_mask(x[r], L[r], _CMP_GE_OQ) & _mm512_cmp_pd_mask(x[r], U[r], _CMP_LE_OQ);
-      outside += __builtin_popcount(static_cast<unsigned>(k[r] & ~ok));
+      outside += __builtin_popcount(static_cast<unsigned>(k.reg[r] & ~ok));
     }
     const __m512d vx = pick(v[0], v[1], v[2], ix01, ix2), vy = pick(v[0], v[1], v[2], iy01, iy2),
                   vz = pick(v[0], v[1], v[2], iz01, iz2);
     speed_max = _mm512_max_pd(speed_max, _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx))));
     __m512d d[3];
-    for (int r = 0; r < 3; ++r) d[r] = _mm512_sub_pd(x[r], _mm512_maskz_loadu_pd(k[r], XB + base + 8 * r));
+    for (int r = 0; r < 3; ++r) d[r] = _mm512_sub_pd(x[r], _mm512_maskz_loadu_pd(k.reg[r], XB + base + 8 * r));
     const __m512d dx = pick(d[0], d[1], d[2], ix01, ix2), dy = pick(d[0], d[1], d[2], iy01, iy2),
                   dz = pick(d[0], d[1], d[2], iz01, iz2);
     moved_max = _mm512_max_pd(moved_max, _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx))));
