@@ -6,6 +6,10 @@
 // entries of the near list (near_list.hpp) are tested.
 #include <omp.h>
 
+#if defined(__AVX512F__) && !defined(MIXSTRESS_PORTABLE_KERNELS)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -22,6 +26,51 @@
 
 namespace mixstress {
 
+
+// A contact that just ended (rare): its history and share cleared.
+template <bool History, class T>
+MIXSTRESS_INLINE void end_contact(const PairView<T>& buf, const std::int32_t* __restrict share, std::int32_t q) {
+  if constexpr (History) buf.tangential[q] = {0, 0, 0};
+  buf.force_j[share[q]] = {0, 0, 0};
+  buf.torque_j[share[q]] = {0, 0, 0};
+}
+
+// Step (1b) of the pair pass: the touching near entries [q_first, q_last)
+// (touch[q - q_first] is 0 or 1) listed into `list`, their touching flags
+// updated, and a contact that has just ended cleared. Returns the count.
+// Portable: a branch-free serial compaction (every entry is written, only a
+// touching one advances the list; whether an entry touches is close to a
+// coin toss). AVX-512: 16 entries at a time with a compress instruction (the
+// serial one cost 4 cycles per entry); `list` needs room for 16 more.
+template <bool History, class T>
+std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restrict share, const std::uint8_t* __restrict touch,
+                           std::int32_t q_first, std::int32_t q_last, std::int32_t* __restrict list) {
+  std::int64_t count = 0;
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__) && !defined(MIXSTRESS_PORTABLE_KERNELS)
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (std::int32_t q = q_first; q < q_last; q += 16) {
+    const std::int32_t m = q_last - q < 16 ? q_last - q : 16;
+    const __mmask16 live = static_cast<__mmask16>((1u << m) - 1u);
+    const __m128i now = _mm_maskz_loadu_epi8(live, touch + (q - q_first));
+    const __m128i before = _mm_maskz_loadu_epi8(live, buf.touching + q);
+    const __mmask16 t = _mm_test_epi8_mask(now, now);
+    unsigned ended = static_cast<unsigned>(_mm_test_epi8_mask(before, before) & ~t);
+    for (; ended != 0; ended &= ended - 1) end_contact<History>(buf, share, q + __builtin_ctz(ended));
+    _mm_mask_storeu_epi8(buf.touching + q, live, now);
+    _mm512_storeu_si512(list + count, _mm512_maskz_compress_epi32(t, _mm512_add_epi32(_mm512_set1_epi32(q), iota)));
+    count += __builtin_popcount(static_cast<unsigned>(t));
+  }
+#else
+  for (std::int32_t q = q_first; q < q_last; ++q) {
+    const std::uint8_t t = touch[q - q_first];
+    if (buf.touching[q] > t) end_contact<History>(buf, share, q);
+    buf.touching[q] = t;
+    list[count] = q;
+    count += t;
+  }
+#endif
+  return count;
+}
 
 // Writes force and torque of every particle (overwrites: this is the first
 // contribution of a step) and updates the pairs' history in place. Returns
@@ -41,7 +90,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
     widest = std::max<std::int64_t>(widest, near_offset[std::min(n, (b + 1) * kPairBlock)] - near_offset[b * kPairBlock]);
   const bool parallel = n >= kParallelMinParticles;
   buffers.lanes.resize(std::size_t(parallel ? omp_get_max_threads() : 1));
-  for (auto& l : buffers.lanes) l.reserve(widest);
+  for (auto& l : buffers.lanes) l.reserve(widest + 16);  // + 16: list_touching stores whole vectors
 
   const ParticleView<T> shared_p = view(store);
   const PairView<T> shared_buf = view(buffers);
@@ -69,9 +118,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
       const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
       // (1a) Which near entries touch, as one flat loop (vectorised with
-      // gathers), then (1b) the touching ones listed. The list is built
-      // branch-free: every entry is written and only a touching one advances
-      // the list.
+      // gathers), then (1b) the touching ones listed (list_touching).
       const std::int32_t q_first = near_offset[first], q_last = near_offset[last];
       std::uint8_t* __restrict touch = l.touch;
   #pragma GCC ivdep
@@ -79,27 +126,13 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
         const std::int32_t i = owner[q], j = partner[q];
         touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
       }
-      std::int64_t count = 0;
-      for (std::int32_t q = q_first; q < q_last; ++q) {
-        const std::uint8_t t = touch[q - q_first];
-        // A contact that just ended: clear its history and its share (rare,
-        // so the branch predicts well).
-        if (buf.touching[q] > t) {
-          if constexpr (Model::has_history) buf.tangential[q] = {0, 0, 0};
-          buf.force_j[share[q]] = {0, 0, 0};
-          buf.torque_j[share[q]] = {0, 0, 0};
-        }
-        buf.touching[q] = t;
-        l.near_entry[count] = q;
-        l.owner[count] = owner[q];
-        l.partner[count] = partner[q];
-        l.share[count] = share[q];
-        count += t;
-      }
+      const std::int64_t count = list_touching<Model::has_history>(buf, share, touch, q_first, q_last, l.near_entry);
       // (1c) The touching pairs' data into the lanes.
       for (std::int64_t k = 0; k < count; ++k) {
         const std::int32_t q = l.near_entry[k];
-        const std::int32_t i = l.owner[k], j = l.partner[k];
+        const std::int32_t i = owner[q], j = partner[q];
+        l.owner[k] = i;
+        l.share[k] = share[q];
         const Vec3<T> d = p.position[i] - p.position[j];
         const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
         Vec3<T> h{0, 0, 0};
