@@ -31,10 +31,9 @@ struct ContactLanes {
   T *__restrict fx, *__restrict fy, *__restrict fz;        // N on i
   T *__restrict tix, *__restrict tiy, *__restrict tiz;     // N m on i
   T *__restrict tjx, *__restrict tjy, *__restrict tjz;     // N m on j
-  // Bookkeeping: near entry, owner and partner slots, where the share goes.
+  // Bookkeeping: the near entry, the owner's slot, where the partner's share goes.
   std::int32_t* __restrict near_entry;
   std::int32_t* __restrict owner;
-  std::int32_t* __restrict partner;
   std::int32_t* __restrict share;
   std::uint8_t* __restrict touch;  // per candidate of the block (not per listed contact)
 };
@@ -46,7 +45,7 @@ inline constexpr int kLaneRealFields = 28;
 template <class T>
 struct LaneStorage {
   std::vector<T> real;
-  std::vector<std::int32_t> index;  // pair_constants, near_entry, owner, partner, share
+  std::vector<std::int32_t> index;  // pair_constants, near_entry, owner, share
   std::vector<std::uint8_t> touch;
   std::int64_t capacity = 0;
 
@@ -54,7 +53,7 @@ struct LaneStorage {
     if (c <= capacity) return;
     capacity = c;
     real.assign(std::size_t(kLaneRealFields) * c, T(0));
-    index.assign(std::size_t(5) * c, 0);
+    index.assign(std::size_t(4) * c, 0);
     touch.assign(std::size_t(c), 0);
   }
   ContactLanes<T> lanes() {
@@ -74,8 +73,7 @@ struct LaneStorage {
     l.pair_constants = index.data();
     l.near_entry = index.data() + c;
     l.owner = index.data() + 2 * c;
-    l.partner = index.data() + 3 * c;
-    l.share = index.data() + 4 * c;
+    l.share = index.data() + 3 * c;
     l.touch = touch.data();
     return l;
   }

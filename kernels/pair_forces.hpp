@@ -121,7 +121,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
       // gathers), then (1b) the touching ones listed (list_touching).
       const std::int32_t q_first = near_offset[first], q_last = near_offset[last];
       std::uint8_t* __restrict touch = l.touch;
-  #pragma GCC ivdep
+#pragma GCC ivdep
       for (std::int32_t q = q_first; q < q_last; ++q) {
         const std::int32_t i = owner[q], j = partner[q];
         touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
