@@ -505,10 +505,11 @@ class Simulation {
 
   // The threads' ranges of blocks for the pair and finish passes, balanced
   // by the work of each block at the near build (weights: cycles per item
-  // measured on one thread, docs/performance.md): the pair pass tests every
-  // near entry (~10 cycles) and evaluates every contact (~70); the finish
-  // pass adds every partner share (~8), tests every close wall piece (~70)
-  // and kicks every particle (~15). Results do not depend on it.
+  // fitted to cycles per thread measured on two threads, docs/performance.md):
+  // the pair pass tests every near entry (4) and lists, copies, evaluates
+  // and scatters every contact (100); the finish pass adds every partner
+  // share (8), tests every close wall piece (70) and kicks every particle
+  // (15). Results do not depend on it.
   void balance_blocks() {
     const std::int64_t n = static_cast<std::int64_t>(particles.size());
     const std::int64_t blocks = pair_block_count(n);

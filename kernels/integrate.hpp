@@ -12,11 +12,8 @@
 
 #include "parallel.hpp"
 #include "particle_store.hpp"
+#include "simd.hpp"
 
-#if defined(__AVX512F__) && !defined(MIXSTRESS_PORTABLE_KERNELS)
-#include <immintrin.h>
-#define MIXSTRESS_AVX512 1
-#endif
 
 namespace mixstress {
 
@@ -54,9 +51,8 @@ DriftSums kick_drift_range(const ParticleView<T>& p, const Vec3<T>* __restrict x
   T moved2 = 0, speed2 = 0;
 #pragma omp simd reduction(+ : outside) reduction(max : moved2, speed2)
   for (std::int64_t i = first; i < last; ++i) {
-    const Vec3<T> v = load_vec(p.velocity, i) + h * (p.inv_mass[i] * load_vec(p.force, i) + gravity);
-    store_vec(p.velocity, i, v);
-    store_vec(p.angular_velocity, i, load_vec(p.angular_velocity, i) + (h * p.inv_inertia[i]) * load_vec(p.torque, i));
+    kick_one(p, i, h, gravity, load_vec(p.force, i), load_vec(p.torque, i));
+    const Vec3<T> v = load_vec(p.velocity, i);
     const Vec3<T> x = load_vec(p.position, i) + dt * v;
     store_vec(p.position, i, x);
     const T s2 = norm2(v);

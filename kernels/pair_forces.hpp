@@ -6,9 +6,6 @@
 // entries of the near list (near_list.hpp) are tested.
 #include <omp.h>
 
-#if defined(__AVX512F__) && !defined(MIXSTRESS_PORTABLE_KERNELS)
-#include <immintrin.h>
-#endif
 
 #include <algorithm>
 #include <cstdint>
@@ -22,6 +19,7 @@
 #include "neighbor_list.hpp"
 #include "pair_buffers.hpp"
 #include "particle_store.hpp"
+#include "simd.hpp"
 #include "sphere_contact.hpp"
 
 namespace mixstress {
@@ -46,7 +44,7 @@ template <bool History, class T>
 std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restrict share, const std::uint8_t* __restrict touch,
                            std::int32_t q_first, std::int32_t q_last, std::int32_t* __restrict list) {
   std::int64_t count = 0;
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__) && !defined(MIXSTRESS_PORTABLE_KERNELS)
+#ifdef MIXSTRESS_AVX512
   const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   for (std::int32_t q = q_first; q < q_last; q += 16) {
     const std::int32_t m = q_last - q < 16 ? q_last - q : 16;
