@@ -201,7 +201,7 @@ class Simulation {
     DriftStatus ds;
     {
       ScopedTimer t(timers, Kernel::kick_drift);
-      ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_);
+      ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_, kick_ranges_);
       if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
     // No particle has moved more than near_travel_m_ since the near list was
@@ -468,14 +468,16 @@ class Simulation {
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
+    wall_lanes_.resize(std::size_t(omp_get_max_threads()));
     WallPass<T> pass{&wall_groups_, static_cast<int>(walls.size()), motion, wall_history_.data(), wall_touching_.data(),
-                     wall_close_.data()};
+                     wall_close_.data(), wall_lanes_.data()};
     if (record_stress) {
       contact_stress.assign(particles.size(), Mat3<T>{});
       pass.stress = contact_stress.data();
     }
     finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
                                wall_block_loads_, load, finish_split_);
+    finish_split_.realised(kick_ranges_);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
   }
@@ -577,11 +579,13 @@ class Simulation {
   std::vector<Vec3<T>> wall_history_;  // n x pieces, m
   std::vector<std::uint32_t> wall_touching_;  // n, bit k: touching piece k
   std::vector<std::uint32_t> wall_near_;      // n, bit k: piece k within reach since the last build
+  std::vector<WallLaneStorage<T>> wall_lanes_;  // per thread
   std::vector<std::uint32_t> wall_close_;     // n, bit k: piece k within the near shell since the near build
   std::vector<std::uint32_t> scratch_u32_;
   std::vector<WallLoad<T>> wall_block_loads_;
   std::vector<double> pair_cost_, finish_cost_;  // per block, estimated cycles
   BlockSplit pair_split_, finish_split_;
+  std::vector<std::int64_t> kick_ranges_;  // blocks of each thread in the last finish pass (kick + drift follows them)
 };
 
 }  // namespace mixstress

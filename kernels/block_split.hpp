@@ -7,13 +7,34 @@
 // finds its particles in its own cache from the pass before (a dynamic
 // schedule was much slower, docs/performance.md). Results never depend on
 // the split: each block's arithmetic is the same whichever thread does it.
+//
+// The split is static, but the two vCPUs are not equally fast from moment
+// to moment (one ran a pass 27 % longer than the other on the same work,
+// and which one varies from run to run), so `run` moves the seam between
+// each pair of threads (0-1, 2-3, ...) dynamically: the first walks from the
+// start of its range upwards, the second from the end of its range
+// downwards, and each goes on into the other's range until it meets a
+// block already claimed. Each block is claimed once (an atomic exchange per
+// block: scheduling, not force accumulation), the ranges stay contiguous,
+// and `realised` gives them to the next pass (the kick + drift), so each
+// thread finds its particles in its own cache.
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace mixstress {
 
 struct BlockSplit {
   std::vector<std::int64_t> begin;  // threads + 1 entries: thread t runs blocks [begin[t], begin[t+1])
+
+  BlockSplit() = default;
+  // A copy (of a whole simulation) takes the ranges; its claims start afresh.
+  BlockSplit(const BlockSplit& o) : begin(o.begin) {}
+  BlockSplit& operator=(const BlockSplit& o) {
+    begin = o.begin;
+    return *this;
+  }
 
   // Thread t takes the blocks whose cost prefix falls in its t-th of the total.
   void balance(const std::vector<double>& cost, int threads) {
@@ -42,6 +63,59 @@ struct BlockSplit {
       last = blocks * (t + 1) / team;
     }
   }
+
+  // Before a pass over `blocks` blocks (outside the parallel region): no
+  // block claimed yet. Grows the claims only when the block count does.
+  void start(std::int64_t blocks) {
+    if (blocks > claim_capacity_) {
+      claims_ = std::make_unique<std::atomic<std::uint64_t>[]>(std::size_t(blocks));
+      for (std::int64_t b = 0; b < blocks; ++b) claims_[b].store(0, std::memory_order_relaxed);
+      claim_capacity_ = blocks;
+    }
+    seams_.resize(begin.size());
+    blocks_run_ = blocks;
+    ++pass_;
+  }
+
+  // Thread t of a team of `team` calls f(b) for the blocks it claims; every
+  // block of [0, blocks) is run once by the team (after start(blocks)).
+  template <class F>
+  void run(int t, int team, std::int64_t blocks, F&& f) const {
+    if (t == 0) team_run_ = team;
+    std::int64_t first, last, other_first, other_last;
+    range(t, team, blocks, first, last);
+    if (t % 2 == 0 && t + 1 < team) {  // walks up, into its partner's range
+      range(t + 1, team, blocks, other_first, other_last);
+      std::int64_t b = first;
+      for (; b < other_last && claim(b); ++b) f(b);
+      if (std::size_t(t) + 1 < seams_.size()) seams_[t + 1] = b;
+    } else if (t % 2 == 1) {  // walks down, into its partner's range
+      range(t - 1, team, blocks, other_first, other_last);
+      for (std::int64_t b = last - 1; b >= other_first && claim(b); --b) f(b);
+    } else {  // the last of an odd team: alone
+      for (std::int64_t b = first; b < last; ++b) f(b);
+    }
+  }
+
+  // The ranges the last pass really ran, as boundaries in blocks (team + 1
+  // entries), or empty if it ran on a team the split was not made for.
+  void realised(std::vector<std::int64_t>& out) const {
+    out.clear();
+    const int team = team_run_;
+    if (team + 1 != static_cast<int>(begin.size()) || begin.back() != blocks_run_) return;
+    out = begin;
+    for (int t = 1; t < team; t += 2) out[t] = seams_[t];
+  }
+
+ private:
+  bool claim(std::int64_t b) const { return claims_[b].exchange(pass_, std::memory_order_acq_rel) != pass_; }
+
+  std::unique_ptr<std::atomic<std::uint64_t>[]> claims_;  // per block: the pass that claimed it
+  std::int64_t claim_capacity_ = 0;
+  std::uint64_t pass_ = 0;
+  std::int64_t blocks_run_ = 0;
+  mutable std::vector<std::int64_t> seams_;  // [t] for odd t: first block its partner t - 1 did not run
+  mutable int team_run_ = 0;
 };
 
 }  // namespace mixstress

@@ -54,7 +54,7 @@ MIXSTRESS_INLINE void store_and_kick(const ParticleView<T>& p, std::int64_t firs
 template <class Model, bool Kick, class T>
 void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers<T>& buffers, const WallPass<T>& walls,
                    const PairTable<T>& table, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load,
-                   const BlockSplit& split) {
+                   BlockSplit& split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);
   const PairView<T> buf = view(buffers);
@@ -64,11 +64,10 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
   const int pieces = walls.pieces;
   block_loads.assign(std::size_t(blocks) * pieces, WallLoad<T>{});
   const T h = T(0.5) * dt;
+  split.start(blocks);
 #pragma omp parallel if (n >= kParallelMinParticles)
   {
-    std::int64_t b_first, b_last;
-    split.range(omp_get_thread_num(), omp_get_num_threads(), blocks, b_first, b_last);
-    for (std::int64_t b = b_first; b < b_last; ++b) {
+    split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
       WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
       // The partners' shares of the block, as one flat loop over its near
@@ -87,12 +86,9 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
         acc_t[q] += buf.torque_j[k];
       }
       if (pieces > 0)
-        for (std::int64_t i = first; i < last; ++i) {
-          if (walls.near[i] != 0) walls_on_particle<Model>(p, i, walls, table, dt, acc_f[i - first], acc_t[i - first], bl);
-          else walls.touching[i] = 0;
-        }
+        walls_on_block<Model>(p, first, last, walls, table, dt, walls.lanes[omp_get_thread_num()].lanes(), acc_f, acc_t, bl);
       store_and_kick<Kick>(p, first, last, acc_f, acc_t, h, gravity);
-    }
+    });
   }
   for (int k = 0; k < pieces; ++k) {
     WallLoad<T> total;

@@ -177,21 +177,28 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<doub
 #pragma GCC diagnostic pop
 #endif
 
+// `block_begin`: the threads' ranges in blocks of kPairBlock particles
+// (team + 1 boundaries: those the force pass before ran, so each thread
+// finds its particles in its own cache), or empty for an even split.
 template <class T>
 DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
-                       const std::vector<Vec3<T>>& position_at_build, T skin) {
+                       const std::vector<Vec3<T>>& position_at_build, T skin,
+                       const std::vector<std::int64_t>& block_begin = {}) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);
   const Vec3<T>* x_build = position_at_build.data();
-  // Thread ranges in whole groups of 8 particles, so that only the last
-  // group of all is partial, whatever the thread count.
+  // Thread ranges in whole groups of 8 particles (a block is 8 groups), so
+  // that only the last group of all is partial, whatever the thread count.
+  static_assert(kPairBlock % 8 == 0);
   const std::int64_t groups = (n + 7) / 8;
   std::int64_t outside = 0;
   double moved2 = 0, speed2 = 0;
 #pragma omp parallel if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
   {
     const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const std::int64_t first = std::min(n, 8 * (groups * t / team)), last = std::min(n, 8 * (groups * (t + 1) / team));
+    const bool given = static_cast<std::int64_t>(block_begin.size()) == team + 1;
+    const std::int64_t first = std::min(n, given ? kPairBlock * block_begin[t] : 8 * (groups * t / team));
+    const std::int64_t last = std::min(n, given ? kPairBlock * block_begin[t + 1] : 8 * (groups * (t + 1) / team));
     if (first < last) {
       const DriftSums s = kick_drift_range(p, x_build, first, last, dt, gravity, lo, hi);
       outside += s.outside;

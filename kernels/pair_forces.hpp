@@ -79,7 +79,7 @@ std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restric
 // own, in list order, so the sums do not depend on the thread count.
 template <class Model, class T>
 std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table,
-                         PairBuffers<T>& buffers, T dt, const BlockSplit& split) {
+                         PairBuffers<T>& buffers, T dt, BlockSplit& split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int32_t* __restrict near_offset = near.upper_offset.data();
   const std::int64_t blocks = pair_block_count(n);
@@ -100,11 +100,10 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
   const int materials = table.materials;
   LaneStorage<T>* storage = buffers.lanes.data();
   std::int64_t contacts = 0;
+  split.start(blocks);
 #pragma omp parallel if (parallel) reduction(+ : contacts)
   {
-    std::int64_t b_first, b_last;
-    split.range(omp_get_thread_num(), omp_get_num_threads(), blocks, b_first, b_last);
-    for (std::int64_t b = b_first; b < b_last; ++b) {
+    split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
       // Private copies of the views: the lanes' stores could otherwise alias
       // the shared ones, and every pointer would be reloaded per pair.
       const ParticleView<T> p = shared_p;
@@ -150,8 +149,11 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
       // (3) Each contact's shares, in list order: the partner's into its slot,
       // the owner's added to a per-block accumulator. One flat loop: a loop
       // per owner would mispredict its exit at nearly every particle.
-      Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
-      for (std::int64_t q = 0; q < kPairBlock; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
+      // The owner's sums straight in the block's force and torque (in L1:
+      // a copy from a scratch array cost two memcpy calls per block).
+      Vec3<T>* __restrict acc_f = p.force + first;
+      Vec3<T>* __restrict acc_t = p.torque + first;
+      for (std::int64_t q = 0; q < last - first; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
       for (std::int64_t k = 0; k < count; ++k) {
         const std::int64_t o = l.owner[k] - first;
         const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
@@ -162,11 +164,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
         buf.torque_j[s] = {l.tjx[k], l.tjy[k], l.tjz[k]};
         if constexpr (Model::has_history) buf.tangential[l.near_entry[k]] = {l.hx[k], l.hy[k], l.hz[k]};
       }
-      for (std::int64_t i = first; i < last; ++i) {
-        p.force[i] = acc_f[i - first];
-        p.torque[i] = acc_t[i - first];
-      }
-    }
+    });
   }
   return contacts;
 }

@@ -6,6 +6,7 @@
 // the particle is taken into the piece's frame, the contact found there and
 // turned back. Each piece's load (force, torque about the origin) is reduced
 // per fixed block of particles, so it does not depend on the thread count.
+#include <bit>
 #include <cstdint>
 #include <tuple>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "particle_store.hpp"
 #include "reductions.hpp"
 #include "wall_geometry.hpp"
+#include "wall_lanes.hpp"
 
 namespace mixstress {
 
@@ -50,51 +52,6 @@ using WallGroups = std::tuple<std::vector<PlacedWall<T, PlaneWall<T>>>, std::vec
 
 inline constexpr int kMaxWallPieces = 32;  // bits of the per-particle contact mask
 
-// Contact of particle i with one wall piece; adds to fi, ti and the load.
-// Bit `piece` of `touching` says whether the particle touched the piece in the
-// previous step (then xi_hist holds the spring), so the history row is only
-// read and written while a contact lasts.
-template <class Model, class T, class Geometry>
-MIXSTRESS_INLINE void wall_contact(const ParticleView<T>& p, std::int64_t i, const PlacedWall<T, Geometry>& w,
-                         const RigidMotionZ<T>& motion, const PairTable<T>& table, Vec3<T>& xi_hist, std::uint32_t& touching,
-                         T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>& load, Mat3<T>* stress) {
-  const std::uint32_t bit = std::uint32_t(1) << w.piece;
-  const Vec3<T> x = p.position[i];
-  const T r = p.radius[i];
-  const T c = motion.cos_theta, s = motion.sin_theta, omega = motion.omega_rad_s;
-  Vec3<T> n_body;
-  T overlap;
-  if (!w.geometry.contact(rotate_z(x, c, -s), r, n_body, overlap)) {
-    touching &= ~bit;
-    return;
-  }
-  ContactGeometry<T> g;
-  g.normal = rotate_z(n_body, c, s);
-  g.overlap = overlap;
-  g.branch_i = -(r - T(0.5) * overlap) * g.normal;
-  const Vec3<T> contact_point = x + g.branch_i;
-  g.branch_j = contact_point;  // so that torque_j is the torque on the wall about the origin
-  const Vec3<T> v_wall{-omega * contact_point.y, omega * contact_point.x, T(0)};
-  ContactKinematics<T> kin;
-  kin.v_rel = (p.velocity[i] + cross(p.angular_velocity[i], g.branch_i)) - v_wall;
-  kin.w_rel = p.angular_velocity[i] - Vec3<T>{0, 0, omega};
-  kin.sqrt_m_eff = T(1) / std::sqrt(p.inv_mass[i]);
-  kin.r_eff = r;
-  kin.inv_inertia_sum = p.inv_inertia[i];
-  Vec3<T> xi{0, 0, 0};
-  if constexpr (Model::has_history)
-    if (touching & bit) xi = xi_hist;
-  const ContactResult<T> res = Model::evaluate(table.constants[p.material[i] * table.materials + w.material], g, kin, dt, xi);
-  if constexpr (Model::has_history) xi_hist = xi;
-  touching |= bit;
-  fi += res.force_i;
-  ti += res.torque_i;
-  if (stress) add_outer(*stress, res.force_i, g.branch_i);
-  load.force -= res.force_i;
-  load.torque += res.torque_j;
-  load.contacts += 1;
-}
-
 // Everything the wall pass needs, gathered once per step.
 template <class T>
 struct WallPass {
@@ -104,29 +61,120 @@ struct WallPass {
   Vec3<T>* history;                // n x pieces, m
   std::uint32_t* touching;         // n, bit k: touched piece k last step
   const std::uint32_t* near;       // n, bit k: piece k within the near shell since the last near build
+  WallLaneStorage<T>* lanes;       // per thread
   Mat3<T>* stress = nullptr;       // n, if set: add f (x) l of every wall contact (sampling steps)
 };
 
-// Adds all wall contacts of particle i to fi, ti and to the block's loads
-// (one per piece). Pieces not marked near for this particle are skipped: they
-// cannot touch it before the next build.
+// Lists the contacts of one piece with the block's particles that have it
+// marked near (among the slots `near_slots[0, m)`; the others cannot touch
+// it before the next build) into the lanes from `count` on; returns the new count.
+// mask[slot] holds bit `piece` set if the particle touched the piece in the
+// previous step (then the history row holds the spring) and is updated.
+// Branch-free: every candidate is written to the next lane, and only a
+// touching one advances the count (whether it touches is close to a coin
+// toss, so a branch would mispredict); the pieces' geometry is branch-free
+// where it is simple (plane, cylinder).
+template <bool History, class T, class Geometry>
+MIXSTRESS_INLINE std::int64_t list_wall_contacts(const ParticleView<T>& p, std::int64_t first, const std::int32_t* near_slots,
+                                                 std::int64_t m, const PlacedWall<T, Geometry>& piece, const WallPass<T>& w,
+                                                 int materials, std::uint32_t* mask, const WallLanes<T>& l, std::int64_t count) {
+  const std::uint32_t bit = std::uint32_t(1) << piece.piece;
+  const RigidMotionZ<T> mo = w.motion[piece.piece];
+  const Vec3<T>* hcol = w.history + piece.piece;
+  std::int32_t candidates[kPairBlock];
+  std::int64_t c = 0;
+  for (std::int64_t k = 0; k < m; ++k) {
+    candidates[c] = near_slots[k];
+    c += (w.near[first + near_slots[k]] & bit) != 0;
+  }
+  for (std::int64_t k = 0; k < c; ++k) {
+    const std::int32_t slot = candidates[k];
+    const std::int64_t i = first + slot;
+    const Vec3<T> x = p.position[i];
+    const T r = p.radius[i];
+    Vec3<T> n_body{0, 0, 0};
+    T overlap = 0;
+    const bool touch = piece.geometry.contact(rotate_z(x, mo.cos_theta, -mo.sin_theta), r, n_body, overlap);
+    const Vec3<T> n = rotate_z(n_body, mo.cos_theta, mo.sin_theta), v = p.velocity[i], om = p.angular_velocity[i];
+    Vec3<T> h{0, 0, 0};
+    if constexpr (History) {
+      const Vec3<T> last = hcol[std::size_t(i) * w.pieces];
+      const bool lasts = (mask[slot] & bit) != 0;
+      h = Vec3<T>{lasts ? last.x : T(0), lasts ? last.y : T(0), lasts ? last.z : T(0)};
+    }
+    mask[slot] = touch ? mask[slot] | bit : mask[slot] & ~bit;
+    l.nx[count] = n.x; l.ny[count] = n.y; l.nz[count] = n.z;
+    l.overlap[count] = overlap; l.radius[count] = r;
+    l.px[count] = x.x; l.py[count] = x.y; l.pz[count] = x.z;
+    l.vx[count] = v.x; l.vy[count] = v.y; l.vz[count] = v.z;
+    l.wx[count] = om.x; l.wy[count] = om.y; l.wz[count] = om.z;
+    l.omega[count] = mo.omega_rad_s;
+    l.inv_mass[count] = p.inv_mass[i]; l.inv_inertia[count] = p.inv_inertia[i];
+    l.hx[count] = h.x; l.hy[count] = h.y; l.hz[count] = h.z;
+    l.pair_constants[count] = p.material[i] * materials + piece.material;
+    l.slot[count] = slot;
+    l.piece[count] = piece.piece;
+    count += touch;
+  }
+  return count;
+}
+
+// The lanes' results, in lane order, added to the block's sums (per slot),
+// to the pieces' loads, the history and (if set) the contact stress.
+template <bool History, class T>
+MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, std::int64_t first, const WallPass<T>& w,
+                                     Vec3<T>* __restrict acc_f, Vec3<T>* __restrict acc_t, WallLoad<T>* __restrict load) {
+  for (std::int64_t k = 0; k < count; ++k) {
+    const std::int32_t o = l.slot[k], piece = l.piece[k];
+    const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
+    acc_f[o] += f;
+    acc_t[o] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
+    load[piece].force -= f;
+    load[piece].torque += Vec3<T>{l.tjx[k], l.tjy[k], l.tjz[k]};
+    load[piece].contacts += 1;
+    if constexpr (History) w.history[std::size_t(first + o) * w.pieces + piece] = {l.hx[k], l.hy[k], l.hz[k]};
+    if (w.stress)
+      add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx[k], l.ny[k], l.nz[k]}, l.overlap[k], l.radius[k]));
+  }
+}
+
+// All wall contacts of the particles [first, last) of a block, added to the
+// block's sums acc_f, acc_t (indexed from `first`) and loads (one per piece):
+// listed piece by piece (so a particle's contacts are added in the order of
+// the pieces), evaluated whenever the lanes may not hold the next piece's
+// candidates, and at the end.
 template <class Model, class T>
-MIXSTRESS_INLINE void walls_on_particle(const ParticleView<T>& p, std::int64_t i, const WallPass<T>& w, const PairTable<T>& table,
-                                        T dt, Vec3<T>& fi, Vec3<T>& ti, WallLoad<T>* block_load) {
-  const std::uint32_t near = w.near[i];
-  std::uint32_t mask = w.touching[i] & near;
-  if (near != 0) {
-    Vec3<T>* hrow = w.history + std::size_t(i) * w.pieces;
+void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t last, const WallPass<T>& w, const PairTable<T>& table,
+                    T dt, const WallLanes<T>& l, Vec3<T>* acc_f, Vec3<T>* acc_t, WallLoad<T>* load) {
+  constexpr bool history = Model::has_history;
+  const PairConstants<T>* constants = table.constants.data();
+  // The particles with pieces near, listed branch-free; the others touch nothing.
+  std::int32_t near_slots[kPairBlock];
+  std::uint32_t mask[kPairBlock];
+  std::int64_t m = 0;
+  for (std::int64_t i = first; i < last; ++i) {
+    near_slots[m] = static_cast<std::int32_t>(i - first);
+    m += w.near[i] != 0;
+    mask[i - first] = w.touching[i] & w.near[i];
+  }
+  std::int64_t count = 0;
+  if (m > 0)
     std::apply([&](const auto&... group) {
       ([&] {
-        for (const auto& piece : group)
-          if (near & (std::uint32_t(1) << piece.piece))
-            wall_contact<Model>(p, i, piece, w.motion[piece.piece], table, hrow[piece.piece], mask, dt, fi, ti,
-                                block_load[piece.piece], w.stress ? w.stress + i : nullptr);
+        for (const auto& piece : group) {
+          if (count + m > kWallLaneCapacity) {
+            evaluate_wall_lanes<Model>(l, count, constants, dt);
+            add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
+            count = 0;
+          }
+          count = list_wall_contacts<history>(p, first, near_slots, m, piece, w, table.materials, mask, l, count);
+        }
       }(), ...);
     }, *w.groups);
-  }
-  w.touching[i] = mask;
+  for (std::int64_t i = first; i < last; ++i) w.touching[i] = mask[i - first];
+  if (count == 0) return;
+  evaluate_wall_lanes<Model>(l, count, constants, dt);
+  add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
 }
 
 // Marks, per particle, the pieces within r + skin (at the build; particles

@@ -15,12 +15,13 @@ template <class T>
 struct PlaneWall {
   Vec3<T> point;   // m, a point on the plane
   Vec3<T> normal;  // unit, towards the particles
+  // Branch-free (n and overlap are set either way), as is the cylinder's:
+  // the wall pass lists every candidate and counts the touching ones.
   MIXSTRESS_INLINE bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
     const T s = dot(p - point, normal);
-    if (s >= r) return false;
     n = normal;
     overlap = r - s;
-    return true;
+    return s < r;
   }
 };
 
@@ -29,11 +30,9 @@ template <class T>
 struct CylinderInsideWall {
   T radius;  // m
   MIXSTRESS_INLINE bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
-    const T rho2 = p.x * p.x + p.y * p.y;
-    const T reach = radius - r;
-    if (reach > T(0) && rho2 <= reach * reach) return false;
-    const T rho = std::sqrt(rho2);
-    n = Vec3<T>{-p.x / rho, -p.y / rho, T(0)};
+    const T rho = std::sqrt(p.x * p.x + p.y * p.y);
+    const T inv_rho = T(1) / rho;  // rho = 0 (on the axis) gives no contact unless r >= radius
+    n = Vec3<T>{-p.x * inv_rho, -p.y * inv_rho, T(0)};
     overlap = rho + r - radius;
     return overlap > T(0);
   }

@@ -2,7 +2,9 @@
 // bitwise identical particle states and impeller loads.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
+#include <thread>
 
 #include "../kernels/block_split.hpp"
 #include "mixer_fixture.hpp"
@@ -92,6 +94,41 @@ TEST(Determinism, BlockSplitBalancesContiguousRanges) {
   double even_half = 0;
   for (int b = 0; b < 105; ++b) even_half += cost[b];
   EXPECT_GT(even_half, 0.6 * total);
+}
+
+// run() moves the seam between a pair of threads to where they meet: every
+// block is run once, each thread's blocks are the contiguous range that
+// realised() reports, and a thread held up gives blocks to its partner.
+TEST(Determinism, BlockSplitRunCoversEveryBlockOnce) {
+  const std::int64_t blocks = 211;
+  std::vector<double> cost(blocks, 1.0);
+  for (int threads : {1, 2, 3, 4}) {
+    for (bool slow_second : {false, true}) {
+      BlockSplit split;
+      split.balance(cost, threads);
+      split.start(blocks);
+      std::vector<int> runner(blocks, -1), runs(blocks, 0);
+#pragma omp parallel num_threads(threads)
+      {
+        const int t = omp_get_thread_num();
+        split.run(t, omp_get_num_threads(), blocks, [&](std::int64_t b) {
+          if (slow_second && t == 1) std::this_thread::sleep_for(std::chrono::microseconds(500));
+          runner[b] = t;
+#pragma omp atomic
+          runs[b] += 1;
+        });
+      }
+      std::vector<std::int64_t> realised;
+      split.realised(realised);
+      ASSERT_EQ(realised.size(), std::size_t(threads) + 1);
+      for (std::int64_t b = 0; b < blocks; ++b) EXPECT_EQ(runs[b], 1) << "block " << b;
+      for (int t = 0; t < threads; ++t)
+        for (std::int64_t b = realised[t]; b < realised[t + 1]; ++b) EXPECT_EQ(runner[b], t) << "block " << b;
+      if (slow_second && threads >= 2) {
+        EXPECT_GT(realised[1], split.begin[1]) << threads << " threads: no block moved";
+      }
+    }
+  }
 }
 
 }  // namespace

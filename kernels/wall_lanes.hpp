@@ -1,0 +1,116 @@
+#pragma once
+// The wall contact law evaluated across many contacts at once, as the pair
+// pass does for pairs (contact_lanes.hpp): the wall pass finds a particle's
+// contacts with the pieces (scalar: the geometry branches by piece type),
+// lists each touching one into these lanes, and the model runs over the lanes
+// in one branch-free, vectorised loop. Evaluated one at a time, a wall
+// contact's dependent chain with its square root and divisions cost more
+// than its geometry (docs/performance.md).
+#include <cstdint>
+#include <vector>
+
+#include "contact_model.hpp"
+
+namespace mixstress {
+
+template <class T>
+struct WallLanes {
+  // Inputs, per listed contact (lab frame).
+  T *__restrict nx, *__restrict ny, *__restrict nz;  // unit normal, wall -> particle centre
+  T *__restrict overlap, *__restrict radius;         // m
+  T *__restrict px, *__restrict py, *__restrict pz;  // m, particle centre
+  T *__restrict vx, *__restrict vy, *__restrict vz;  // m/s
+  T *__restrict wx, *__restrict wy, *__restrict wz;  // rad/s
+  T *__restrict omega;                               // rad/s, the piece's rate about z (0: fixed)
+  T *__restrict inv_mass, *__restrict inv_inertia;   // 1/kg, 1/(kg m^2)
+  T *__restrict hx, *__restrict hy, *__restrict hz;  // m, tangential spring (in: last step's, out: new)
+  std::int32_t* __restrict pair_constants;           // index into the pair table
+  // Outputs.
+  T *__restrict fx, *__restrict fy, *__restrict fz;     // N on the particle
+  T *__restrict tix, *__restrict tiy, *__restrict tiz;  // N m on the particle about its centre
+  T *__restrict tjx, *__restrict tjy, *__restrict tjz;  // N m on the piece about the origin
+  // Bookkeeping: the particle's place in its block, the piece.
+  std::int32_t* __restrict slot;
+  std::int32_t* __restrict piece;
+};
+
+inline constexpr int kWallLaneRealFields = 29;
+// Contacts listed before the lanes are evaluated and emptied; a particle
+// adds at most kMaxWallPieces (32), so a block is done in a few rounds.
+inline constexpr std::int64_t kWallLaneCapacity = 256;
+
+// Storage for the wall lanes of one thread (fixed size, allocated once).
+template <class T>
+struct WallLaneStorage {
+  std::vector<T> real = std::vector<T>(std::size_t(kWallLaneRealFields) * kWallLaneCapacity);
+  std::vector<std::int32_t> index = std::vector<std::int32_t>(std::size_t(3) * kWallLaneCapacity);
+
+  WallLanes<T> lanes() {
+    T* f = real.data();
+    auto next = [&] { T* p = f; f += kWallLaneCapacity; return p; };
+    WallLanes<T> l;
+    l.nx = next(); l.ny = next(); l.nz = next(); l.overlap = next(); l.radius = next();
+    l.px = next(); l.py = next(); l.pz = next();
+    l.vx = next(); l.vy = next(); l.vz = next();
+    l.wx = next(); l.wy = next(); l.wz = next();
+    l.omega = next(); l.inv_mass = next(); l.inv_inertia = next();
+    l.hx = next(); l.hy = next(); l.hz = next();
+    l.fx = next(); l.fy = next(); l.fz = next();
+    l.tix = next(); l.tiy = next(); l.tiz = next();
+    l.tjx = next(); l.tjy = next(); l.tjz = next();
+    l.pair_constants = index.data();
+    l.slot = index.data() + kWallLaneCapacity;
+    l.piece = index.data() + 2 * kWallLaneCapacity;
+    return l;
+  }
+};
+
+// Contact point minus the particle centre.
+template <class T>
+MIXSTRESS_INLINE Vec3<T> wall_branch(Vec3<T> normal, T overlap, T radius) {
+  return -(radius - T(0.5) * overlap) * normal;
+}
+
+// The wall contact law over lanes [0, count): the contact point, the piece's
+// velocity there (rotation about z), then the scene's model with the
+// particle's radius as rolling radius. torque_j is the torque on the piece
+// about the origin (branch_j = the contact point).
+template <class Model, class T>
+void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
+  // Local copies of the pointers (see evaluate_lanes).
+  T *__restrict nx = in.nx, *__restrict ny = in.ny, *__restrict nz = in.nz, *__restrict ov = in.overlap, *__restrict rad = in.radius;
+  T *__restrict px = in.px, *__restrict py = in.py, *__restrict pz = in.pz;
+  T *__restrict vx = in.vx, *__restrict vy = in.vy, *__restrict vz = in.vz;
+  T *__restrict wx = in.wx, *__restrict wy = in.wy, *__restrict wz = in.wz;
+  T *__restrict om = in.omega, *__restrict im = in.inv_mass, *__restrict ii = in.inv_inertia;
+  T *__restrict hx = in.hx, *__restrict hy = in.hy, *__restrict hz = in.hz;
+  const std::int32_t* __restrict pc = in.pair_constants;
+  T *__restrict fx = in.fx, *__restrict fy = in.fy, *__restrict fz = in.fz;
+  T *__restrict tix = in.tix, *__restrict tiy = in.tiy, *__restrict tiz = in.tiz;
+  T *__restrict tjx = in.tjx, *__restrict tjy = in.tjy, *__restrict tjz = in.tjz;
+#pragma GCC ivdep
+  for (std::int64_t k = 0; k < count; ++k) {
+    ContactGeometry<T> g;
+    g.normal = Vec3<T>{nx[k], ny[k], nz[k]};
+    g.overlap = ov[k];
+    g.branch_i = wall_branch(g.normal, ov[k], rad[k]);
+    const Vec3<T> contact_point = Vec3<T>{px[k], py[k], pz[k]} + g.branch_i;
+    g.branch_j = contact_point;
+    const Vec3<T> w{wx[k], wy[k], wz[k]};
+    const Vec3<T> v_wall{-om[k] * contact_point.y, om[k] * contact_point.x, T(0)};
+    ContactKinematics<T> kin;
+    kin.v_rel = (Vec3<T>{vx[k], vy[k], vz[k]} + cross(w, g.branch_i)) - v_wall;
+    kin.w_rel = w - Vec3<T>{0, 0, om[k]};
+    kin.sqrt_m_eff = T(1) / std::sqrt(im[k]);
+    kin.r_eff = rad[k];
+    kin.inv_inertia_sum = ii[k];
+    Vec3<T> xi{hx[k], hy[k], hz[k]};
+    const ContactResult<T> r = Model::evaluate(constants[pc[k]], g, kin, dt, xi);
+    hx[k] = xi.x; hy[k] = xi.y; hz[k] = xi.z;
+    fx[k] = r.force_i.x; fy[k] = r.force_i.y; fz[k] = r.force_i.z;
+    tix[k] = r.torque_i.x; tiy[k] = r.torque_i.y; tiz[k] = r.torque_i.z;
+    tjx[k] = r.torque_j.x; tjy[k] = r.torque_j.y; tjz[k] = r.torque_j.z;
+  }
+}
+
+}  // namespace mixstress
