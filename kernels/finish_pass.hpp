@@ -20,34 +20,22 @@
 
 namespace mixstress {
 
-// The block's sums stored as the particles' force and torque, and (Kick)
-// the closing half kick.
-template <bool Kick, class T>
-MIXSTRESS_INLINE void store_and_kick(const ParticleView<T>& p, std::int64_t first, std::int64_t last, const Vec3<T>* acc_f,
-                                     const Vec3<T>* acc_t, T h, Vec3<T> gravity) {
+// The closing half kick of the particles [first, last), whose force and
+// torque are complete.
+template <class T>
+MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T h, Vec3<T> gravity) {
 #ifdef MIXSTRESS_AVX512
   if constexpr (std::is_same_v<T, double>) {
     const GroupKick kick(h, gravity);
     for (std::int64_t i = first; i < last; i += 8) {
       const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
-      const double *f = &acc_f[i - first].x, *t = &acc_t[i - first].x;
-      for (int r = 0; r < 3; ++r) {
-        _mm512_mask_storeu_pd(&p.force[i].x + 8 * r, k.reg[r], _mm512_maskz_loadu_pd(k.reg[r], f + 8 * r));
-        _mm512_mask_storeu_pd(&p.torque[i].x + 8 * r, k.reg[r], _mm512_maskz_loadu_pd(k.reg[r], t + 8 * r));
-      }
-      if constexpr (Kick) {
-        __m512d v[3];
-        kick.apply(k, &p.velocity[i].x, &p.angular_velocity[i].x, f, t, p.inv_mass + i, p.inv_inertia + i, v);
-      }
+      __m512d v[3];
+      kick.apply(k, &p.velocity[i].x, &p.angular_velocity[i].x, &p.force[i].x, &p.torque[i].x, p.inv_mass + i, p.inv_inertia + i, v);
     }
     return;
   }
 #endif
-  for (std::int64_t i = first; i < last; ++i) {
-    p.force[i] = acc_f[i - first];
-    p.torque[i] = acc_t[i - first];
-    if constexpr (Kick) kick_one(p, i, h, gravity, acc_f[i - first], acc_t[i - first]);
-  }
+  for (std::int64_t i = first; i < last; ++i) kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
 }
 
 // Kick = false: forces only (the initial evaluation of a run).
@@ -74,11 +62,9 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
       // partner slots in order (a stream: shares are stored so; a loop per
       // particle would mispredict its exit at nearly every particle).
       // Non-touching slots hold exact zeros.
-      Vec3<T> acc_f[kPairBlock], acc_t[kPairBlock];
-      for (std::int64_t i = first; i < last; ++i) {
-        acc_f[i - first] = p.force[i];
-        acc_t[i - first] = p.torque[i];
-      }
+      // Added in place to the block's force and torque (the pair pass's sums).
+      Vec3<T>* __restrict acc_f = p.force + first;
+      Vec3<T>* __restrict acc_t = p.torque + first;
       const std::int32_t k_end = lower_offset[last];
       for (std::int32_t k = lower_offset[first]; k < k_end; ++k) {
         const std::int64_t q = lower_owner[k] - first;
@@ -87,7 +73,7 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
       }
       if (pieces > 0)
         walls_on_block<Model>(p, first, last, walls, table, dt, walls.lanes[omp_get_thread_num()].lanes(), acc_f, acc_t, bl);
-      store_and_kick<Kick>(p, first, last, acc_f, acc_t, h, gravity);
+      if constexpr (Kick) closing_kick(p, first, last, h, gravity);
     });
   }
   for (int k = 0; k < pieces; ++k) {

@@ -67,22 +67,15 @@ TEST(KickDrift, VectorPathGivesThePortableBits) {
 #endif
 }
 
-// The finish pass's closing kick of a block (store_and_kick) against
+// The finish pass's closing kick of a block (closing_kick) against
 // kick_one per particle: the same bits, a partial last group included.
 TEST(KickDrift, ClosingKickOfABlockGivesKickOneBits) {
   const Vec3<double> g{0, 0, -9.81};
   for (int n : {3, 8, 61, 64}) {
     ParticleStore<double> a = random_store(n, 5u + unsigned(n)), b = a;
-    std::vector<Vec3<double>> f(a.force), t(a.torque);
-    for (auto& x : f) x = 7.0 * x;  // sums that differ from the stored forces
-    for (auto& x : t) x = -3.0 * x;
-    store_and_kick<true>(view(a), 0, n, f.data(), t.data(), 5e-5, g);
+    closing_kick(view(a), 0, n, 5e-5, g);
     const ParticleView<double> pb = view(b);
-    for (int i = 0; i < n; ++i) {
-      b.force[i] = f[i];
-      b.torque[i] = t[i];
-      kick_one(pb, i, 5e-5, g, f[i], t[i]);
-    }
+    for (int i = 0; i < n; ++i) kick_one(pb, i, 5e-5, g, b.force[i], b.torque[i]);
     EXPECT_TRUE(same_bits(a.force, b.force)) << n;
     EXPECT_TRUE(same_bits(a.torque, b.torque)) << n;
     EXPECT_TRUE(same_bits(a.velocity, b.velocity)) << n;
