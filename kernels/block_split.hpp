@@ -80,7 +80,7 @@ struct BlockSplit {
   // Thread t of a team of `team` calls f(b) for the blocks it claims; every
   // block of [0, blocks) is run once by the team (after start(blocks)).
   template <class F>
-  void run(int t, int team, std::int64_t blocks, F&& f) const {
+  void run(int t, int team, std::int64_t blocks, F&& f) {
     if (t == 0) team_run_ = team;
     std::int64_t first, last, other_first, other_last;
     range(t, team, blocks, first, last);
@@ -108,14 +108,14 @@ struct BlockSplit {
   }
 
  private:
-  bool claim(std::int64_t b) const { return claims_[b].exchange(pass_, std::memory_order_acq_rel) != pass_; }
+  bool claim(std::int64_t b) { return claims_[b].exchange(pass_, std::memory_order_acq_rel) != pass_; }
 
   std::unique_ptr<std::atomic<std::uint64_t>[]> claims_;  // per block: the pass that claimed it
   std::int64_t claim_capacity_ = 0;
   std::uint64_t pass_ = 0;
   std::int64_t blocks_run_ = 0;
-  mutable std::vector<std::int64_t> seams_;  // [t] for odd t: first block its partner t - 1 did not run
-  mutable int team_run_ = 0;
+  std::vector<std::int64_t> seams_;  // [t] for odd t: first block its partner t - 1 did not run
+  int team_run_ = 0;
 };
 
 }  // namespace mixstress
