@@ -74,17 +74,21 @@ struct NeighborList {
             const int cx0 = std::max(ix - 1, 0), cx1 = std::min(ix + 1, grid.nx - 1);
             const std::int32_t b = cells.cell_start[grid.key(cx0, cy, cz)];
             const std::int32_t e = cells.cell_start[grid.key(cx1, cy, cz) + 1];
+            // Branch-free: whether a candidate is within reach, and whether
+            // it is an upper or a lower partner, are coin tosses (two
+            // mispredictions per candidate made the build ~900 cycles per
+            // particle). Every candidate is written to the next place of both
+            // rows and advances one of them only if it counts; a row that
+            // overflows keeps writing its last place and the build repeats
+            // wider.
             for (std::int32_t j = b; j < e; ++j) {
-              if (j == i) continue;
               const T reach = ri + radius[j] + skin;
-              if (norm2(position[j] - pi) >= reach * reach) continue;
-              if (id[j] > idi) {
-                if (nu < W) ru[nu] = j;
-                ++nu;
-              } else {
-                if (nl < W) rl[nl] = j;
-                ++nl;
-              }
+              const bool in = (norm2(position[j] - pi) < reach * reach) & (j != i);
+              const bool is_upper = id[j] > idi;
+              ru[std::min(nu, W - 1)] = j;
+              rl[std::min(nl, W - 1)] = j;
+              nu += in & is_upper;
+              nl += in & !is_upper;
             }
           }
         }
