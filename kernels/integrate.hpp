@@ -196,7 +196,10 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
 #pragma omp parallel if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
   {
     const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const bool given = static_cast<std::int64_t>(block_begin.size()) == team + 1;
+    // Only ranges that cover exactly today's blocks (particles may have been
+    // added since the pass that gave them).
+    const bool given = static_cast<std::int64_t>(block_begin.size()) == team + 1 && block_begin.front() == 0 &&
+                       block_begin.back() == pair_block_count(n);
     const std::int64_t first = std::min(n, given ? kPairBlock * block_begin[t] : 8 * (groups * t / team));
     const std::int64_t last = std::min(n, given ? kPairBlock * block_begin[t + 1] : 8 * (groups * (t + 1) / team));
     if (first < last) {

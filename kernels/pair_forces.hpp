@@ -147,7 +147,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
       evaluate_lanes<Model>(l, count, constants, dt);
       contacts += count;
       // (3) Each contact's shares, in list order: the partner's into its slot,
-      // the owner's added to a per-block accumulator. One flat loop: a loop
+      // the owner's added to its force and torque. One flat loop: a loop
       // per owner would mispredict its exit at nearly every particle.
       // The owner's sums straight in the block's force and torque (in L1:
       // a copy from a scratch array cost two memcpy calls per block).

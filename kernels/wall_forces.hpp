@@ -1,12 +1,12 @@
 #pragma once
-// Forces between particles and the analytic wall pieces of a scene, in one
-// pass over the particles. Pieces are grouped by geometry type (a tuple of
-// flat arrays), so the inner loops are monomorphic: no virtual call or variant
-// dispatch per particle. A piece may rotate about the z axis (the impeller):
+// Forces between particles and the analytic wall pieces of a scene, per
+// block of particles inside the finish pass: contacts listed piece by piece
+// into lanes, the law evaluated over the lanes (wall_lanes.hpp). Pieces are
+// grouped by geometry type (a tuple of flat arrays), so the inner loops are
+// monomorphic: no virtual call or variant dispatch per particle. A piece may rotate about the z axis (the impeller):
 // the particle is taken into the piece's frame, the contact found there and
 // turned back. Each piece's load (force, torque about the origin) is reduced
 // per fixed block of particles, so it does not depend on the thread count.
-#include <bit>
 #include <cstdint>
 #include <tuple>
 #include <vector>

@@ -112,7 +112,7 @@ TEST(Determinism, BlockSplitRunCoversEveryBlockOnce) {
       {
         const int t = omp_get_thread_num();
         split.run(t, omp_get_num_threads(), blocks, [&](std::int64_t b) {
-          if (slow_second && t == 1) std::this_thread::sleep_for(std::chrono::microseconds(500));
+          if (slow_second && t == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
           runner[b] = t;
 #pragma omp atomic
           runs[b] += 1;

@@ -67,6 +67,26 @@ TEST(KickDrift, VectorPathGivesThePortableBits) {
 #endif
 }
 
+// Thread ranges from a force pass that no longer cover the store (particles
+// added since) are ignored: every particle is still kicked and drifted,
+// with the bits of a run given no ranges; ranges that do cover it give the
+// same bits too (the split never changes a result).
+TEST(KickDrift, ThreadRangesNeverLeaveParticlesOut) {
+  const Vec3<double> g{0, 0, -9.81}, lo{-0.06, -0.06, -0.06}, hi{0.06, 0.06, 0.06};
+  const int n = 200;  // 4 blocks of 64
+  const ParticleStore<double> start = random_store(n, 3u);
+  const std::vector<Vec3<double>> x_build = start.position;
+  ParticleStore<double> plain = start;
+  kick_drift(plain, 1e-5, g, lo, hi, x_build, 1e-3);
+  for (const std::vector<std::int64_t>& ranges : {std::vector<std::int64_t>{0, 1}, std::vector<std::int64_t>{0, 4}}) {
+    ParticleStore<double> ranged = start;
+    kick_drift(ranged, 1e-5, g, lo, hi, x_build, 1e-3, ranges);
+    EXPECT_TRUE(same_bits(ranged.position, plain.position)) << ranges.back() << " blocks";
+    EXPECT_TRUE(same_bits(ranged.velocity, plain.velocity)) << ranges.back() << " blocks";
+  }
+  EXPECT_FALSE(same_bits(plain.position, start.position));  // something moved
+}
+
 // The finish pass's closing kick of a block (closing_kick) against
 // kick_one per particle: the same bits, a partial last group included.
 TEST(KickDrift, ClosingKickOfABlockGivesKickOneBits) {
