@@ -88,7 +88,7 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
     widest = std::max<std::int64_t>(widest, near_offset[std::min(n, (b + 1) * kPairBlock)] - near_offset[b * kPairBlock]);
   const bool parallel = n >= kParallelMinParticles;
   buffers.lanes.resize(std::size_t(parallel ? omp_get_max_threads() : 1));
-  for (auto& l : buffers.lanes) l.reserve(widest + 16);  // + 16: list_touching stores whole vectors
+  for (auto& l : buffers.lanes) l.reserve(widest + 16);  // + 16: list_touching and the law work in whole vectors
 
   const ParticleView<T> shared_p = view(store);
   const PairView<T> shared_buf = view(buffers);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "contact_model.hpp"
+#include "simd.hpp"
 
 namespace mixstress {
 
@@ -38,16 +39,18 @@ inline constexpr int kWallLaneRealFields = 29;
 // Contacts listed before the lanes are evaluated and emptied; a particle
 // adds at most kMaxWallPieces (32), so a block is done in a few rounds.
 inline constexpr std::int64_t kWallLaneCapacity = 256;
+// Room per field: the law runs in whole vectors (kLaneWidth) past the count.
+inline constexpr std::int64_t kWallLaneStride = kWallLaneCapacity + 16;
 
 // Storage for the wall lanes of one thread (fixed size, allocated once).
 template <class T>
 struct WallLaneStorage {
-  std::vector<T> real = std::vector<T>(std::size_t(kWallLaneRealFields) * kWallLaneCapacity);
-  std::vector<std::int32_t> index = std::vector<std::int32_t>(std::size_t(3) * kWallLaneCapacity);
+  std::vector<T> real = std::vector<T>(std::size_t(kWallLaneRealFields) * kWallLaneStride, T(1));  // finite in lanes never listed
+  std::vector<std::int32_t> index = std::vector<std::int32_t>(std::size_t(3) * kWallLaneStride);
 
   WallLanes<T> lanes() {
     T* f = real.data();
-    auto next = [&] { T* p = f; f += kWallLaneCapacity; return p; };
+    auto next = [&] { T* p = f; f += kWallLaneStride; return p; };
     WallLanes<T> l;
     l.nx = next(); l.ny = next(); l.nz = next(); l.overlap = next(); l.radius = next();
     l.px = next(); l.py = next(); l.pz = next();
@@ -59,8 +62,8 @@ struct WallLaneStorage {
     l.tix = next(); l.tiy = next(); l.tiz = next();
     l.tjx = next(); l.tjy = next(); l.tjz = next();
     l.pair_constants = index.data();
-    l.slot = index.data() + kWallLaneCapacity;
-    l.piece = index.data() + 2 * kWallLaneCapacity;
+    l.slot = index.data() + kWallLaneStride;
+    l.piece = index.data() + 2 * kWallLaneStride;
     return l;
   }
 };
@@ -88,8 +91,11 @@ void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const PairC
   T *__restrict fx = in.fx, *__restrict fy = in.fy, *__restrict fz = in.fz;
   T *__restrict tix = in.tix, *__restrict tiy = in.tiy, *__restrict tiz = in.tiz;
   T *__restrict tjx = in.tjx, *__restrict tjy = in.tjy, *__restrict tjz = in.tjz;
+  // Whole vectors, as in evaluate_lanes: a block lists ~3 wall contacts, so
+  // the scalar remainder loop would do nearly all the work.
+  const std::int64_t whole = (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1);
 #pragma GCC ivdep
-  for (std::int64_t k = 0; k < count; ++k) {
+  for (std::int64_t k = 0; k < whole; ++k) {
     ContactGeometry<T> g;
     g.normal = Vec3<T>{nx[k], ny[k], nz[k]};
     g.overlap = ov[k];
