@@ -11,70 +11,71 @@
 #include <vector>
 
 #include "contact_model.hpp"
+#include "lane_arrays.hpp"
 #include "simd.hpp"
 #include "sphere_contact.hpp"
 
 namespace mixstress {
 
+// A round of the pair pass lists at most this many near entries (a block's
+// entries are taken in rounds of this size; a block of 64 has ~140).
+inline constexpr std::int64_t kLaneChunk = 1008;
+// Room for whole vectors and the compaction's vector stores past a round's
+// entries; 64 bytes past a multiple of 4 KB in double, so the fields fall on
+// different cache sets.
+inline constexpr std::int64_t kLaneStride = kLaneChunk + 24;
+
 template <class T>
-struct ContactLanes {
+struct ContactLanes : LaneArrays<T, kLaneStride> {
+  using B = LaneArrays<T, kLaneStride>;
+  std::uint8_t* __restrict touch;  // per candidate of the round (not per listed contact)
+
   // Inputs, per listed contact.
-  T *__restrict dx, *__restrict dy, *__restrict dz;        // m, x_i - x_j
-  T *__restrict r_i, *__restrict r_j;                      // m
-  T *__restrict inv_mass_sum;                              // 1/kg, 1/m_i + 1/m_j
-  T *__restrict inv_inertia_sum;                           // 1/(kg m^2)
-  T *__restrict vx, *__restrict vy, *__restrict vz;        // m/s, v_i - v_j (centres)
-  T *__restrict wix, *__restrict wiy, *__restrict wiz;     // rad/s
-  T *__restrict wjx, *__restrict wjy, *__restrict wjz;     // rad/s
-  T *__restrict hx, *__restrict hy, *__restrict hz;        // m, tangential spring (in: last step's, out: new)
-  std::int32_t* __restrict pair_constants;                 // index into the pair table
+  T* dx() const { return B::template field<0>(); }  // m, x_i - x_j
+  T* dy() const { return B::template field<1>(); }
+  T* dz() const { return B::template field<2>(); }
+  T* r_i() const { return B::template field<3>(); }  // m
+  T* r_j() const { return B::template field<4>(); }
+  T* inv_mass_sum() const { return B::template field<5>(); }     // 1/kg, 1/m_i + 1/m_j
+  T* inv_inertia_sum() const { return B::template field<6>(); }  // 1/(kg m^2)
+  T* vx() const { return B::template field<7>(); }  // m/s, v_i - v_j (centres)
+  T* vy() const { return B::template field<8>(); }
+  T* vz() const { return B::template field<9>(); }
+  T* wix() const { return B::template field<10>(); }  // rad/s
+  T* wiy() const { return B::template field<11>(); }
+  T* wiz() const { return B::template field<12>(); }
+  T* wjx() const { return B::template field<13>(); }
+  T* wjy() const { return B::template field<14>(); }
+  T* wjz() const { return B::template field<15>(); }
+  T* hx() const { return B::template field<16>(); }  // m, tangential spring (in: last step's, out: new)
+  T* hy() const { return B::template field<17>(); }
+  T* hz() const { return B::template field<18>(); }
   // Outputs.
-  T *__restrict fx, *__restrict fy, *__restrict fz;        // N on i
-  T *__restrict tix, *__restrict tiy, *__restrict tiz;     // N m on i
-  T *__restrict tjx, *__restrict tjy, *__restrict tjz;     // N m on j
-  // Bookkeeping: the near entry, the owner's slot, where the partner's share goes.
-  std::int32_t* __restrict near_entry;
-  std::int32_t* __restrict owner;
-  std::int32_t* __restrict share;
-  std::uint8_t* __restrict touch;  // per candidate of the block (not per listed contact)
+  T* fx() const { return B::template field<19>(); }  // N on i
+  T* fy() const { return B::template field<20>(); }
+  T* fz() const { return B::template field<21>(); }
+  T* tix() const { return B::template field<22>(); }  // N m on i
+  T* tiy() const { return B::template field<23>(); }
+  T* tiz() const { return B::template field<24>(); }
+  T* tjx() const { return B::template field<25>(); }  // N m on j
+  T* tjy() const { return B::template field<26>(); }
+  T* tjz() const { return B::template field<27>(); }
+  // The pair table's index, the near entry, the owner's slot, where the partner's share goes.
+  std::int32_t* pair_constants() const { return B::template int_field<0>(); }
+  std::int32_t* near_entry() const { return B::template int_field<1>(); }
+  std::int32_t* owner() const { return B::template int_field<2>(); }
+  std::int32_t* share() const { return B::template int_field<3>(); }
 };
 
-inline constexpr int kLaneRealFields = 28;
-
-// Storage for the lanes of one thread; grows only when a block lists more
-// candidates than it has room for (checked outside the parallel loop).
+// Storage for the lanes of one thread.
 template <class T>
-struct LaneStorage {
-  std::vector<T> real;
-  std::vector<std::int32_t> index;  // pair_constants, near_entry, owner, share
-  std::vector<std::uint8_t> touch;
-  std::int64_t capacity = 0;
+struct LaneStorage : LaneArraysStorage<T, kLaneStride, 28, 4> {
+  std::vector<std::uint8_t> touch = std::vector<std::uint8_t>(std::size_t(kLaneStride), 0);
 
-  void reserve(std::int64_t c) {
-    if (c <= capacity) return;
-    capacity = c;
-    real.assign(std::size_t(kLaneRealFields) * c, T(1));  // finite in lanes never listed
-    index.assign(std::size_t(4) * c, 0);
-    touch.assign(std::size_t(c), 0);
-  }
   ContactLanes<T> lanes() {
-    T* f = real.data();
-    const std::int64_t c = capacity;
-    auto next = [&] { T* p = f; f += c; return p; };
     ContactLanes<T> l;
-    l.dx = next(); l.dy = next(); l.dz = next();
-    l.r_i = next(); l.r_j = next(); l.inv_mass_sum = next(); l.inv_inertia_sum = next();
-    l.vx = next(); l.vy = next(); l.vz = next();
-    l.wix = next(); l.wiy = next(); l.wiz = next();
-    l.wjx = next(); l.wjy = next(); l.wjz = next();
-    l.hx = next(); l.hy = next(); l.hz = next();
-    l.fx = next(); l.fy = next(); l.fz = next();
-    l.tix = next(); l.tiy = next(); l.tiz = next();
-    l.tjx = next(); l.tjy = next(); l.tjz = next();
-    l.pair_constants = index.data();
-    l.near_entry = index.data() + c;
-    l.owner = index.data() + 2 * c;
-    l.share = index.data() + 3 * c;
+    l.real = this->real.data();
+    l.index = this->index.data();
     l.touch = touch.data();
     return l;
   }
@@ -86,18 +87,17 @@ struct LaneStorage {
 // into the same kind of lanes.
 template <class Model, class T>
 void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
-  // Local copies of the pointers: the compiler must see that no store in the
-  // loop can change them.
-  T *__restrict dx = in.dx, *__restrict dy = in.dy, *__restrict dz = in.dz;
-  T *__restrict r_i = in.r_i, *__restrict r_j = in.r_j, *__restrict ims = in.inv_mass_sum, *__restrict iis = in.inv_inertia_sum;
-  T *__restrict vx = in.vx, *__restrict vy = in.vy, *__restrict vz = in.vz;
-  T *__restrict wix = in.wix, *__restrict wiy = in.wiy, *__restrict wiz = in.wiz;
-  T *__restrict wjx = in.wjx, *__restrict wjy = in.wjy, *__restrict wjz = in.wjz;
-  T *__restrict hx = in.hx, *__restrict hy = in.hy, *__restrict hz = in.hz;
-  const std::int32_t* __restrict pc = in.pair_constants;
-  T *__restrict fx = in.fx, *__restrict fy = in.fy, *__restrict fz = in.fz;
-  T *__restrict tix = in.tix, *__restrict tiy = in.tiy, *__restrict tiz = in.tiz;
-  T *__restrict tjx = in.tjx, *__restrict tjy = in.tjy, *__restrict tjz = in.tjz;
+  // Local pointers, all at constant offsets from one base (see ContactLanes).
+  T *__restrict dx = in.dx(), *__restrict dy = in.dy(), *__restrict dz = in.dz();
+  T *__restrict r_i = in.r_i(), *__restrict r_j = in.r_j(), *__restrict ims = in.inv_mass_sum(), *__restrict iis = in.inv_inertia_sum();
+  T *__restrict vx = in.vx(), *__restrict vy = in.vy(), *__restrict vz = in.vz();
+  T *__restrict wix = in.wix(), *__restrict wiy = in.wiy(), *__restrict wiz = in.wiz();
+  T *__restrict wjx = in.wjx(), *__restrict wjy = in.wjy(), *__restrict wjz = in.wjz();
+  T *__restrict hx = in.hx(), *__restrict hy = in.hy(), *__restrict hz = in.hz();
+  const std::int32_t* __restrict pc = in.pair_constants();
+  T *__restrict fx = in.fx(), *__restrict fy = in.fy(), *__restrict fz = in.fz();
+  T *__restrict tix = in.tix(), *__restrict tiy = in.tiy(), *__restrict tiz = in.tiz();
+  T *__restrict tjx = in.tjx(), *__restrict tjy = in.tjy(), *__restrict tjz = in.tjz();
   // `omp simd` would privatise the model's structs into per-lane arrays and
   // give up; ivdep lets the vectoriser see through them. Whole vectors only:
   // the lanes past `count` hold stale finite data, so no scalar remainder

@@ -83,12 +83,8 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int32_t* __restrict near_offset = near.upper_offset.data();
   const std::int64_t blocks = pair_block_count(n);
-  std::int64_t widest = 0;  // most near entries of any block: the lanes' size
-  for (std::int64_t b = 0; b < blocks; ++b)
-    widest = std::max<std::int64_t>(widest, near_offset[std::min(n, (b + 1) * kPairBlock)] - near_offset[b * kPairBlock]);
   const bool parallel = n >= kParallelMinParticles;
   buffers.lanes.resize(std::size_t(parallel ? omp_get_max_threads() : 1));
-  for (auto& l : buffers.lanes) l.reserve(widest + 16);  // + 16: list_touching and the law work in whole vectors
 
   const ParticleView<T> shared_p = view(store);
   const PairView<T> shared_buf = view(buffers);
@@ -114,55 +110,60 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
       const std::int32_t* __restrict share = shared_share;
       const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
-      // (1a) Which near entries touch, as one flat loop (vectorised with
-      // gathers), then (1b) the touching ones listed (list_touching).
-      const std::int32_t q_first = near_offset[first], q_last = near_offset[last];
-      std::uint8_t* __restrict touch = l.touch;
-#pragma GCC ivdep
-      for (std::int32_t q = q_first; q < q_last; ++q) {
-        const std::int32_t i = owner[q], j = partner[q];
-        touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
-      }
-      const std::int64_t count = list_touching<Model::has_history>(buf, share, touch, q_first, q_last, l.near_entry);
-      // (1c) The touching pairs' data into the lanes.
-      for (std::int64_t k = 0; k < count; ++k) {
-        const std::int32_t q = l.near_entry[k];
-        const std::int32_t i = owner[q], j = partner[q];
-        l.owner[k] = i;
-        l.share[k] = share[q];
-        const Vec3<T> d = p.position[i] - p.position[j];
-        const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
-        Vec3<T> h{0, 0, 0};
-        if constexpr (Model::has_history) h = buf.tangential[q];
-        l.dx[k] = d.x; l.dy[k] = d.y; l.dz[k] = d.z;
-        l.r_i[k] = p.radius[i]; l.r_j[k] = p.radius[j];
-        l.inv_mass_sum[k] = p.inv_mass[i] + p.inv_mass[j];
-        l.inv_inertia_sum[k] = p.inv_inertia[i] + p.inv_inertia[j];
-        l.vx[k] = dv.x; l.vy[k] = dv.y; l.vz[k] = dv.z;
-        l.wix[k] = wi.x; l.wiy[k] = wi.y; l.wiz[k] = wi.z;
-        l.wjx[k] = wj.x; l.wjy[k] = wj.y; l.wjz[k] = wj.z;
-        l.hx[k] = h.x; l.hy[k] = h.y; l.hz[k] = h.z;
-        l.pair_constants[k] = p.material[i] * materials + p.material[j];
-      }
-      evaluate_lanes<Model>(l, count, constants, dt);
-      contacts += count;
-      // (3) Each contact's shares, in list order: the partner's into its slot,
-      // the owner's added to its force and torque. One flat loop: a loop
-      // per owner would mispredict its exit at nearly every particle.
-      // The owner's sums straight in the block's force and torque (in L1:
+      // The owners' sums straight in the block's force and torque (in L1:
       // a copy from a scratch array cost two memcpy calls per block).
       Vec3<T>* __restrict acc_f = p.force + first;
       Vec3<T>* __restrict acc_t = p.torque + first;
       for (std::int64_t q = 0; q < last - first; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
-      for (std::int64_t k = 0; k < count; ++k) {
-        const std::int64_t o = l.owner[k] - first;
-        const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
-        acc_f[o] += f;
-        acc_t[o] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
-        const std::int32_t s = l.share[k];
-        buf.force_j[s] = -f;
-        buf.torque_j[s] = {l.tjx[k], l.tjy[k], l.tjz[k]};
-        if constexpr (Model::has_history) buf.tangential[l.near_entry[k]] = {l.hx[k], l.hy[k], l.hz[k]};
+      // The block's near entries in rounds of at most kLaneChunk (one round
+      // unless a block has an extreme number of near pairs).
+      for (std::int32_t q_first = near_offset[first]; q_first < near_offset[last]; q_first += kLaneChunk) {
+        const std::int32_t q_last = std::min<std::int32_t>(near_offset[last], q_first + kLaneChunk);
+        // (1a) Which near entries touch, as one flat loop (vectorised with
+        // gathers), then (1b) the touching ones listed (list_touching).
+        std::uint8_t* __restrict touch = l.touch;
+#pragma GCC ivdep
+        for (std::int32_t q = q_first; q < q_last; ++q) {
+          const std::int32_t i = owner[q], j = partner[q];
+          touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
+        }
+        std::int32_t* __restrict listed = l.near_entry();
+        const std::int64_t count = list_touching<Model::has_history>(buf, share, touch, q_first, q_last, listed);
+        // (1c) The touching pairs' data into the lanes.
+        for (std::int64_t k = 0; k < count; ++k) {
+          const std::int32_t q = listed[k];
+          const std::int32_t i = owner[q], j = partner[q];
+          l.owner()[k] = i;
+          l.share()[k] = share[q];
+          const Vec3<T> d = p.position[i] - p.position[j];
+          const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
+          Vec3<T> h{0, 0, 0};
+          if constexpr (Model::has_history) h = buf.tangential[q];
+          l.dx()[k] = d.x; l.dy()[k] = d.y; l.dz()[k] = d.z;
+          l.r_i()[k] = p.radius[i]; l.r_j()[k] = p.radius[j];
+          l.inv_mass_sum()[k] = p.inv_mass[i] + p.inv_mass[j];
+          l.inv_inertia_sum()[k] = p.inv_inertia[i] + p.inv_inertia[j];
+          l.vx()[k] = dv.x; l.vy()[k] = dv.y; l.vz()[k] = dv.z;
+          l.wix()[k] = wi.x; l.wiy()[k] = wi.y; l.wiz()[k] = wi.z;
+          l.wjx()[k] = wj.x; l.wjy()[k] = wj.y; l.wjz()[k] = wj.z;
+          l.hx()[k] = h.x; l.hy()[k] = h.y; l.hz()[k] = h.z;
+          l.pair_constants()[k] = p.material[i] * materials + p.material[j];
+        }
+        evaluate_lanes<Model>(l, count, constants, dt);
+        contacts += count;
+        // (3) Each contact's shares, in list order: the partner's into its
+        // slot, the owner's added to its force and torque. One flat loop: a
+        // loop per owner would mispredict its exit at nearly every particle.
+        for (std::int64_t k = 0; k < count; ++k) {
+          const std::int64_t o = l.owner()[k] - first;
+          const Vec3<T> f{l.fx()[k], l.fy()[k], l.fz()[k]};
+          acc_f[o] += f;
+          acc_t[o] += Vec3<T>{l.tix()[k], l.tiy()[k], l.tiz()[k]};
+          const std::int32_t s = l.share()[k];
+          buf.force_j[s] = -f;
+          buf.torque_j[s] = {l.tjx()[k], l.tjy()[k], l.tjz()[k]};
+          if constexpr (Model::has_history) buf.tangential[listed[k]] = {l.hx()[k], l.hy()[k], l.hz()[k]};
+        }
       }
     });
   }

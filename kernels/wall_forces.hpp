@@ -103,17 +103,17 @@ MIXSTRESS_INLINE std::int64_t list_wall_contacts(const ParticleView<T>& p, std::
       h = Vec3<T>{lasts ? last.x : T(0), lasts ? last.y : T(0), lasts ? last.z : T(0)};
     }
     mask[slot] = touch ? mask[slot] | bit : mask[slot] & ~bit;
-    l.nx[count] = n.x; l.ny[count] = n.y; l.nz[count] = n.z;
-    l.overlap[count] = overlap; l.radius[count] = r;
-    l.px[count] = x.x; l.py[count] = x.y; l.pz[count] = x.z;
-    l.vx[count] = v.x; l.vy[count] = v.y; l.vz[count] = v.z;
-    l.wx[count] = om.x; l.wy[count] = om.y; l.wz[count] = om.z;
-    l.omega[count] = mo.omega_rad_s;
-    l.inv_mass[count] = p.inv_mass[i]; l.inv_inertia[count] = p.inv_inertia[i];
-    l.hx[count] = h.x; l.hy[count] = h.y; l.hz[count] = h.z;
-    l.pair_constants[count] = p.material[i] * materials + piece.material;
-    l.slot[count] = slot;
-    l.piece[count] = piece.piece;
+    l.nx()[count] = n.x; l.ny()[count] = n.y; l.nz()[count] = n.z;
+    l.overlap()[count] = overlap; l.radius()[count] = r;
+    l.px()[count] = x.x; l.py()[count] = x.y; l.pz()[count] = x.z;
+    l.vx()[count] = v.x; l.vy()[count] = v.y; l.vz()[count] = v.z;
+    l.wx()[count] = om.x; l.wy()[count] = om.y; l.wz()[count] = om.z;
+    l.omega()[count] = mo.omega_rad_s;
+    l.inv_mass()[count] = p.inv_mass[i]; l.inv_inertia()[count] = p.inv_inertia[i];
+    l.hx()[count] = h.x; l.hy()[count] = h.y; l.hz()[count] = h.z;
+    l.pair_constants()[count] = p.material[i] * materials + piece.material;
+    l.slot()[count] = slot;
+    l.piece()[count] = piece.piece;
     count += touch;
   }
   return count;
@@ -125,16 +125,16 @@ template <bool History, class T>
 MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, std::int64_t first, const WallPass<T>& w,
                                      Vec3<T>* __restrict acc_f, Vec3<T>* __restrict acc_t, WallLoad<T>* __restrict load) {
   for (std::int64_t k = 0; k < count; ++k) {
-    const std::int32_t o = l.slot[k], piece = l.piece[k];
-    const Vec3<T> f{l.fx[k], l.fy[k], l.fz[k]};
+    const std::int32_t o = l.slot()[k], piece = l.piece()[k];
+    const Vec3<T> f{l.fx()[k], l.fy()[k], l.fz()[k]};
     acc_f[o] += f;
-    acc_t[o] += Vec3<T>{l.tix[k], l.tiy[k], l.tiz[k]};
+    acc_t[o] += Vec3<T>{l.tix()[k], l.tiy()[k], l.tiz()[k]};
     load[piece].force -= f;
-    load[piece].torque += Vec3<T>{l.tjx[k], l.tjy[k], l.tjz[k]};
+    load[piece].torque += Vec3<T>{l.tjx()[k], l.tjy()[k], l.tjz()[k]};
     load[piece].contacts += 1;
-    if constexpr (History) w.history[std::size_t(first + o) * w.pieces + piece] = {l.hx[k], l.hy[k], l.hz[k]};
+    if constexpr (History) w.history[std::size_t(first + o) * w.pieces + piece] = {l.hx()[k], l.hy()[k], l.hz()[k]};
     if (w.stress)
-      add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx[k], l.ny[k], l.nz[k]}, l.overlap[k], l.radius[k]));
+      add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]}, l.overlap()[k], l.radius()[k]));
   }
 }
 

@@ -10,60 +10,64 @@
 #include <vector>
 
 #include "contact_model.hpp"
+#include "lane_arrays.hpp"
 #include "simd.hpp"
 
 namespace mixstress {
 
-template <class T>
-struct WallLanes {
-  // Inputs, per listed contact (lab frame).
-  T *__restrict nx, *__restrict ny, *__restrict nz;  // unit normal, wall -> particle centre
-  T *__restrict overlap, *__restrict radius;         // m
-  T *__restrict px, *__restrict py, *__restrict pz;  // m, particle centre
-  T *__restrict vx, *__restrict vy, *__restrict vz;  // m/s
-  T *__restrict wx, *__restrict wy, *__restrict wz;  // rad/s
-  T *__restrict omega;                               // rad/s, the piece's rate about z (0: fixed)
-  T *__restrict inv_mass, *__restrict inv_inertia;   // 1/kg, 1/(kg m^2)
-  T *__restrict hx, *__restrict hy, *__restrict hz;  // m, tangential spring (in: last step's, out: new)
-  std::int32_t* __restrict pair_constants;           // index into the pair table
-  // Outputs.
-  T *__restrict fx, *__restrict fy, *__restrict fz;     // N on the particle
-  T *__restrict tix, *__restrict tiy, *__restrict tiz;  // N m on the particle about its centre
-  T *__restrict tjx, *__restrict tjy, *__restrict tjz;  // N m on the piece about the origin
-  // Bookkeeping: the particle's place in its block, the piece.
-  std::int32_t* __restrict slot;
-  std::int32_t* __restrict piece;
-};
-
-inline constexpr int kWallLaneRealFields = 29;
 // Contacts listed before the lanes are evaluated and emptied; a particle
 // adds at most kMaxWallPieces (32), so a block is done in a few rounds.
 inline constexpr std::int64_t kWallLaneCapacity = 256;
 // Room per field: the law runs in whole vectors (kLaneWidth) past the count.
 inline constexpr std::int64_t kWallLaneStride = kWallLaneCapacity + 16;
 
-// Storage for the wall lanes of one thread (fixed size, allocated once).
 template <class T>
-struct WallLaneStorage {
-  std::vector<T> real = std::vector<T>(std::size_t(kWallLaneRealFields) * kWallLaneStride, T(1));  // finite in lanes never listed
-  std::vector<std::int32_t> index = std::vector<std::int32_t>(std::size_t(3) * kWallLaneStride);
+struct WallLanes : LaneArrays<T, kWallLaneStride> {
+  using B = LaneArrays<T, kWallLaneStride>;
+  // Inputs, per listed contact (lab frame).
+  T* nx() const { return B::template field<0>(); }  // unit normal, wall -> particle centre
+  T* ny() const { return B::template field<1>(); }
+  T* nz() const { return B::template field<2>(); }
+  T* overlap() const { return B::template field<3>(); }  // m
+  T* radius() const { return B::template field<4>(); }   // m
+  T* px() const { return B::template field<5>(); }       // m, particle centre
+  T* py() const { return B::template field<6>(); }
+  T* pz() const { return B::template field<7>(); }
+  T* vx() const { return B::template field<8>(); }  // m/s
+  T* vy() const { return B::template field<9>(); }
+  T* vz() const { return B::template field<10>(); }
+  T* wx() const { return B::template field<11>(); }  // rad/s
+  T* wy() const { return B::template field<12>(); }
+  T* wz() const { return B::template field<13>(); }
+  T* omega() const { return B::template field<14>(); }        // rad/s, the piece's rate about z (0: fixed)
+  T* inv_mass() const { return B::template field<15>(); }     // 1/kg
+  T* inv_inertia() const { return B::template field<16>(); }  // 1/(kg m^2)
+  T* hx() const { return B::template field<17>(); }  // m, tangential spring (in: last step's, out: new)
+  T* hy() const { return B::template field<18>(); }
+  T* hz() const { return B::template field<19>(); }
+  // Outputs.
+  T* fx() const { return B::template field<20>(); }  // N on the particle
+  T* fy() const { return B::template field<21>(); }
+  T* fz() const { return B::template field<22>(); }
+  T* tix() const { return B::template field<23>(); }  // N m on the particle about its centre
+  T* tiy() const { return B::template field<24>(); }
+  T* tiz() const { return B::template field<25>(); }
+  T* tjx() const { return B::template field<26>(); }  // N m on the piece about the origin
+  T* tjy() const { return B::template field<27>(); }
+  T* tjz() const { return B::template field<28>(); }
+  // The pair table's index; bookkeeping: the particle's place in its block, the piece.
+  std::int32_t* pair_constants() const { return B::template int_field<0>(); }
+  std::int32_t* slot() const { return B::template int_field<1>(); }
+  std::int32_t* piece() const { return B::template int_field<2>(); }
+};
 
+// Storage for the wall lanes of one thread.
+template <class T>
+struct WallLaneStorage : LaneArraysStorage<T, kWallLaneStride, 29, 3> {
   WallLanes<T> lanes() {
-    T* f = real.data();
-    auto next = [&] { T* p = f; f += kWallLaneStride; return p; };
     WallLanes<T> l;
-    l.nx = next(); l.ny = next(); l.nz = next(); l.overlap = next(); l.radius = next();
-    l.px = next(); l.py = next(); l.pz = next();
-    l.vx = next(); l.vy = next(); l.vz = next();
-    l.wx = next(); l.wy = next(); l.wz = next();
-    l.omega = next(); l.inv_mass = next(); l.inv_inertia = next();
-    l.hx = next(); l.hy = next(); l.hz = next();
-    l.fx = next(); l.fy = next(); l.fz = next();
-    l.tix = next(); l.tiy = next(); l.tiz = next();
-    l.tjx = next(); l.tjy = next(); l.tjz = next();
-    l.pair_constants = index.data();
-    l.slot = index.data() + kWallLaneStride;
-    l.piece = index.data() + 2 * kWallLaneStride;
+    l.real = this->real.data();
+    l.index = this->index.data();
     return l;
   }
 };
@@ -80,17 +84,17 @@ MIXSTRESS_INLINE Vec3<T> wall_branch(Vec3<T> normal, T overlap, T radius) {
 // about the origin (branch_j = the contact point).
 template <class Model, class T>
 void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
-  // Local copies of the pointers (see evaluate_lanes).
-  T *__restrict nx = in.nx, *__restrict ny = in.ny, *__restrict nz = in.nz, *__restrict ov = in.overlap, *__restrict rad = in.radius;
-  T *__restrict px = in.px, *__restrict py = in.py, *__restrict pz = in.pz;
-  T *__restrict vx = in.vx, *__restrict vy = in.vy, *__restrict vz = in.vz;
-  T *__restrict wx = in.wx, *__restrict wy = in.wy, *__restrict wz = in.wz;
-  T *__restrict om = in.omega, *__restrict im = in.inv_mass, *__restrict ii = in.inv_inertia;
-  T *__restrict hx = in.hx, *__restrict hy = in.hy, *__restrict hz = in.hz;
-  const std::int32_t* __restrict pc = in.pair_constants;
-  T *__restrict fx = in.fx, *__restrict fy = in.fy, *__restrict fz = in.fz;
-  T *__restrict tix = in.tix, *__restrict tiy = in.tiy, *__restrict tiz = in.tiz;
-  T *__restrict tjx = in.tjx, *__restrict tjy = in.tjy, *__restrict tjz = in.tjz;
+  // Local pointers, all at constant offsets from one base (lane_arrays.hpp).
+  T *__restrict nx = in.nx(), *__restrict ny = in.ny(), *__restrict nz = in.nz(), *__restrict ov = in.overlap(), *__restrict rad = in.radius();
+  T *__restrict px = in.px(), *__restrict py = in.py(), *__restrict pz = in.pz();
+  T *__restrict vx = in.vx(), *__restrict vy = in.vy(), *__restrict vz = in.vz();
+  T *__restrict wx = in.wx(), *__restrict wy = in.wy(), *__restrict wz = in.wz();
+  T *__restrict om = in.omega(), *__restrict im = in.inv_mass(), *__restrict ii = in.inv_inertia();
+  T *__restrict hx = in.hx(), *__restrict hy = in.hy(), *__restrict hz = in.hz();
+  const std::int32_t* __restrict pc = in.pair_constants();
+  T *__restrict fx = in.fx(), *__restrict fy = in.fy(), *__restrict fz = in.fz();
+  T *__restrict tix = in.tix(), *__restrict tiy = in.tiy(), *__restrict tiz = in.tiz();
+  T *__restrict tjx = in.tjx(), *__restrict tjy = in.tjy(), *__restrict tjz = in.tjz();
   // Whole vectors, as in evaluate_lanes: a block lists ~3 wall contacts, so
   // the scalar remainder loop would do nearly all the work.
   const std::int64_t whole = (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1);

@@ -133,5 +133,45 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
   for (const auto& pr : touching) EXPECT_TRUE(listed.count(pr)) << pr.first << "-" << pr.second;
 }
 
+// A block whose near entries exceed one round of the pair pass (a crowded
+// cluster: every pair overlaps), so the pass takes them in several rounds:
+// every contact is counted once, and each particle's force (at rest: the
+// normal springs only) equals the brute-force sum k_n overlap n.
+TEST(NeighborSearch, PairForcesOfACrowdedBlockMatchBruteForce) {
+  omp_set_num_threads(2);
+  SplitMix64 rng(7);
+  const double kn = 1.2e5;
+  auto s = make_sim<double, SpringDashpotFrictionRolling>(pair_params(kn, 0.5, 0.5, 0.1), pair_params(kn, 0.5, 0.5, 0.1),
+                                                         {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  s.settings.gravity_m_s2 = {0, 0, 0};
+  for (int k = 0; k < 160; ++k) {
+    Vec3<double> x;
+    do x = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+    while (norm2(x) > 1);
+    s.add_sphere(0.7e-3 * x, {0, 0, 0}, {0, 0, 0}, rng.uniform(0.75e-3, 1.0e-3), kDensity, 0);
+  }
+  s.prepare();
+  const auto& near = s.near_list();
+  ASSERT_GT(near.upper_offset[kPairBlock] - near.upper_offset[0], 2 * kLaneChunk) << "the first block must need several rounds";
+  const auto& p = s.particles;
+  EXPECT_EQ(static_cast<std::int64_t>(brute_force_pairs(s, 0.0).size()), s.pair_contacts);
+  double worst = 0, largest = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3<double> f{0, 0, 0};
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      if (j == i) continue;
+      const Vec3<double> d = p.position[i] - p.position[j];
+      const double dist = std::sqrt(norm2(d)), overlap = p.radius[i] + p.radius[j] - dist;
+      if (overlap > 0) f += (kn * overlap / dist) * d;
+    }
+    worst = std::max(worst, std::sqrt(norm2(p.force[i] - f)));
+    largest = std::max(largest, std::sqrt(norm2(f)));
+    EXPECT_LT(std::sqrt(norm2(p.torque[i])), 1e-12 * std::sqrt(norm2(f)) * p.radius[i]) << "at rest: no tangential or rolling torque";
+  }
+  std::printf("%lld contacts, largest force %.4g N, largest difference from brute force %.3g N\n",
+              static_cast<long long>(s.pair_contacts), largest, worst);
+  EXPECT_LT(worst, 1e-9 * largest);
+}
+
 }  // namespace
 }  // namespace mixstress::testing

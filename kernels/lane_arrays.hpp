@@ -1,0 +1,37 @@
+#pragma once
+// Flat per-contact arrays ("lanes") at a compile-time stride from one base:
+// lane k of real field F is real[F * Stride + k]. A loop over the lanes then
+// addresses every field from one register with constant offsets (as
+// separate pointers, the 28 fields of the pair lanes were spilled and
+// reloaded at nearly every store of the lane copy: the pair pass got 13 %
+// faster without them, docs/performance.md). Used by the pair lanes
+// (contact_lanes.hpp) and the wall lanes (wall_lanes.hpp).
+#include <cstdint>
+#include <vector>
+
+#include "vec3.hpp"
+
+namespace mixstress {
+
+template <class T, std::int64_t Stride>
+struct LaneArrays {
+  static constexpr std::int64_t stride = Stride;
+  T* __restrict real;
+  std::int32_t* __restrict index;
+
+  template <int F>
+  MIXSTRESS_INLINE T* field() const { return real + F * Stride; }
+  template <int F>
+  MIXSTRESS_INLINE std::int32_t* int_field() const { return index + F * Stride; }
+};
+
+// Storage for one thread's lanes (fixed size, allocated once). Reals start
+// at 1 so that lanes never listed, which the law evaluates to fill whole
+// vectors, hold finite data.
+template <class T, std::int64_t Stride, int RealFields, int IntFields>
+struct LaneArraysStorage {
+  std::vector<T> real = std::vector<T>(std::size_t(RealFields) * Stride, T(1));
+  std::vector<std::int32_t> index = std::vector<std::int32_t>(std::size_t(IntFields) * Stride, 0);
+};
+
+}  // namespace mixstress
