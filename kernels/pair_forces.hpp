@@ -114,7 +114,9 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
       // a copy from a scratch array cost two memcpy calls per block).
       Vec3<T>* __restrict acc_f = p.force + first;
       Vec3<T>* __restrict acc_t = p.torque + first;
-      for (std::int64_t q = 0; q < last - first; ++q) acc_f[q] = acc_t[q] = Vec3<T>{0, 0, 0};
+      // (Two fills: a chained assignment reloads each element it stored.)
+      std::fill(acc_f, acc_f + (last - first), Vec3<T>{0, 0, 0});
+      std::fill(acc_t, acc_t + (last - first), Vec3<T>{0, 0, 0});
       // The block's near entries in rounds of at most kLaneChunk (one round
       // unless a block has an extreme number of near pairs).
       for (std::int32_t q_first = near_offset[first]; q_first < near_offset[last]; q_first += kLaneChunk) {
