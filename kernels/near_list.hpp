@@ -18,7 +18,10 @@
 // the pair pass writes each contact's share at `share[q]`. The history and
 // touching flags are copied into near order at each build (put_back copies
 // them out), so the pair pass reads its entries in order.
+#include <omp.h>
+
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "neighbor_list.hpp"
@@ -69,12 +72,24 @@ struct NearList {
     const std::int32_t* __restrict own = nl.owner.data();
     const std::int32_t* __restrict par = nl.upper.data();
     std::uint8_t* __restrict kp = keep.data();
-    // Which entries are near: a flat loop, vectorised with gathers.
-#pragma omp parallel for simd schedule(static) if (n >= kParallelMinParticles)
-    for (std::int64_t e = 0; e < m; ++e) {
-      const std::int32_t i = own[e], j = par[e];
-      const T reach = r[i] + r[j] + shell;
-      kp[e] = norm2(x[i] - x[j]) < reach * reach;
+    // Which entries are near: a flat loop per thread, vectorised with
+    // gathers (`omp parallel for simd` left it scalar).
+#pragma omp parallel if (n >= kParallelMinParticles)
+    {
+      const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
+      const std::int64_t e_first = m * t / team, e_last = m * (t + 1) / team;
+      // Private copies: the shared ones are reloaded after every store.
+      const Vec3<T>* __restrict xp = x;
+      const T* __restrict rp = r;
+      const std::int32_t *__restrict ow = own, *__restrict pa = par;
+      std::uint8_t* __restrict out = kp;
+      const T sh = shell;
+#pragma GCC ivdep
+      for (std::int64_t e = e_first; e < e_last; ++e) {
+        const std::int32_t i = ow[e], j = pa[e];
+        const T reach = rp[i] + rp[j] + sh;
+        out[e] = norm2(xp[i] - xp[j]) < reach * reach;
+      }
     }
     std::uint8_t* __restrict touching = buffers.touching.data();
     for (std::int64_t e = 0; e < m; ++e)
@@ -114,8 +129,12 @@ struct NearList {
     share.resize(size_near + 1);
     const std::int32_t* __restrict lower_slot = nl.lower_slot.data();
     for (std::int64_t q = 0; q < size_near; ++q) share[q] = slot[lower_slot[entry[q]]];
-    buffers.force_j.assign(size_near, Vec3<T>{0, 0, 0});
-    buffers.torque_j.assign(size_near, Vec3<T>{0, 0, 0});
+    // resize + memset: assign() reallocates to the exact size whenever the
+    // list has grown (fresh pages, faulted in), and filled at 7 GB/s.
+    buffers.force_j.resize(size_near);
+    buffers.torque_j.resize(size_near);
+    std::memset(buffers.force_j.data(), 0, sizeof(Vec3<T>) * std::size_t(size_near));
+    std::memset(buffers.torque_j.data(), 0, sizeof(Vec3<T>) * std::size_t(size_near));
     buffers.near_tangential.resize(size_near);
     buffers.near_touching.resize(size_near);
     for (std::int64_t q = 0; q < size_near; ++q) {
