@@ -28,8 +28,6 @@ endif()
 # FMA. Neither changes results between thread counts: the same code runs
 # whatever the team size.
 target_compile_options(mixstress_kernels INTERFACE -fno-math-errno -fno-trapping-math -ffp-contract=fast)
-if(FALSE)
-endif()
 
 add_subdirectory(host)
 add_subdirectory(render)
