@@ -15,7 +15,6 @@ namespace mixstress {
 
 template <class T, std::int64_t Stride>
 struct LaneArrays {
-  static constexpr std::int64_t stride = Stride;
   T* __restrict real;
   std::int32_t* __restrict index;
 
