@@ -201,7 +201,7 @@ class Simulation {
     DriftStatus ds;
     {
       ScopedTimer t(timers, Kernel::kick_drift);
-      ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_, kick_ranges_);
+      ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_, kick_split_);
       if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
     // No particle has moved more than near_travel_m_ since the near list was
@@ -477,7 +477,7 @@ class Simulation {
     }
     finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
                                wall_block_loads_, load, finish_split_);
-    finish_split_.realised(kick_ranges_);
+    finish_split_.realised(kick_split_.begin);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
   }
@@ -585,7 +585,7 @@ class Simulation {
   std::vector<WallLoad<T>> wall_block_loads_;
   std::vector<double> pair_cost_, finish_cost_;  // per block, estimated cycles
   BlockSplit pair_split_, finish_split_;
-  std::vector<std::int64_t> kick_ranges_;  // blocks of each thread in the last finish pass (kick + drift follows them)
+  BlockSplit kick_split_;  // from the blocks of each thread in the last finish pass (kick + drift starts from them)
 };
 
 }  // namespace mixstress

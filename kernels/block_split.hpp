@@ -16,8 +16,9 @@
 // downwards, and each goes on into the other's range until it meets a
 // block already claimed. Each block is claimed once (an atomic exchange per
 // block: scheduling, not force accumulation), the ranges stay contiguous,
-// and `realised` gives them to the next pass (the kick + drift), so each
-// thread finds its particles in its own cache.
+// and `realised` gives them to the next pass (the kick + drift, which
+// starts from them with a seam of its own), so each thread finds its
+// particles in its own cache.
 #include <atomic>
 #include <cstdint>
 #include <memory>

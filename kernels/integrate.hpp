@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "block_split.hpp"
 #include "parallel.hpp"
 #include "particle_store.hpp"
 #include "simd.hpp"
@@ -177,37 +178,35 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<doub
 #pragma GCC diagnostic pop
 #endif
 
-// `block_begin`: the threads' ranges in blocks of kPairBlock particles
-// (team + 1 boundaries: those the force pass before ran, so each thread
-// finds its particles in its own cache), or empty for an even split.
+// `split`: the threads' ranges in blocks of kPairBlock particles (those the
+// force pass before ran, so each thread finds its particles in its own
+// cache; an even split if they are not for today's blocks and team), with
+// the seam between paired threads moving to where they meet
+// (BlockSplit::run: the two vCPUs' speeds differ from moment to moment, and
+// the force pass's ranges are balanced for its work, not for this pass's
+// uniform one). Results do not depend on the split: per-particle updates,
+// an integer sum and maxima.
 template <class T>
 DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
-                       const std::vector<Vec3<T>>& position_at_build, T skin,
-                       const std::vector<std::int64_t>& block_begin = {}) {
+                       const std::vector<Vec3<T>>& position_at_build, T skin, BlockSplit& split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);
   const Vec3<T>* x_build = position_at_build.data();
-  // Thread ranges in whole groups of 8 particles (a block is 8 groups), so
-  // that only the last group of all is partial, whatever the thread count.
+  // Blocks are whole groups of 8 particles, so that only the last group of
+  // all is partial, whatever the thread count.
   static_assert(kPairBlock % 8 == 0);
-  const std::int64_t groups = (n + 7) / 8;
+  const std::int64_t blocks = pair_block_count(n);
   std::int64_t outside = 0;
   double moved2 = 0, speed2 = 0;
+  split.start(blocks);
 #pragma omp parallel if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
   {
-    const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    // Only ranges that cover exactly today's blocks (particles may have been
-    // added since the pass that gave them).
-    const bool given = static_cast<std::int64_t>(block_begin.size()) == team + 1 && block_begin.front() == 0 &&
-                       block_begin.back() == pair_block_count(n);
-    const std::int64_t first = std::min(n, given ? kPairBlock * block_begin[t] : 8 * (groups * t / team));
-    const std::int64_t last = std::min(n, given ? kPairBlock * block_begin[t + 1] : 8 * (groups * (t + 1) / team));
-    if (first < last) {
-      const DriftSums s = kick_drift_range(p, x_build, first, last, dt, gravity, lo, hi);
+    split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
+      const DriftSums s = kick_drift_range(p, x_build, b * kPairBlock, std::min(n, (b + 1) * kPairBlock), dt, gravity, lo, hi);
       outside += s.outside;
       moved2 = std::max(moved2, s.moved2);
       speed2 = std::max(speed2, s.speed2);
-    }
+    });
   }
   DriftStatus status;
   status.rebuild = moved2 > double(T(0.25) * skin * skin);

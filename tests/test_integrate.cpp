@@ -77,10 +77,13 @@ TEST(KickDrift, ThreadRangesNeverLeaveParticlesOut) {
   const ParticleStore<double> start = random_store(n, 3u);
   const std::vector<Vec3<double>> x_build = start.position;
   ParticleStore<double> plain = start;
-  kick_drift(plain, 1e-5, g, lo, hi, x_build, 1e-3);
+  BlockSplit even;
+  kick_drift(plain, 1e-5, g, lo, hi, x_build, 1e-3, even);
   for (const std::vector<std::int64_t>& ranges : {std::vector<std::int64_t>{0, 1}, std::vector<std::int64_t>{0, 4}}) {
     ParticleStore<double> ranged = start;
-    kick_drift(ranged, 1e-5, g, lo, hi, x_build, 1e-3, ranges);
+    BlockSplit split;
+    split.begin = ranges;
+    kick_drift(ranged, 1e-5, g, lo, hi, x_build, 1e-3, split);
     EXPECT_TRUE(same_bits(ranged.position, plain.position)) << ranges.back() << " blocks";
     EXPECT_TRUE(same_bits(ranged.velocity, plain.velocity)) << ranges.back() << " blocks";
   }
