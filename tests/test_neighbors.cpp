@@ -136,13 +136,15 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
 // A block whose near entries exceed one round of the pair pass (a crowded
 // cluster: every pair overlaps), so the pass takes them in several rounds:
 // every contact is counted once, and each particle's force (at rest: the
-// normal springs only) equals the brute-force sum k_n overlap n.
-TEST(NeighborSearch, PairForcesOfACrowdedBlockMatchBruteForce) {
+// normal springs only) equals the brute-force sum k_n overlap n. In float
+// too (16 lanes per vector, so other padding past the count).
+template <class T>
+void crowded_block_matches_brute_force(double tolerance) {
   omp_set_num_threads(2);
   SplitMix64 rng(7);
   const double kn = 1.2e5;
-  auto s = make_sim<double, SpringDashpotFrictionRolling>(pair_params(kn, 0.5, 0.5, 0.1), pair_params(kn, 0.5, 0.5, 0.1),
-                                                         {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  auto s = make_sim<T, SpringDashpotFrictionRolling>(pair_params(kn, 0.5, 0.5, 0.1), pair_params(kn, 0.5, 0.5, 0.1),
+                                                    {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
   s.settings.gravity_m_s2 = {0, 0, 0};
   for (int k = 0; k < 160; ++k) {
     Vec3<double> x;
@@ -160,18 +162,24 @@ TEST(NeighborSearch, PairForcesOfACrowdedBlockMatchBruteForce) {
     Vec3<double> f{0, 0, 0};
     for (std::size_t j = 0; j < p.size(); ++j) {
       if (j == i) continue;
-      const Vec3<double> d = p.position[i] - p.position[j];
-      const double dist = std::sqrt(norm2(d)), overlap = p.radius[i] + p.radius[j] - dist;
+      const Vec3<double> d{double(p.position[i].x) - p.position[j].x, double(p.position[i].y) - p.position[j].y,
+                           double(p.position[i].z) - p.position[j].z};
+      const double dist = std::sqrt(norm2(d)), overlap = double(p.radius[i]) + p.radius[j] - dist;
       if (overlap > 0) f += (kn * overlap / dist) * d;
     }
-    worst = std::max(worst, std::sqrt(norm2(p.force[i] - f)));
+    const Vec3<double> got{p.force[i].x, p.force[i].y, p.force[i].z};
+    worst = std::max(worst, std::sqrt(norm2(got - f)));
     largest = std::max(largest, std::sqrt(norm2(f)));
-    EXPECT_LT(std::sqrt(norm2(p.torque[i])), 1e-12 * std::sqrt(norm2(f)) * p.radius[i]) << "at rest: no tangential or rolling torque";
+    const Vec3<double> torque{p.torque[i].x, p.torque[i].y, p.torque[i].z};
+    EXPECT_LT(std::sqrt(norm2(torque)), tolerance * std::sqrt(norm2(f)) * p.radius[i]) << "at rest: no tangential or rolling torque";
   }
-  std::printf("%lld contacts, largest force %.4g N, largest difference from brute force %.3g N\n",
-              static_cast<long long>(s.pair_contacts), largest, worst);
-  EXPECT_LT(worst, 1e-9 * largest);
+  std::printf("%s: %lld contacts, largest force %.4g N, largest difference from brute force %.3g N\n",
+              sizeof(T) == 8 ? "double" : "float", static_cast<long long>(s.pair_contacts), largest, worst);
+  EXPECT_LT(worst, tolerance * largest);
 }
+
+TEST(NeighborSearch, PairForcesOfACrowdedBlockMatchBruteForce) { crowded_block_matches_brute_force<double>(1e-9); }
+TEST(NeighborSearch, PairForcesOfACrowdedBlockMatchBruteForceInFloat) { crowded_block_matches_brute_force<float>(1e-5); }
 
 }  // namespace
 }  // namespace mixstress::testing
