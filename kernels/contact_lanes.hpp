@@ -87,39 +87,28 @@ struct LaneStorage : LaneArraysStorage<T, kLaneStride, 28, 4> {
 // into the same kind of lanes.
 template <class Model, class T>
 void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
-  // Local pointers, all at constant offsets from one base (see ContactLanes).
-  T *__restrict dx = in.dx(), *__restrict dy = in.dy(), *__restrict dz = in.dz();
-  T *__restrict r_i = in.r_i(), *__restrict r_j = in.r_j(), *__restrict ims = in.inv_mass_sum(), *__restrict iis = in.inv_inertia_sum();
-  T *__restrict vx = in.vx(), *__restrict vy = in.vy(), *__restrict vz = in.vz();
-  T *__restrict wix = in.wix(), *__restrict wiy = in.wiy(), *__restrict wiz = in.wiz();
-  T *__restrict wjx = in.wjx(), *__restrict wjy = in.wjy(), *__restrict wjz = in.wjz();
-  T *__restrict hx = in.hx(), *__restrict hy = in.hy(), *__restrict hz = in.hz();
-  const std::int32_t* __restrict pc = in.pair_constants();
-  T *__restrict fx = in.fx(), *__restrict fy = in.fy(), *__restrict fz = in.fz();
-  T *__restrict tix = in.tix(), *__restrict tiy = in.tiy(), *__restrict tiz = in.tiz();
-  T *__restrict tjx = in.tjx(), *__restrict tjy = in.tjy(), *__restrict tjz = in.tjz();
+  // A local copy: the compiler must see that no store in the loop can
+  // change its pointers (every field is then one register plus an offset).
+  const ContactLanes<T> l = in;
   // `omp simd` would privatise the model's structs into per-lane arrays and
   // give up; ivdep lets the vectoriser see through them. Whole vectors only:
   // the lanes past `count` hold stale finite data, so no scalar remainder
   // loop (which took 38 % of this loop's time at ~60 contacts per block).
-  // (The mask tells the vectoriser the trip count is a whole number of vectors.)
-  const std::int64_t whole = (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1);
+  const std::int64_t whole = whole_vectors<T>(count);
 #pragma GCC ivdep
   for (std::int64_t k = 0; k < whole; ++k) {
-    const ContactGeometry<T> g = sphere_sphere_geometry(Vec3<T>{dx[k], dy[k], dz[k]}, r_i[k], r_j[k]);
-    const Vec3<T> wi{wix[k], wiy[k], wiz[k]}, wj{wjx[k], wjy[k], wjz[k]};
+    const T r_i = l.r_i()[k], r_j = l.r_j()[k];
+    const ContactGeometry<T> g = sphere_sphere_geometry(Vec3<T>{l.dx()[k], l.dy()[k], l.dz()[k]}, r_i, r_j);
+    const Vec3<T> wi{l.wix()[k], l.wiy()[k], l.wiz()[k]}, wj{l.wjx()[k], l.wjy()[k], l.wjz()[k]};
     ContactKinematics<T> kin;
-    kin.v_rel = Vec3<T>{vx[k], vy[k], vz[k]} + cross(wi, g.branch_i) - cross(wj, g.branch_j);
+    kin.v_rel = Vec3<T>{l.vx()[k], l.vy()[k], l.vz()[k]} + cross(wi, g.branch_i) - cross(wj, g.branch_j);
     kin.w_rel = wi - wj;
-    kin.sqrt_m_eff = T(1) / std::sqrt(ims[k]);
-    kin.r_eff = r_i[k] * r_j[k] / (r_i[k] + r_j[k]);
-    kin.inv_inertia_sum = iis[k];
-    Vec3<T> xi{hx[k], hy[k], hz[k]};
-    const ContactResult<T> r = Model::evaluate(constants[pc[k]], g, kin, dt, xi);
-    hx[k] = xi.x; hy[k] = xi.y; hz[k] = xi.z;
-    fx[k] = r.force_i.x; fy[k] = r.force_i.y; fz[k] = r.force_i.z;
-    tix[k] = r.torque_i.x; tiy[k] = r.torque_i.y; tiz[k] = r.torque_i.z;
-    tjx[k] = r.torque_j.x; tjy[k] = r.torque_j.y; tjz[k] = r.torque_j.z;
+    kin.sqrt_m_eff = T(1) / std::sqrt(l.inv_mass_sum()[k]);
+    kin.r_eff = r_i * r_j / (r_i + r_j);
+    kin.inv_inertia_sum = l.inv_inertia_sum()[k];
+    Vec3<T> xi = lane_spring(l, k);
+    const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, dt, xi);
+    store_lane_result(l, k, xi, r);
   }
 }
 

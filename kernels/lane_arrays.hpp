@@ -7,8 +7,11 @@
 // faster without them, docs/performance.md). Used by the pair lanes
 // (contact_lanes.hpp) and the wall lanes (wall_lanes.hpp).
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
+#include "contact_model.hpp"
 #include "vec3.hpp"
 
 namespace mixstress {
@@ -23,6 +26,21 @@ struct LaneArrays {
   template <int F>
   MIXSTRESS_INLINE std::int32_t* int_field() const { return index + F * Stride; }
 };
+
+// Every kind of lanes names the tangential spring (hx, hy, hz: in, last
+// step's; out, the new one) and the law's results (fx.. on i, tix.. on i,
+// tjx.. on j) the same way; these read and write them for lane k.
+template <class Lanes, class T = std::remove_pointer_t<decltype(std::declval<Lanes>().hx())>>
+MIXSTRESS_INLINE Vec3<T> lane_spring(const Lanes& l, std::int64_t k) {
+  return {l.hx()[k], l.hy()[k], l.hz()[k]};
+}
+template <class Lanes, class T>
+MIXSTRESS_INLINE void store_lane_result(const Lanes& l, std::int64_t k, Vec3<T> spring, const ContactResult<T>& r) {
+  l.hx()[k] = spring.x; l.hy()[k] = spring.y; l.hz()[k] = spring.z;
+  l.fx()[k] = r.force_i.x; l.fy()[k] = r.force_i.y; l.fz()[k] = r.force_i.z;
+  l.tix()[k] = r.torque_i.x; l.tiy()[k] = r.torque_i.y; l.tiz()[k] = r.torque_i.z;
+  l.tjx()[k] = r.torque_j.x; l.tjy()[k] = r.torque_j.y; l.tjz()[k] = r.torque_j.z;
+}
 
 // Storage for one thread's lanes (fixed size, allocated once). Reals start
 // at 1 so that lanes never listed, which the law evaluates to fill whole

@@ -16,4 +16,9 @@ namespace mixstress {
 // the contacts listed; the compiler then needs no scalar remainder loop.
 template <class T>
 inline constexpr std::int64_t kLaneWidth = 64 / sizeof(T);
+// `count` rounded up to whole vectors; the mask (not a division) tells the
+// vectoriser the trip count is a multiple of the width, so it emits no
+// remainder loop.
+template <class T>
+inline std::int64_t whole_vectors(std::int64_t count) { return (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1); }
 }  // namespace mixstress

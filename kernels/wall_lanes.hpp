@@ -84,42 +84,30 @@ MIXSTRESS_INLINE Vec3<T> wall_branch(Vec3<T> normal, T overlap, T radius) {
 // about the origin (branch_j = the contact point).
 template <class Model, class T>
 void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
-  // Local pointers, all at constant offsets from one base (lane_arrays.hpp).
-  T *__restrict nx = in.nx(), *__restrict ny = in.ny(), *__restrict nz = in.nz(), *__restrict ov = in.overlap(), *__restrict rad = in.radius();
-  T *__restrict px = in.px(), *__restrict py = in.py(), *__restrict pz = in.pz();
-  T *__restrict vx = in.vx(), *__restrict vy = in.vy(), *__restrict vz = in.vz();
-  T *__restrict wx = in.wx(), *__restrict wy = in.wy(), *__restrict wz = in.wz();
-  T *__restrict om = in.omega(), *__restrict im = in.inv_mass(), *__restrict ii = in.inv_inertia();
-  T *__restrict hx = in.hx(), *__restrict hy = in.hy(), *__restrict hz = in.hz();
-  const std::int32_t* __restrict pc = in.pair_constants();
-  T *__restrict fx = in.fx(), *__restrict fy = in.fy(), *__restrict fz = in.fz();
-  T *__restrict tix = in.tix(), *__restrict tiy = in.tiy(), *__restrict tiz = in.tiz();
-  T *__restrict tjx = in.tjx(), *__restrict tjy = in.tjy(), *__restrict tjz = in.tjz();
+  const WallLanes<T> l = in;  // a local copy (see evaluate_lanes)
   // Whole vectors, as in evaluate_lanes: a block lists ~3 wall contacts, so
   // the scalar remainder loop would do nearly all the work.
-  const std::int64_t whole = (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1);
+  const std::int64_t whole = whole_vectors<T>(count);
 #pragma GCC ivdep
   for (std::int64_t k = 0; k < whole; ++k) {
+    const T om = l.omega()[k], rad = l.radius()[k];
     ContactGeometry<T> g;
-    g.normal = Vec3<T>{nx[k], ny[k], nz[k]};
-    g.overlap = ov[k];
-    g.branch_i = wall_branch(g.normal, ov[k], rad[k]);
-    const Vec3<T> contact_point = Vec3<T>{px[k], py[k], pz[k]} + g.branch_i;
+    g.normal = Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]};
+    g.overlap = l.overlap()[k];
+    g.branch_i = wall_branch(g.normal, g.overlap, rad);
+    const Vec3<T> contact_point = Vec3<T>{l.px()[k], l.py()[k], l.pz()[k]} + g.branch_i;
     g.branch_j = contact_point;
-    const Vec3<T> w{wx[k], wy[k], wz[k]};
-    const Vec3<T> v_wall{-om[k] * contact_point.y, om[k] * contact_point.x, T(0)};
+    const Vec3<T> w{l.wx()[k], l.wy()[k], l.wz()[k]};
+    const Vec3<T> v_wall{-om * contact_point.y, om * contact_point.x, T(0)};
     ContactKinematics<T> kin;
-    kin.v_rel = (Vec3<T>{vx[k], vy[k], vz[k]} + cross(w, g.branch_i)) - v_wall;
-    kin.w_rel = w - Vec3<T>{0, 0, om[k]};
-    kin.sqrt_m_eff = T(1) / std::sqrt(im[k]);
-    kin.r_eff = rad[k];
-    kin.inv_inertia_sum = ii[k];
-    Vec3<T> xi{hx[k], hy[k], hz[k]};
-    const ContactResult<T> r = Model::evaluate(constants[pc[k]], g, kin, dt, xi);
-    hx[k] = xi.x; hy[k] = xi.y; hz[k] = xi.z;
-    fx[k] = r.force_i.x; fy[k] = r.force_i.y; fz[k] = r.force_i.z;
-    tix[k] = r.torque_i.x; tiy[k] = r.torque_i.y; tiz[k] = r.torque_i.z;
-    tjx[k] = r.torque_j.x; tjy[k] = r.torque_j.y; tjz[k] = r.torque_j.z;
+    kin.v_rel = (Vec3<T>{l.vx()[k], l.vy()[k], l.vz()[k]} + cross(w, g.branch_i)) - v_wall;
+    kin.w_rel = w - Vec3<T>{0, 0, om};
+    kin.sqrt_m_eff = T(1) / std::sqrt(l.inv_mass()[k]);
+    kin.r_eff = rad;
+    kin.inv_inertia_sum = l.inv_inertia()[k];
+    Vec3<T> xi = lane_spring(l, k);
+    const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, dt, xi);
+    store_lane_result(l, k, xi, r);
   }
 }
 
