@@ -47,99 +47,96 @@ struct NearList {
   // Per near entry: its partner slot (the index of its share).
   std::vector<std::int32_t> share;
   std::vector<std::uint8_t> keep;   // per neighbour-list entry, scratch
-  std::vector<std::int32_t> slot;   // per neighbour-list entry or lower slot: its place in the near list, scratch
+  std::vector<std::int32_t> slot;   // per neighbour-list entry: its place in the owner rows, scratch
   std::int64_t builds = 0;
   bool current = false;  // built from the neighbour list as it is now
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
-  // Pairs with centre distance < r_i + r_j + shell. The shares are sized for
-  // the new list and zeroed: every touching entry is near (it overlaps) and
-  // gets its share from the next pair pass. A touching entry left out (which
-  // cannot happen) would lose its history. The per-entry buffers are sized
-  // for `nl` (PairBuffers::fit after its build) and hold the history
-  // (put_back before a rebuild).
+  // Pairs with centre distance < r_i + r_j + shell. The shares are zeroed:
+  // every touching entry is near (it overlaps) and gets its share from the
+  // next pair pass. A touching entry left out (which cannot happen) would
+  // lose its history. The per-entry buffers are sized for `nl`
+  // (PairBuffers::fit after its build) and hold the history (put_back
+  // before a rebuild).
+  //
+  // In parallel, each thread builds the rows of a contiguous range of
+  // particles: (a) which of its entries are near, (b) how many of its owner
+  // and partner slots are kept, then from the counts of the threads before
+  // it (c) its places in the compacted rows, (d) the share index, history
+  // and zeroed shares of its entries. The lists are the same for any thread
+  // count (a kept entry's place is the count of kept ones before it), and
+  // each thread writes the rows its own pair pass reads next.
   void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
     const std::int64_t n = static_cast<std::int64_t>(store.size());
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
+    const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
     ++builds;
-    keep.resize(m);
-    slot.resize(std::max(m, std::int64_t(nl.lower.size())) + 1);
+    keep.resize(m + 1);
+    slot.resize(m + 1);
+    lower_slot_place.resize(ml + 1);
     upper_offset.resize(n + 1);
     lower_offset.resize(n + 1);
-    const Vec3<T>* __restrict x = store.position.data();
-    const T* __restrict r = store.radius.data();
-    const std::int32_t* __restrict own = nl.owner.data();
-    const std::int32_t* __restrict par = nl.upper.data();
-    std::uint8_t* __restrict kp = keep.data();
-    // Which entries are near: a flat loop per thread, vectorised with
-    // gathers (`omp parallel for simd` left it scalar).
-#pragma omp parallel if (n >= kParallelMinParticles)
+    const bool parallel = n >= kParallelMinParticles;
+    kept_upper.assign(std::size_t(parallel ? omp_get_max_threads() : 1) + 1, 0);
+    kept_lower.assign(kept_upper.size(), 0);
+#pragma omp parallel if (parallel)
     {
       const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-      const std::int64_t e_first = m * t / team, e_last = m * (t + 1) / team;
-      // Private copies: the shared ones are reloaded after every store.
-      const Vec3<T>* __restrict xp = x;
-      const T* __restrict rp = r;
-      const std::int32_t *__restrict ow = own, *__restrict pa = par;
-      std::uint8_t* __restrict out = kp;
-      const T sh = shell;
-#pragma GCC ivdep
-      for (std::int64_t e = e_first; e < e_last; ++e) {
-        const std::int32_t i = ow[e], j = pa[e];
-        const T reach = rp[i] + rp[j] + sh;
-        out[e] = norm2(xp[i] - xp[j]) < reach * reach;
+      const std::int64_t i0 = n * t / team, i1 = n * (t + 1) / team;
+      const std::int64_t e0 = nl.upper_offset[i0], e1 = nl.upper_offset[i1];
+      const std::int64_t s0 = nl.lower_offset[i0], s1 = nl.lower_offset[i1];
+      kept_upper[t + 1] = mark_near(nl, store, shell, buffers, e0, e1);
+#pragma omp barrier
+      std::int64_t kl = 0;
+      {
+        const std::int32_t* __restrict low = nl.lower.data();
+        const std::uint8_t* __restrict kp = keep.data();
+        for (std::int64_t s = s0; s < s1; ++s) kl += kp[low[s]];
       }
-    }
-    std::uint8_t* __restrict touching = buffers.touching.data();
-    for (std::int64_t e = 0; e < m; ++e)
-      if (touching[e] > kp[e]) {  // never taken in practice: a touching pair is near
-        touching[e] = 0;
-        buffers.tangential[e] = {0, 0, 0};
+      kept_lower[t + 1] = kl;
+#pragma omp single
+      {
+        // Sized exactly, as the lists of the serial build were: an upper
+        // bound (the neighbour list's sizes) made the pair pass 2-3 % slower
+        // on one thread (a different layout of its streams in memory).
+        std::int64_t size_near = 0;
+        for (std::size_t u = 1; u < kept_upper.size(); ++u) size_near += kept_upper[u];
+        const std::size_t sz = std::size_t(size_near);
+        for (auto* v : {&entry, &owner, &partner, &share, &lower, &lower_owner}) v->resize(sz + 1);
+        touch_reach2.resize(sz + 1);
+        buffers.force_j.resize(sz);
+        buffers.torque_j.resize(sz);
+        buffers.near_tangential.resize(sz);
+        buffers.near_touching.resize(sz);
       }
-    // Compaction, serial and branch-free (keep is close to a coin toss): the
-    // place of each entry is the count of kept ones before it; a row starts
-    // at the place of its first entry.
-    compact(m, [&](std::int64_t e) { return kp[e]; }, nl.upper_offset, n, upper_offset);
-    entry.resize(upper_offset[n] + 1);
-    owner.resize(upper_offset[n] + 1);
-    partner.resize(upper_offset[n] + 1);
-    touch_reach2.resize(upper_offset[n] + 1);
-    for (std::int64_t e = 0; e < m; ++e) {  // a dropped entry is overwritten by the next kept one
-      const std::int32_t q = slot[e];
-      entry[q] = static_cast<std::int32_t>(e);
-      owner[q] = own[e];
-      partner[q] = par[e];
-      const T rsum = r[own[e]] + r[par[e]];
-      touch_reach2[q] = rsum * rsum;
-    }
-    const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
-    const std::int32_t* __restrict low = nl.lower.data();
-    const std::int32_t* __restrict low_owner = nl.lower_owner.data();
-    compact(ml, [&](std::int64_t s) { return kp[low[s]]; }, nl.lower_offset, n, lower_offset);
-    lower.resize(lower_offset[n] + 1);
-    lower_owner.resize(lower_offset[n] + 1);
-    for (std::int64_t s = 0; s < ml; ++s) {
-      const std::int32_t q = slot[s];
-      lower[q] = static_cast<std::int32_t>(s);
-      lower_owner[q] = low_owner[s];
-    }
-    // slot[] now holds the partner slots of the kept lower slots.
-    const std::int64_t size_near = upper_offset[n];
-    share.resize(size_near + 1);
-    const std::int32_t* __restrict lower_slot = nl.lower_slot.data();
-    for (std::int64_t q = 0; q < size_near; ++q) share[q] = slot[lower_slot[entry[q]]];
-    // resize + memset: assign() reallocates to the exact size whenever the
-    // list has grown (fresh pages, faulted in), and filled at 7 GB/s.
-    buffers.force_j.resize(size_near);
-    buffers.torque_j.resize(size_near);
-    std::memset(buffers.force_j.data(), 0, sizeof(Vec3<T>) * std::size_t(size_near));
-    std::memset(buffers.torque_j.data(), 0, sizeof(Vec3<T>) * std::size_t(size_near));
-    buffers.near_tangential.resize(size_near);
-    buffers.near_touching.resize(size_near);
-    for (std::int64_t q = 0; q < size_near; ++q) {
-      buffers.near_tangential[q] = buffers.tangential[entry[q]];
-      buffers.near_touching[q] = buffers.touching[entry[q]];
+      std::int64_t qu = 0, ql = 0;  // this thread's first places
+      for (std::int64_t u = 0; u <= t; ++u) { qu += kept_upper[u]; ql += kept_lower[u]; }
+      place_upper(nl, store, i0, i1, qu);
+      place_lower(nl, i0, i1, ql);
+      if (t == team - 1) {
+        upper_offset[n] = static_cast<std::int32_t>(qu + kept_upper[t + 1]);
+        lower_offset[n] = static_cast<std::int32_t>(ql + kept_lower[t + 1]);
+      }
+#pragma omp barrier
+      {
+        const std::int32_t* __restrict ent = entry.data();
+        const std::int32_t* __restrict lslot = nl.lower_slot.data();
+        const std::int32_t* __restrict place = lower_slot_place.data();
+        std::int32_t* __restrict sh = share.data();
+        Vec3<T>* __restrict near_h = buffers.near_tangential.data();
+        std::uint8_t* __restrict near_t = buffers.near_touching.data();
+        const Vec3<T>* __restrict h = buffers.tangential.data();
+        const std::uint8_t* __restrict touching = buffers.touching.data();
+        for (std::int64_t q = qu; q < qu + kept_upper[t + 1]; ++q) {
+          const std::int32_t e = ent[q];
+          sh[q] = place[lslot[e]];
+          near_h[q] = h[e];
+          near_t[q] = touching[e];
+        }
+      }
+      std::memset(static_cast<void*>(buffers.force_j.data() + ql), 0, sizeof(Vec3<T>) * std::size_t(kept_lower[t + 1]));
+      std::memset(static_cast<void*>(buffers.torque_j.data() + ql), 0, sizeof(Vec3<T>) * std::size_t(kept_lower[t + 1]));
     }
     current = true;
   }
@@ -160,18 +157,91 @@ struct NearList {
   void invalidate() { current = false; }
 
  private:
-  // slot[k] = number of kept items before k; out_offset[i] = slot of the
-  // first item of row i (rows given by in_offset).
-  template <class Kept>
-  void compact(std::int64_t items, Kept kept, const std::vector<std::int32_t>& in_offset, std::int64_t rows,
-               std::vector<std::int32_t>& out_offset) {
-    std::int32_t q = 0;
-    for (std::int64_t k = 0; k < items; ++k) {
-      slot[k] = q;
-      q += kept(k);
+  std::vector<std::int32_t> lower_slot_place;          // per neighbour-list lower slot: its place in the partner rows, scratch
+  std::vector<std::int64_t> kept_upper, kept_lower;   // per thread (from 1): kept owner and partner slots
+
+  // keep[e] for the entries [e0, e1): near or not (a flat loop, vectorised
+  // with gathers). Returns how many are kept.
+  std::int64_t mark_near(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
+                         std::int64_t e0, std::int64_t e1) {
+    const Vec3<T>* __restrict x = store.position.data();
+    const T* __restrict r = store.radius.data();
+    const std::int32_t *__restrict ow = nl.owner.data(), *__restrict pa = nl.upper.data();
+    std::uint8_t* __restrict out = keep.data();
+#pragma GCC ivdep
+    for (std::int64_t e = e0; e < e1; ++e) {
+      const std::int32_t i = ow[e], j = pa[e];
+      const T reach = r[i] + r[j] + shell;
+      out[e] = norm2(x[i] - x[j]) < reach * reach;
     }
-    slot[items] = q;
-    for (std::int64_t i = 0; i <= rows; ++i) out_offset[i] = slot[in_offset[i]];
+    std::int64_t kept = 0;
+    std::uint8_t* __restrict touching = buffers.touching.data();
+    for (std::int64_t e = e0; e < e1; ++e) {
+      kept += out[e];
+      if (touching[e] > out[e]) {  // never taken in practice: a touching pair is near
+        touching[e] = 0;
+        buffers.tangential[e] = {0, 0, 0};
+      }
+    }
+    return kept;
+  }
+
+  // The owner rows of particles [i0, i1) compacted from place q on,
+  // branch-free (keep is close to a coin toss): every entry is written to
+  // the next place and only a kept one advances it. The range's trailing
+  // dropped entries are not written (that place is the next thread's).
+  void place_upper(const NeighborList& nl, const ParticleStore<T>& store, std::int64_t i0, std::int64_t i1, std::int64_t q) {
+    const std::int64_t e0 = nl.upper_offset[i0];
+    std::int64_t e1 = nl.upper_offset[i1];
+    const std::uint8_t* __restrict kp = keep.data();
+    std::int32_t* __restrict sl = slot.data();
+    const std::int32_t* __restrict in_offset = nl.upper_offset.data();
+    std::int32_t* __restrict out_offset = upper_offset.data();
+    std::int32_t p = static_cast<std::int32_t>(q);
+    for (std::int64_t e = e0; e < e1; ++e) {
+      sl[e] = p;
+      p += kp[e];
+    }
+    for (std::int64_t i = i0; i < i1; ++i) out_offset[i] = in_offset[i] < e1 ? sl[in_offset[i]] : p;
+    while (e1 > e0 && !kp[e1 - 1]) --e1;
+    const std::int32_t *__restrict ow = nl.owner.data(), *__restrict pa = nl.upper.data();
+    const T* __restrict r = store.radius.data();
+    std::int32_t *__restrict ent = entry.data(), *__restrict own = owner.data(), *__restrict par = partner.data();
+    T* __restrict reach2 = touch_reach2.data();
+    for (std::int64_t e = e0; e < e1; ++e) {  // a dropped entry is overwritten by the next kept one
+      const std::int32_t k = sl[e];
+      ent[k] = static_cast<std::int32_t>(e);
+      own[k] = ow[e];
+      par[k] = pa[e];
+      const T rsum = r[ow[e]] + r[pa[e]];
+      reach2[k] = rsum * rsum;
+    }
+  }
+
+  // The partner rows of particles [i0, i1) likewise, from place q on; the
+  // place of every lower slot of the range is kept for the share index.
+  void place_lower(const NeighborList& nl, std::int64_t i0, std::int64_t i1, std::int64_t q) {
+    const std::int64_t s0 = nl.lower_offset[i0];
+    std::int64_t s1 = nl.lower_offset[i1];
+    const std::uint8_t* __restrict kp = keep.data();
+    const std::int32_t* __restrict low = nl.lower.data();
+    std::int32_t* __restrict sl = lower_slot_place.data();
+    const std::int32_t* __restrict in_offset = nl.lower_offset.data();
+    std::int32_t* __restrict out_offset = lower_offset.data();
+    std::int32_t p = static_cast<std::int32_t>(q);
+    for (std::int64_t s = s0; s < s1; ++s) {
+      sl[s] = p;
+      p += kp[low[s]];
+    }
+    for (std::int64_t i = i0; i < i1; ++i) out_offset[i] = in_offset[i] < s1 ? sl[in_offset[i]] : p;
+    while (s1 > s0 && !kp[low[s1 - 1]]) --s1;
+    const std::int32_t* __restrict low_owner = nl.lower_owner.data();
+    std::int32_t *__restrict lo = lower.data(), *__restrict lo_owner = lower_owner.data();
+    for (std::int64_t s = s0; s < s1; ++s) {
+      const std::int32_t k = sl[s];
+      lo[k] = static_cast<std::int32_t>(s);
+      lo_owner[k] = low_owner[s];
+    }
   }
 };
 

@@ -43,7 +43,8 @@ std::set<Pair> brute_force_pairs(const Sim& s, double extra) {
 class NeighborSearch : public ::testing::TestWithParam<int> {};
 
 TEST_P(NeighborSearch, MatchesBruteForce) {
-  omp_set_num_threads(2);
+  // Three threads: the near list is built by thread ranges, with two seams.
+  omp_set_num_threads(3);
   const std::uint64_t seed = static_cast<std::uint64_t>(GetParam());
   SplitMix64 rng(seed);
   const double L = 0.02;
