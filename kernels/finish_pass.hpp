@@ -16,9 +16,13 @@
 #include "pair_buffers.hpp"
 #include "pair_forces.hpp"
 #include "parallel.hpp"
+#include "simd.hpp"
 #include "wall_forces.hpp"
 
 namespace mixstress {
+
+// Partner slots listed at a time by the gather (a block has ~140).
+inline constexpr std::int32_t kGatherRound = 512;
 
 // The closing half kick of the particles [first, last), whose force and
 // torque are complete.
@@ -58,18 +62,23 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
     split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
       WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
-      // The partners' shares of the block, as one flat loop over its near
-      // partner slots in order (a stream: shares are stored so; a loop per
-      // particle would mispredict its exit at nearly every particle).
-      // Non-touching slots hold exact zeros.
+      // The partners' shares of the block: its touching partner slots
+      // listed (in order, in rounds), then added as one flat loop (a loop
+      // per particle would mispredict its exit at nearly every particle).
+      // Two thirds of the near slots do not touch; their shares are not read.
       // Added in place to the block's force and torque (the pair pass's sums).
       Vec3<T>* __restrict acc_f = p.force + first;
       Vec3<T>* __restrict acc_t = p.torque + first;
       const std::int32_t k_end = lower_offset[last];
-      for (std::int32_t k = lower_offset[first]; k < k_end; ++k) {
-        const std::int64_t q = lower_owner[k] - first;
-        acc_f[q] += buf.force_j[k];
-        acc_t[q] += buf.torque_j[k];
+      for (std::int32_t k_first = lower_offset[first]; k_first < k_end; k_first += kGatherRound) {
+        std::int32_t listed[kGatherRound + 16];
+        const std::int64_t count = list_set_flags(buf.share_touching, k_first, std::min(k_end, k_first + kGatherRound), listed);
+        for (std::int64_t c = 0; c < count; ++c) {
+          const std::int32_t k = listed[c];
+          const std::int64_t q = lower_owner[k] - first;
+          acc_f[q] += buf.force_j[k];
+          acc_t[q] += buf.torque_j[k];
+        }
       }
       if (pieces > 0)
         walls_on_block<Model>(p, first, last, walls, table, dt, walls.lanes[omp_get_thread_num()].lanes(), acc_f, acc_t, bl);

@@ -9,13 +9,13 @@
 // gather reads only near entries.
 //
 // Results do not depend on the shell: a pair left out cannot touch before
-// the next build, and a near entry that does not touch contributes an exact
-// zero share (the shares are zeroed at each near build and a share whenever
-// its contact ends), which leaves every sum unchanged (sums start from +0).
+// the next build, and the gather adds only the shares of touching pairs
+// (PairBuffers::share_touching, set from the touching flags at each build
+// and updated by the pair pass when a contact begins or ends).
 //
 // The partners' shares are stored in the order of the partner rows
-// (PairBuffers::force_j[k] for partner slot k), so the gather streams them;
-// the pair pass writes each contact's share at `share[q]`. The history and
+// (PairBuffers::force_j[k] for partner slot k), so the gather reads them in
+// order; the pair pass writes each contact's share at `share[q]`. The history and
 // touching flags are copied into near order at each build (put_back copies
 // them out), so the pair pass reads its entries in order.
 #include <omp.h>
@@ -53,9 +53,9 @@ struct NearList {
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
-  // Pairs with centre distance < r_i + r_j + shell. The shares are zeroed:
-  // every touching entry is near (it overlaps) and gets its share from the
-  // next pair pass. A touching entry left out (which cannot happen) would
+  // Pairs with centre distance < r_i + r_j + shell. Every touching entry is
+  // near (it overlaps) and gets its share from the next pair pass; the
+  // shares' touching flags are those of the last evaluation. A touching entry left out (which cannot happen) would
   // lose its history. The per-entry buffers are sized for `nl`
   // (PairBuffers::fit after its build) and hold the history (put_back
   // before a rebuild).
@@ -64,7 +64,7 @@ struct NearList {
   // particles: (a) which of its entries are near, (b) how many of its owner
   // and partner slots are kept, then from the counts of the threads before
   // it (c) its places in the compacted rows, (d) the share index, history
-  // and zeroed shares of its entries. The lists are the same for any thread
+  // and touching flags of its entries. The lists are the same for any thread
   // count (a kept entry's place is the count of kept ones before it), and
   // each thread writes the rows its own pair pass reads next.
   void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
@@ -109,6 +109,7 @@ struct NearList {
         buffers.torque_j.resize(sz);
         buffers.near_tangential.resize(sz);
         buffers.near_touching.resize(sz);
+        buffers.share_touching.resize(sz);
       }
       std::int64_t qu = 0, ql = 0;  // this thread's first places
       for (std::int64_t u = 0; u <= t; ++u) { qu += kept_upper[u]; ql += kept_lower[u]; }
@@ -126,17 +127,18 @@ struct NearList {
         std::int32_t* __restrict sh = share.data();
         Vec3<T>* __restrict near_h = buffers.near_tangential.data();
         std::uint8_t* __restrict near_t = buffers.near_touching.data();
+        std::uint8_t* __restrict share_t = buffers.share_touching.data();
         const Vec3<T>* __restrict h = buffers.tangential.data();
         const std::uint8_t* __restrict touching = buffers.touching.data();
         for (std::int64_t q = qu; q < qu + kept_upper[t + 1]; ++q) {
           const std::int32_t e = ent[q];
-          sh[q] = place[lslot[e]];
+          const std::int32_t k = place[lslot[e]];
+          sh[q] = k;
           near_h[q] = h[e];
           near_t[q] = touching[e];
+          share_t[k] = touching[e];  // each slot is one entry's: written once
         }
       }
-      std::memset(static_cast<void*>(buffers.force_j.data() + ql), 0, sizeof(Vec3<T>) * std::size_t(kept_lower[t + 1]));
-      std::memset(static_cast<void*>(buffers.torque_j.data() + ql), 0, sizeof(Vec3<T>) * std::size_t(kept_lower[t + 1]));
     }
     current = true;
   }

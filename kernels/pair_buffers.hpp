@@ -4,7 +4,9 @@
 // while a near list lasts (what the pair pass reads and writes: its entries
 // in order, no gather through the neighbour list); NearList::build copies
 // them in and NearList::put_back out. The partner's share of each contact is
-// indexed by the partner slots of the near list (NearList::share).
+// indexed by the partner slots of the near list (NearList::share); a slot's
+// share is read only where share_touching is set (the gather adds the
+// touching slots only), so nothing else of it needs to be zero.
 #include <cstdint>
 #include <vector>
 
@@ -16,8 +18,9 @@ namespace mixstress {
 
 template <class T>
 struct PairBuffers {
-  std::vector<Vec3<T>> force_j;     // per near partner slot, N on the partner (0 unless touching)
+  std::vector<Vec3<T>> force_j;     // per near partner slot, N on the partner (valid where share_touching)
   std::vector<Vec3<T>> torque_j;    // per near partner slot, N m on the partner (sized by NearList::build)
+  std::vector<std::uint8_t> share_touching;  // per near partner slot: its pair touched at the last evaluation
   std::vector<Vec3<T>> tangential;  // per upper entry, m, contact history (see contact_history.hpp)
   std::vector<std::uint8_t> touching;  // per upper entry: in contact at the last evaluation
   std::vector<Vec3<T>> near_tangential;    // per near entry, the same while the near list lasts
@@ -40,10 +43,11 @@ struct PairView {
   Vec3<T>* __restrict torque_j;
   Vec3<T>* __restrict tangential;   // per near entry
   std::uint8_t* __restrict touching;  // per near entry
+  std::uint8_t* __restrict share_touching;  // per near partner slot
 };
 template <class T>
 PairView<T> view(PairBuffers<T>& b) {
-  return {b.force_j.data(), b.torque_j.data(), b.near_tangential.data(), b.near_touching.data()};
+  return {b.force_j.data(), b.torque_j.data(), b.near_tangential.data(), b.near_touching.data(), b.share_touching.data()};
 }
 
 }  // namespace mixstress

@@ -25,17 +25,18 @@
 namespace mixstress {
 
 
-// A contact that just ended (rare): its history and share cleared.
+// A contact that just ended (rare): its history cleared, its share no
+// longer gathered.
 template <bool History, class T>
 MIXSTRESS_INLINE void end_contact(const PairView<T>& buf, const std::int32_t* __restrict share, std::int32_t q) {
   if constexpr (History) buf.tangential[q] = {0, 0, 0};
-  buf.force_j[share[q]] = {0, 0, 0};
-  buf.torque_j[share[q]] = {0, 0, 0};
+  buf.share_touching[share[q]] = 0;
 }
 
 // Step (1b) of the pair pass: the touching near entries [q_first, q_last)
 // (touch[q - q_first] is 0 or 1) listed into `list`, their touching flags
-// updated, and a contact that has just ended cleared. Returns the count.
+// updated (and the partner slot's), and a contact that has just ended
+// cleared. Returns the count.
 // Portable: a branch-free serial compaction (every entry is written, only a
 // touching one advances the list; whether an entry touches is close to a
 // coin toss). AVX-512: 16 entries at a time with a compress instruction (the
@@ -52,8 +53,10 @@ std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restric
     const __m128i now = _mm_maskz_loadu_epi8(live, touch + (q - q_first));
     const __m128i before = _mm_maskz_loadu_epi8(live, buf.touching + q);
     const __mmask16 t = _mm_test_epi8_mask(now, now);
-    unsigned ended = static_cast<unsigned>(_mm_test_epi8_mask(before, before) & ~t);
+    const __mmask16 b = _mm_test_epi8_mask(before, before);
+    unsigned ended = static_cast<unsigned>(b & ~t), began = static_cast<unsigned>(t & ~b);
     for (; ended != 0; ended &= ended - 1) end_contact<History>(buf, share, q + __builtin_ctz(ended));
+    for (; began != 0; began &= began - 1) buf.share_touching[share[q + __builtin_ctz(began)]] = 1;
     _mm_mask_storeu_epi8(buf.touching + q, live, now);
     _mm512_storeu_si512(list + count, _mm512_maskz_compress_epi32(t, _mm512_add_epi32(_mm512_set1_epi32(q), iota)));
     count += __builtin_popcount(static_cast<unsigned>(t));
@@ -62,6 +65,7 @@ std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restric
   for (std::int32_t q = q_first; q < q_last; ++q) {
     const std::uint8_t t = touch[q - q_first];
     if (buf.touching[q] > t) end_contact<History>(buf, share, q);
+    if (buf.touching[q] < t) buf.share_touching[share[q]] = 1;
     buf.touching[q] = t;
     list[count] = q;
     count += t;
@@ -191,8 +195,7 @@ void add_pair_contact_stress(ParticleStore<T>& store, const NeighborList& nl, co
       add_outer(s, -buf.force_j[near.share[q]], g.branch_i);
     }
     for (std::int32_t k = near.lower_offset[i]; k < near.lower_offset[i + 1]; ++k) {
-      // Non-touching entries hold exact zero shares.
-      if (buf.force_j[k] == Vec3<T>{0, 0, 0} && buf.torque_j[k] == Vec3<T>{0, 0, 0}) continue;
+      if (!buf.share_touching[k]) continue;
       const std::int32_t o = nl.owner[nl.lower[near.lower[k]]];
       const ContactGeometry<T> g = sphere_sphere_geometry(p.position[o], p.radius[o], p.position[i], p.radius[i]);
       add_outer(s, buf.force_j[k], g.branch_j);
