@@ -450,7 +450,7 @@ class Simulation {
   }
 
   // After a neighbour build: the per-pair buffers for the new entries (history
-  // restored from the slots) and the near list (which zeroes the shares).
+  // restored from the slots) and the near list.
   void refill_pair_buffers() {
     pair_buffers_.fit(nlist_);
     if constexpr (Model::has_history)

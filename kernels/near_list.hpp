@@ -15,13 +15,12 @@
 //
 // The partners' shares are stored in the order of the partner rows
 // (PairBuffers::force_j[k] for partner slot k), so the gather reads them in
-// order; the pair pass writes each contact's share at `share[q]`. The history and
-// touching flags are copied into near order at each build (put_back copies
-// them out), so the pair pass reads its entries in order.
+// order; the pair pass writes each contact's share at `share[q]`. The
+// history and touching flags are copied into near order at each build
+// (put_back copies them out), so the pair pass reads its entries in order.
 #include <omp.h>
 
 #include <cstdint>
-#include <cstring>
 #include <vector>
 
 #include "neighbor_list.hpp"
@@ -55,10 +54,10 @@ struct NearList {
 
   // Pairs with centre distance < r_i + r_j + shell. Every touching entry is
   // near (it overlaps) and gets its share from the next pair pass; the
-  // shares' touching flags are those of the last evaluation. A touching entry left out (which cannot happen) would
-  // lose its history. The per-entry buffers are sized for `nl`
-  // (PairBuffers::fit after its build) and hold the history (put_back
-  // before a rebuild).
+  // shares' touching flags are those of the last evaluation. A touching
+  // entry left out (which cannot happen) would lose its history. The
+  // per-entry buffers are sized for `nl` (PairBuffers::fit after its build)
+  // and hold the history (put_back before a rebuild).
   //
   // In parallel, each thread builds the rows of a contiguous range of
   // particles: (a) which of its entries are near, (b) how many of its owner
