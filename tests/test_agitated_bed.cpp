@@ -11,19 +11,13 @@
 #include "host/bed_run.hpp"
 #include "host/run_file.hpp"
 #include "host/sweep.hpp"
+#include "scratch_dir.hpp"
 #include "test_support.hpp"
 
 namespace mixstress::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path scratch_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mixstress_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 // About 2,000 spheres of 4 mm in the spec's vessel, a coarse step and a short
 // run: a few thousand steps after settling.

@@ -17,9 +17,11 @@
 #include "host/hdf5_file.hpp"
 #include "render/pictures.hpp"
 #include "render/synthetic_bed.hpp"
+#include "scratch_dir.hpp"
 
 using namespace mixstress;
 using namespace mixstress::render;
+using mixstress::testing::scratch_dir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -106,9 +108,7 @@ struct RenderFile : ::testing::Test {
   fs::path dir, run;
   PictureSettings s;
   void SetUp() override {
-    dir = fs::temp_directory_path() / "mixstress_render_file";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    dir = scratch_dir("render_file");
     run = dir / "run.h5";
     write_run(run.string());
     s.width_px = 640;

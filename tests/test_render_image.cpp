@@ -14,12 +14,14 @@
 
 #include "render/mixer_view.hpp"
 #include "render/offscreen_window.hpp"
+#include "scratch_dir.hpp"
 #include "render/stress_measure.hpp"
 #include "render/synthetic_bed.hpp"
 
 using namespace mixstress;
 using namespace mixstress::render;
 namespace fs = std::filesystem;
+using mixstress::testing::scratch_dir;
 
 namespace {
 // Rendering must not need an X server.
@@ -44,12 +46,6 @@ struct Png {
   }
 };
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mixstress_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 }  // namespace
 
 TEST(RenderImage, GlFunctionsComeFromOSMesaAndNoDisplayIsNeeded) {
@@ -59,7 +55,7 @@ TEST(RenderImage, GlFunctionsComeFromOSMesaAndNoDisplayIsNeeded) {
 }
 
 TEST(RenderImage, HalfHighHalfLowFieldGivesRedAndBlueHalves) {
-  const fs::path dir = temp_dir("render_image");
+  const fs::path dir = scratch_dir("render_image");
   const MixerGeometry g = MixerGeometry::reference();
   // One layer of 1.5 mm spheres on the base: below the blade top, so the
   // blades show from above.
@@ -133,7 +129,7 @@ TEST(RenderImage, HalfHighHalfLowFieldGivesRedAndBlueHalves) {
 }
 
 TEST(RenderImage, RequestedSizeIsKept) {
-  const fs::path dir = temp_dir("render_size");
+  const fs::path dir = scratch_dir("render_size");
   MixerViewOptions o;
   o.width_px = 333;
   o.height_px = 211;
@@ -177,7 +173,7 @@ TEST(StressMeasure, UniaxialCompression) {
 }
 
 TEST(RenderImage, CullingHiddenSpheresKeepsThePicture) {
-  const fs::path dir = temp_dir("render_cull");
+  const fs::path dir = scratch_dir("render_cull");
   const MixerGeometry g = MixerGeometry::reference();
   const SyntheticBed bed = synthetic_bed(g, 30000, 0.0012);
   std::vector<double> v(bed.radius_m.size());

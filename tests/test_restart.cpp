@@ -7,13 +7,14 @@
 
 #include "host/state_file.hpp"
 #include "mixer_fixture.hpp"
+#include "scratch_dir.hpp"
 
 namespace mixstress::testing {
 namespace {
 
 TEST(Restart, ResumedRunIsBitwiseIdentical) {
   omp_set_num_threads(2);
-  const std::string path = (std::filesystem::temp_directory_path() / "mixstress_test_restart.h5").string();
+  const std::string path = (scratch_dir("restart") / "restart.h5").string();
   auto full = small_mixer(1200, 200);
   full.run(3000);
   auto first = full;  // same state at step 3000
@@ -45,7 +46,7 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
 }
 
 TEST(Restart, UncommittedFileLeavesNothingBehind) {
-  const std::string path = (std::filesystem::temp_directory_path() / "mixstress_test_partial.h5").string();
+  const std::string path = (scratch_dir("partial") / "partial.h5").string();
   std::filesystem::remove(path);
   {
     h5::File f = h5::File::create(path);
