@@ -54,13 +54,17 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
   const std::int32_t* __restrict lower_owner = near.lower_owner.data();
   const std::int64_t blocks = pair_block_count(n);
   const int pieces = walls.pieces;
-  block_loads.assign(std::size_t(blocks) * pieces, WallLoad<T>{});
+  // Each block zeroes its own loads (zeroed here by the master, the other
+  // thread's blocks cost a cross-core transfer per line: 6 us of a 2-thread
+  // step on this VM, where a barrier takes 1.6 us).
+  block_loads.resize(std::size_t(blocks) * pieces);
   const T h = T(0.5) * dt;
   split.start(blocks);
 #pragma omp parallel if (n >= kParallelMinParticles)
   {
     split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
       WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
+      std::fill(bl, bl + pieces, WallLoad<T>{});
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
       // The partners' shares of the block: its touching partner slots
       // listed (in order, in rounds), then added as one flat loop (a loop
@@ -85,11 +89,11 @@ void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers
       if constexpr (Kick) closing_kick(p, first, last, h, gravity);
     });
   }
-  for (int k = 0; k < pieces; ++k) {
-    WallLoad<T> total;
-    for (std::int64_t b = 0; b < blocks; ++b) total += block_loads[std::size_t(b) * pieces + k];
-    load[k] = total;
-  }
+  // Each piece's load summed over the blocks in block order, reading the
+  // blocks' loads once, in memory order.
+  for (int k = 0; k < pieces; ++k) load[k] = WallLoad<T>{};
+  for (std::int64_t b = 0; b < blocks; ++b)
+    for (int k = 0; k < pieces; ++k) load[k] += block_loads[std::size_t(b) * pieces + k];
 }
 
 }  // namespace mixstress
