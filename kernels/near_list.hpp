@@ -187,29 +187,41 @@ struct NearList {
     return kept;
   }
 
-  // The owner rows of particles [i0, i1) compacted from place q on,
-  // branch-free (keep is close to a coin toss): every entry is written to
-  // the next place and only a kept one advances it. The range's trailing
-  // dropped entries are not written (that place is the next thread's).
+  // Places of the rows of particles [i0, i1) (items in_offset[i0] ..
+  // in_offset[i1]) compacted from place q on, branch-free (keep is close to
+  // a coin toss): place[k] = q + kept items before k, and out_offset[i] the
+  // place of row i's first item. Returns the end of the items to copy: the
+  // range's trailing dropped items are left out (their place is the next
+  // thread's first).
+  template <class Kept>
+  static std::int64_t place_rows(const std::int32_t* __restrict in_offset, std::int64_t i0, std::int64_t i1, std::int64_t q,
+                                 Kept kept, std::int32_t* __restrict place, std::int32_t* __restrict out_offset) {
+    const std::int64_t k0 = in_offset[i0], k1 = in_offset[i1];
+    std::int32_t p = static_cast<std::int32_t>(q);
+    for (std::int64_t k = k0; k < k1; ++k) {
+      place[k] = p;
+      p += kept(k);
+    }
+    for (std::int64_t i = i0; i < i1; ++i) out_offset[i] = in_offset[i] < k1 ? place[in_offset[i]] : p;
+    std::int64_t end = k1;
+    while (end > k0 && !kept(end - 1)) --end;
+    return end;
+  }
+
+  // The owner rows of particles [i0, i1), from place q on. Every entry up to
+  // the last kept one is written to its place; a dropped one is overwritten
+  // by the next kept one.
   void place_upper(const NeighborList& nl, const ParticleStore<T>& store, std::int64_t i0, std::int64_t i1, std::int64_t q) {
-    const std::int64_t e0 = nl.upper_offset[i0];
-    std::int64_t e1 = nl.upper_offset[i1];
     const std::uint8_t* __restrict kp = keep.data();
     std::int32_t* __restrict sl = slot.data();
-    const std::int32_t* __restrict in_offset = nl.upper_offset.data();
-    std::int32_t* __restrict out_offset = upper_offset.data();
-    std::int32_t p = static_cast<std::int32_t>(q);
-    for (std::int64_t e = e0; e < e1; ++e) {
-      sl[e] = p;
-      p += kp[e];
-    }
-    for (std::int64_t i = i0; i < i1; ++i) out_offset[i] = in_offset[i] < e1 ? sl[in_offset[i]] : p;
-    while (e1 > e0 && !kp[e1 - 1]) --e1;
+    const std::int64_t e0 = nl.upper_offset[i0];
+    const std::int64_t e1 =
+        place_rows(nl.upper_offset.data(), i0, i1, q, [kp](std::int64_t e) { return kp[e]; }, sl, upper_offset.data());
     const std::int32_t *__restrict ow = nl.owner.data(), *__restrict pa = nl.upper.data();
     const T* __restrict r = store.radius.data();
     std::int32_t *__restrict ent = entry.data(), *__restrict own = owner.data(), *__restrict par = partner.data();
     T* __restrict reach2 = touch_reach2.data();
-    for (std::int64_t e = e0; e < e1; ++e) {  // a dropped entry is overwritten by the next kept one
+    for (std::int64_t e = e0; e < e1; ++e) {
       const std::int32_t k = sl[e];
       ent[k] = static_cast<std::int32_t>(e);
       own[k] = ow[e];
@@ -219,23 +231,15 @@ struct NearList {
     }
   }
 
-  // The partner rows of particles [i0, i1) likewise, from place q on; the
-  // place of every lower slot of the range is kept for the share index.
+  // The partner rows of particles [i0, i1) likewise; the place of every
+  // lower slot of the range is kept for the share index.
   void place_lower(const NeighborList& nl, std::int64_t i0, std::int64_t i1, std::int64_t q) {
-    const std::int64_t s0 = nl.lower_offset[i0];
-    std::int64_t s1 = nl.lower_offset[i1];
     const std::uint8_t* __restrict kp = keep.data();
     const std::int32_t* __restrict low = nl.lower.data();
     std::int32_t* __restrict sl = lower_slot_place.data();
-    const std::int32_t* __restrict in_offset = nl.lower_offset.data();
-    std::int32_t* __restrict out_offset = lower_offset.data();
-    std::int32_t p = static_cast<std::int32_t>(q);
-    for (std::int64_t s = s0; s < s1; ++s) {
-      sl[s] = p;
-      p += kp[low[s]];
-    }
-    for (std::int64_t i = i0; i < i1; ++i) out_offset[i] = in_offset[i] < s1 ? sl[in_offset[i]] : p;
-    while (s1 > s0 && !kp[low[s1 - 1]]) --s1;
+    const std::int64_t s0 = nl.lower_offset[i0];
+    const std::int64_t s1 = place_rows(nl.lower_offset.data(), i0, i1, q, [kp, low](std::int64_t s) { return kp[low[s]]; }, sl,
+                                       lower_offset.data());
     const std::int32_t* __restrict low_owner = nl.lower_owner.data();
     std::int32_t *__restrict lo = lower.data(), *__restrict lo_owner = lower_owner.data();
     for (std::int64_t s = s0; s < s1; ++s) {
