@@ -85,7 +85,7 @@ struct NearList {
       const std::int64_t i0 = n * t / team, i1 = n * (t + 1) / team;
       const std::int64_t e0 = nl.upper_offset[i0], e1 = nl.upper_offset[i1];
       const std::int64_t s0 = nl.lower_offset[i0], s1 = nl.lower_offset[i1];
-      kept_upper[t + 1] = mark_near(nl, store, shell, buffers, e0, e1);
+      kept_upper[t + 1] = mark_kept(nl, store, shell, buffers, e0, e1);
 #pragma omp barrier
       std::int64_t kl = 0;
       {
@@ -163,7 +163,7 @@ struct NearList {
 
   // keep[e] for the entries [e0, e1): near or not (a flat loop, vectorised
   // with gathers). Returns how many are kept.
-  std::int64_t mark_near(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
+  std::int64_t mark_kept(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
                          std::int64_t e0, std::int64_t e1) {
     const Vec3<T>* __restrict x = store.position.data();
     const T* __restrict r = store.radius.data();

@@ -135,7 +135,8 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
 }
 
 // A block whose near entries exceed one round of the pair pass (a crowded
-// cluster: every pair overlaps), so the pass takes them in several rounds:
+// cluster: every pair overlaps), so the pass takes them in several rounds
+// (and the gather its touching partner slots likewise):
 // every contact is counted once, and each particle's force (at rest: the
 // normal springs only) equals the brute-force sum k_n overlap n. In float
 // too (16 lanes per vector, so other padding past the count).
@@ -156,6 +157,7 @@ void crowded_block_matches_brute_force(double tolerance) {
   s.prepare();
   const auto& near = s.near_list();
   ASSERT_GT(near.upper_offset[kPairBlock] - near.upper_offset[0], 2 * kLaneChunk) << "the first block must need several rounds";
+  ASSERT_GT(near.lower_offset[kPairBlock] - near.lower_offset[0], 2 * kGatherRound) << "and so must its gather";
   const auto& p = s.particles;
   EXPECT_EQ(static_cast<std::int64_t>(brute_force_pairs(s, 0.0).size()), s.pair_contacts);
   double worst = 0, largest = 0;
