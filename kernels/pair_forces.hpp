@@ -18,6 +18,7 @@
 #include "near_list.hpp"
 #include "neighbor_list.hpp"
 #include "pair_buffers.hpp"
+#include "pair_lane_io.hpp"
 #include "particle_store.hpp"
 #include "simd.hpp"
 #include "sphere_contact.hpp"
@@ -136,40 +137,14 @@ std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const
         std::int32_t* __restrict listed = l.near_entry();
         const std::int64_t count = list_touching<Model::has_history>(buf, share, touch, q_first, q_last, listed);
         // (1c) The touching pairs' data into the lanes.
-        for (std::int64_t k = 0; k < count; ++k) {
-          const std::int32_t q = listed[k];
-          const std::int32_t i = owner[q], j = partner[q];
-          l.owner()[k] = i;
-          l.share()[k] = share[q];
-          const Vec3<T> d = p.position[i] - p.position[j];
-          const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
-          Vec3<T> h{0, 0, 0};
-          if constexpr (Model::has_history) h = buf.tangential[q];
-          l.dx()[k] = d.x; l.dy()[k] = d.y; l.dz()[k] = d.z;
-          l.r_i()[k] = p.radius[i]; l.r_j()[k] = p.radius[j];
-          l.inv_mass_sum()[k] = p.inv_mass[i] + p.inv_mass[j];
-          l.inv_inertia_sum()[k] = p.inv_inertia[i] + p.inv_inertia[j];
-          l.vx()[k] = dv.x; l.vy()[k] = dv.y; l.vz()[k] = dv.z;
-          l.wix()[k] = wi.x; l.wiy()[k] = wi.y; l.wiz()[k] = wi.z;
-          l.wjx()[k] = wj.x; l.wjy()[k] = wj.y; l.wjz()[k] = wj.z;
-          l.hx()[k] = h.x; l.hy()[k] = h.y; l.hz()[k] = h.z;
-          l.pair_constants()[k] = p.material[i] * materials + p.material[j];
-        }
+        const PairRound round{owner, partner, share, listed, count};
+        copy_to_lanes<Model::has_history>(p, buf, round, materials, l);
         evaluate_lanes<Model>(l, count, constants, dt);
         contacts += count;
         // (3) Each contact's shares, in list order: the partner's into its
-        // slot, the owner's added to its force and torque. One flat loop: a
+        // slot, the owner's added to its force and torque. Flat loops: a
         // loop per owner would mispredict its exit at nearly every particle.
-        for (std::int64_t k = 0; k < count; ++k) {
-          const std::int64_t o = l.owner()[k] - first;
-          const Vec3<T> f{l.fx()[k], l.fy()[k], l.fz()[k]};
-          acc_f[o] += f;
-          acc_t[o] += Vec3<T>{l.tix()[k], l.tiy()[k], l.tiz()[k]};
-          const std::int32_t s = l.share()[k];
-          buf.force_j[s] = -f;
-          buf.torque_j[s] = {l.tjx()[k], l.tjy()[k], l.tjz()[k]};
-          if constexpr (Model::has_history) buf.tangential[listed[k]] = {l.hx()[k], l.hy()[k], l.hz()[k]};
-        }
+        write_shares<Model::has_history>(buf, round, l, first, acc_f, acc_t);
       }
     });
   }
