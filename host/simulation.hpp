@@ -498,7 +498,7 @@ class Simulation {
     }
     finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
                                wall_block_loads_, load, finish_split_);
-    finish_split_.realised(kick_split_.begin);
+    kick_split_.follow(finish_split_);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
   }
@@ -536,6 +536,10 @@ class Simulation {
   void balance_blocks() {
     const std::int64_t n = static_cast<std::int64_t>(particles.size());
     const std::int64_t blocks = pair_block_count(n);
+    const int threads = omp_get_max_threads();
+    // Seeded once; from then on the passes' own times move the boundaries
+    // (block_split.hpp), also across near builds and sorts.
+    if (pair_split_.fits(blocks, threads) && finish_split_.fits(blocks, threads)) return;
     pair_cost_.assign(blocks, 1.0);
     finish_cost_.assign(blocks, 1.0);
     for (std::int64_t b = 0; b < blocks; ++b) {
@@ -546,7 +550,6 @@ class Simulation {
       pair_cost_[b] += 4.0 * (near_.upper_offset[last] - near_.upper_offset[first]) + 100.0 * touching;
       finish_cost_[b] += 8.0 * (near_.lower_offset[last] - near_.lower_offset[first]) + 70.0 * close + 15.0 * double(last - first);
     }
-    const int threads = omp_get_max_threads();
     pair_split_.balance(pair_cost_, threads);
     finish_split_.balance(finish_cost_, threads);
   }
@@ -606,7 +609,7 @@ class Simulation {
   std::vector<WallLoad<T>> wall_block_loads_;
   std::vector<double> pair_cost_, finish_cost_;  // per block, estimated cycles
   BlockSplit pair_split_, finish_split_;
-  BlockSplit kick_split_;  // from the blocks of each thread in the last finish pass (kick + drift starts from them)
+  BlockSplit kick_split_;  // the finish pass's ranges (kick + drift runs each block on the core that finished it)
 };
 
 }  // namespace mixstress

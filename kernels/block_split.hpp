@@ -8,34 +8,30 @@
 // schedule was much slower, docs/performance.md). Results never depend on
 // the split: each block's arithmetic is the same whichever thread does it.
 //
-// The split is static, but the two vCPUs are not equally fast from moment
-// to moment (one ran a pass 27 % longer than the other on the same work,
-// and which one varies from run to run), so `run` moves the seam between
-// each pair of threads (0-1, 2-3, ...) dynamically: the first walks from the
-// start of its range upwards, the second from the end of its range
-// downwards, and each goes on into the other's range until it meets a
-// block already claimed. Each block is claimed once (an atomic exchange per
-// block: scheduling, not force accumulation), the ranges stay contiguous,
-// and `realised` gives them to the next pass (the kick + drift, which
-// starts from them with a seam of its own), so each thread finds its
-// particles in its own cache.
-#include <atomic>
+// The split starts from estimated costs (`balance`), but the two vCPUs are
+// not equally fast from moment to moment (one ran a pass 27 % longer than
+// the other on the same work), so each pass times every thread's range and
+// the next pass of the same split moves each boundary towards equal times
+// (`start`). It moves slowly, on a smoothed imbalance, and never during a
+// pass: a block that changes core pays for its particles' and partners'
+// cache lines coming from the other core (2-3x the block's time,
+// measured), so a seam that followed every step's noise (the threads
+// meeting wherever they met) cost more than the imbalance it removed.
+// `follow` gives another split's ranges to a pass that does not adapt (the
+// kick + drift runs the finish pass's ranges, so its blocks stay on the
+// core that finished them).
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 namespace mixstress {
 
 struct BlockSplit {
   std::vector<std::int64_t> begin;  // threads + 1 entries: thread t runs blocks [begin[t], begin[t+1])
-
-  BlockSplit() = default;
-  // A copy (of a whole simulation) takes the ranges; its claims start afresh.
-  BlockSplit(const BlockSplit& o) : begin(o.begin) {}
-  BlockSplit& operator=(const BlockSplit& o) {
-    begin = o.begin;
-    return *this;
-  }
+  bool adaptive = true;             // start() moves the boundaries from the last pass's times
 
   // Thread t takes the blocks whose cost prefix falls in its t-th of the total.
   void balance(const std::vector<double>& cost, int threads) {
@@ -51,12 +47,25 @@ struct BlockSplit {
       prefix += cost[std::size_t(b)];
     }
     for (; t < threads; ++t) begin[t] = blocks;
+    reset_timing();
+  }
+
+  // The ranges are made for `blocks` blocks and a team of `team`.
+  bool fits(std::int64_t blocks, int team) const {
+    return team + 1 == static_cast<int>(begin.size()) && begin.back() == blocks;
+  }
+
+  // Another split's ranges, as they are now (this one does not adapt).
+  void follow(const BlockSplit& o) {
+    begin = o.begin;
+    adaptive = false;
+    reset_timing();
   }
 
   // The range of thread t of a team of `team`; an even split if the team is
-  // not the one the split was balanced for (the thread count changed since).
+  // not the one the split was made for (the thread count changed since).
   void range(int t, int team, std::int64_t blocks, std::int64_t& first, std::int64_t& last) const {
-    if (team + 1 == static_cast<int>(begin.size()) && begin.back() == blocks) {
+    if (fits(blocks, team)) {
       first = begin[t];
       last = begin[t + 1];
     } else {
@@ -65,58 +74,65 @@ struct BlockSplit {
     }
   }
 
-  // Before a pass over `blocks` blocks (outside the parallel region): no
-  // block claimed yet. Grows the claims only when the block count does.
+  // Before a pass over `blocks` blocks (outside the parallel region): each
+  // boundary moved from the times of the last pass, if it ran on the team
+  // the ranges are for. The imbalance, in blocks, is smoothed over passes
+  // and a boundary moves by whole blocks, at most kMaxMove per pass.
   void start(std::int64_t blocks) {
-    if (blocks > claim_capacity_) {
-      claims_ = std::make_unique<std::atomic<std::uint64_t>[]>(std::size_t(blocks));
-      for (std::int64_t b = 0; b < blocks; ++b) claims_[b].store(0, std::memory_order_relaxed);
-      claim_capacity_ = blocks;
+    const int team = static_cast<int>(begin.size()) - 1;
+    if (adaptive && team >= 2 && ran_team_ == team && fits(blocks, team) && busy_.size() >= begin.size()) {
+      pending_.resize(std::size_t(team) + 1, 0.0);
+      for (int t = 1; t < team; ++t) {
+        const double n_lo = double(begin[t] - begin[t - 1]), n_hi = double(begin[t + 1] - begin[t]);
+        const double busy_lo = busy_[t - 1].seconds, busy_hi = busy_[t].seconds;
+        const double per_block = (n_lo > 0 ? busy_lo / n_lo : 0) + (n_hi > 0 ? busy_hi / n_hi : 0);
+        // Blocks to move from the upper thread to the lower one for equal times.
+        const double imbalance = per_block > 0 ? (busy_hi - busy_lo) / per_block : 0;
+        pending_[t] = (1 - kSmoothing) * pending_[t] + kSmoothing * imbalance;
+        const double move =
+            std::abs(pending_[t]) < kDeadBand ? 0.0 : std::clamp(std::trunc(pending_[t]), -double(kMaxMove), double(kMaxMove));
+        const std::int64_t b = std::clamp<std::int64_t>(begin[t] + std::int64_t(move), begin[t - 1], begin[t + 1]);
+        pending_[t] -= double(b - begin[t]);
+        moves_ += b != begin[t];
+        begin[t] = b;
+      }
     }
-    seams_.resize(begin.size());
-    blocks_run_ = blocks;
-    ++pass_;
+    if (busy_.size() < begin.size()) busy_.resize(begin.size());
+    ran_team_ = 0;
   }
 
-  // Thread t of a team of `team` calls f(b) for the blocks it claims; every
-  // block of [0, blocks) is run once by the team (after start(blocks)).
+  // Thread t of a team of `team` calls f(b) for each block of its range, in
+  // order, and times them.
   template <class F>
   void run(int t, int team, std::int64_t blocks, F&& f) {
-    if (t == 0) team_run_ = team;
-    std::int64_t first, last, other_first, other_last;
+    std::int64_t first, last;
     range(t, team, blocks, first, last);
-    if (t % 2 == 0 && t + 1 < team) {  // walks up, into its partner's range
-      range(t + 1, team, blocks, other_first, other_last);
-      std::int64_t b = first;
-      for (; b < other_last && claim(b); ++b) f(b);
-      if (std::size_t(t) + 1 < seams_.size()) seams_[t + 1] = b;
-    } else if (t % 2 == 1) {  // walks down, into its partner's range
-      range(t - 1, team, blocks, other_first, other_last);
-      for (std::int64_t b = last - 1; b >= other_first && claim(b); --b) f(b);
-    } else {  // the last of an odd team: alone
-      for (std::int64_t b = first; b < last; ++b) f(b);
-    }
+    const double t0 = omp_get_wtime();
+    for (std::int64_t b = first; b < last; ++b) f(b);
+    if (std::size_t(t) < busy_.size()) busy_[std::size_t(t)].seconds = omp_get_wtime() - t0;
+    if (t == 0) ran_team_ = team;
   }
 
-  // The ranges the last pass really ran, as boundaries in blocks (team + 1
-  // entries), or empty if it ran on a team the split was not made for.
-  void realised(std::vector<std::int64_t>& out) const {
-    out.clear();
-    const int team = team_run_;
-    if (team + 1 != static_cast<int>(begin.size()) || begin.back() != blocks_run_) return;
-    out = begin;
-    for (int t = 1; t < team; t += 2) out[t] = seams_[t];
-  }
+  // How many times a boundary has moved (a diagnostic).
+  std::int64_t moves() const { return moves_; }
 
  private:
-  bool claim(std::int64_t b) { return claims_[b].exchange(pass_, std::memory_order_acq_rel) != pass_; }
+  static constexpr double kSmoothing = 0.1;  // weight of the last pass in the smoothed imbalance
+  static constexpr double kDeadBand = 1.5;   // blocks of smoothed imbalance before a boundary moves
+  static constexpr std::int64_t kMaxMove = 2;  // blocks per boundary per pass
 
-  std::unique_ptr<std::atomic<std::uint64_t>[]> claims_;  // per block: the pass that claimed it
-  std::int64_t claim_capacity_ = 0;
-  std::uint64_t pass_ = 0;
-  std::int64_t blocks_run_ = 0;
-  std::vector<std::int64_t> seams_;  // [t] for odd t: first block its partner t - 1 did not run
-  int team_run_ = 0;
+  void reset_timing() {
+    pending_.assign(begin.size(), 0.0);
+    ran_team_ = 0;
+  }
+
+  struct alignas(64) Busy {  // one cache line per thread
+    double seconds = 0;
+  };
+  std::vector<Busy> busy_;
+  std::vector<double> pending_;  // per boundary: smoothed imbalance not yet acted on, in blocks
+  int ran_team_ = 0;             // the team of the last pass (0: none since start)
+  std::int64_t moves_ = 0;
 };
 
 }  // namespace mixstress

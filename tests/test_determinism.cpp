@@ -96,38 +96,50 @@ TEST(Determinism, BlockSplitBalancesContiguousRanges) {
   EXPECT_GT(even_half, 0.6 * total);
 }
 
-// run() moves the seam between a pair of threads to where they meet: every
-// block is run once, each thread's blocks are the contiguous range that
-// realised() reports, and a thread held up gives blocks to its partner.
-TEST(Determinism, BlockSplitRunCoversEveryBlockOnce) {
-  const std::int64_t blocks = 211;
-  std::vector<double> cost(blocks, 1.0);
+// run(): every block is run once, by the thread whose range holds it, in
+// order; between passes start() moves a boundary towards equal times, by
+// at most two blocks a pass, and only for the team the ranges are for.
+TEST(Determinism, BlockSplitRunsEachRangeAndFollowsTheSlowerThread) {
+  const std::int64_t blocks = 40;
+  const std::vector<double> cost(blocks, 1.0);
   for (int threads : {1, 2, 3, 4}) {
-    for (bool slow_second : {false, true}) {
-      BlockSplit split;
-      split.balance(cost, threads);
+    BlockSplit split;
+    split.balance(cost, threads);
+    const std::vector<std::int64_t> seeded = split.begin;
+    // Thread 1 three times slower per block than the others.
+    for (int pass = 0; pass < 30; ++pass) {
+      const std::vector<std::int64_t> before = split.begin;
       split.start(blocks);
+      for (int t = 1; t < threads; ++t) EXPECT_LE(std::abs(split.begin[t] - before[t]), 2) << "pass " << pass;
       std::vector<int> runner(blocks, -1), runs(blocks, 0);
 #pragma omp parallel num_threads(threads)
       {
         const int t = omp_get_thread_num();
+        std::int64_t previous = -1;
         split.run(t, omp_get_num_threads(), blocks, [&](std::int64_t b) {
-          if (slow_second && t == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          std::this_thread::sleep_for(std::chrono::microseconds(t == 1 ? 600 : 200));
+          EXPECT_GT(b, previous);
+          previous = b;
           runner[b] = t;
 #pragma omp atomic
           runs[b] += 1;
         });
       }
-      std::vector<std::int64_t> realised;
-      split.realised(realised);
-      ASSERT_EQ(realised.size(), std::size_t(threads) + 1);
-      for (std::int64_t b = 0; b < blocks; ++b) EXPECT_EQ(runs[b], 1) << "block " << b;
+      for (std::int64_t b = 0; b < blocks; ++b) ASSERT_EQ(runs[b], 1) << "block " << b;
       for (int t = 0; t < threads; ++t)
-        for (std::int64_t b = realised[t]; b < realised[t + 1]; ++b) EXPECT_EQ(runner[b], t) << "block " << b;
-      if (slow_second && threads >= 2) {
-        EXPECT_GT(realised[1], split.begin[1]) << threads << " threads: no block moved";
-      }
+        for (std::int64_t b = split.begin[t]; b < split.begin[t + 1]; ++b) EXPECT_EQ(runner[b], t) << "block " << b;
     }
+    if (threads >= 2) {
+      // Thread 1 lost blocks to its neighbours: its range is now shorter.
+      EXPECT_LT(split.begin[2] - split.begin[1], seeded[2] - seeded[1] - 3) << threads << " threads";
+    } else {
+      EXPECT_EQ(split.begin, seeded);
+    }
+    // A split that follows another copies its ranges and does not adapt.
+    BlockSplit follower;
+    follower.follow(split);
+    EXPECT_EQ(follower.begin, split.begin);
+    EXPECT_FALSE(follower.adaptive);
   }
 }
 
