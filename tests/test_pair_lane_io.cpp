@@ -21,7 +21,7 @@ struct Scene {
   PairBuffers<double> buffers;
 };
 
-Scene random_scene(int n, int entries, int count, unsigned seed) {
+[[maybe_unused]] Scene random_scene(int n, int entries, int count, unsigned seed) {
   Scene s;
   std::mt19937 g(seed);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -56,7 +56,7 @@ Scene random_scene(int n, int entries, int count, unsigned seed) {
 }
 
 template <bool Simd>
-void run_io(Scene& s, LaneStorage<double>& storage, std::vector<Vec3<double>>& acc_f, std::vector<Vec3<double>>& acc_t) {
+[[maybe_unused]] void run_io(Scene& s, LaneStorage<double>& storage, std::vector<Vec3<double>>& acc_f, std::vector<Vec3<double>>& acc_t) {
   const ParticleView<double> p = view(s.store);
   const PairView<double> buf = view(s.buffers);
   const std::int64_t count = static_cast<std::int64_t>(s.listed.size()) - 16;
@@ -74,7 +74,7 @@ void run_io(Scene& s, LaneStorage<double>& storage, std::vector<Vec3<double>>& a
   write_shares<true, Simd>(buf, round, l, 0, acc_f.data(), acc_t.data());
 }
 
-bool same_bits(const std::vector<Vec3<double>>& a, const std::vector<Vec3<double>>& b) {
+[[maybe_unused]] bool same_bits(const std::vector<Vec3<double>>& a, const std::vector<Vec3<double>>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3<double>)) == 0;
 }
 
