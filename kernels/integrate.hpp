@@ -179,13 +179,10 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<doub
 #endif
 
 // `split`: the threads' ranges in blocks of kPairBlock particles (those the
-// force pass before ran, so each thread finds its particles in its own
-// cache; an even split if they are not for today's blocks and team), with
-// the seam between paired threads moving to where they meet
-// (BlockSplit::run: the two vCPUs' speeds differ from moment to moment, and
-// the force pass's ranges are balanced for its work, not for this pass's
-// uniform one). Results do not depend on the split: per-particle updates,
-// an integer sum and maxima.
+// finish pass before ran, so each thread finds its particles in its own
+// cache; an even split if they are not for today's blocks and team; see
+// block_split.hpp). Results do not depend on the split: per-particle
+// updates, an integer sum and maxima.
 template <class T>
 DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
                        const std::vector<Vec3<T>>& position_at_build, T skin, BlockSplit& split) {
