@@ -526,8 +526,8 @@ class Simulation {
     for (auto& b : bodies) b.angle_at_near_build_rad = b.angle_rad;
   }
 
-  // The threads' ranges of blocks for the pair and finish passes, balanced
-  // by the work of each block at the near build (weights: cycles per item
+  // The threads' first ranges of blocks for the pair and finish passes,
+  // balanced by the estimated work of each block (weights: cycles per item
   // fitted to cycles per thread measured on two threads, docs/performance.md):
   // the pair pass tests every near entry (4) and lists, copies, evaluates
   // and scatters every contact (100); the finish pass adds every partner
@@ -537,21 +537,21 @@ class Simulation {
     const std::int64_t n = static_cast<std::int64_t>(particles.size());
     const std::int64_t blocks = pair_block_count(n);
     const int threads = omp_get_max_threads();
-    // Seeded once; from then on the passes' own times move the boundaries
-    // (block_split.hpp), also across near builds and sorts.
+    // Seeded once (again only if the thread count changed); from then on the
+    // passes' own times move the boundaries (block_split.hpp), also across
+    // near builds and sorts.
     if (pair_split_.fits(blocks, threads) && finish_split_.fits(blocks, threads)) return;
-    pair_cost_.assign(blocks, 1.0);
-    finish_cost_.assign(blocks, 1.0);
+    std::vector<double> pair_cost(blocks, 1.0), finish_cost(blocks, 1.0);  // per block, estimated cycles
     for (std::int64_t b = 0; b < blocks; ++b) {
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
       double touching = 0, close = 0;
       for (std::int32_t q = near_.upper_offset[first]; q < near_.upper_offset[last]; ++q) touching += pair_buffers_.near_touching[q];
       for (std::int64_t i = first; i < last; ++i) close += std::popcount(wall_close_[i]);
-      pair_cost_[b] += 4.0 * (near_.upper_offset[last] - near_.upper_offset[first]) + 100.0 * touching;
-      finish_cost_[b] += 8.0 * (near_.lower_offset[last] - near_.lower_offset[first]) + 70.0 * close + 15.0 * double(last - first);
+      pair_cost[b] += 4.0 * (near_.upper_offset[last] - near_.upper_offset[first]) + 100.0 * touching;
+      finish_cost[b] += 8.0 * (near_.lower_offset[last] - near_.lower_offset[first]) + 70.0 * close + 15.0 * double(last - first);
     }
-    pair_split_.balance(pair_cost_, threads);
-    finish_split_.balance(finish_cost_, threads);
+    pair_split_.balance(pair_cost, threads);
+    finish_split_.balance(finish_cost, threads);
   }
 
   // Sorts the pieces into the per-type arrays the wall kernel loops over, and
@@ -607,7 +607,6 @@ class Simulation {
   std::vector<std::uint32_t> wall_close_;     // n, bit k: piece k within the near shell since the near build
   std::vector<std::uint32_t> scratch_u32_;
   std::vector<WallLoad<T>> wall_block_loads_;
-  std::vector<double> pair_cost_, finish_cost_;  // per block, estimated cycles
   BlockSplit pair_split_, finish_split_;
   BlockSplit kick_split_;  // the finish pass's ranges (kick + drift runs each block on the core that finished it)
 };
