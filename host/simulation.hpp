@@ -20,7 +20,7 @@
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/contact_model.hpp"
-#include "../kernels/finish_pass.hpp"
+#include "../kernels/force_pass.hpp"
 #include "../kernels/integrate.hpp"
 #include "../kernels/near_list.hpp"
 #include "../kernels/neighbor_list.hpp"
@@ -478,14 +478,11 @@ class Simulation {
                                lo_.y, hi_.y, lo_.z, hi_.z));
   }
 
-  // Pair pass, then the fused gather + walls (+ closing kick) pass.
+  // Pair pass, then the fused gather + walls (+ closing kick) pass, in one
+  // parallel region (force_pass.hpp). The kernel timers get the master
+  // thread's two phases.
   template <bool Kick>
   void evaluate_forces(T dt) {
-    {
-      ScopedTimer t(timers, Kernel::pair_forces);
-      pair_contacts = pair_forces<Model>(particles, near_, table, pair_buffers_, dt, pair_split_);
-    }
-    ScopedTimer t(timers, Kernel::finish);
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
@@ -496,8 +493,11 @@ class Simulation {
       contact_stress.assign(particles.size(), Mat3<T>{});
       pass.stress = contact_stress.data();
     }
-    finish_forces<Model, Kick>(particles, near_, pair_buffers_, pass, table, dt, cast<T>(settings.gravity_m_s2),
-                               wall_block_loads_, load, finish_split_);
+    const ForcePassTimes ft = force_pass<Model, Kick>(particles, near_, table, pair_buffers_, pass, dt, cast<T>(settings.gravity_m_s2),
+                                                      wall_block_loads_, load, pair_split_, finish_split_);
+    pair_contacts = ft.contacts;
+    timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
+    timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;
     kick_split_.follow(finish_split_);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());

@@ -23,8 +23,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace mixstress {
@@ -32,6 +34,16 @@ namespace mixstress {
 struct BlockSplit {
   std::vector<std::int64_t> begin;  // threads + 1 entries: thread t runs blocks [begin[t], begin[t+1])
   bool adaptive = true;             // start() moves the boundaries from the last pass's times
+
+  BlockSplit() = default;
+  // A copy (of a whole simulation) takes the ranges; its timing and progress start afresh.
+  BlockSplit(const BlockSplit& o) : begin(o.begin), adaptive(o.adaptive) {}
+  BlockSplit& operator=(const BlockSplit& o) {
+    begin = o.begin;
+    adaptive = o.adaptive;
+    reset_timing();
+    return *this;
+  }
 
   // Thread t takes the blocks whose cost prefix falls in its t-th of the total.
   void balance(const std::vector<double>& cost, int threads) {
@@ -98,19 +110,60 @@ struct BlockSplit {
       }
     }
     if (busy_.size() < begin.size()) busy_.resize(begin.size());
+    const std::size_t slots = std::max<std::size_t>(begin.size(), std::size_t(omp_get_max_threads()) + 1);
+    if (progress_slots_ < slots) {
+      progress_ = std::make_unique<Progress[]>(slots);
+      progress_slots_ = slots;
+    }
+    for (std::size_t t = 0; t < progress_slots_; ++t) progress_[t].done.store(0, std::memory_order_relaxed);
     ran_team_ = 0;
   }
 
   // Thread t of a team of `team` calls f(b) for each block of its range, in
-  // order, and times them.
+  // order, and times them. After each block it publishes how many it has
+  // done, so that a later phase of the same parallel region can wait for
+  // exactly the blocks it needs (`done`) instead of for all of them.
   template <class F>
   void run(int t, int team, std::int64_t blocks, F&& f) {
     std::int64_t first, last;
     range(t, team, blocks, first, last);
     const double t0 = omp_get_wtime();
-    for (std::int64_t b = first; b < last; ++b) f(b);
+    for (std::int64_t b = first; b < last; ++b) {
+      f(b);
+      progress_[t].done.store(b + 1 - first, std::memory_order_release);
+    }
     if (std::size_t(t) < busy_.size()) busy_[std::size_t(t)].seconds = omp_get_wtime() - t0;
     if (t == 0) ran_team_ = team;
+  }
+
+  // The same, from the end of the range down, calling ready(b) before each
+  // f(b); ready returns the seconds it spent waiting, which are not counted
+  // as the thread's work.
+  template <class Ready, class F>
+  void run_down(int t, int team, std::int64_t blocks, Ready&& ready, F&& f) {
+    std::int64_t first, last;
+    range(t, team, blocks, first, last);
+    const double t0 = omp_get_wtime();
+    double waited = 0;
+    for (std::int64_t b = last - 1; b >= first; --b) {
+      waited += ready(b);
+      f(b);
+    }
+    if (std::size_t(t) < busy_.size()) busy_[std::size_t(t)].seconds = omp_get_wtime() - t0 - waited;
+    if (t == 0) ran_team_ = team;
+  }
+
+  // Whether the team's run() has finished every block of [lo, hi] (inside
+  // the parallel region of that run; acquires what those blocks wrote).
+  bool done(std::int64_t lo, std::int64_t hi, int team, std::int64_t blocks) const {
+    for (int u = 0; u < team; ++u) {
+      std::int64_t first, last;
+      range(u, team, blocks, first, last);
+      const std::int64_t top = std::min(hi, last - 1);
+      if (std::max(lo, first) > top) continue;
+      if (progress_[u].done.load(std::memory_order_acquire) < top + 1 - first) return false;
+    }
+    return true;
   }
 
   // How many times a boundary has moved (a diagnostic).
@@ -129,6 +182,11 @@ struct BlockSplit {
   struct alignas(64) Busy {  // one cache line per thread
     double seconds = 0;
   };
+  struct alignas(64) Progress {  // blocks of its range a thread has run in this pass
+    std::atomic<std::int64_t> done{0};
+  };
+  std::unique_ptr<Progress[]> progress_;
+  std::size_t progress_slots_ = 0;
   std::vector<Busy> busy_;
   std::vector<double> pending_;  // per boundary: smoothed imbalance not yet acted on, in blocks
   int ran_team_ = 0;             // the team of the last pass (0: none since start)

@@ -42,58 +42,69 @@ MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first,
   for (std::int64_t i = first; i < last; ++i) kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
 }
 
-// Kick = false: forces only (the initial evaluation of a run).
+// What every block of the finish pass reads.
+template <class T>
+struct FinishPassArgs {
+  ParticleView<T> p;
+  PairView<T> buf;
+  const std::int32_t* lower_offset;  // per particle + 1: its near partner slots
+  const std::int32_t* lower_owner;   // per partner slot: the owner of the pair
+  const WallPass<T>* walls;
+  const PairTable<T>* table;
+  WallLoad<T>* block_loads;          // blocks x pieces
+  std::int64_t n;
+  T dt;
+  Vec3<T> gravity;
+};
+
+// The finish pass on block b, once the pair pass has run every block that
+// holds an owner of b's partner slots (and b itself): the partners' shares
+// added, the wall contacts, and (Kick) the closing half kick. Its wall
+// loads go to block_loads[b].
 template <class Model, bool Kick, class T>
-void finish_forces(ParticleStore<T>& store, const NearList<T>& near, PairBuffers<T>& buffers, const WallPass<T>& walls,
-                   const PairTable<T>& table, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load,
-                   BlockSplit& split) {
-  const std::int64_t n = static_cast<std::int64_t>(store.size());
-  const ParticleView<T> p = view(store);
-  const PairView<T> buf = view(buffers);
-  const std::int32_t* __restrict lower_offset = near.lower_offset.data();
-  const std::int32_t* __restrict lower_owner = near.lower_owner.data();
-  const std::int64_t blocks = pair_block_count(n);
-  const int pieces = walls.pieces;
-  // Each block zeroes its own loads (zeroed here by the master, the other
+MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, int thread) {
+  const ParticleView<T> p = a.p;
+  const PairView<T> buf = a.buf;
+  const std::int32_t* __restrict lower_offset = a.lower_offset;
+  const std::int32_t* __restrict lower_owner = a.lower_owner;
+  const int pieces = a.walls->pieces;
+  // Each block zeroes its own loads (zeroed by the master, the other
   // thread's blocks cost a cross-core transfer per line: 6 us of a 2-thread
   // step on this VM, where a barrier takes 1.6 us).
-  block_loads.resize(std::size_t(blocks) * pieces);
-  const T h = T(0.5) * dt;
-  split.start(blocks);
-#pragma omp parallel if (n >= kParallelMinParticles)
-  {
-    split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
-      WallLoad<T>* bl = block_loads.data() + std::size_t(b) * pieces;
-      std::fill(bl, bl + pieces, WallLoad<T>{});
-      const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
-      // The partners' shares of the block: its touching partner slots
-      // listed (in order, in rounds), then added as one flat loop (a loop
-      // per particle would mispredict its exit at nearly every particle).
-      // Two thirds of the near slots do not touch; their shares are not read.
-      // Added in place to the block's force and torque (the pair pass's sums).
-      Vec3<T>* __restrict acc_f = p.force + first;
-      Vec3<T>* __restrict acc_t = p.torque + first;
-      const std::int32_t k_end = lower_offset[last];
-      for (std::int32_t k_first = lower_offset[first]; k_first < k_end; k_first += kGatherRound) {
-        std::int32_t listed[kGatherRound + 16];
-        const std::int64_t count = list_set_flags(buf.share_touching, k_first, std::min(k_end, k_first + kGatherRound), listed);
-        for (std::int64_t c = 0; c < count; ++c) {
-          const std::int32_t k = listed[c];
-          const std::int64_t q = lower_owner[k] - first;
-          acc_f[q] += buf.force_j[k];
-          acc_t[q] += buf.torque_j[k];
-        }
-      }
-      if (pieces > 0)
-        walls_on_block<Model>(p, first, last, walls, table, dt, walls.lanes[omp_get_thread_num()].lanes(), acc_f, acc_t, bl);
-      if constexpr (Kick) closing_kick(p, first, last, h, gravity);
-    });
+  WallLoad<T>* bl = a.block_loads + std::size_t(b) * pieces;
+  std::fill(bl, bl + pieces, WallLoad<T>{});
+  const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
+  // The partners' shares of the block: its touching partner slots listed
+  // (in order, in rounds), then added as one flat loop (a loop per
+  // particle would mispredict its exit at nearly every particle). Two
+  // thirds of the near slots do not touch; their shares are not read.
+  // Added in place to the block's force and torque (the pair pass's sums).
+  Vec3<T>* __restrict acc_f = p.force + first;
+  Vec3<T>* __restrict acc_t = p.torque + first;
+  const std::int32_t k_end = lower_offset[last];
+  for (std::int32_t k_first = lower_offset[first]; k_first < k_end; k_first += kGatherRound) {
+    std::int32_t listed[kGatherRound + 16];
+    const std::int64_t count = list_set_flags(buf.share_touching, k_first, std::min(k_end, k_first + kGatherRound), listed);
+    for (std::int64_t c = 0; c < count; ++c) {
+      const std::int32_t k = listed[c];
+      const std::int64_t q = lower_owner[k] - first;
+      acc_f[q] += buf.force_j[k];
+      acc_t[q] += buf.torque_j[k];
+    }
   }
-  // Each piece's load summed over the blocks in block order, reading the
-  // blocks' loads once, in memory order.
-  for (int k = 0; k < pieces; ++k) load[k] = WallLoad<T>{};
-  for (std::int64_t b = 0; b < blocks; ++b)
-    for (int k = 0; k < pieces; ++k) load[k] += block_loads[std::size_t(b) * pieces + k];
+  if (pieces > 0) walls_on_block<Model>(p, first, last, *a.walls, *a.table, a.dt, a.walls->lanes[thread].lanes(), acc_f, acc_t, bl);
+  if constexpr (Kick) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
+}
+
+// The lowest block holding an owner of block b's partner slots (b if none
+// below it): the finish pass on b needs the pair pass on [that, b].
+template <class T>
+MIXSTRESS_INLINE std::int64_t lowest_owner_block(const FinishPassArgs<T>& a, std::int64_t b) {
+  const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
+  std::int64_t lowest = first;
+  for (std::int64_t i = first; i < last; ++i)
+    if (a.lower_offset[i] < a.lower_offset[i + 1]) lowest = std::min<std::int64_t>(lowest, a.lower_owner[a.lower_offset[i]]);
+  return lowest / kPairBlock;
 }
 
 }  // namespace mixstress

@@ -49,6 +49,10 @@ struct NearList {
   std::vector<std::int32_t> slot;   // per neighbour-list entry: its place in the owner rows, scratch
   std::int64_t builds = 0;
   bool current = false;  // built from the neighbour list as it is now
+  // The largest distance, in blocks of kPairBlock, between a near entry's
+  // owner and partner: the finish pass on a block needs the pair pass on
+  // the blocks this far on either side (force_pass.hpp).
+  std::int64_t block_reach = 0;
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
@@ -79,7 +83,8 @@ struct NearList {
     const bool parallel = n >= kParallelMinParticles;
     kept_upper.assign(std::size_t(parallel ? omp_get_max_threads() : 1) + 1, 0);
     kept_lower.assign(kept_upper.size(), 0);
-#pragma omp parallel if (parallel)
+    std::int64_t reach = 0;
+#pragma omp parallel if (parallel) reduction(max : reach)
     {
       const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
       const std::int64_t i0 = n * t / team, i1 = n * (t + 1) / team;
@@ -114,6 +119,14 @@ struct NearList {
       for (std::int64_t u = 0; u <= t; ++u) { qu += kept_upper[u]; ql += kept_lower[u]; }
       place_upper(nl, store, i0, i1, qu);
       place_lower(nl, i0, i1, ql);
+      {
+        const std::int32_t* __restrict ow = owner.data();
+        const std::int32_t* __restrict pa = partner.data();
+        for (std::int64_t q = qu; q < qu + kept_upper[t + 1]; ++q) {
+          const std::int64_t d = ow[q] / kPairBlock - pa[q] / kPairBlock;
+          reach = std::max(reach, d < 0 ? -d : d);
+        }
+      }
       if (t == team - 1) {
         upper_offset[n] = static_cast<std::int32_t>(qu + kept_upper[t + 1]);
         lower_offset[n] = static_cast<std::int32_t>(ql + kept_lower[t + 1]);
@@ -139,6 +152,7 @@ struct NearList {
         }
       }
     }
+    block_reach = reach;
     current = true;
   }
 

@@ -11,7 +11,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "block_split.hpp"
 #include "parallel.hpp"
 #include "contact_lanes.hpp"
 #include "contact_model.hpp"
@@ -75,78 +74,83 @@ std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restric
   return count;
 }
 
-// Writes force and torque of every particle (overwrites: this is the first
-// contribution of a step) and updates the pairs' history in place. Returns
-// the number of touching pairs. Per block of owners: (1) test the block's
-// near entries and list the touching ones into the thread's lanes (1a-c),
-// (2) evaluate the contact law over the lanes (vectorised,
-// contact_lanes.hpp), (3) write the partners' shares and sum each particle's
-// own, in list order, so the sums do not depend on the thread count.
-template <class Model, class T>
-std::int64_t pair_forces(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table,
-                         PairBuffers<T>& buffers, T dt, BlockSplit& split) {
-  const std::int64_t n = static_cast<std::int64_t>(store.size());
-  const std::int32_t* __restrict near_offset = near.upper_offset.data();
-  const std::int64_t blocks = pair_block_count(n);
-  const bool parallel = n >= kParallelMinParticles;
-  buffers.lanes.resize(std::size_t(parallel ? omp_get_max_threads() : 1));
+// What every block of the pair pass reads: views of the particle and pair
+// arrays and the near list.
+template <class T>
+struct PairPassArgs {
+  ParticleView<T> p;
+  PairView<T> buf;
+  const std::int32_t* near_offset;  // per particle + 1: its upper near entries
+  const std::int32_t* owner;
+  const std::int32_t* partner;
+  const T* reach2;
+  const std::int32_t* share;
+  const PairConstants<T>* constants;
+  int materials;
+  std::int64_t n;
+  T dt;
+};
 
-  const ParticleView<T> shared_p = view(store);
-  const PairView<T> shared_buf = view(buffers);
-  const std::int32_t* shared_owner = near.owner.data();
-  const std::int32_t* shared_partner = near.partner.data();
-  const T* shared_reach2 = near.touch_reach2.data();
-  const std::int32_t* shared_share = near.share.data();
-  const PairConstants<T>* __restrict constants = table.constants.data();
-  const int materials = table.materials;
-  LaneStorage<T>* storage = buffers.lanes.data();
+template <class T>
+PairPassArgs<T> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table,
+                               PairBuffers<T>& buffers, T dt) {
+  return {view(store), view(buffers), near.upper_offset.data(), near.owner.data(), near.partner.data(),
+          near.touch_reach2.data(), near.share.data(), table.constants.data(), table.materials,
+          static_cast<std::int64_t>(store.size()), dt};
+}
+
+// The pair pass on block b: writes the force and torque of its particles
+// (overwrites: this is the first contribution of a step), the partners'
+// shares, and the pairs' history in place; returns its touching pairs. (1)
+// test the block's near entries and list the touching ones into the
+// thread's lanes (1a-c), (2) evaluate the contact law over the lanes
+// (vectorised, contact_lanes.hpp), (3) write the partners' shares and sum
+// each particle's own, in list order, so the sums do not depend on the
+// thread count.
+template <class Model, class T>
+MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T>& a, std::int64_t b, const ContactLanes<T>& lanes) {
+  // Private copies of the views: the lanes' stores could otherwise alias
+  // the shared ones, and every pointer would be reloaded per pair.
+  const ParticleView<T> p = a.p;
+  const PairView<T> buf = a.buf;
+  const std::int32_t* __restrict owner = a.owner;
+  const std::int32_t* __restrict partner = a.partner;
+  const T* __restrict reach2 = a.reach2;
+  const std::int32_t* __restrict share = a.share;
+  const std::int32_t* __restrict near_offset = a.near_offset;
+  const ContactLanes<T> l = lanes;
+  const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
+  // The owners' sums straight in the block's force and torque (in L1:
+  // a copy from a scratch array cost two memcpy calls per block).
+  Vec3<T>* __restrict acc_f = p.force + first;
+  Vec3<T>* __restrict acc_t = p.torque + first;
+  // (Two fills: a chained assignment reloads each element it stored.)
+  std::fill(acc_f, acc_f + (last - first), Vec3<T>{0, 0, 0});
+  std::fill(acc_t, acc_t + (last - first), Vec3<T>{0, 0, 0});
   std::int64_t contacts = 0;
-  split.start(blocks);
-#pragma omp parallel if (parallel) reduction(+ : contacts)
-  {
-    split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
-      // Private copies of the views: the lanes' stores could otherwise alias
-      // the shared ones, and every pointer would be reloaded per pair.
-      const ParticleView<T> p = shared_p;
-      const PairView<T> buf = shared_buf;
-      const std::int32_t* __restrict owner = shared_owner;
-      const std::int32_t* __restrict partner = shared_partner;
-      const T* __restrict reach2 = shared_reach2;
-      const std::int32_t* __restrict share = shared_share;
-      const ContactLanes<T> l = storage[parallel ? omp_get_thread_num() : 0].lanes();
-      const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
-      // The owners' sums straight in the block's force and torque (in L1:
-      // a copy from a scratch array cost two memcpy calls per block).
-      Vec3<T>* __restrict acc_f = p.force + first;
-      Vec3<T>* __restrict acc_t = p.torque + first;
-      // (Two fills: a chained assignment reloads each element it stored.)
-      std::fill(acc_f, acc_f + (last - first), Vec3<T>{0, 0, 0});
-      std::fill(acc_t, acc_t + (last - first), Vec3<T>{0, 0, 0});
-      // The block's near entries in rounds of at most kLaneChunk (one round
-      // unless a block has an extreme number of near pairs).
-      for (std::int32_t q_first = near_offset[first]; q_first < near_offset[last]; q_first += kLaneChunk) {
-        const std::int32_t q_last = std::min<std::int32_t>(near_offset[last], q_first + kLaneChunk);
-        // (1a) Which near entries touch, as one flat loop (vectorised with
-        // gathers), then (1b) the touching ones listed (list_touching).
-        std::uint8_t* __restrict touch = l.touch;
+  // The block's near entries in rounds of at most kLaneChunk (one round
+  // unless a block has an extreme number of near pairs).
+  for (std::int32_t q_first = near_offset[first]; q_first < near_offset[last]; q_first += kLaneChunk) {
+    const std::int32_t q_last = std::min<std::int32_t>(near_offset[last], q_first + kLaneChunk);
+    // (1a) Which near entries touch, as one flat loop (vectorised with
+    // gathers), then (1b) the touching ones listed (list_touching).
+    std::uint8_t* __restrict touch = l.touch;
 #pragma GCC ivdep
-        for (std::int32_t q = q_first; q < q_last; ++q) {
-          const std::int32_t i = owner[q], j = partner[q];
-          touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
-        }
-        std::int32_t* __restrict listed = l.near_entry();
-        const std::int64_t count = list_touching<Model::has_history>(buf, share, touch, q_first, q_last, listed);
-        // (1c) The touching pairs' data into the lanes.
-        const PairRound round{owner, partner, share, listed, count};
-        copy_to_lanes<Model::has_history>(p, buf, round, materials, l);
-        evaluate_lanes<Model>(l, count, constants, dt);
-        contacts += count;
-        // (3) Each contact's shares, in list order: the partner's into its
-        // slot, the owner's added to its force and torque. Flat loops: a
-        // loop per owner would mispredict its exit at nearly every particle.
-        write_shares<Model::has_history>(buf, round, l, first, acc_f, acc_t);
-      }
-    });
+    for (std::int32_t q = q_first; q < q_last; ++q) {
+      const std::int32_t i = owner[q], j = partner[q];
+      touch[q - q_first] = norm2(p.position[i] - p.position[j]) < reach2[q];
+    }
+    std::int32_t* __restrict listed = l.near_entry();
+    const std::int64_t count = list_touching<Model::has_history>(buf, share, touch, q_first, q_last, listed);
+    // (1c) The touching pairs' data into the lanes.
+    const PairRound round{owner, partner, share, listed, count};
+    copy_to_lanes<Model::has_history>(p, buf, round, a.materials, l);
+    evaluate_lanes<Model>(l, count, a.constants, a.dt);
+    contacts += count;
+    // (3) Each contact's shares, in list order: the partner's into its
+    // slot, the owner's added to its force and torque. Flat loops: a
+    // loop per owner would mispredict its exit at nearly every particle.
+    write_shares<Model::has_history>(buf, round, l, first, acc_f, acc_t);
   }
   return contacts;
 }

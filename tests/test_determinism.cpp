@@ -2,6 +2,7 @@
 // bitwise identical particle states and impeller loads.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <thread>
@@ -140,6 +141,47 @@ TEST(Determinism, BlockSplitRunsEachRangeAndFollowsTheSlowerThread) {
     follower.follow(split);
     EXPECT_EQ(follower.begin, split.begin);
     EXPECT_FALSE(follower.adaptive);
+  }
+}
+
+// done(): a later phase of the same parallel region sees a range of blocks
+// as done only once every block of it has been run, by whichever thread,
+// and then sees what those blocks wrote (here thread 1 is slow, so thread
+// 0's upper blocks, whose range reaches into thread 1's, must wait).
+TEST(Determinism, BlockSplitDoneWaitsForTheBlocksOfOtherThreads) {
+  const std::int64_t blocks = 40, reach = 3;
+  const std::vector<double> cost(blocks, 1.0);
+  for (int threads : {2, 3}) {
+    BlockSplit first, second;
+    first.balance(cost, threads);
+    second.balance(cost, threads);
+    first.start(blocks);
+    second.start(blocks);
+    std::vector<std::atomic<int>> written(blocks);
+    for (auto& w : written) w.store(0);
+    std::vector<int> seen_missing(blocks, -1);
+    int waits = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : waits)
+    {
+      const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      first.run(t, team, blocks, [&](std::int64_t b) {
+        if (t == 1) std::this_thread::sleep_for(std::chrono::microseconds(500));
+        written[b].store(1, std::memory_order_relaxed);
+      });
+      const auto lo = [&](std::int64_t b) { return std::max<std::int64_t>(0, b - reach); };
+      const auto hi = [&](std::int64_t b) { return std::min(blocks - 1, b + reach); };
+      second.run_down(t, team, blocks, [&](std::int64_t b) {
+        if (!first.done(lo(b), hi(b), team, blocks)) ++waits;
+        while (!first.done(lo(b), hi(b), team, blocks)) std::this_thread::yield();
+        return 0.0;
+      }, [&](std::int64_t b) {
+        int missing = 0;
+        for (std::int64_t c = lo(b); c <= hi(b); ++c) missing += written[c].load(std::memory_order_relaxed) == 0;
+        seen_missing[b] = missing;
+      });
+    }
+    for (std::int64_t b = 0; b < blocks; ++b) EXPECT_EQ(seen_missing[b], 0) << threads << " threads, block " << b;
+    EXPECT_GT(waits, 0) << threads << " threads: thread 0 never had to wait, the test shows nothing";
   }
 }
 

@@ -1,0 +1,92 @@
+#pragma once
+// The forces of a step in one parallel region: each thread runs the pair
+// pass over its range of blocks (pair_forces.hpp), then, without a barrier,
+// the finish pass over its finish range from the top down
+// (finish_pass.hpp), each block as soon as the pair pass has run every
+// block within the near list's reach of it (owners and partners of a pair
+// are at most NearList::block_reach blocks apart). Only the blocks next to
+// a boundary between threads can wait, and the top-down order puts a
+// thread's lowest blocks, which need the thread below it to have finished
+// its pair pass, last. A barrier there made each thread wait for the other
+// at every step's timing noise (on this VM a barrier alone costs 1.6 µs).
+// The arithmetic of every block is that of the separate passes: the same
+// bits for any thread count and any timing.
+#include <omp.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "block_split.hpp"
+#include "finish_pass.hpp"
+#include "pair_forces.hpp"
+#include "parallel.hpp"
+
+namespace mixstress {
+
+struct ForcePassTimes {
+  std::int64_t contacts = 0;  // touching particle pairs
+  double pair_s = 0;          // the master thread's pair phase
+  double finish_s = 0;        // the rest of the region (its finish phase, waits, the join)
+};
+
+// One step of a wait loop: a pause, and after a while a yield (the thread
+// waited for may be descheduled, e.g. more threads than cores).
+inline void cpu_relax(std::int64_t& spins) {
+  if (++spins > 4000) {
+    std::this_thread::yield();
+    return;
+  }
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// Kick = false: forces only (the initial evaluation of a run).
+template <class Model, bool Kick, class T>
+ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table, PairBuffers<T>& buffers,
+                          const WallPass<T>& walls, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads,
+                          WallLoad<T>* load, BlockSplit& pair_split, BlockSplit& finish_split) {
+  const std::int64_t n = static_cast<std::int64_t>(store.size());
+  const std::int64_t blocks = pair_block_count(n);
+  const bool parallel = n >= kParallelMinParticles;
+  buffers.lanes.resize(std::size_t(parallel ? omp_get_max_threads() : 1));
+  const int pieces = walls.pieces;
+  block_loads.resize(std::size_t(blocks) * pieces);
+  const PairPassArgs<T> pa = pair_pass_args(store, near, table, buffers, dt);
+  const FinishPassArgs<T> fa{view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table,
+                             block_loads.data(), n, dt, gravity};
+  const std::int64_t reach = near.block_reach;
+  LaneStorage<T>* storage = buffers.lanes.data();
+  ForcePassTimes times;
+  std::int64_t contacts = 0;
+  pair_split.start(blocks);
+  finish_split.start(blocks);
+  const double t0 = omp_get_wtime();
+#pragma omp parallel if (parallel) reduction(+ : contacts)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    const ContactLanes<T> lanes = storage[parallel ? t : 0].lanes();
+    pair_split.run(t, team, blocks, [&](std::int64_t b) { contacts += pair_block<Model>(pa, b, lanes); });
+    if (t == 0) times.pair_s = omp_get_wtime() - t0;
+    const auto ready = [&](std::int64_t b) {
+      if (pair_split.done(std::max<std::int64_t>(0, b - reach), std::min(blocks - 1, b + reach), team, blocks)) return 0.0;
+      const double w0 = omp_get_wtime();
+      std::int64_t spins = 0;
+      while (!pair_split.done(std::max<std::int64_t>(0, b - reach), std::min(blocks - 1, b + reach), team, blocks)) cpu_relax(spins);
+      return omp_get_wtime() - w0;
+    };
+    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) { finish_block<Model, Kick>(fa, b, parallel ? t : 0); });
+  }
+  times.finish_s = omp_get_wtime() - t0 - times.pair_s;
+  times.contacts = contacts;
+  // Each piece's load summed over the blocks in block order, reading the
+  // blocks' loads once, in memory order.
+  for (int k = 0; k < pieces; ++k) load[k] = WallLoad<T>{};
+  for (std::int64_t b = 0; b < blocks; ++b)
+    for (int k = 0; k < pieces; ++k) load[k] += block_loads[std::size_t(b) * pieces + k];
+  return times;
+}
+
+}  // namespace mixstress
