@@ -1,16 +1,14 @@
 #pragma once
-// The second pass of a step, fused so the particle arrays are streamed once:
-// add the partners' shares of the pair forces (gather), add the wall contacts,
-// then the closing half kick of velocity Verlet. The wall loads are reduced
-// per fixed block of particles, so they do not depend on the thread count
-// or on the split of the blocks between threads.
-#include <omp.h>
-
+// The second pass of a step, per block, fused so the particle arrays are
+// streamed once: add the partners' shares of the pair forces (gather), add
+// the wall contacts, then the closing half kick of velocity Verlet. The
+// wall loads are kept per fixed block of particles (reduced by
+// force_pass.hpp), so they do not depend on the thread count or on the
+// split of the blocks between threads.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
 
-#include "block_split.hpp"
 #include "integrate.hpp"
 #include "near_list.hpp"
 #include "pair_buffers.hpp"
