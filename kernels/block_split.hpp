@@ -105,7 +105,6 @@ struct BlockSplit {
             std::abs(pending_[t]) < kDeadBand ? 0.0 : std::clamp(std::trunc(pending_[t]), -double(kMaxMove), double(kMaxMove));
         const std::int64_t b = std::clamp<std::int64_t>(begin[t] + std::int64_t(move), begin[t - 1], begin[t + 1]);
         pending_[t] -= double(b - begin[t]);
-        moves_ += b != begin[t];
         begin[t] = b;
       }
     }
@@ -166,9 +165,6 @@ struct BlockSplit {
     return true;
   }
 
-  // How many times a boundary has moved (a diagnostic).
-  std::int64_t moves() const { return moves_; }
-
  private:
   static constexpr double kSmoothing = 0.1;  // weight of the last pass in the smoothed imbalance
   static constexpr double kDeadBand = 1.5;   // blocks of smoothed imbalance before a boundary moves
@@ -190,7 +186,6 @@ struct BlockSplit {
   std::vector<Busy> busy_;
   std::vector<double> pending_;  // per boundary: smoothed imbalance not yet acted on, in blocks
   int ran_team_ = 0;             // the team of the last pass (0: none since start)
-  std::int64_t moves_ = 0;
 };
 
 }  // namespace mixstress

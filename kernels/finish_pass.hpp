@@ -46,7 +46,7 @@ struct FinishPassArgs {
   ParticleView<T> p;
   PairView<T> buf;
   const std::int32_t* lower_offset;  // per particle + 1: its near partner slots
-  const std::int32_t* lower_owner;   // per partner slot: the owner of the pair
+  const std::int32_t* lower_owner;   // per partner slot: the particle whose row holds it (the share's receiver)
   const WallPass<T>* walls;
   const PairTable<T>* table;
   WallLoad<T>* block_loads;          // blocks x pieces
@@ -92,17 +92,6 @@ MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, i
   }
   if (pieces > 0) walls_on_block<Model>(p, first, last, *a.walls, *a.table, a.dt, a.walls->lanes[thread].lanes(), acc_f, acc_t, bl);
   if constexpr (Kick) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
-}
-
-// The lowest block holding an owner of block b's partner slots (b if none
-// below it): the finish pass on b needs the pair pass on [that, b].
-template <class T>
-MIXSTRESS_INLINE std::int64_t lowest_owner_block(const FinishPassArgs<T>& a, std::int64_t b) {
-  const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
-  std::int64_t lowest = first;
-  for (std::int64_t i = first; i < last; ++i)
-    if (a.lower_offset[i] < a.lower_offset[i + 1]) lowest = std::min<std::int64_t>(lowest, a.lower_owner[a.lower_offset[i]]);
-  return lowest / kPairBlock;
 }
 
 }  // namespace mixstress

@@ -70,11 +70,12 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
     const ContactLanes<T> lanes = storage[parallel ? t : 0].lanes();
     pair_split.run(t, team, blocks, [&](std::int64_t b) { contacts += pair_block<Model>(pa, b, lanes); });
     if (t == 0) times.pair_s = omp_get_wtime() - t0;
+    // Seconds spent waiting until the pair pass has run [b - reach, b + reach].
     const auto ready = [&](std::int64_t b) {
-      if (pair_split.done(std::max<std::int64_t>(0, b - reach), std::min(blocks - 1, b + reach), team, blocks)) return 0.0;
+      const std::int64_t lo = std::max<std::int64_t>(0, b - reach), hi = std::min(blocks - 1, b + reach);
+      if (pair_split.done(lo, hi, team, blocks)) return 0.0;
       const double w0 = omp_get_wtime();
-      std::int64_t spins = 0;
-      while (!pair_split.done(std::max<std::int64_t>(0, b - reach), std::min(blocks - 1, b + reach), team, blocks)) cpu_relax(spins);
+      for (std::int64_t spins = 0; !pair_split.done(lo, hi, team, blocks);) cpu_relax(spins);
       return omp_get_wtime() - w0;
     };
     finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) { finish_block<Model, Kick>(fa, b, parallel ? t : 0); });
