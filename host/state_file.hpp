@@ -66,6 +66,7 @@ void save_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   sim.stash_pair_history();
   h5::File f = h5::File::create(path);
   f.write_string("scene_key", scene_key);
+  f.write_string("cell_key_order", kCellKeyOrder);
   f.write_scalar<std::int32_t>("real_bytes", sizeof(T));
   f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(sim.particles.size()));
   f.write_scalar<std::int32_t>("history_slots", sim.settings.history_slots);
@@ -75,10 +76,21 @@ void save_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   f.commit();
 }
 
-// The key stored in a state file, or "" if the file is missing or unreadable.
+namespace detail {
+// The cell order a state file's particles are sorted in (files written
+// before it was stored were sorted z-y-x).
+inline std::string cell_key_order(const h5::File& f) {
+  return f.has("cell_key_order") ? f.read_string("cell_key_order") : std::string("z-y-x");
+}
+}  // namespace detail
+
+// The key stored in a state file, or "" if the file is missing, unreadable
+// or sorted in another cell order than this build's (a cache to regenerate).
 inline std::string state_key(const std::string& path) {
   try {
-    return h5::File::open(path).read_string("scene_key");
+    const h5::File f = h5::File::open(path);
+    if (detail::cell_key_order(f) != kCellKeyOrder) return {};
+    return f.read_string("scene_key");
   } catch (const std::exception&) {
     return {};
   }
@@ -92,6 +104,9 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   const h5::File f = h5::File::open(path);
   const std::string key = f.read_string("scene_key");
   if (key != scene_key) throw InputError(path + ": saved for another scene (" + key + "), not for " + scene_key);
+  if (const std::string order = detail::cell_key_order(f); order != kCellKeyOrder)
+    throw InputError(path + ": its particles are sorted in cell order " + order + " (an older version); this version sorts " +
+                     kCellKeyOrder + " and cannot continue it exactly: start the run again");
   if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(T)))
     throw InputError(path + ": saved with another floating-point precision");
   sim.settings.history_slots = f.read_scalar<std::int32_t>("history_slots");

@@ -14,6 +14,10 @@
 
 namespace mixstress {
 
+// The order of CellGrid::key, stored with saved states (their particles are
+// in this order; a state sorted another way cannot resume exactly).
+inline constexpr const char* kCellKeyOrder = "x-y-z";
+
 template <class T>
 struct CellGrid {
   Vec3<T> lo{0, 0, 0};  // m, lower corner of the domain
@@ -40,7 +44,17 @@ struct CellGrid {
     iy = std::clamp(static_cast<int>((p.y - lo.y) * inv_dy()), 0, ny - 1);
     iz = std::clamp(static_cast<int>((p.z - lo.z) * inv_dz()), 0, nz - 1);
   }
-  std::int32_t key(int ix, int iy, int iz) const { return (iz * ny + iy) * nx + ix; }
+  // x slowest, z fastest. The threads split the sorted particles into
+  // contiguous ranges, so the boundary between two threads is a plane
+  // normal to the slowest axis, and the particles within a cell of it (the
+  // halo) read partners the other core wrote: 1.2-1.7x slower per block
+  // (docs/performance.md). The beds here are wider than tall (94 mm across,
+  // 46-60 mm high), so a vertical plane through the axis (D x H) cuts
+  // fewer cells than a horizontal one (pi D^2 / 4): z slowest was 5 %
+  // slower on two threads. z fastest also keeps the three cells along an
+  // axis that the neighbour build reads as one slot range the shortest
+  // (the bed's height).
+  std::int32_t key(int ix, int iy, int iz) const { return (ix * ny + iy) * nz + iz; }
 };
 
 // Output of the sort: order[k] = old index of the particle now in slot k;

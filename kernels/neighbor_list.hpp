@@ -64,16 +64,16 @@ struct NeighborList {
         int nu = 0, nl = 0;
         std::int32_t* ru = row_upper.data() + std::size_t(i) * W;
         std::int32_t* rl = row_lower.data() + std::size_t(i) * W;
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int cz = iz + dz;
-          if (cz < 0 || cz >= grid.nz) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int cx = ix + dx;
+          if (cx < 0 || cx >= grid.nx) continue;
           for (int dy = -1; dy <= 1; ++dy) {
             const int cy = iy + dy;
             if (cy < 0 || cy >= grid.ny) continue;
-            // The three cells along x are consecutive keys: one slot range.
-            const int cx0 = std::max(ix - 1, 0), cx1 = std::min(ix + 1, grid.nx - 1);
-            const std::int32_t b = cells.cell_start[grid.key(cx0, cy, cz)];
-            const std::int32_t e = cells.cell_start[grid.key(cx1, cy, cz) + 1];
+            // The three cells along z are consecutive keys: one slot range.
+            const int cz0 = std::max(iz - 1, 0), cz1 = std::min(iz + 1, grid.nz - 1);
+            const std::int32_t b = cells.cell_start[grid.key(cx, cy, cz0)];
+            const std::int32_t e = cells.cell_start[grid.key(cx, cy, cz1) + 1];
             // Branch-free: whether a candidate is within reach, and whether
             // it is an upper or a lower partner, are coin tosses (two
             // mispredictions per candidate made the build ~900 cycles per

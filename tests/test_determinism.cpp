@@ -107,8 +107,11 @@ TEST(Determinism, BlockSplitRunsEachRangeAndFollowsTheSlowerThread) {
     BlockSplit split;
     split.balance(cost, threads);
     const std::vector<std::int64_t> seeded = split.begin;
-    // Thread 1 three times slower per block than the others.
-    for (int pass = 0; pass < 30; ++pass) {
+    // Thread 1 three times slower per block than the others. 60 passes: at
+    // equal times its range would be 4-10 blocks shorter (4 to 2 threads),
+    // and with the smoothing and the sleeps stretched by a loaded machine
+    // (4 threads on 2 cores, ctest -j2) 30 passes once gave exactly 3.
+    for (int pass = 0; pass < 60; ++pass) {
       const std::vector<std::int64_t> before = split.begin;
       split.start(blocks);
       for (int t = 1; t < threads; ++t) EXPECT_LE(std::abs(split.begin[t] - before[t]), 2) << "pass " << pass;

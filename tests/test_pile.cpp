@@ -38,34 +38,38 @@ TEST(StaticPile, BaseForceEqualsWeight) {
   s.settings.dt_fraction_of_contact_time = 0.1;  // a static pile needs no finer step
   s.prepare();
   s.run(static_cast<std::int64_t>(0.2 / s.dt()));
-  double fz = 0;
-  const int samples = 2000;
+  // Contact stress sums (Love-Weber, per particle sum_c f (x) l): summed over a
+  // static assembly, internal contacts cancel except for their lever arms, and
+  // sum_i sum_c f_z l_z = sum_base f_z z_c - sum_i F_z,i z_i, with z_c ~ 0 on
+  // the base and F_z,i = m_i g for a particle at rest: the total is
+  // -(sum_i m_i g z_i), the weight's moment. A particle still rattling breaks
+  // this at an instant (one settled pile had a particle at 1.3 g: 3.4 % off),
+  // so both sides are averaged over sampling steps, like the base force.
+  double fz = 0, szz = 0, moment = 0, antisym = 0, scale = 0;
+  const int samples = 2000, stress_every = 10;
   for (int k = 0; k < samples; ++k) {
+    s.record_stress = k % stress_every == 0;
     s.step();
     fz += s.walls[0].load.force.z;
+    if (!s.record_stress) continue;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      const auto& t = s.contact_stress[i].m;
+      szz += t[8];
+      antisym += std::abs(t[1] - t[3]) + std::abs(t[2] - t[6]) + std::abs(t[5] - t[7]);
+      scale += std::abs(t[0]) + std::abs(t[4]) + std::abs(t[8]);
+      moment += 9.81 / s.particles.inv_mass[i] * s.particles.position[i].z;
+    }
   }
+  s.record_stress = false;
   fz /= samples;
+  szz /= samples / stress_every;
+  moment /= samples / stress_every;
   std::printf("%zu particles, weight %.6g N, base force %.6g N, side wall z-force %.3g N, KE %.3g J\n", s.particles.size(), weight,
               -fz, s.walls[1].load.force.z, s.kinetic_energy());
   // The load on the base points down (the particles push on it).
   EXPECT_NEAR(-fz, weight, 0.01 * weight);
-
-  // Contact stress sums (Love-Weber, per particle sum_c f (x) l): summed over a
-  // static assembly, internal contacts cancel except for their lever arms, and
-  // sum_i sum_c f_z l_z = sum_base f_z z_c - sum_i m_i g z_i, with z_c ~ 0 on
-  // the base: the total is -(sum_i m_i g z_i), the weight's moment.
-  s.record_stress = true;
-  s.step();
-  s.record_stress = false;
-  double szz = 0, moment = 0, antisym = 0, scale = 0;
-  for (std::size_t i = 0; i < s.particles.size(); ++i) {
-    const auto& t = s.contact_stress[i].m;
-    szz += t[8];
-    antisym += std::abs(t[1] - t[3]) + std::abs(t[2] - t[6]) + std::abs(t[5] - t[7]);
-    scale += std::abs(t[0]) + std::abs(t[4]) + std::abs(t[8]);
-    moment += 9.81 / s.particles.inv_mass[i] * s.particles.position[i].z;
-  }
-  std::printf("sum of sigma_zz %.6g N m, -sum m g z %.6g N m, antisymmetric/diagonal %.2g\n", szz, -moment, antisym / scale);
+  std::printf("sum of sigma_zz %.6g N m, -sum m g z %.6g N m, antisymmetric/diagonal %.2g (means over %d sampling steps)\n", szz,
+              -moment, antisym / scale, samples / stress_every);
   EXPECT_NEAR(szz, -moment, 0.01 * moment);
   // (The antisymmetric part is not zero: rolling resistance torques balance
   // part of sum l x f; printed for the record.)

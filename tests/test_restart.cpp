@@ -1,5 +1,6 @@
 // A run saved half way and resumed from the file ends bitwise where the
-// uninterrupted run ends; a state is refused by a different scene.
+// uninterrupted run ends; a state is refused by a different scene, and a
+// state sorted in another cell order (an older version's) is refused.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -43,6 +44,31 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
     EXPECT_NE(std::string(e.what()).find("saved for another scene (restart-test)"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
+
+  // A state written before the cell order was stored (its particles sorted
+  // z slowest) is not a cache to load (state_key is empty) and is refused
+  // by load_state, naming both orders.
+  const std::string old_path = (scratch_dir("restart") / "old-order.h5").string();
+  {
+    h5::File f = h5::File::create(old_path);
+    f.write_string("scene_key", "restart-test");
+    f.write_scalar<std::int32_t>("real_bytes", sizeof(double));
+    f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(first.particles.size()));
+    f.write_scalar<std::int32_t>("history_slots", first.settings.history_slots);
+    detail::StateWriter w{f};
+    first.visit_state(w);
+    f.commit();
+  }
+  EXPECT_EQ(state_key(old_path), "");
+  auto stale = small_mixer(0, 200);
+  try {
+    load_state(stale, old_path, "restart-test");
+    ADD_FAILURE() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sorted in cell order z-y-x"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::string("this version sorts ") + kCellKeyOrder), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(old_path);
 }
 
 TEST(Restart, UncommittedFileLeavesNothingBehind) {
