@@ -186,8 +186,22 @@ class Simulation {
     wall_touching_.resize(n, 0);
     size_scratch();
     rebuild();
+    reserve_buffers();
     evaluate_forces<false>(T(0));
     prepared_ = true;
+  }
+
+  // Room in the per-pair arrays for 1/8 more pairs than the neighbour list
+  // holds now, so later builds do not reallocate: fresh pages fault in at
+  // ~25k cycles per 4 KB on this VM (10-18 ms for the near list's arrays).
+  // Done when a run is prepared or resumed; a copy of a simulation (vectors
+  // copy their sizes, not their capacities) calls it before it is timed.
+  void reserve_buffers() {
+    const std::size_t m = nlist_.upper.size(), room = m + m / 8;
+    nlist_.reserve(room);
+    pair_buffers_.tangential.reserve(room);
+    pair_buffers_.touching.reserve(room);
+    near_.reserve(room, pair_buffers_);
   }
 
   // Per-particle contact stress sum_c f (x) l (N m) of the last step, filled
@@ -323,6 +337,7 @@ class Simulation {
     for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k].angle_rad = angles[k];
     mark_close();
     balance_blocks();
+    reserve_buffers();
     prepared_ = true;
   }
 

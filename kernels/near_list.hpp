@@ -56,6 +56,18 @@ struct NearList {
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
+  // Room for `entries` near entries in every per-entry array (the
+  // neighbour list's size bounds the near list's), so that a build does not
+  // reallocate: the pages of a fresh allocation fault in at ~25k cycles per
+  // 4 KB on this VM, 10-18 ms for these arrays, which a near build without
+  // them takes ~0.4 ms.
+  void reserve(std::size_t entries, PairBuffers<T>& buffers) {
+    for (auto* v : {&entry, &owner, &partner, &share, &lower, &lower_owner}) v->reserve(entries + 1);
+    touch_reach2.reserve(entries + 1);
+    for (auto* v : {&buffers.force_j, &buffers.torque_j, &buffers.near_tangential}) v->reserve(entries);
+    for (auto* v : {&buffers.near_touching, &buffers.share_touching}) v->reserve(entries);
+  }
+
   // Pairs with centre distance < r_i + r_j + shell. Every touching entry is
   // near (it overlaps) and gets its share from the next pair pass; the
   // shares' touching flags are those of the last evaluation. A touching
@@ -75,6 +87,7 @@ struct NearList {
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
     const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
     ++builds;
+    reserve(std::size_t(m), buffers);
     keep.resize(m + 1);
     slot.resize(m + 1);
     lower_slot_place.resize(ml + 1);

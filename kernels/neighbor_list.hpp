@@ -40,6 +40,12 @@ struct NeighborList {
 
   std::int64_t pair_count() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
+  // Room for `entries` pairs, so that a build with a few more does not
+  // reallocate (and fault fresh pages in) during a run.
+  void reserve(std::size_t entries) {
+    for (auto* v : {&upper, &owner, &lower, &lower_slot, &lower_owner}) v->reserve(entries);
+  }
+
   // Candidates: centre distance < r_i + r_j + skin. `position` etc. must be in
   // the order of `cells` (freshly sorted).
   template <class T>

@@ -124,6 +124,7 @@ int run(const Options& o, const MixerGeometry& g) {
   double base_rate = 0, last_rate = 0;
   for (int threads : counts) {
     Sim s = sim;
+    s.reserve_buffers();  // as the run itself has them (a copy has no spare capacity)
     omp_set_num_threads(threads);
     s.timers.reset();
     const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
