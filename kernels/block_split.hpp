@@ -1,9 +1,10 @@
 #pragma once
-// Contiguous ranges of blocks per thread with about equal work. A bed
-// sorted bottom to top has more contacts, and all the blade and base
-// contacts, in its lower half: an even split of the blocks left one of two
-// threads idle for 30 % of the pair pass (measured: 647 against 446
-// kcycles per step). The ranges stay contiguous because each thread then
+// Contiguous ranges of blocks per thread with about equal work. When the
+// bed was sorted bottom to top (cell_list.hpp now sorts along x), its lower
+// half had more contacts, and all the blade and base contacts: an even
+// split of the blocks left one of two threads idle for 30 % of the pair
+// pass (measured: 647 against 446 kcycles per step); the work of a range
+// also follows the blades and the walls it holds. The ranges stay contiguous because each thread then
 // finds its particles in its own cache from the pass before (a dynamic
 // schedule was much slower, docs/performance.md). Results never depend on
 // the split: each block's arithmetic is the same whichever thread does it.
