@@ -175,9 +175,17 @@ struct NearList {
   void put_back(PairBuffers<T>& buffers) const {
     if (!current) return;  // never built, or the neighbour list has changed since
     const std::int64_t m = size();
+    const std::int32_t* __restrict ent = entry.data();
+    Vec3<T>* __restrict h = buffers.tangential.data();
+    std::uint8_t* __restrict touching = buffers.touching.data();
+    const Vec3<T>* __restrict near_h = buffers.near_tangential.data();
+    const std::uint8_t* __restrict near_t = buffers.near_touching.data();
+    // Each near entry has its own neighbour-list entry: no two writes meet.
+    // (Serial, this was a fifth of a near build.)
+#pragma omp parallel for schedule(static) if (m >= kParallelMinParticles)
     for (std::int64_t q = 0; q < m; ++q) {
-      buffers.tangential[entry[q]] = buffers.near_tangential[q];
-      buffers.touching[entry[q]] = buffers.near_touching[q];
+      h[ent[q]] = near_h[q];
+      touching[ent[q]] = near_t[q];
     }
   }
 
