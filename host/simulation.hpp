@@ -433,7 +433,7 @@ class Simulation {
   // The near list from the neighbour list, for the positions now.
   void rebuild_near() {
     ScopedTimer t(timers, Kernel::neighbor);
-    near_.put_back(pair_buffers_);
+    near_.put_back(pair_buffers_, &kick_split_);
     build_near();
     mark_close();
     balance_blocks();
@@ -476,7 +476,7 @@ class Simulation {
   }
 
   void build_near() {
-    near_.build(nlist_, particles, near_shell_, pair_buffers_);
+    near_.build(nlist_, particles, near_shell_, pair_buffers_, &kick_split_);
     near_travel_m_ = 0;
   }
 

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "block_split.hpp"
 #include "neighbor_list.hpp"
 #include "pair_buffers.hpp"
 #include "parallel.hpp"
@@ -82,7 +83,8 @@ struct NearList {
   // and touching flags of its entries. The lists are the same for any thread
   // count (a kept entry's place is the count of kept ones before it), and
   // each thread writes the rows its own pair pass reads next.
-  void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers) {
+  void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
+             const BlockSplit* split = nullptr) {
     const std::int64_t n = static_cast<std::int64_t>(store.size());
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
     const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
@@ -100,7 +102,8 @@ struct NearList {
 #pragma omp parallel if (parallel) reduction(max : reach)
     {
       const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-      const std::int64_t i0 = n * t / team, i1 = n * (t + 1) / team;
+      std::int64_t i0, i1;
+      particle_range(split, int(t), int(team), n, i0, i1);
       const std::int64_t e0 = nl.upper_offset[i0], e1 = nl.upper_offset[i1];
       const std::int64_t s0 = nl.lower_offset[i0], s1 = nl.lower_offset[i1];
       kept_upper[t + 1] = mark_kept(nl, store, shell, buffers, e0, e1);
@@ -172,20 +175,41 @@ struct NearList {
   // The near entries' history and touching flags back into the per-entry
   // arrays of the neighbour list (before the near list is rebuilt or the
   // history stashed). The other entries hold no contact there already.
-  void put_back(PairBuffers<T>& buffers) const {
+  void put_back(PairBuffers<T>& buffers, const BlockSplit* split = nullptr) const {
     if (!current) return;  // never built, or the neighbour list has changed since
-    const std::int64_t m = size();
+    const std::int64_t n = static_cast<std::int64_t>(upper_offset.size()) - 1;
     const std::int32_t* __restrict ent = entry.data();
     Vec3<T>* __restrict h = buffers.tangential.data();
     std::uint8_t* __restrict touching = buffers.touching.data();
     const Vec3<T>* __restrict near_h = buffers.near_tangential.data();
     const std::uint8_t* __restrict near_t = buffers.near_touching.data();
     // Each near entry has its own neighbour-list entry: no two writes meet.
-    // (Serial, this was a fifth of a near build.)
-#pragma omp parallel for schedule(static) if (m >= kParallelMinParticles)
-    for (std::int64_t q = 0; q < m; ++q) {
-      h[ent[q]] = near_h[q];
-      touching[ent[q]] = near_t[q];
+    // (Serial, this was a fifth of a near build.) By the build's ranges, so
+    // each thread writes the entries its build then reads.
+#pragma omp parallel if (n >= kParallelMinParticles)
+    {
+      std::int64_t i0, i1;
+      particle_range(split, omp_get_thread_num(), omp_get_num_threads(), n, i0, i1);
+      for (std::int64_t q = upper_offset[i0]; q < upper_offset[i1]; ++q) {
+        h[ent[q]] = near_h[q];
+        touching[ent[q]] = near_t[q];
+      }
+    }
+  }
+
+  // The particles whose rows thread t of `team` builds: those of its range
+  // of blocks in `split` (the kick + drift's, so it finds their positions in
+  // its own cache), or an even share. The lists do not depend on it.
+  static void particle_range(const BlockSplit* split, int t, int team, std::int64_t n, std::int64_t& i0, std::int64_t& i1) {
+    const std::int64_t blocks = pair_block_count(n);
+    if (split && split->fits(blocks, team)) {
+      std::int64_t first, last;
+      split->range(t, team, blocks, first, last);
+      i0 = std::min(n, first * kPairBlock);
+      i1 = std::min(n, last * kPairBlock);
+    } else {
+      i0 = n * t / team;
+      i1 = n * (t + 1) / team;
     }
   }
 
