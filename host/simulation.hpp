@@ -216,12 +216,15 @@ class Simulation {
     DriftStatus ds;
     {
       ScopedTimer t(timers, Kernel::kick_drift);
-      ds = kick_drift(particles, dt, g, lo_, hi_, position_at_build_, skin_, kick_split_);
+      ds = kick_drift(particles, dt, g, lo_, hi_, kick_split_);
       if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
     // No particle has moved more than near_travel_m_ since the near list was
-    // built (the largest speed of each step times dt, summed).
-    near_travel_m_ += dt_ * std::sqrt(double(ds.max_speed2));
+    // built, nor more than neighbour_travel_m_ since the neighbour list was
+    // (the largest speed of each step times dt, summed).
+    const double step_travel_m = dt_ * std::sqrt(double(ds.max_speed2));
+    near_travel_m_ += step_travel_m;
+    neighbour_travel_m_ += step_travel_m;
     time_s += dt_;
     ++step_count;
     bool walls_moved = false;
@@ -233,8 +236,8 @@ class Simulation {
     // particle-wall gap by a particle's plus a wall's.
     double wall_travel_m = 0;
     for (const auto& b : bodies) wall_travel_m = std::max(wall_travel_m, std::abs(b.angle_rad - b.angle_at_near_build_rad) * b.reach_m);
-    const double limit = kNearTravelLimit * double(near_shell_);
-    if (ds.rebuild || walls_moved) rebuild();
+    const double limit = kTravelLimit * double(near_shell_);
+    if (neighbour_travel_m_ >= kTravelLimit * double(skin_) || walls_moved) rebuild();
     else if (near_travel_m_ >= limit || near_travel_m_ + wall_travel_m >= 2 * limit) rebuild_near();
     evaluate_forces<true>(dt);
   }
@@ -306,6 +309,9 @@ class Simulation {
     v.array("walls/tangential", wall_history_, walls.size());
     v.array("walls/touching", wall_touching_, 1);
     v.array("neighbour/position_at_build", position_at_build_, 1);
+    // Absent in files of earlier versions (which tested the displacement):
+    // then bounded on resume by the largest displacement since the build.
+    if (!v.optional_scalar("neighbour/travel_m", neighbour_travel_m_)) neighbour_travel_m_ = -1;
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       v.scalar(fmt::format("bodies/{}/angle_rad", b), bodies[b].angle_rad);
       v.scalar(fmt::format("bodies/{}/omega_rad_s", b), bodies[b].omega_rad_s);
@@ -327,6 +333,14 @@ class Simulation {
     near_.invalidate();
     nlist_.build(grid_, sort_, position_at_build_, particles.radius, particles.id, skin_);
     refill_pair_buffers();
+    if (neighbour_travel_m_ < 0) {
+      // A file without the travel bound: a gap closes by at most the
+      // displacements since the build, so the largest one is a bound.
+      double moved2 = 0;
+      for (std::size_t i = 0; i < particles.size(); ++i)
+        moved2 = std::max(moved2, norm2(cast<double>(particles.position[i]) - cast<double>(position_at_build_[i])));
+      neighbour_travel_m_ = std::sqrt(moved2);
+    }
     // Wall candidates as at the last build: positions and angles of then.
     std::vector<Vec3<T>> now = particles.position;
     std::vector<double> angles;
@@ -425,6 +439,7 @@ class Simulation {
     nlist_.build(grid_, sort_, particles.position, particles.radius, particles.id, skin_);
     refill_pair_buffers();
     position_at_build_ = particles.position;
+    neighbour_travel_m_ = 0;
     mark_near();
     mark_close();
     balance_blocks();
@@ -598,10 +613,12 @@ class Simulation {
   NeighborList nlist_;
   NearList<T> near_;
   T near_shell_ = 0;            // m
-  double near_travel_m_ = 0;    // bound on any particle's displacement since the near build
+  double near_travel_m_ = 0;       // bound on any particle's displacement since the near build
+  double neighbour_travel_m_ = 0;  // the same since the neighbour build
   // Rebuild the near list when a particle may have moved this fraction of
-  // the shell (half of it closes a gap; the rest is margin for rounding).
-  static constexpr double kNearTravelLimit = 0.45;
+  // the shell, the neighbour list this fraction of the skin (half of it
+  // closes a gap; the rest is margin for rounding).
+  static constexpr double kTravelLimit = 0.45;
   ContactHistory<T> history_;
   PairBuffers<T> pair_buffers_;
   std::vector<Vec3<T>> position_at_build_;

@@ -36,6 +36,11 @@ struct StateWriter {
     ensure_groups(name);
     f.write_scalar(name, x);
   }
+  template <class X>
+  bool optional_scalar(const std::string& name, X& x) {
+    scalar(name, x);
+    return true;
+  }
   void ensure_groups(const std::string& name) {
     for (std::size_t p = name.find('/'); p != std::string::npos; p = name.find('/', p + 1)) {
       const std::string g = name.substr(0, p);
@@ -55,6 +60,13 @@ struct StateReader {
   }
   template <class X>
   void scalar(const std::string& name, X& x) { x = f.read_scalar<X>(name); }
+  // A field that older files lack: false (and x untouched) if absent.
+  template <class X>
+  bool optional_scalar(const std::string& name, X& x) {
+    if (!f.has(name)) return false;
+    x = f.read_scalar<X>(name);
+    return true;
+  }
 };
 
 }  // namespace detail

@@ -29,28 +29,29 @@ MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_
 
 struct DriftStatus {
   std::int64_t bad_slot = -1;  // smallest slot that left the box or is not finite, or -1
-  bool rebuild = false;        // some particle moved more than half the skin since the last build
-  double max_speed2 = 0;       // m^2/s^2, largest |v|^2 of the drift (bounds the displacement)
+  double max_speed2 = 0;       // m^2/s^2, largest |v|^2 of the drift: times dt, it bounds every displacement of the step
 };
 
-// Opening half kick and drift of a step, with the two checks every step
-// needs folded into the same pass. The checks are reductions (a count and a
-// largest displacement) rather than "first bad index", so the loop
-// vectorises; the offending slot is looked for only when there is one. NaN
-// fails every comparison, hence the negated form of the box test.
+// Opening half kick and drift of a step, with the checks every step needs
+// folded into the same pass. The checks are reductions (a count and a
+// largest speed) rather than "first bad index", so the loop vectorises; the
+// offending slot is looked for only when there is one. NaN fails every
+// comparison, hence the negated form of the box test. The lists' rebuild
+// tests use the largest speed (the host sums it times dt since each
+// build): reading the positions of the last build for a displacement, 24
+// bytes per particle per step, made this pass 10 % slower.
 struct DriftSums {
   std::int64_t outside = 0;  // coordinates outside the box (or NaN)
-  double moved2 = 0;         // m^2, largest |x - x_build|^2
   double speed2 = 0;         // m^2/s^2, largest |v|^2
 };
 
 template <class T>
-DriftSums kick_drift_range(const ParticleView<T>& p, const Vec3<T>* __restrict x_build, std::int64_t first, std::int64_t last,
-                           T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi) {
+DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity, Vec3<T> lo,
+                           Vec3<T> hi) {
   const T h = T(0.5) * dt;
   std::int64_t outside = 0;
-  T moved2 = 0, speed2 = 0;
-#pragma omp simd reduction(+ : outside) reduction(max : moved2, speed2)
+  T speed2 = 0;
+#pragma omp simd reduction(+ : outside) reduction(max : speed2)
   for (std::int64_t i = first; i < last; ++i) {
     kick_one(p, i, h, gravity, load_vec(p.force, i), load_vec(p.torque, i));
     const Vec3<T> v = load_vec(p.velocity, i);
@@ -60,10 +61,8 @@ DriftSums kick_drift_range(const ParticleView<T>& p, const Vec3<T>* __restrict x
     speed2 = s2 > speed2 ? s2 : speed2;
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
     outside += ok ? 0 : 1;
-    const T d2 = norm2(x - load_vec(x_build, i));
-    moved2 = d2 > moved2 ? d2 : moved2;
   }
-  return {outside, double(moved2), double(speed2)};
+  return {outside, double(speed2)};
 }
 
 #ifdef MIXSTRESS_AVX512
@@ -127,18 +126,17 @@ static_assert(sizeof(Vec3<double>) == 3 * sizeof(double));
 
 // The loop above in groups of 8 (double, AVX-512). The arithmetic is the loop's,
 // operation for operation (the same bits, test_integrate), except the order
-// of the three squares in |v|^2 and |x - x_build|^2, which the compiler
-// picks for the loop (and not the same in its vector body and its
-// remainder). A last partial group is masked, so every particle goes
-// through the same instructions, whatever the thread count.
-inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<double>* __restrict x_build, std::int64_t first,
-                                  std::int64_t last, double dt, Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+// of the three squares in |v|^2, which the compiler picks for the loop (and
+// not the same in its vector body and its remainder). A last partial group
+// is masked, so every particle goes through the same instructions, whatever
+// the thread count.
+inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt,
+                                  Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
   double* X = &p.position[0].x;
   double* V = &p.velocity[0].x;
   double* W = &p.angular_velocity[0].x;
   const double* F = &p.force[0].x;
   const double* Tq = &p.torque[0].x;
-  const double* XB = &x_build[0].x;
   // The x, y, z of 8 particles picked out of three registers.
   const __m512i ix01 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), ix2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13);
   const __m512i iy01 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), iy2 = _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14);
@@ -150,7 +148,7 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<doub
   auto pick = [](__m512d a, __m512d b, __m512d c, __m512i i01, __m512i i2) {
     return _mm512_permutex2var_pd(_mm512_permutex2var_pd(a, i01, b), i2, c);
   };
-  __m512d speed_max = _mm512_setzero_pd(), moved_max = _mm512_setzero_pd();
+  __m512d speed_max = _mm512_setzero_pd();
   std::int64_t outside = 0;
   for (std::int64_t i = first; i < last; i += 8) {
     const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
@@ -167,13 +165,8 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<doub
     const __m512d vx = pick(v[0], v[1], v[2], ix01, ix2), vy = pick(v[0], v[1], v[2], iy01, iy2),
                   vz = pick(v[0], v[1], v[2], iz01, iz2);
     speed_max = _mm512_max_pd(speed_max, _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx))));
-    __m512d d[3];
-    for (int r = 0; r < 3; ++r) d[r] = _mm512_sub_pd(x[r], _mm512_maskz_loadu_pd(k.reg[r], XB + base + 8 * r));
-    const __m512d dx = pick(d[0], d[1], d[2], ix01, ix2), dy = pick(d[0], d[1], d[2], iy01, iy2),
-                  dz = pick(d[0], d[1], d[2], iz01, iz2);
-    moved_max = _mm512_max_pd(moved_max, _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx))));
   }
-  return {outside, _mm512_reduce_max_pd(moved_max), _mm512_reduce_max_pd(speed_max)};
+  return {outside, _mm512_reduce_max_pd(speed_max)};
 }
 #pragma GCC diagnostic pop
 #endif
@@ -184,29 +177,25 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, const Vec3<doub
 // block_split.hpp). Results do not depend on the split: per-particle
 // updates, an integer sum and maxima.
 template <class T>
-DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
-                       const std::vector<Vec3<T>>& position_at_build, T skin, BlockSplit& split) {
+DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi, BlockSplit& split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const ParticleView<T> p = view(store);
-  const Vec3<T>* x_build = position_at_build.data();
   // Blocks are whole groups of 8 particles, so that only the last group of
   // all is partial, whatever the thread count.
   static_assert(kPairBlock % 8 == 0);
   const std::int64_t blocks = pair_block_count(n);
   std::int64_t outside = 0;
-  double moved2 = 0, speed2 = 0;
+  double speed2 = 0;
   split.start(blocks);
-#pragma omp parallel if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : moved2, speed2)
+#pragma omp parallel if (n >= kParallelMinParticles) reduction(+ : outside) reduction(max : speed2)
   {
     split.run(omp_get_thread_num(), omp_get_num_threads(), blocks, [&](std::int64_t b) {
-      const DriftSums s = kick_drift_range(p, x_build, b * kPairBlock, std::min(n, (b + 1) * kPairBlock), dt, gravity, lo, hi);
+      const DriftSums s = kick_drift_range(p, b * kPairBlock, std::min(n, (b + 1) * kPairBlock), dt, gravity, lo, hi);
       outside += s.outside;
-      moved2 = std::max(moved2, s.moved2);
       speed2 = std::max(speed2, s.speed2);
     });
   }
   DriftStatus status;
-  status.rebuild = moved2 > double(T(0.25) * skin * skin);
   status.max_speed2 = speed2;
   if (outside > 0)
     for (std::int64_t i = 0; i < n; ++i) {

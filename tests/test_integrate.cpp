@@ -38,24 +38,21 @@ TEST(KickDrift, VectorPathGivesThePortableBits) {
   const Vec3<double> g{0, 0, -9.81}, lo{-0.06, -0.06, -0.06}, hi{0.06, 0.06, 0.06};
   for (int n : {1, 7, 8, 13, 64, 1003}) {
     ParticleStore<double> a = random_store(n, 17u + unsigned(n)), b = a;
-    const std::vector<Vec3<double>> x_build = a.position;
     // Round 1 puts the last particle outside the box, round 2 also makes a
     // velocity NaN (in a and b alike).
     for (int round = 0; round < 3; ++round) {
       if (round == 1) a.position[n - 1].x = b.position[n - 1].x = 0.07;
       if (round == 2) a.velocity[0].y = b.velocity[0].y = std::nan("");
-      const DriftSums vec = kick_drift_range(view(a), x_build.data(), 0, n, 1e-4, g, lo, hi);
-      const DriftSums port = kick_drift_range<double>(view(b), x_build.data(), 0, n, 1e-4, g, lo, hi);
+      const DriftSums vec = kick_drift_range(view(a), 0, n, 1e-4, g, lo, hi);
+      const DriftSums port = kick_drift_range<double>(view(b), 0, n, 1e-4, g, lo, hi);
       EXPECT_TRUE(same_bits(a.position, b.position)) << n << " particles, round " << round;
       EXPECT_TRUE(same_bits(a.velocity, b.velocity)) << n << " particles, round " << round;
       EXPECT_TRUE(same_bits(a.angular_velocity, b.angular_velocity)) << n << " particles, round " << round;
       if (round == 0) {
-        // Sums of three squares, whose order of addition the compiler picks
+        // A sum of three squares, whose order of addition the compiler picks
         // for the portable loop (it differs between its vector body and its
         // remainder): equal to the last bit or so.
-        EXPECT_NEAR(vec.moved2, port.moved2, 4e-16 * port.moved2);
         EXPECT_NEAR(vec.speed2, port.speed2, 4e-16 * port.speed2);
-        EXPECT_GT(vec.moved2, 1e-12);
         EXPECT_GT(vec.speed2, 0.1);
       }
       // One counts coordinates, the other particles: only none against
@@ -75,15 +72,14 @@ TEST(KickDrift, ThreadRangesNeverLeaveParticlesOut) {
   const Vec3<double> g{0, 0, -9.81}, lo{-0.06, -0.06, -0.06}, hi{0.06, 0.06, 0.06};
   const int n = 200;  // 4 blocks of 64
   const ParticleStore<double> start = random_store(n, 3u);
-  const std::vector<Vec3<double>> x_build = start.position;
   ParticleStore<double> plain = start;
   BlockSplit even;
-  kick_drift(plain, 1e-5, g, lo, hi, x_build, 1e-3, even);
+  kick_drift(plain, 1e-5, g, lo, hi, even);
   for (const std::vector<std::int64_t>& ranges : {std::vector<std::int64_t>{0, 1}, std::vector<std::int64_t>{0, 4}}) {
     ParticleStore<double> ranged = start;
     BlockSplit split;
     split.begin = ranges;
-    kick_drift(ranged, 1e-5, g, lo, hi, x_build, 1e-3, split);
+    kick_drift(ranged, 1e-5, g, lo, hi, split);
     EXPECT_TRUE(same_bits(ranged.position, plain.position)) << ranges.back() << " blocks";
     EXPECT_TRUE(same_bits(ranged.velocity, plain.velocity)) << ranges.back() << " blocks";
   }

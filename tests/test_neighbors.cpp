@@ -134,6 +134,45 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
   for (const auto& pr : touching) EXPECT_TRUE(listed.count(pr)) << pr.first << "-" << pr.second;
 }
 
+// During a run the lists are rebuilt before any particle can have closed a
+// gap the skin left out: a gas of fast spheres in a closed box (fixed walls,
+// so only the particles' travel triggers rebuilds), every contact found by
+// brute force is the pass's, step after step.
+TEST(NeighborSearch, RebuildsKeepEveryContactDuringARun) {
+  omp_set_num_threads(2);
+  SplitMix64 rng(5);
+  const double box = 0.015, spacing = 1.5e-3;
+  auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, 0.9), pair_params(4.5e5, 0.9), {-0.001, -0.001, -0.001},
+                                           {box + 0.001, box + 0.001, box + 0.001});
+  s.settings.gravity_m_s2 = {0, 0, 0};
+  s.settings.skin_m = 0.1e-3;
+  s.add_wall("x-", PlaneWall<double>{{0, 0, 0}, {1, 0, 0}}, 1);
+  s.add_wall("x+", PlaneWall<double>{{box, 0, 0}, {-1, 0, 0}}, 1);
+  s.add_wall("y-", PlaneWall<double>{{0, 0, 0}, {0, 1, 0}}, 1);
+  s.add_wall("y+", PlaneWall<double>{{0, box, 0}, {0, -1, 0}}, 1);
+  s.add_wall("z-", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
+  s.add_wall("z+", PlaneWall<double>{{0, 0, box}, {0, 0, -1}}, 1);
+  for (double x = spacing / 2; x < box; x += spacing)
+    for (double y = spacing / 2; y < box; y += spacing)
+      for (double z = spacing / 2; z < box; z += spacing)
+        s.add_sphere({x, y, z}, {rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)}, {0, 0, 0}, rng.uniform(0.5e-3, 0.7e-3),
+                     kDensity, 0);
+  s.prepare();
+  std::int64_t checked = 0, contacts = 0;
+  for (int k = 1; k <= 3000; ++k) {
+    s.step();
+    if (k % 10) continue;
+    const auto touching = brute_force_pairs(s, 0.0);
+    ASSERT_EQ(static_cast<std::int64_t>(touching.size()), s.pair_contacts) << "step " << k;
+    contacts += s.pair_contacts;
+    ++checked;
+  }
+  std::printf("%zu spheres, %lld neighbour builds, %lld contacts over %lld checks\n", s.particles.size(),
+              static_cast<long long>(s.neighbor_list().builds), static_cast<long long>(contacts), static_cast<long long>(checked));
+  EXPECT_GT(s.neighbor_list().builds, 10);  // the particles' travel did trigger rebuilds
+  EXPECT_GT(contacts, 1000);
+}
+
 // A block whose near entries exceed one round of the pair pass (a crowded
 // cluster: every pair overlaps), so the pass takes them in several rounds
 // (and the gather its touching partner slots likewise):
