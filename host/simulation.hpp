@@ -358,6 +358,8 @@ class Simulation {
   const NeighborList& neighbor_list() const { return nlist_; }
   const NearList<T>& near_list() const { return near_; }
   double near_shell() const { return double(near_shell_); }
+  // Bound on any particle's displacement since the neighbour build, m.
+  double neighbour_travel_m() const { return neighbour_travel_m_; }
   const ContactHistory<T>& history() const { return history_; }
   const ContactTimeReport& contact_time_report() const { return contact_time_; }
 

@@ -140,23 +140,7 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
 // brute force is the pass's, step after step.
 TEST(NeighborSearch, RebuildsKeepEveryContactDuringARun) {
   omp_set_num_threads(2);
-  SplitMix64 rng(5);
-  const double box = 0.015, spacing = 1.5e-3;
-  auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, 0.9), pair_params(4.5e5, 0.9), {-0.001, -0.001, -0.001},
-                                           {box + 0.001, box + 0.001, box + 0.001});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.skin_m = 0.1e-3;
-  s.add_wall("x-", PlaneWall<double>{{0, 0, 0}, {1, 0, 0}}, 1);
-  s.add_wall("x+", PlaneWall<double>{{box, 0, 0}, {-1, 0, 0}}, 1);
-  s.add_wall("y-", PlaneWall<double>{{0, 0, 0}, {0, 1, 0}}, 1);
-  s.add_wall("y+", PlaneWall<double>{{0, box, 0}, {0, -1, 0}}, 1);
-  s.add_wall("z-", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
-  s.add_wall("z+", PlaneWall<double>{{0, 0, box}, {0, 0, -1}}, 1);
-  for (double x = spacing / 2; x < box; x += spacing)
-    for (double y = spacing / 2; y < box; y += spacing)
-      for (double z = spacing / 2; z < box; z += spacing)
-        s.add_sphere({x, y, z}, {rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)}, {0, 0, 0}, rng.uniform(0.5e-3, 0.7e-3),
-                     kDensity, 0);
+  auto s = gas_box<SpringDashpot>();
   s.prepare();
   std::int64_t checked = 0, contacts = 0;
   for (int k = 1; k <= 3000; ++k) {

@@ -71,6 +71,35 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
   std::filesystem::remove(old_path);
 }
 
+// The neighbour list is rebuilt when the bound on the particles' travel
+// since the last build reaches 0.45 skin, so the bound is part of the
+// state: saved and loaded to the bit (a gas in a fixed box, where only the
+// particles' travel triggers rebuilds), and the resumed run rebuilds at the
+// same steps and ends in the same bits.
+TEST(Restart, TravelBoundSinceTheLastBuildIsSaved) {
+  omp_set_num_threads(2);
+  const std::string path = (scratch_dir("restart") / "gas.h5").string();
+  auto full = gas_box<SpringDashpot>();
+  full.run(700);
+  auto first = full;  // saved; the original runs on untouched
+  save_state(first, path, "gas-test");
+  auto resumed = gas_box<SpringDashpot>(false);
+  load_state(resumed, path, "gas-test");
+  const double saved = full.neighbour_travel_m(), loaded = resumed.neighbour_travel_m();
+  EXPECT_GT(saved, 0.0);
+  EXPECT_EQ(std::memcmp(&saved, &loaded, sizeof(double)), 0) << saved << " saved, " << loaded << " loaded";
+  const std::int64_t full0 = full.neighbor_list().builds, resumed0 = resumed.neighbor_list().builds;
+  for (int chunk = 1; chunk <= 30; ++chunk) {
+    full.run(50);
+    resumed.run(50);
+    ASSERT_EQ(resumed.neighbor_list().builds - resumed0, full.neighbor_list().builds - full0) << "after " << 50 * chunk << " steps";
+  }
+  EXPECT_GT(full.neighbor_list().builds - full0, 5);  // rebuilt by the particles' travel
+  EXPECT_TRUE(same_bits(resumed.particles.position, full.particles.position));
+  EXPECT_TRUE(same_bits(resumed.particles.velocity, full.particles.velocity));
+  std::filesystem::remove(path);
+}
+
 TEST(Restart, UncommittedFileLeavesNothingBehind) {
   const std::string path = (scratch_dir("partial") / "partial.h5").string();
   std::filesystem::remove(path);

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "host/random.hpp"
 #include "host/simulation.hpp"
 
 namespace mixstress::testing {
@@ -38,6 +39,33 @@ Simulation<T, Model> make_sim(const MaterialPair& pp, const MaterialPair& pw, Ve
   s.table.set(0, 1, pw);
   s.table.set(1, 1, pw);
   s.set_domain(lo, hi);
+  return s;
+}
+
+// A gas of fast spheres (lattice start, random velocities up to 2 m/s per
+// axis, no gravity) in a closed box of fixed plane walls: only the
+// particles' travel triggers the lists' rebuilds. Without the spheres
+// (fill = false): the scene to load a saved gas into.
+template <class Model>
+Simulation<double, Model> gas_box(bool fill = true, double box = 0.015, double skin = 0.1e-3, std::uint64_t seed = 5) {
+  auto s = make_sim<double, Model>(pair_params(1.2e5, 0.9), pair_params(4.5e5, 0.9), {-0.001, -0.001, -0.001},
+                                   {box + 0.001, box + 0.001, box + 0.001});
+  s.settings.gravity_m_s2 = {0, 0, 0};
+  s.settings.skin_m = skin;
+  s.add_wall("x-", PlaneWall<double>{{0, 0, 0}, {1, 0, 0}}, 1);
+  s.add_wall("x+", PlaneWall<double>{{box, 0, 0}, {-1, 0, 0}}, 1);
+  s.add_wall("y-", PlaneWall<double>{{0, 0, 0}, {0, 1, 0}}, 1);
+  s.add_wall("y+", PlaneWall<double>{{0, box, 0}, {0, -1, 0}}, 1);
+  s.add_wall("z-", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
+  s.add_wall("z+", PlaneWall<double>{{0, 0, box}, {0, 0, -1}}, 1);
+  if (!fill) return s;
+  SplitMix64 rng(seed);
+  const double spacing = 1.5e-3;
+  for (double x = spacing / 2; x < box; x += spacing)
+    for (double y = spacing / 2; y < box; y += spacing)
+      for (double z = spacing / 2; z < box; z += spacing)
+        s.add_sphere({x, y, z}, {rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)}, {0, 0, 0}, rng.uniform(0.5e-3, 0.7e-3),
+                     kDensity, 0);
   return s;
 }
 
