@@ -92,12 +92,7 @@ TEST(Conservation, EnergyOfElasticFrictionlessGasOver1e5Steps) {
                                            {box + 0.001, box + 0.001, box + 0.001});
   s.settings.gravity_m_s2 = {0, 0, 0};
   s.settings.dt_fraction_of_contact_time = 0.02;
-  s.add_wall("x-", PlaneWall<double>{{0, 0, 0}, {1, 0, 0}}, 1);
-  s.add_wall("x+", PlaneWall<double>{{box, 0, 0}, {-1, 0, 0}}, 1);
-  s.add_wall("y-", PlaneWall<double>{{0, 0, 0}, {0, 1, 0}}, 1);
-  s.add_wall("y+", PlaneWall<double>{{0, box, 0}, {0, -1, 0}}, 1);
-  s.add_wall("z-", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
-  s.add_wall("z+", PlaneWall<double>{{0, 0, box}, {0, 0, -1}}, 1);
+  add_box_walls(s, box);
   fill_gas(s, 200, box, 1.0, 11, false);
   s.prepare();
   const double e0 = s.kinetic_energy() + potential_energy(s, kn, knw, box);

@@ -42,6 +42,17 @@ Simulation<T, Model> make_sim(const MaterialPair& pp, const MaterialPair& pw, Ve
   return s;
 }
 
+// The six faces of the cube [0, box]^3 as plane walls of material 1.
+template <class Sim>
+void add_box_walls(Sim& s, double box) {
+  s.add_wall("x-", PlaneWall<double>{{0, 0, 0}, {1, 0, 0}}, 1);
+  s.add_wall("x+", PlaneWall<double>{{box, 0, 0}, {-1, 0, 0}}, 1);
+  s.add_wall("y-", PlaneWall<double>{{0, 0, 0}, {0, 1, 0}}, 1);
+  s.add_wall("y+", PlaneWall<double>{{0, box, 0}, {0, -1, 0}}, 1);
+  s.add_wall("z-", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
+  s.add_wall("z+", PlaneWall<double>{{0, 0, box}, {0, 0, -1}}, 1);
+}
+
 // A gas of fast spheres (lattice start, random velocities up to 2 m/s per
 // axis, no gravity) in a closed box of fixed plane walls: only the
 // particles' travel triggers the lists' rebuilds. Without the spheres
@@ -52,12 +63,7 @@ Simulation<double, Model> gas_box(bool fill = true, double box = 0.015, double s
                                    {box + 0.001, box + 0.001, box + 0.001});
   s.settings.gravity_m_s2 = {0, 0, 0};
   s.settings.skin_m = skin;
-  s.add_wall("x-", PlaneWall<double>{{0, 0, 0}, {1, 0, 0}}, 1);
-  s.add_wall("x+", PlaneWall<double>{{box, 0, 0}, {-1, 0, 0}}, 1);
-  s.add_wall("y-", PlaneWall<double>{{0, 0, 0}, {0, 1, 0}}, 1);
-  s.add_wall("y+", PlaneWall<double>{{0, box, 0}, {0, -1, 0}}, 1);
-  s.add_wall("z-", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
-  s.add_wall("z+", PlaneWall<double>{{0, 0, box}, {0, 0, -1}}, 1);
+  add_box_walls(s, box);
   if (!fill) return s;
   SplitMix64 rng(seed);
   const double spacing = 1.5e-3;
