@@ -4,8 +4,9 @@
 // half had more contacts, and all the blade and base contacts: an even
 // split of the blocks left one of two threads idle for 30 % of the pair
 // pass (measured: 647 against 446 kcycles per step); the work of a range
-// also follows the blades and the walls it holds. The ranges stay contiguous because each thread then
-// finds its particles in its own cache from the pass before (a dynamic
+// also follows the blades and the walls it holds. The ranges stay
+// contiguous because each thread then finds its particles in its own
+// cache from the pass before (a dynamic
 // schedule was much slower, docs/performance.md). Results never depend on
 // the split: each block's arithmetic is the same whichever thread does it.
 //
