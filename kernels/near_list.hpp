@@ -201,16 +201,15 @@ struct NearList {
   // of blocks in `split` (the kick + drift's, so it finds their positions in
   // its own cache), or an even share. The lists do not depend on it.
   static void particle_range(const BlockSplit* split, int t, int team, std::int64_t n, std::int64_t& i0, std::int64_t& i1) {
-    const std::int64_t blocks = pair_block_count(n);
-    if (split && split->fits(blocks, team)) {
-      std::int64_t first, last;
-      split->range(t, team, blocks, first, last);
-      i0 = std::min(n, first * kPairBlock);
-      i1 = std::min(n, last * kPairBlock);
-    } else {
+    if (!split) {
       i0 = n * t / team;
       i1 = n * (t + 1) / team;
+      return;
     }
+    std::int64_t first, last;  // an even split of the blocks if the ranges are not for this team
+    split->range(t, team, pair_block_count(n), first, last);
+    i0 = std::min(n, first * kPairBlock);
+    i1 = std::min(n, last * kPairBlock);
   }
 
   // Before the neighbour list is rebuilt (its entries are what `entry` indexes).

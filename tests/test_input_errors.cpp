@@ -15,17 +15,6 @@ auto base_sim() {
   return s;
 }
 
-template <class E, class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return {};
-}
-
 TEST(InputErrors, NegativeRadius) {
   auto s = base_sim();
   const auto m = message_of<InputError>([&] { s.add_sphere({0, 0, 0.005}, {0, 0, 0}, {0, 0, 0}, -0.001, kDensity, 0); });

@@ -37,12 +37,8 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
 
   // A different scene key is refused, with both keys named.
   auto other = small_mixer(0, 200);
-  try {
-    load_state(other, path, "another-scene");
-    ADD_FAILURE() << "no exception";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("saved for another scene (restart-test)"), std::string::npos) << e.what();
-  }
+  const std::string another = message_of<InputError>([&] { load_state(other, path, "another-scene"); });
+  EXPECT_NE(another.find("saved for another scene (restart-test)"), std::string::npos) << another;
   std::filesystem::remove(path);
 
   // A state written before the cell order was stored (its particles sorted
@@ -61,13 +57,9 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
   }
   EXPECT_EQ(state_key(old_path), "");
   auto stale = small_mixer(0, 200);
-  try {
-    load_state(stale, old_path, "restart-test");
-    ADD_FAILURE() << "no exception";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sorted in cell order z-y-x"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(std::string("this version sorts ") + kCellKeyOrder), std::string::npos) << e.what();
-  }
+  const std::string order = message_of<InputError>([&] { load_state(stale, old_path, "restart-test"); });
+  EXPECT_NE(order.find("sorted in cell order z-y-x"), std::string::npos) << order;
+  EXPECT_NE(order.find(std::string("this version sorts ") + kCellKeyOrder), std::string::npos) << order;
   std::filesystem::remove(old_path);
 }
 

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cstring>
+#include <string>
 
 #include "host/random.hpp"
 #include "host/simulation.hpp"
@@ -15,6 +16,19 @@ inline constexpr double kDensity = 1300;  // kg/m^3, paracetamol
 template <class V>
 bool same_bits(const V& a, const V& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+}
+
+// The message of the exception of type E that f throws ("" and a test
+// failure if it throws none).
+template <class E, class F>
+std::string message_of(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no exception";
+  return {};
 }
 
 inline double sphere_mass(double r) { return kDensity * 4.0 / 3.0 * M_PI * r * r * r; }
