@@ -7,12 +7,12 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "hdf5_file.hpp"
 #include "measurement_file.hpp"
+#include "text_file.hpp"
 
 namespace mixstress {
 
@@ -46,13 +46,10 @@ inline bool read_sweep_case(const std::string& path, const std::string& run_key,
 }
 
 inline void write_sweep_csv(const std::string& path, const std::vector<SweepCase>& cases) {
-  {
-    std::ofstream o(path + ".part");
-    o << "d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave\n";
-    for (const auto& c : cases)
-      for (const auto& s : c.systems) o << fmt::format("{:g},{:g},{},{:.8g},{:.8g}\n", c.d_med_mm, s.sector_deg, s.divisions, s.W_I1_percent, s.Np_ave);
-  }
-  std::filesystem::rename(path + ".part", path);
+  std::string o = "d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave\n";
+  for (const auto& c : cases)
+    for (const auto& s : c.systems) o += fmt::format("{:g},{:g},{},{:.8g},{:.8g}\n", c.d_med_mm, s.sector_deg, s.divisions, s.W_I1_percent, s.Np_ave);
+  write_text_file(path, o);
 }
 
 inline std::string sweep_tables(const std::vector<SweepCase>& cases, double table_sector_deg = 25) {

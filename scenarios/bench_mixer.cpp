@@ -2,14 +2,17 @@
 // the 94 mm vessel, stirs them for at least --stir-time, then times --steps
 // steps on 1..nproc threads (or on --threads N) from the same stirred state.
 // The last line printed is "particle-steps/s: VALUE" for the timed segment
-// (the largest thread count when several are run).
+// (the largest thread count when several are run; with --repeats K, the
+// median of its K runs).
 #include <omp.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
+#include <vector>
 #include <iostream>
 
 #include "host/bed_fill.hpp"
@@ -17,6 +20,7 @@
 #include "host/mixer_geometry.hpp"
 #include "host/simulation.hpp"
 #include "host/state_file.hpp"
+#include "host/text_file.hpp"
 
 using namespace mixstress;
 
@@ -33,6 +37,7 @@ struct Options {
   double dt_s = 7.5e-7;
   int threads = 0;  // 0: 1..nproc
   std::int64_t steps = 20000;
+  int repeats = 1;  // timed runs per thread count
   double stir_time_s = 0.1;
   double settle_max_s = 0.3;
   double skin_mm = -1;
@@ -46,6 +51,91 @@ struct Options {
 using Model = SpringDashpotFrictionRolling;
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// One timed segment: `steps` steps on `threads` threads from a copy of the
+// stirred state.
+struct Segment {
+  int threads = 0;
+  double seconds = 0, rate = 0;  // wall s; particle-steps/s
+  KernelTimers timers;  // s per pass
+  double torque_sum = 0;  // N m, the impeller's Tz summed over the steps (the same bits in every run)
+  double contacts_per_particle = 0, near_pairs_per_particle = 0, neighbours_per_particle = 0;
+  std::int64_t builds = 0, near_builds = 0;
+  double near_shell_m = 0;
+  double rate_min = 0, rate_max = 0;  // over the runs a median was taken of
+};
+
+template <class Sim>
+Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int impeller) {
+  Sim s = stirred;
+  s.reserve_buffers();  // as the run itself has them (a copy has no spare capacity)
+  omp_set_num_threads(threads);
+  s.timers.reset();
+  const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
+  Segment seg;
+  seg.threads = threads;
+  double near_sum = 0, contacts_sum = 0;
+  const double t0 = now_s();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    s.step();
+    seg.torque_sum += double(s.body_load(impeller).torque.z);
+    contacts_sum += double(s.pair_contacts + s.wall_contacts());
+    near_sum += double(s.near_list().size());
+  }
+  seg.seconds = now_s() - t0;
+  const double n = double(s.particles.size());
+  seg.rate = n * double(steps) / seg.seconds;
+  seg.timers = s.timers;
+  seg.contacts_per_particle = contacts_sum / double(steps) / n;
+  seg.near_pairs_per_particle = near_sum / double(steps) / n;
+  seg.neighbours_per_particle = double(s.neighbor_list().pair_count()) / n;
+  seg.builds = s.neighbor_list().builds - builds0;
+  seg.near_builds = s.near_list().builds - near_builds0;
+  seg.near_shell_m = double(s.near_shell());
+  return seg;
+}
+
+// `base_rate`: a 1-thread rate to compare with (0: none).
+void print_segment(const Segment& g, double base_rate, std::int64_t steps) {
+  std::printf("threads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step", g.threads, static_cast<long long>(steps),
+              g.seconds, g.rate, g.seconds / double(steps) * 1e6);
+  if (base_rate > 0) std::printf(", speed-up %.2f, efficiency %.2f\n", g.rate / base_rate, g.rate / base_rate / g.threads);
+  else std::printf(" (no 1-thread run to compare)\n");
+  for (int k = 0; k < static_cast<int>(Kernel::count); ++k)
+    std::printf("  %-14s %8.2f us/step  %5.1f %%\n", std::string(kKernelNames[k]).c_str(), g.timers.seconds[k] / double(steps) * 1e6,
+                100 * g.timers.seconds[k] / g.seconds);
+  const double timed = g.timers.total();
+  std::printf("  %-14s %8.2f us/step  %5.1f %%\n", "other", (g.seconds - timed) / double(steps) * 1e6, 100 * (g.seconds - timed) / g.seconds);
+  std::printf("  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
+              "neighbours/particle %.2f (half list)\n",
+              g.torque_sum / double(steps), g.contacts_per_particle, static_cast<long long>(g.builds), g.neighbours_per_particle);
+  std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", g.near_shell_m * 1e3, static_cast<long long>(g.near_builds),
+              g.near_pairs_per_particle);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+// The median rate (and the range), and each pass's median time (the counts
+// and the torque are the same in every run).
+Segment median_segment(const std::vector<Segment>& runs) {
+  Segment m = runs.front();
+  std::vector<double> x;
+  for (const Segment& s : runs) x.push_back(s.rate);
+  m.rate = median(x);
+  m.rate_min = *std::min_element(x.begin(), x.end());
+  m.rate_max = *std::max_element(x.begin(), x.end());
+  m.seconds = m.rate > 0 ? runs.front().rate * runs.front().seconds / m.rate : 0;
+  for (std::size_t k = 0; k < m.timers.seconds.size(); ++k) {
+    x.clear();
+    for (const Segment& s : runs) x.push_back(s.timers.seconds[k]);
+    m.timers.seconds[k] = median(x);
+  }
+  return m;
+}
 
 template <class T>
 int run(const Options& o, const MixerGeometry& g) {
@@ -118,55 +208,52 @@ int run(const Options& o, const MixerGeometry& g) {
   std::vector<int> counts;
   if (o.threads > 0) counts.push_back(o.threads);
   else for (int t = 1; t <= nproc; ++t) counts.push_back(t);
-  std::ofstream csv(o.csv);
-  csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
-         "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds\n";
-  double base_rate = 0, last_rate = 0;
-  for (int threads : counts) {
-    Sim s = sim;
-    s.reserve_buffers();  // as the run itself has them (a copy has no spare capacity)
-    omp_set_num_threads(threads);
-    s.timers.reset();
-    const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
-    double near_sum = 0;
-    double torque = 0, contacts_sum = 0;
-    const double t0 = now_s();
-    for (std::int64_t k = 0; k < o.steps; ++k) {
-      s.step();
-      torque += double(s.body_load(impeller).torque.z);
-      contacts_sum += double(s.pair_contacts + s.wall_contacts());
-      near_sum += double(s.near_list().size());
+  // Round r times every thread count once, so a drift of the machine's
+  // speed (this VM: +-15-25 % within minutes) spreads over all counts.
+  std::vector<std::vector<Segment>> runs(counts.size());
+  for (int r = 0; r < o.repeats; ++r) {
+    double round_base = 0;
+    for (std::size_t c = 0; c < counts.size(); ++c) {
+      const Segment seg = time_segment(sim, counts[c], o.steps, impeller);
+      if (counts[c] == 1) round_base = seg.rate;
+      std::printf("\n");
+      if (o.repeats > 1) std::printf("run %d of %d, ", r + 1, o.repeats);
+      print_segment(seg, round_base, o.steps);
+      if (!runs[0].empty() && seg.torque_sum != runs[0][0].torque_sum)
+        std::printf("  warning: the torque differs from the first run's (%.17g against %.17g): the runs are not bitwise identical\n",
+                    seg.torque_sum, runs[0][0].torque_sum);
+      runs[c].push_back(seg);
     }
-    const double secs = now_s() - t0;
-    const double n = double(s.particles.size());
-    const double rate = n * double(o.steps) / secs;
-    // Speed-up only against a measured single-thread run.
-    if (threads == 1) base_rate = rate;
-    const double speedup = base_rate > 0 ? rate / base_rate : std::nan("");
-    last_rate = rate;
-    std::printf("\nthreads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step", threads,
-                static_cast<long long>(o.steps), secs, rate, secs / double(o.steps) * 1e6);
-    if (std::isfinite(speedup)) std::printf(", speed-up %.2f, efficiency %.2f\n", speedup, speedup / threads);
-    else std::printf(" (no 1-thread run to compare)\n");
-    for (int k = 0; k < static_cast<int>(Kernel::count); ++k)
-      std::printf("  %-14s %8.2f us/step  %5.1f %%\n", std::string(kKernelNames[k]).c_str(), s.timers.seconds[k] / double(o.steps) * 1e6,
-                  100 * s.timers.seconds[k] / secs);
-    std::printf("  %-14s %8.2f us/step  %5.1f %%\n", "other", (secs - s.timers.total()) / double(o.steps) * 1e6,
-                100 * (secs - s.timers.total()) / secs);
-    std::printf("  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
-                "neighbours/particle %.2f (half list)\n",
-                torque / double(o.steps), contacts_sum / double(o.steps) / n,
-                static_cast<long long>(s.neighbor_list().builds - builds0), double(s.neighbor_list().pair_count()) / n);
-    std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", s.near_shell() * 1e3,
-                static_cast<long long>(s.near_list().builds - near_builds0), near_sum / double(o.steps) / n);
-    csv << threads << ',' << o.steps << ',' << s.particles.size() << ',' << secs << ',' << rate << ',' << speedup << ','
-        << speedup / threads;
-    for (double x : s.timers.seconds) csv << ',' << x;
-    csv << ',' << torque / double(o.steps) << ',' << contacts_sum / double(o.steps) / n << ','
-        << s.neighbor_list().builds - builds0 << '\n';
   }
+  // Per thread count, the median of the runs (the kernels' medians each).
+  std::vector<Segment> med(counts.size());
+  for (std::size_t c = 0; c < counts.size(); ++c) med[c] = median_segment(runs[c]);
+  double base_rate = 0;
+  for (std::size_t c = 0; c < counts.size(); ++c)
+    if (counts[c] == 1) base_rate = med[c].rate;
+  if (o.repeats > 1) {
+    std::printf("\nmedians of %d runs per thread count:\n", o.repeats);
+    for (std::size_t c = 0; c < counts.size(); ++c) {
+      std::printf("  threads %d: %.4g particle-steps/s (runs %.4g-%.4g)", counts[c], med[c].rate, med[c].rate_min, med[c].rate_max);
+      if (base_rate > 0) std::printf(", speed-up %.2f, efficiency %.2f", med[c].rate / base_rate, med[c].rate / base_rate / counts[c]);
+      std::printf("\n");
+    }
+  }
+  std::ostringstream csv;
+  csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
+         "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max\n";
+  for (std::size_t c = 0; c < counts.size(); ++c) {
+    const Segment& m = med[c];
+    const double speedup = base_rate > 0 ? m.rate / base_rate : std::nan("");
+    csv << counts[c] << ',' << o.steps << ',' << sim.particles.size() << ',' << m.seconds << ',' << m.rate << ',' << speedup << ','
+        << speedup / counts[c];
+    for (double x : m.timers.seconds) csv << ',' << x;
+    csv << ',' << m.torque_sum / double(o.steps) << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ','
+        << m.rate_min << ',' << m.rate_max << '\n';
+  }
+  write_text_file(o.csv, csv.str());
   std::printf("table written to %s\n", o.csv.c_str());
-  std::printf("particle-steps/s: %.6g\n", last_rate);
+  std::printf("particle-steps/s: %.6g\n", med.back().rate);
   return 0;
 }
 
@@ -195,6 +282,10 @@ int main(int argc, char** argv) {
   app.add_option("--near-shell", o.near_shell, "near-list shell as a fraction of the skin [-] (default 0.1)")
       ->check(CLI::Range(1e-6, 1.0));
   app.add_option("--threads", o.threads, "run only this thread count (default: 1..nproc)")->check(CLI::Range(1, 256));
+  app.add_option("--repeats", o.repeats,
+                 "timed runs per thread count, the counts interleaved run by run; figures, CSV and the last line are their medians")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app.add_option("--steps", o.steps, "timed steps per thread count")->check(CLI::Range(1, 100000000))->capture_default_str();
   app.add_option("--stir-time", o.stir_time_s, "stirring before timing [s]")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--settle-max", o.settle_max_s, "longest settling [s]")->check(CLI::PositiveNumber)->capture_default_str();

@@ -23,6 +23,22 @@ if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi
 
+# libvtk9-dev depends on python3-vtk9, which Debian 12's python3-paraview
+# conflicts with. ParaView arrives as a recommendation of other packages
+# (liggghts, for the LIGGGHTS comparison of docs/performance.md), and then
+# apt would only print "unmet dependencies".
+if dpkg-query -W -f='${Status}' python3-paraview 2>/dev/null | grep -q "install ok installed"; then
+  for p in "${missing[@]}"; do
+    if [ "$p" = libvtk9-dev ]; then
+      echo "install-deps: libvtk9-dev (VTK 9.1, for render/) cannot be installed next to python3-paraview:" >&2
+      echo "  Debian 12's python3-paraview conflicts with python3-vtk9, which libvtk9-dev needs." >&2
+      echo "  Remove ParaView ('apt-get remove paraview python3-paraview'; liggghts runs without it," >&2
+      echo "  it is only recommended), then run this script again." >&2
+      exit 1
+    fi
+  done
+fi
+
 echo "install-deps: installing ${missing[*]}" >&2
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

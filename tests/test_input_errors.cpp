@@ -1,9 +1,13 @@
 // Bad input is refused with a message that names the value and the limit.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <limits>
+#include <sstream>
 
+#include "host/text_file.hpp"
 #include "mixer_fixture.hpp"
+#include "scratch_dir.hpp"
 
 namespace mixstress::testing {
 namespace {
@@ -110,6 +114,25 @@ TEST(InputErrors, MixerGeometry) {
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("tip-vessel wall clearance 1.98 mm"), std::string::npos) << w[0];
   EXPECT_TRUE(clearance_warnings(MixerGeometry::reference(), 0.0015, 0.003).empty());
+}
+
+// A table is written whole (through NAME.part, renamed) or not at all,
+// with an error naming the path.
+TEST(InputErrors, TableWrittenWholeOrNotAtAll) {
+  const auto dir = scratch_dir("text_file");
+  const std::string path = (dir / "table.csv").string();
+  write_text_file(path, "a,b\n1,2\n");
+  write_text_file(path, "a,b\n3,4\n");  // replaces
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "a,b\n3,4\n");
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+  const std::string missing = (dir / "no-such-dir" / "table.csv").string();
+  const auto m = message_of<InputError>([&] { write_text_file(missing, "x\n"); });
+  EXPECT_NE(m.find("cannot write " + missing), std::string::npos) << m;
+  EXPECT_FALSE(std::filesystem::exists(missing));
+  EXPECT_FALSE(std::filesystem::exists(missing + ".part"));
 }
 
 }  // namespace
