@@ -133,7 +133,7 @@ struct BlockSplit {
       f(b);
       progress_[t].done.store(b + 1 - first, std::memory_order_release);
     }
-    if (std::size_t(t) < busy_.size()) busy_[std::size_t(t)].seconds = omp_get_wtime() - t0;
+    record_busy(t, omp_get_wtime() - t0);
     if (t == 0) ran_team_ = team;
   }
 
@@ -150,8 +150,15 @@ struct BlockSplit {
       waited += ready(b);
       f(b);
     }
-    if (std::size_t(t) < busy_.size()) busy_[std::size_t(t)].seconds = omp_get_wtime() - t0 - waited;
+    record_busy(t, omp_get_wtime() - t0 - waited);
     if (t == 0) ran_team_ = team;
+  }
+
+  // Thread t's working time in the last pass, which the next start() balances
+  // (run and run_down record the clock's; a test can record model times
+  // after the pass instead, so that the adaptation is tested without a clock).
+  void record_busy(int t, double seconds) {
+    if (std::size_t(t) < busy_.size()) busy_[std::size_t(t)].seconds = seconds;
   }
 
   // Whether the team's run() has finished every block of [lo, hi] (inside

@@ -107,10 +107,10 @@ TEST(Determinism, BlockSplitRunsEachRangeAndFollowsTheSlowerThread) {
     BlockSplit split;
     split.balance(cost, threads);
     const std::vector<std::int64_t> seeded = split.begin;
-    // Thread 1 three times slower per block than the others. 60 passes: at
-    // equal times its range would be 4-10 blocks shorter (4 to 2 threads),
-    // and with the smoothing and the sleeps stretched by a loaded machine
-    // (4 threads on 2 cores, ctest -j2) 30 passes once gave exactly 3.
+    // Thread 1 three times slower per block than the others, as model
+    // times recorded after each pass (no clock: the sleeps of a first
+    // version were stretched by a loaded machine). At equal times its range
+    // would be 4-10 blocks shorter (4 to 2 threads).
     for (int pass = 0; pass < 60; ++pass) {
       const std::vector<std::int64_t> before = split.begin;
       split.start(blocks);
@@ -121,7 +121,6 @@ TEST(Determinism, BlockSplitRunsEachRangeAndFollowsTheSlowerThread) {
         const int t = omp_get_thread_num();
         std::int64_t previous = -1;
         split.run(t, omp_get_num_threads(), blocks, [&](std::int64_t b) {
-          std::this_thread::sleep_for(std::chrono::microseconds(t == 1 ? 600 : 200));
           EXPECT_GT(b, previous);
           previous = b;
           runner[b] = t;
@@ -132,10 +131,15 @@ TEST(Determinism, BlockSplitRunsEachRangeAndFollowsTheSlowerThread) {
       for (std::int64_t b = 0; b < blocks; ++b) ASSERT_EQ(runs[b], 1) << "block " << b;
       for (int t = 0; t < threads; ++t)
         for (std::int64_t b = split.begin[t]; b < split.begin[t + 1]; ++b) EXPECT_EQ(runner[b], t) << "block " << b;
+      for (int t = 0; t < threads; ++t) split.record_busy(t, double(split.begin[t + 1] - split.begin[t]) * (t == 1 ? 3e-4 : 1e-4));
     }
     if (threads >= 2) {
-      // Thread 1 lost blocks to its neighbours: its range is now shorter.
+      // Thread 1 lost blocks to its neighbours: its range is now shorter,
+      // within the dead band (and a block) of equal times: 3 n_1 = n_other,
+      // so n_1 = 40 / (3 (threads - 1) + 1).
+      const double equal_times = double(blocks) / (3.0 * (threads - 1) + 1.0);
       EXPECT_LT(split.begin[2] - split.begin[1], seeded[2] - seeded[1] - 3) << threads << " threads";
+      EXPECT_NEAR(double(split.begin[2] - split.begin[1]), equal_times, 2.5) << threads << " threads";
     } else {
       EXPECT_EQ(split.begin, seeded);
     }
