@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <sstream>
 #include <vector>
-#include <iostream>
 
 #include "host/bed_fill.hpp"
 #include "host/hare_materials.hpp"
