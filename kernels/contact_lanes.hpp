@@ -94,6 +94,7 @@ void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairCon
   // give up; ivdep lets the vectoriser see through them. Whole vectors only:
   // the lanes past `count` hold stale finite data, so no scalar remainder
   // loop (which took 38 % of this loop's time at ~60 contacts per block).
+  // Clang ignores ivdep and vectorises the loop on its own.
   const std::int64_t whole = whole_vectors<T>(count);
 #pragma GCC ivdep
   for (std::int64_t k = 0; k < whole; ++k) {

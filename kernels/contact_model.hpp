@@ -70,10 +70,11 @@ struct CoulombHistory {
     Vec3<T> ft = T(-1) * (c.k_t * xi + damp * v_t);
     const T limit = c.mu_s * fn_abs;
     const T ft2 = norm2(ft);
-    if (ft2 > limit * limit) {
-      ft = (limit / std::sqrt(ft2)) * ft;
-      xi = (-c.inv_k_t) * (ft + damp * v_t);
-    }
+    // Selects, not a branch (see `select`); the scale 1 of a sticking
+    // contact is exact.
+    const bool slip = ft2 > limit * limit;
+    ft = (slip ? limit / std::sqrt(ft2) : T(1)) * ft;
+    xi = select(slip, (-c.inv_k_t) * (ft + damp * v_t), xi);
     return ft;
   }
 };
@@ -92,13 +93,13 @@ struct RollingConstantTorque {
   MIXSTRESS_INLINE static Vec3<T> torque(const PairConstants<T>& c, Vec3<T> n, Vec3<T> w_rel, T fn_abs, T r_eff, T inv_i_sum, T dt) {
     const Vec3<T> w_roll = w_rel - dot(w_rel, n) * n;
     const T w2 = norm2(w_roll);
-    if (!(w2 > T(0))) return {0, 0, 0};
     // The torque that stops the rolling in one step is |w| / (dt inv_i_sum);
-    // compare squares so the capped case needs no square root.
+    // compare squares so the capped case needs no square root. Selects, not
+    // branches (see `select`).
     const T m = c.mu_r * fn_abs * r_eff;
     const T stop_factor = T(1) / (dt * inv_i_sum);
-    if (m * m >= w2 * stop_factor * stop_factor) return (-stop_factor) * w_roll;
-    return (-m / std::sqrt(w2)) * w_roll;
+    const T factor = m * m >= w2 * stop_factor * stop_factor ? -stop_factor : -m / std::sqrt(w2);
+    return select(w2 > T(0), factor * w_roll, Vec3<T>{0, 0, 0});
   }
 };
 struct NoRolling {

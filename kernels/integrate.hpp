@@ -51,7 +51,12 @@ DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::in
   const T h = T(0.5) * dt;
   std::int64_t outside = 0;
   T speed2 = 0;
+  // Clang 14 cannot vectorise a floating max without -ffinite-math-only (it
+  // would say so at every build); its scalar loop is as fast here as GCC's
+  // vectorised one (float: 55 and 58 us per step).
+#ifndef __clang__
 #pragma omp simd reduction(+ : outside) reduction(max : speed2)
+#endif
   for (std::int64_t i = first; i < last; ++i) {
     kick_one(p, i, h, gravity, load_vec(p.force, i), load_vec(p.torque, i));
     const Vec3<T> v = load_vec(p.velocity, i);
@@ -69,7 +74,9 @@ DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::in
 // GCC 12 warns about the deliberately undefined source register inside its
 // own permute and reduce intrinsics (a false positive).
 #pragma GCC diagnostic push
+#ifndef __clang__
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #pragma GCC diagnostic ignored "-Wuninitialized"
 // Groups of 8 particles in AVX-512 (double): their Vec3s are 24
 // consecutive doubles, i.e. three registers, and a per-particle scalar

@@ -132,8 +132,9 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T>& a, std::int64_t 
   // unless a block has an extreme number of near pairs).
   for (std::int32_t q_first = near_offset[first]; q_first < near_offset[last]; q_first += kLaneChunk) {
     const std::int32_t q_last = std::min<std::int32_t>(near_offset[last], q_first + kLaneChunk);
-    // (1a) Which near entries touch, as one flat loop (vectorised with
-    // gathers), then (1b) the touching ones listed (list_touching).
+    // (1a) Which near entries touch, as one flat loop (GCC vectorises it
+    // with gathers; Clang keeps it scalar, and forcing its gathers made the
+    // benchmark 8 % slower), then (1b) the touching ones listed (list_touching).
     std::uint8_t* __restrict touch = l.touch;
 #pragma GCC ivdep
     for (std::int32_t q = q_first; q < q_last; ++q) {

@@ -13,7 +13,9 @@
 // GCC 12 warns about the deliberately undefined upper half in its own
 // 256-to-512 cast intrinsic (a false positive, as in integrate.hpp).
 #pragma GCC diagnostic push
+#ifndef __clang__
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #pragma GCC diagnostic ignored "-Wuninitialized"
 namespace mixstress {
 

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <iomanip>
 #include <sstream>
 #include <vector>
 
@@ -247,7 +248,8 @@ int run(const Options& o, const MixerGeometry& g) {
     csv << counts[c] << ',' << o.steps << ',' << sim.particles.size() << ',' << m.seconds << ',' << m.rate << ',' << speedup << ','
         << speedup / counts[c];
     for (double x : m.timers.seconds) csv << ',' << x;
-    csv << ',' << m.torque_sum / double(o.steps) << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ','
+    // The torque to every digit: two builds or machines compare bit for bit.
+    csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6) << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ','
         << m.rate_min << ',' << m.rate_max << '\n';
   }
   write_text_file(o.csv, csv.str());

@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian packages, configures and builds (Release) into build/.
+# The compiler is Clang: on the mixer benchmark it is 15-20 % faster than
+# GCC 12 with the same sources (docs/performance.md). GCC builds and passes
+# the tests too: MIXSTRESS_CC=gcc MIXSTRESS_CXX=g++; MIXSTRESS_BUILD_DIR
+# names another build folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build
+dir=${MIXSTRESS_BUILD_DIR:-build}
+cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_C_COMPILER="${MIXSTRESS_CC:-clang}" -DCMAKE_CXX_COMPILER="${MIXSTRESS_CXX:-clang++}" >/dev/null
+cmake --build "$dir"
