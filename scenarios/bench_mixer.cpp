@@ -249,8 +249,9 @@ int run(const Options& o, const MixerGeometry& g) {
         << speedup / counts[c];
     for (double x : m.timers.seconds) csv << ',' << x;
     // The torque to every digit: two builds or machines compare bit for bit.
-    csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6) << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ','
-        << m.rate_min << ',' << m.rate_max << '\n';
+    csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6);
+    csv << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ',' << m.rate_min << ','
+        << m.rate_max << '\n';
   }
   write_text_file(o.csv, csv.str());
   std::printf("table written to %s\n", o.csv.c_str());
