@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -357,8 +358,10 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   };
   auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
   std::int64_t steps_at_progress = sim.step_count;
+  bool checkpoint_waiting = false;  // a timed checkpoint fell due half a step ahead (step(true)): after the next step
   while (st.phase != BedPhase::done) {
-    if ((ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step) {
+    const bool stop = (ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step;
+    if (stop && !sim.drift_ahead()) {
       checkpoint();
       res.interrupted = true;
       break;
@@ -371,8 +374,19 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     const bool measuring = st.phase == BedPhase::measure;
     const bool sample_now = measuring && sim.step_count % sample_steps == 0;
     sim.record_stress = snapshot_now || sample_now;
+    // The next step's drift is fused into this one's finish pass unless
+    // something after it may read the particles: a stop, a checkpoint, a
+    // series sample (kinetic energy), the end; snapshots and samples record
+    // stresses, which step() never fuses. Predicted with a step's margin:
+    // an unfused step costs a pass, not a result.
+    const double dt = sim.dt(), rev_step = std::abs(sim.bodies[0].omega_rad_s) * dt / (2 * M_PI);
+    const bool next_follows = !stop && !checkpoint_waiting && sim.step_count + 1 != ctl.stop_at_step &&
+                              !(ctl.checkpoint_every_steps > 0 && (sim.step_count + 1) % ctl.checkpoint_every_steps == 0) &&
+                              sim.time_s + 2 * dt < st.next_sample_s &&
+                              c.revolutions > 2 * rev_step &&  // (else the step that starts measuring may end the run)
+                              !(st.phase == BedPhase::measure && rev_after + 2 * rev_step >= st.measure_start_rev + c.revolutions);
     const auto step0 = std::chrono::steady_clock::now();
-    sim.step();
+    sim.step(next_follows);
     if (sample_now)
       rec.sample(sim.bodies[0].angle_rad, std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
                  sim.particles.inv_mass.data(), sim.contact_stress.data());
@@ -427,8 +441,11 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     const auto now = std::chrono::steady_clock::now();
     if ((ctl.checkpoint_every_steps > 0 && sim.step_count % ctl.checkpoint_every_steps == 0) ||
         std::chrono::duration<double>(now - last_checkpoint).count() > 60 * c.checkpoint_minutes) {
-      checkpoint();
-      last_checkpoint = now;
+      checkpoint_waiting = sim.drift_ahead();
+      if (!checkpoint_waiting) {
+        checkpoint();
+        last_checkpoint = now;
+      }
     }
     if (ctl.progress && std::chrono::duration<double>(now - last_progress).count() >= 1.0) {
       const double rate = double(sim.step_count - steps_at_progress) / std::chrono::duration<double>(now - last_progress).count();
@@ -446,6 +463,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
   // Wall time of the whole run, across resumes.
   res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (sim.drift_ahead()) throw std::logic_error("agitated bed: the run ended half a step ahead");
   res.final_position = sim.particles.position;
   res.final_velocity = sim.particles.velocity;
   res.final_id = sim.particles.id;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -187,7 +188,7 @@ class Simulation {
     size_scratch();
     rebuild();
     reserve_buffers();
-    evaluate_forces<false>(T(0));
+    evaluate_forces<FinishEnd::forces>(T(0));
     prepared_ = true;
   }
 
@@ -209,14 +210,23 @@ class Simulation {
   std::vector<Mat3<T>> contact_stress;
   bool record_stress = false;
 
-  void step() {
+  // One velocity Verlet step. `next_follows`: the caller calls step() again
+  // right after this one and reads nothing of the particles in between
+  // (the forces' results, loads and contact counts, stay readable); the
+  // finish pass then also runs the next step's opening kick and drift,
+  // saving a pass over the particles, and the particles are half a step
+  // ahead until that next step() (drift_ahead()). The same bits either way
+  // (test_determinism). Ignored on a step that records contact stresses
+  // (which reads the positions of the step's end).
+  void step(bool next_follows = false) {
     if (!prepared_) prepare();
     const T dt = T(dt_);
     const Vec3<T> g = cast<T>(settings.gravity_m_s2);
     DriftStatus ds;
     {
       ScopedTimer t(timers, Kernel::kick_drift);
-      ds = kick_drift(particles, dt, g, lo_, hi_, kick_split_);
+      ds = drift_ahead_ ? drift_status(particles, ahead_sums_, lo_, hi_) : kick_drift(particles, dt, g, lo_, hi_, kick_split_);
+      drift_ahead_ = false;
       if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
     }
     // No particle has moved more than near_travel_m_ since the near list was
@@ -239,12 +249,22 @@ class Simulation {
     const double limit = kTravelLimit * double(near_shell_);
     if (neighbour_travel_m_ >= kTravelLimit * double(skin_) || walls_moved) rebuild();
     else if (near_travel_m_ >= limit || near_travel_m_ + wall_travel_m >= 2 * limit) rebuild_near();
-    evaluate_forces<true>(dt);
+    if (next_follows && !record_stress) {
+      ahead_sums_ = evaluate_forces<FinishEnd::kick_drift>(dt);
+      drift_ahead_ = true;
+    } else {
+      evaluate_forces<FinishEnd::kick>(dt);
+    }
   }
 
+  // `steps` steps, each but the last fused with the next one's drift.
   void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
+    for (std::int64_t s = 0; s < steps; ++s) step(s + 1 < steps);
   }
+
+  // The particles are half a step ahead of time_s (step(true) was the last
+  // call): their positions and velocities are not those of a step's end.
+  bool drift_ahead() const { return drift_ahead_; }
 
   // Total load of the walls of a body (or of one wall piece).
   WallLoad<T> body_load(int body) const {
@@ -299,6 +319,7 @@ class Simulation {
   // of entries per particle; `v.scalar(name, value)`.
   template <class V>
   void visit_state(V& v) {
+    if (drift_ahead_) throw std::logic_error("the state is read half a step ahead (step(true) must be followed by step())");
     v.scalar("state/time_s", time_s);
     v.scalar("state/step_count", step_count);
     particles.for_each_named_field([&](const char* name, auto& field) { v.array(std::string("particles/") + name, field, 1); });
@@ -513,8 +534,9 @@ class Simulation {
   // Pair pass, then the fused gather + walls (+ closing kick) pass, in one
   // parallel region (force_pass.hpp). The kernel timers get the master
   // thread's two phases.
-  template <bool Kick>
-  void evaluate_forces(T dt) {
+  // Returns the drift's sums of FinishEnd::kick_drift.
+  template <FinishEnd End>
+  DriftSums evaluate_forces(T dt) {
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     for (std::size_t k = 0; k < walls.size(); ++k) motion[k] = motion_of(walls[k]);
@@ -525,14 +547,15 @@ class Simulation {
       contact_stress.assign(particles.size(), Mat3<T>{});
       pass.stress = contact_stress.data();
     }
-    const ForcePassTimes ft = force_pass<Model, Kick>(particles, near_, table, pair_buffers_, pass, dt, cast<T>(settings.gravity_m_s2),
-                                                      wall_block_loads_, load, pair_split_, finish_split_);
+    const ForcePassTimes ft = force_pass<Model, End>(particles, near_, table, pair_buffers_, pass, dt, cast<T>(settings.gravity_m_s2),
+                                                     lo_, hi_, wall_block_loads_, load, pair_split_, finish_split_);
     pair_contacts = ft.contacts;
     timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
     timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;
     kick_split_.follow(finish_split_);
     for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
+    return ft.drift;
   }
 
   template <class G>
@@ -607,6 +630,8 @@ class Simulation {
   std::vector<std::string> material_names_;
   Vec3<T> lo_{0, 0, 0}, hi_{0, 0, 0};
   bool has_domain_ = false, prepared_ = false;
+  bool drift_ahead_ = false;  // the last step ran the next one's opening kick and drift (step(true))
+  DriftSums ahead_sums_;      // that drift's checks
   double dt_ = 0;
   T skin_ = 0;
   ContactTimeReport contact_time_;

@@ -1,7 +1,10 @@
 #pragma once
 // The second pass of a step, per block, fused so the particle arrays are
 // streamed once: add the partners' shares of the pair forces (gather), add
-// the wall contacts, then the closing half kick of velocity Verlet. The
+// the wall contacts, then the closing half kick of velocity Verlet and,
+// when the caller steps on at once, the next step's opening kick and drift
+// (FinishEnd::kick_drift: the particles are then half a step ahead of
+// `time_s` until the next step, see Simulation::step). The
 // wall loads are kept per fixed block of particles (reduced by
 // force_pass.hpp), so they do not depend on the thread count or on the
 // split of the blocks between threads.
@@ -40,6 +43,12 @@ MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first,
   for (std::int64_t i = first; i < last; ++i) kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
 }
 
+// How the finish pass ends a block: forces only (the initial evaluation of
+// a run), the closing half kick, or the closing kick and the next step's
+// opening kick and drift with its checks (kick_drift_range, the same
+// arithmetic as the separate pass: the same bits).
+enum class FinishEnd { forces, kick, kick_drift };
+
 // What every block of the finish pass reads.
 template <class T>
 struct FinishPassArgs {
@@ -53,14 +62,18 @@ struct FinishPassArgs {
   std::int64_t n;
   T dt;
   Vec3<T> gravity;
+  Vec3<T> lo, hi;                    // m, the domain (FinishEnd::kick_drift's check)
 };
 
 // The finish pass on block b, once the pair pass has run every block that
 // holds an owner of b's partner slots (and b itself): the partners' shares
-// added, the wall contacts, and (Kick) the closing half kick. Its wall
-// loads go to block_loads[b].
-template <class Model, bool Kick, class T>
-MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, int thread) {
+// added, the wall contacts, and the end `End`. Its wall loads go to
+// block_loads[b]; the drift's sums (FinishEnd::kick_drift) are added to
+// `drift`. The drift moves only block b's particles, which no block still
+// in its pair pass reads (the caller waits for the pair pass within the
+// near list's reach of b, force_pass.hpp).
+template <class Model, FinishEnd End, class T>
+MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, int thread, DriftSums& drift) {
   const ParticleView<T> p = a.p;
   const PairView<T> buf = a.buf;
   const std::int32_t* __restrict lower_offset = a.lower_offset;
@@ -91,7 +104,12 @@ MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, i
     }
   }
   if (pieces > 0) walls_on_block<Model>(p, first, last, *a.walls, *a.table, a.dt, a.walls->lanes[thread].lanes(), acc_f, acc_t, bl);
-  if constexpr (Kick) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
+  if constexpr (End != FinishEnd::forces) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
+  if constexpr (End == FinishEnd::kick_drift) {
+    const DriftSums s = kick_drift_range(p, first, last, a.dt, a.gravity, a.lo, a.hi);
+    drift.outside += s.outside;
+    drift.speed2 = std::max(drift.speed2, s.speed2);
+  }
 }
 
 }  // namespace mixstress

@@ -27,6 +27,7 @@ namespace mixstress {
 
 struct ForcePassTimes {
   std::int64_t contacts = 0;  // touching particle pairs
+  DriftSums drift;            // FinishEnd::kick_drift: the next step's drift checks
   double pair_s = 0;          // the master thread's pair phase
   double finish_s = 0;        // the rest of the region (its finish phase, waits, the join)
 };
@@ -59,11 +60,13 @@ void sum_chunk_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
     for (int k = 0; k < pieces; ++k) out[k] += block_loads[std::size_t(b) * pieces + k];
 }
 
-// Kick = false: forces only (the initial evaluation of a run).
-template <class Model, bool Kick, class T>
+// `End`: how each block ends (finish_pass.hpp); lo, hi bound the domain
+// for FinishEnd::kick_drift's check.
+template <class Model, FinishEnd End, class T>
 ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table, PairBuffers<T>& buffers,
-                          const WallPass<T>& walls, T dt, Vec3<T> gravity, std::vector<WallLoad<T>>& block_loads,
-                          WallLoad<T>* load, BlockSplit& pair_split, BlockSplit& finish_split) {
+                          const WallPass<T>& walls, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
+                          std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split,
+                          BlockSplit& finish_split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int64_t blocks = pair_block_count(n);
   const bool parallel = n >= kParallelMinParticles;
@@ -75,16 +78,17 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   WallLoad<T>* chunk_loads = block_loads.data() + std::size_t(blocks) * pieces;
   const PairPassArgs<T> pa = pair_pass_args(store, near, table, buffers, dt);
   const FinishPassArgs<T> fa{view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table,
-                             block_loads.data(), n, dt, gravity};
+                             block_loads.data(), n, dt, gravity, lo, hi};
   const std::int64_t reach = near.block_reach;
   LaneStorage<T>* storage = buffers.lanes.data();
   ForcePassTimes times;
-  std::int64_t contacts = 0;
+  std::int64_t contacts = 0, outside = 0;
+  double speed2 = 0;
   int ran_team = 1;  // the team the region ran with (its ranges hold the chunks)
   pair_split.start(blocks);
   finish_split.start(blocks);
   const double t0 = omp_get_wtime();
-#pragma omp parallel if (parallel) reduction(+ : contacts)
+#pragma omp parallel if (parallel) reduction(+ : contacts, outside) reduction(max : speed2)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const ContactLanes<T> lanes = storage[parallel ? t : 0].lanes();
@@ -98,7 +102,10 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
       for (std::int64_t spins = 0; !pair_split.done(lo, hi, team, blocks);) cpu_relax(spins);
       return omp_get_wtime() - w0;
     };
-    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) { finish_block<Model, Kick>(fa, b, parallel ? t : 0); });
+    DriftSums drift;  // an integer sum and a maximum: the same for any split
+    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) { finish_block<Model, End>(fa, b, parallel ? t : 0, drift); });
+    outside += drift.outside;
+    speed2 = std::max(speed2, drift.speed2);
     // The chunks wholly in this thread's range, summed while their block
     // loads are in its cache.
     if (t == 0) ran_team = team;
@@ -109,6 +116,7 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   }
   times.finish_s = omp_get_wtime() - t0 - times.pair_s;
   times.contacts = contacts;
+  times.drift = {outside, speed2};
   // Each piece's load: the chunks' sums in chunk order; a chunk that
   // straddles two threads' ranges is summed here.
   for (std::int64_t c = 0; c < chunks; ++c) {

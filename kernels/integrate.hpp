@@ -178,6 +178,23 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t fi
 #pragma GCC diagnostic pop
 #endif
 
+// The status of a drift from its sums: the offending slot is looked for
+// only when a coordinate was outside the box (or NaN).
+template <class T>
+DriftStatus drift_status(const ParticleStore<T>& store, DriftSums sums, Vec3<T> lo, Vec3<T> hi) {
+  DriftStatus status;
+  status.max_speed2 = sums.speed2;
+  if (sums.outside > 0)
+    for (std::size_t i = 0; i < store.size(); ++i) {
+      const Vec3<T> x = store.position[i];
+      if (!(x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z)) {
+        status.bad_slot = static_cast<std::int64_t>(i);
+        break;
+      }
+    }
+  return status;
+}
+
 // `split`: the threads' ranges in blocks of kPairBlock particles (those the
 // finish pass before ran, so each thread finds its particles in its own
 // cache; an even split if they are not for today's blocks and team; see
@@ -202,17 +219,7 @@ DriftStatus kick_drift(ParticleStore<T>& store, T dt, Vec3<T> gravity, Vec3<T> l
       speed2 = std::max(speed2, s.speed2);
     });
   }
-  DriftStatus status;
-  status.max_speed2 = speed2;
-  if (outside > 0)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const Vec3<T> x = p.position[i];
-      if (!(x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z)) {
-        status.bad_slot = i;
-        break;
-      }
-    }
-  return status;
+  return drift_status(store, {outside, speed2}, lo, hi);
 }
 
 }  // namespace mixstress

@@ -77,7 +77,7 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   double near_sum = 0, contacts_sum = 0;
   const double t0 = now_s();
   for (std::int64_t k = 0; k < steps; ++k) {
-    s.step();
+    s.step(k + 1 < steps);  // only the impeller load and counts are read in between
     seg.torque_sum += double(s.body_load(impeller).torque.z);
     contacts_sum += double(s.pair_contacts + s.wall_contacts());
     near_sum += double(s.near_list().size());

@@ -20,11 +20,17 @@ struct Final {
   std::int64_t near_builds;
 };
 
-Final run_on(int threads, double near_shell_fraction = 0.1) {
+// fused: as run() does (each step's finish pass runs the next one's
+// drift); otherwise a separate drift pass per step.
+Final run_on(int threads, double near_shell_fraction = 0.1, bool fused = true) {
   omp_set_num_threads(threads);
   auto s = small_mixer(1500, 200);  // faster impeller: more contacts and sliding in a short run
   s.settings.near_shell_fraction = near_shell_fraction;
-  s.run(6000);
+  for (int k = 0; k < 6000; ++k) {
+    s.step(fused && k + 1 < 6000);  // as run() does, or not fused
+    if (k == 0) EXPECT_EQ(s.drift_ahead(), fused);  // fused only if asked
+  }
+  EXPECT_FALSE(s.drift_ahead());
   return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id,
           double(s.body_load(0).torque.z), s.near_list().builds};
 }
@@ -42,6 +48,20 @@ TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
     EXPECT_TRUE(same_bits(one.v, other.v)) << threads << " threads: velocities differ";
     EXPECT_TRUE(same_bits(one.w, other.w)) << threads << " threads: angular velocities differ";
     EXPECT_EQ(std::memcmp(&one.torque_z, &other.torque_z, sizeof(double)), 0) << threads << " threads: torque differs";
+  }
+}
+
+// The drift fused into the previous step's finish pass (run, step(true))
+// gives the bits of the separate drift pass (step()), on 1 and 2 threads.
+TEST(Determinism, FusedDriftGivesTheSeparatePassBits) {
+  for (int threads : {1, 2}) {
+    const Final fused = run_on(threads, 0.1, true);
+    const Final separate = run_on(threads, 0.1, false);
+    EXPECT_TRUE(same_bits(fused.id, separate.id)) << threads << " threads";
+    EXPECT_TRUE(same_bits(fused.x, separate.x)) << threads << " threads";
+    EXPECT_TRUE(same_bits(fused.v, separate.v)) << threads << " threads";
+    EXPECT_TRUE(same_bits(fused.w, separate.w)) << threads << " threads";
+    EXPECT_EQ(std::memcmp(&fused.torque_z, &separate.torque_z, sizeof(double)), 0) << threads << " threads";
   }
 }
 
