@@ -104,9 +104,9 @@ MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, i
     }
   }
   if (pieces > 0) walls_on_block<Model>(p, first, last, *a.walls, *a.table, a.dt, a.walls->lanes[thread].lanes(), acc_f, acc_t, bl);
-  if constexpr (End != FinishEnd::forces) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
+  if constexpr (End == FinishEnd::kick) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
   if constexpr (End == FinishEnd::kick_drift) {
-    const DriftSums s = kick_drift_range(p, first, last, a.dt, a.gravity, a.lo, a.hi);
+    const DriftSums s = closing_kick_drift_range(p, first, last, a.dt, a.gravity, a.lo, a.hi);
     drift.outside += s.outside;
     drift.speed2 = std::max(drift.speed2, s.speed2);
   }

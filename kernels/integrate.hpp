@@ -70,6 +70,16 @@ DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::in
   return {outside, double(speed2)};
 }
 
+// The closing half kick of a step, then the next step's opening kick and
+// drift (the finish pass's FinishEnd::kick_drift): with AVX-512 (double)
+// one pass over the groups, the velocities kicked twice in registers.
+template <class T>
+DriftSums closing_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity,
+                                   Vec3<T> lo, Vec3<T> hi) {
+  for (std::int64_t i = first; i < last; ++i) kick_one(p, i, T(0.5) * dt, gravity, load_vec(p.force, i), load_vec(p.torque, i));
+  return kick_drift_range(p, first, last, dt, gravity, lo, hi);
+}
+
 #ifdef MIXSTRESS_AVX512
 // GCC 12 warns about the deliberately undefined source register inside its
 // own permute and reduce intrinsics (a false positive).
@@ -115,16 +125,23 @@ struct GroupKick {
                _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7)},
         gravity{vec3_pattern(g, 0), vec3_pattern(g, 1), vec3_pattern(g, 2)},
         half_dt(_mm512_set1_pd(h)) {}
+  // Kicks = 2: the closing half kick of a step and the opening one of the
+  // next with the same forces, in registers (the same bits as two calls).
+  template <int Kicks = 1>
   MIXSTRESS_INLINE void apply(const GroupMasks& k, double* V, double* W, const double* F, const double* Tq, const double* IM,
                               const double* II, __m512d v[3]) const {
     const __m512d im = _mm512_maskz_loadu_pd(k.particles, IM);
     const __m512d hii = _mm512_mul_pd(half_dt, _mm512_maskz_loadu_pd(k.particles, II));
     for (int r = 0; r < 3; ++r) {
       const __m512d a = _mm512_fmadd_pd(_mm512_permutexvar_pd(spread[r], im), _mm512_maskz_loadu_pd(k.reg[r], F + 8 * r), gravity[r]);
-      v[r] = _mm512_fmadd_pd(half_dt, a, _mm512_maskz_loadu_pd(k.reg[r], V + 8 * r));
+      const __m512d hii_r = _mm512_permutexvar_pd(spread[r], hii), tq = _mm512_maskz_loadu_pd(k.reg[r], Tq + 8 * r);
+      v[r] = _mm512_maskz_loadu_pd(k.reg[r], V + 8 * r);
+      __m512d w = _mm512_maskz_loadu_pd(k.reg[r], W + 8 * r);
+      for (int kick = 0; kick < Kicks; ++kick) {
+        v[r] = _mm512_fmadd_pd(half_dt, a, v[r]);
+        w = _mm512_fmadd_pd(hii_r, tq, w);
+      }
       _mm512_mask_storeu_pd(V + 8 * r, k.reg[r], v[r]);
-      const __m512d w = _mm512_fmadd_pd(_mm512_permutexvar_pd(spread[r], hii), _mm512_maskz_loadu_pd(k.reg[r], Tq + 8 * r),
-                                        _mm512_maskz_loadu_pd(k.reg[r], W + 8 * r));
       _mm512_mask_storeu_pd(W + 8 * r, k.reg[r], w);
     }
   }
@@ -137,8 +154,10 @@ static_assert(sizeof(Vec3<double>) == 3 * sizeof(double));
 // not the same in its vector body and its remainder). A last partial group
 // is masked, so every particle goes through the same instructions, whatever
 // the thread count.
-inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt,
-                                  Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+// Kicks = 2: the step's closing half kick first (closing_kick_drift_range).
+template <int Kicks>
+DriftSums kick_drift_groups(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt, Vec3<double> g,
+                            Vec3<double> lo, Vec3<double> hi) {
   double* X = &p.position[0].x;
   double* V = &p.velocity[0].x;
   double* W = &p.angular_velocity[0].x;
@@ -161,7 +180,7 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t fi
     const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
     const std::int64_t base = 3 * i;
     __m512d v[3], x[3];
-    kick.apply(k, V + base, W + base, F + base, Tq + base, p.inv_mass + i, p.inv_inertia + i, v);
+    kick.apply<Kicks>(k, V + base, W + base, F + base, Tq + base, p.inv_mass + i, p.inv_inertia + i, v);
     for (int r = 0; r < 3; ++r) {
       const std::int64_t o = base + 8 * r;
       x[r] = _mm512_fmadd_pd(DT, v[r], _mm512_maskz_loadu_pd(k.reg[r], X + o));
@@ -174,6 +193,15 @@ inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t fi
     speed_max = _mm512_max_pd(speed_max, _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx))));
   }
   return {outside, _mm512_reduce_max_pd(speed_max)};
+}
+
+inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt,
+                                  Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+  return kick_drift_groups<1>(p, first, last, dt, g, lo, hi);
+}
+inline DriftSums closing_kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt,
+                                          Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+  return kick_drift_groups<2>(p, first, last, dt, g, lo, hi);
 }
 #pragma GCC diagnostic pop
 #endif

@@ -64,6 +64,27 @@ TEST(KickDrift, VectorPathGivesThePortableBits) {
 #endif
 }
 
+// The finish pass's closing kick fused with the next step's kick and drift
+// (velocities kicked twice in registers) against the two separate passes:
+// the same bits and sums, a partial last group included.
+TEST(KickDrift, FusedClosingKickAndDriftGiveTheSeparateBits) {
+  const Vec3<double> g{0, 0, -9.81}, lo{-0.06, -0.06, -0.06}, hi{0.06, 0.06, 0.06};
+  for (int n : {3, 8, 61, 64}) {
+    ParticleStore<double> a = random_store(n, 29u + unsigned(n)), b = a;
+    a.position[n - 1].x = b.position[n - 1].x = 0.07;  // outside the box
+    const DriftSums fused = closing_kick_drift_range(view(a), 0, n, 1e-4, g, lo, hi);
+    closing_kick(view(b), 0, n, 0.5e-4, g);
+    const DriftSums separate = kick_drift_range(view(b), 0, n, 1e-4, g, lo, hi);
+    EXPECT_TRUE(same_bits(a.position, b.position)) << n;
+    EXPECT_TRUE(same_bits(a.velocity, b.velocity)) << n;
+    EXPECT_TRUE(same_bits(a.angular_velocity, b.angular_velocity)) << n;
+    EXPECT_EQ(std::memcmp(&fused.speed2, &separate.speed2, sizeof(double)), 0) << n;
+    EXPECT_EQ(fused.outside, separate.outside) << n;
+    EXPECT_GT(fused.outside, 0) << n << ": the particle should have left the box";
+    EXPECT_FALSE(same_bits(a.velocity, random_store(n, 29u + unsigned(n)).velocity)) << n << ": nothing was kicked";
+  }
+}
+
 // Thread ranges from a force pass that no longer cover the store (particles
 // added since) are ignored: every particle is still kicked and drifted,
 // with the bits of a run given no ranges; ranges that do cover it give the
