@@ -6,12 +6,14 @@
 
 namespace mixstress {
 
-// The step's passes: kick + drift (+ checks); pair forces; gather + walls +
-// closing kick (one fused pass); and, at rebuilds, sort and neighbour list.
+// The step's passes: kick + drift (+ checks), a pass of its own only after
+// a step that did not run it (Simulation::step); pair forces; gather + walls
+// + closing kick (+ the next step's kick + drift when fused; one pass); and,
+// at rebuilds, sort and neighbour list.
 enum class Kernel { sort, neighbor, pair_forces, finish, kick_drift, count };
 
-inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour list", "pair forces", "gather+walls+kick",
-                                                              "kick+drift"};
+inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour list", "pair forces", "gather+walls+kick+drift",
+                                                              "separate drift"};
 
 struct KernelTimers {
   std::array<double, static_cast<int>(Kernel::count)> seconds{};
