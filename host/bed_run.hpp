@@ -9,7 +9,6 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -439,7 +438,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       if (rev >= st.measure_start_rev + c.revolutions) st.phase = BedPhase::done;
     }
     const auto now = std::chrono::steady_clock::now();
-    if ((ctl.checkpoint_every_steps > 0 && sim.step_count % ctl.checkpoint_every_steps == 0) ||
+    if (checkpoint_waiting || (ctl.checkpoint_every_steps > 0 && sim.step_count % ctl.checkpoint_every_steps == 0) ||
         std::chrono::duration<double>(now - last_checkpoint).count() > 60 * c.checkpoint_minutes) {
       checkpoint_waiting = sim.drift_ahead();
       if (!checkpoint_waiting) {
@@ -463,7 +462,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
   // Wall time of the whole run, across resumes.
   res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (sim.drift_ahead()) throw std::logic_error("agitated bed: the run ended half a step ahead");
+  sim.require_step_end();  // the last step was never fused (next_follows above)
   res.final_position = sim.particles.position;
   res.final_velocity = sim.particles.velocity;
   res.final_id = sim.particles.id;

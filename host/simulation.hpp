@@ -317,9 +317,14 @@ class Simulation {
   // Every piece of state an exact restart needs, by name; saving and loading
   // walk the same list. `v.array(name, vector, width)` with width the number
   // of entries per particle; `v.scalar(name, value)`.
+  // Refuses a state half a step ahead (before it is saved or read as a whole).
+  void require_step_end() const {
+    if (drift_ahead_) throw std::logic_error("the state is read half a step ahead (step(true) must be followed by step())");
+  }
+
   template <class V>
   void visit_state(V& v) {
-    if (drift_ahead_) throw std::logic_error("the state is read half a step ahead (step(true) must be followed by step())");
+    require_step_end();
     v.scalar("state/time_s", time_s);
     v.scalar("state/step_count", step_count);
     particles.for_each_named_field([&](const char* name, auto& field) { v.array(std::string("particles/") + name, field, 1); });

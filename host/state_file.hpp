@@ -75,6 +75,7 @@ struct StateReader {
 template <class T, class Model>
 void save_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key,
                 const std::function<void(h5::File&)>& extra = nullptr) {
+  sim.require_step_end();
   sim.stash_pair_history();
   h5::File f = h5::File::create(path);
   f.write_string("scene_key", scene_key);

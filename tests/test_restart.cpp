@@ -63,6 +63,30 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
   std::filesystem::remove(old_path);
 }
 
+// Half a step ahead (step(true): the finish pass ran the next step's
+// drift) the state is not a step's end: saving it is refused, and no file
+// is left; after the next step() it saves, and the run goes on in the
+// bits of one that was never fused.
+TEST(Restart, StateHalfAStepAheadIsNotSaved) {
+  omp_set_num_threads(2);
+  const std::string path = (scratch_dir("restart") / "ahead.h5").string();
+  auto s = small_mixer(1200, 200);
+  auto plain = s;
+  s.run(100);
+  s.step(true);
+  ASSERT_TRUE(s.drift_ahead());
+  EXPECT_THROW(save_state(s, path, "ahead-test"), std::logic_error);
+  EXPECT_FALSE(std::filesystem::exists(path));
+  s.step();
+  EXPECT_FALSE(s.drift_ahead());
+  save_state(s, path, "ahead-test");
+  EXPECT_TRUE(std::filesystem::exists(path));
+  for (int k = 0; k < 102; ++k) plain.step();
+  EXPECT_TRUE(same_bits(s.particles.position, plain.particles.position));
+  EXPECT_TRUE(same_bits(s.particles.velocity, plain.particles.velocity));
+  std::filesystem::remove(path);
+}
+
 // The neighbour list is rebuilt when the bound on the particles' travel
 // since the last build reaches 0.45 skin, so the bound is part of the
 // state: saved and loaded to the bit (a gas in a fixed box, where only the
