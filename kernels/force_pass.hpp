@@ -60,11 +60,11 @@ void sum_chunk_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
     for (int k = 0; k < pieces; ++k) out[k] += block_loads[std::size_t(b) * pieces + k];
 }
 
-// `End`: how each block ends (finish_pass.hpp); lo, hi bound the domain
-// for FinishEnd::kick_drift's check.
+// `End`: how each block ends (finish_pass.hpp); domain_lo, domain_hi bound
+// the domain for FinishEnd::kick_drift's check.
 template <class Model, FinishEnd End, class T>
 ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table, PairBuffers<T>& buffers,
-                          const WallPass<T>& walls, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi,
+                          const WallPass<T>& walls, T dt, Vec3<T> gravity, Vec3<T> domain_lo, Vec3<T> domain_hi,
                           std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split,
                           BlockSplit& finish_split) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
@@ -78,7 +78,7 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   WallLoad<T>* chunk_loads = block_loads.data() + std::size_t(blocks) * pieces;
   const PairPassArgs<T> pa = pair_pass_args(store, near, table, buffers, dt);
   const FinishPassArgs<T> fa{view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table,
-                             block_loads.data(), n, dt, gravity, lo, hi};
+                             block_loads.data(), n, dt, gravity, domain_lo, domain_hi};
   const std::int64_t reach = near.block_reach;
   LaneStorage<T>* storage = buffers.lanes.data();
   ForcePassTimes times;
