@@ -28,7 +28,9 @@ Final run_on(int threads, double near_shell_fraction = 0.1, bool fused = true) {
   s.settings.near_shell_fraction = near_shell_fraction;
   for (int k = 0; k < 6000; ++k) {
     s.step(fused && k + 1 < 6000);  // as run() does, or not fused
-    if (k == 0) EXPECT_EQ(s.drift_ahead(), fused);  // fused only if asked
+    if (k == 0) {
+      EXPECT_EQ(s.drift_ahead(), fused);  // fused only if asked
+    }
   }
   EXPECT_FALSE(s.drift_ahead());
   return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id,
