@@ -314,14 +314,14 @@ class Simulation {
     return worst;
   }
 
-  // Every piece of state an exact restart needs, by name; saving and loading
-  // walk the same list. `v.array(name, vector, width)` with width the number
-  // of entries per particle; `v.scalar(name, value)`.
   // Refuses a state half a step ahead (before it is saved or read as a whole).
   void require_step_end() const {
     if (drift_ahead_) throw std::logic_error("the state is read half a step ahead (step(true) must be followed by step())");
   }
 
+  // Every piece of state an exact restart needs, by name; saving and loading
+  // walk the same list. `v.array(name, vector, width)` with width the number
+  // of entries per particle; `v.scalar(name, value)`.
   template <class V>
   void visit_state(V& v) {
     require_step_end();

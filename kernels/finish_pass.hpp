@@ -45,7 +45,7 @@ MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first,
 
 // How the finish pass ends a block: forces only (the initial evaluation of
 // a run), the closing half kick, or the closing kick and the next step's
-// opening kick and drift with its checks (kick_drift_range, the same
+// opening kick and drift with its checks (closing_kick_drift_range, the same
 // arithmetic as the separate pass: the same bits).
 enum class FinishEnd { forces, kick, kick_drift };
 
