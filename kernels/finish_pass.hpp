@@ -25,24 +25,6 @@ namespace mixstress {
 // Partner slots listed at a time by the gather (a block has ~140).
 inline constexpr std::int32_t kGatherRound = 512;
 
-// The closing half kick of the particles [first, last), whose force and
-// torque are complete.
-template <class T>
-MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T h, Vec3<T> gravity) {
-#ifdef MIXSTRESS_AVX512
-  if constexpr (std::is_same_v<T, double>) {
-    const GroupKick kick(h, gravity);
-    for (std::int64_t i = first; i < last; i += 8) {
-      const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
-      __m512d v[3];
-      kick.apply(k, &p.velocity[i].x, &p.angular_velocity[i].x, &p.force[i].x, &p.torque[i].x, p.inv_mass + i, p.inv_inertia + i, v);
-    }
-    return;
-  }
-#endif
-  for (std::int64_t i = first; i < last; ++i) kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
-}
-
 // How the finish pass ends a block: forces only (the initial evaluation of
 // a run), the closing half kick, or the closing kick and the next step's
 // opening kick and drift with its checks (closing_kick_drift_range, the same

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "block_split.hpp"
@@ -68,16 +69,6 @@ DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::in
     outside += ok ? 0 : 1;
   }
   return {outside, double(speed2)};
-}
-
-// The closing half kick of a step, then the next step's opening kick and
-// drift (the finish pass's FinishEnd::kick_drift): with AVX-512 (double)
-// one pass over the groups, the velocities kicked twice in registers.
-template <class T>
-DriftSums closing_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity,
-                                   Vec3<T> lo, Vec3<T> hi) {
-  for (std::int64_t i = first; i < last; ++i) kick_one(p, i, T(0.5) * dt, gravity, load_vec(p.force, i), load_vec(p.torque, i));
-  return kick_drift_range(p, first, last, dt, gravity, lo, hi);
 }
 
 #ifdef MIXSTRESS_AVX512
@@ -205,6 +196,35 @@ inline DriftSums closing_kick_drift_range(const ParticleView<double>& p, std::in
 }
 #pragma GCC diagnostic pop
 #endif
+
+// The closing half kick of the particles [first, last), whose force and
+// torque are complete.
+template <class T>
+MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T h, Vec3<T> gravity) {
+#ifdef MIXSTRESS_AVX512
+  if constexpr (std::is_same_v<T, double>) {
+    const GroupKick kick(h, gravity);
+    for (std::int64_t i = first; i < last; i += 8) {
+      const GroupMasks k = group_masks(last - i < 8 ? last - i : 8);
+      __m512d v[3];
+      kick.apply(k, &p.velocity[i].x, &p.angular_velocity[i].x, &p.force[i].x, &p.torque[i].x, p.inv_mass + i, p.inv_inertia + i, v);
+    }
+    return;
+  }
+#endif
+  for (std::int64_t i = first; i < last; ++i) kick_one(p, i, h, gravity, p.force[i], p.torque[i]);
+}
+
+// The closing half kick of a step, then the next step's opening kick and
+// drift (the finish pass's FinishEnd::kick_drift): with AVX-512 (double)
+// one pass over the groups, the velocities kicked twice in registers
+// (the overload above).
+template <class T>
+DriftSums closing_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity,
+                                   Vec3<T> lo, Vec3<T> hi) {
+  closing_kick(p, first, last, T(0.5) * dt, gravity);
+  return kick_drift_range(p, first, last, dt, gravity, lo, hi);
+}
 
 // The status of a drift from its sums: the offending slot is looked for
 // only when a coordinate was outside the box (or NaN).
