@@ -68,6 +68,9 @@ TEST(KickDrift, VectorPathGivesThePortableBits) {
 // (velocities kicked twice in registers) against the two separate passes:
 // the same bits and sums, a partial last group included.
 TEST(KickDrift, FusedClosingKickAndDriftGiveTheSeparateBits) {
+#ifndef MIXSTRESS_AVX512
+  GTEST_SKIP() << "built without AVX-512: the fused range is the two separate calls";
+#else
   const Vec3<double> g{0, 0, -9.81}, lo{-0.06, -0.06, -0.06}, hi{0.06, 0.06, 0.06};
   for (int n : {3, 8, 61, 64}) {
     ParticleStore<double> a = random_store(n, 29u + unsigned(n)), b = a;
@@ -83,6 +86,7 @@ TEST(KickDrift, FusedClosingKickAndDriftGiveTheSeparateBits) {
     EXPECT_GT(fused.outside, 0) << n << ": the particle should have left the box";
     EXPECT_FALSE(same_bits(a.velocity, random_store(n, 29u + unsigned(n)).velocity)) << n << ": nothing was kicked";
   }
+#endif
 }
 
 // Thread ranges from a force pass that no longer cover the store (particles
