@@ -4,6 +4,7 @@
 // revolutions, sampling time series and particle snapshots. Checkpoints carry
 // the simulation and this run's own state, so a resumed run ends bitwise like
 // an uninterrupted one.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -94,6 +95,9 @@ struct BedResult {
   double bed_mass_kg = 0;
   bool interrupted = false;
   double mean_torque_measured_Nm = 0;
+  // The deepest contact (particle-particle or wall) of the stirred run, from
+  // the impeller's start: what the stiffness allowed.
+  double largest_overlap_m = 0, smallest_radius_m = 0;
   std::int64_t particles_lost = 0;  // a particle leaving the vessel is an error, so 0 on success
   std::vector<Vec3<double>> final_position, final_velocity;
   std::vector<std::int32_t> final_id;
@@ -329,6 +333,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     st.settled_height_m = res.settled.height_m;
     st.settled_solid_fraction = res.settled.solid_fraction;
   }
+  if (ctl.resume_path.empty()) sim.largest_overlap_m = 0;  // the stirred run's, not the settling's
   const double cell_height_m = c.measurement.height_m > 0 ? c.measurement.height_m : st.settled_height_m;
   res.measurement = MeasurementRecorder(measurement_systems(c.measurement, c.geometry.vessel_radius_m, cell_height_m), c.measurement.interval_deg);
   if (!measurement_state.empty()) res.measurement.restore(measurement_state);
@@ -459,6 +464,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   for (std::size_t k = 0; k < st.series.time_s.size(); ++k)
     if (st.series.phase[k] == double(static_cast<int>(BedPhase::measure))) { sum += st.series.torque_z_Nm[k]; ++n; }
   res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
+  res.largest_overlap_m = sim.largest_overlap_m;
+  res.smallest_radius_m = *std::min_element(sim.particles.radius.begin(), sim.particles.radius.end());
   for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
   // Wall time of the whole run, across resumes.
   res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -50,6 +50,8 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.write_scalar<double>("results/steady_state_revolution", r.run.steady_revolution);
   f.write_scalar<double>("results/mean_impeller_torque_z_Nm", r.mean_torque_measured_Nm);
   f.write_scalar<std::int64_t>("results/particles_lost", r.particles_lost);
+  f.write_scalar<double>("results/largest_overlap_m", r.largest_overlap_m);
+  f.write_scalar<double>("results/largest_overlap_over_smallest_radius", r.largest_overlap_m / r.smallest_radius_m);
   f.write("results/half_revolution_mean_torque_z_Nm", r.run.half_rev_torque);
   f.write_scalar<double>("results/measurement_cost_fraction_of_step", r.measurement_cost_fraction());
   f.write_scalar<double>("results/measurement_reduction_s_per_sample",

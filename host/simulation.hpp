@@ -85,6 +85,10 @@ class Simulation {
   double time_s = 0;
   std::int64_t step_count = 0;
   std::int64_t pair_contacts = 0;  // of the last force evaluation
+  // The largest overlap (m) of any particle-particle or particle-wall
+  // contact in the force evaluations since the caller last set it to 0
+  // (e.g. over a timed segment: is the stiffness stiff enough?).
+  double largest_overlap_m = 0;
 
   explicit Simulation(int materials) : table(materials) { material_names_.resize(materials); }
 
@@ -209,6 +213,9 @@ class Simulation {
   // only when record_stress was set before the step (sampling steps).
   std::vector<Mat3<T>> contact_stress;
   bool record_stress = false;
+  // Time the finish pass's phases block by block into timers.finish_phase_s
+  // (a clock read per phase and block: ~0.5 % of a step, kernels/cycle_clock.hpp).
+  bool time_phases = false;
 
   // One velocity Verlet step. `next_follows`: the caller calls step() again
   // right after this one and reads nothing of the particles in between
@@ -338,6 +345,7 @@ class Simulation {
     // Absent in files of earlier versions (which tested the displacement):
     // then bounded on resume by the largest displacement since the build.
     if (!v.optional_scalar("neighbour/travel_m", neighbour_travel_m_)) neighbour_travel_m_ = -1;
+    if (!v.optional_scalar("diagnostics/largest_overlap_m", largest_overlap_m)) largest_overlap_m = 0;
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       v.scalar(fmt::format("bodies/{}/angle_rad", b), bodies[b].angle_rad);
       v.scalar(fmt::format("bodies/{}/omega_rad_s", b), bodies[b].omega_rad_s);
@@ -382,6 +390,7 @@ class Simulation {
   }
 
   const NeighborList& neighbor_list() const { return nlist_; }
+  const CellGrid<T>& cell_grid() const { return grid_; }
   const NearList<T>& near_list() const { return near_; }
   double near_shell() const { return double(near_shell_); }
   // Bound on any particle's displacement since the neighbour build, m.
@@ -553,12 +562,23 @@ class Simulation {
       pass.stress = contact_stress.data();
     }
     const ForcePassTimes ft = force_pass<Model, End>(particles, near_, table, pair_buffers_, pass, dt, cast<T>(settings.gravity_m_s2),
-                                                     lo_, hi_, wall_block_loads_, load, pair_split_, finish_split_);
+                                                     lo_, hi_, wall_block_loads_, load, pair_split_, finish_split_,
+                                                     time_phases ? &phase_ticks_ : nullptr);
     pair_contacts = ft.contacts;
     timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
     timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;
+    if (time_phases && ft.region_ticks > 0) {
+      // Ticks to seconds by the region's own length on both clocks.
+      const double s_per_tick = (ft.pair_s + ft.finish_s) / double(ft.region_ticks) / double(ft.team);
+      const std::uint64_t ticks[] = {ft.finish_ticks.gather, ft.finish_ticks.walls, ft.finish_ticks.end};
+      for (int k = 0; k < static_cast<int>(FinishPhase::count); ++k) timers.finish_phase_s[k] += double(ticks[k]) * s_per_tick;
+    }
     kick_split_.follow(finish_split_);
-    for (std::size_t k = 0; k < walls.size(); ++k) walls[k].load = load[k];
+    largest_overlap_m = std::max(largest_overlap_m, ft.largest_pair_overlap_m);
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+      walls[k].load = load[k];
+      largest_overlap_m = std::max(largest_overlap_m, double(load[k].largest_overlap_m));
+    }
     if (record_stress) add_pair_contact_stress(particles, nlist_, near_, pair_buffers_, contact_stress.data());
     return ft.drift;
   }
@@ -644,6 +664,7 @@ class Simulation {
   CellSort sort_;
   NeighborList nlist_;
   NearList<T> near_;
+  std::vector<FinishPhaseTicks> phase_ticks_;  // per thread, with time_phases
   T near_shell_ = 0;            // m
   double near_travel_m_ = 0;       // bound on any particle's displacement since the near build
   double neighbour_travel_m_ = 0;  // the same since the neighbour build

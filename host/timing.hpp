@@ -15,9 +15,21 @@ enum class Kernel { sort, neighbor, pair_forces, finish, kick_drift, count };
 inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour list", "pair forces", "gather+walls+kick+drift",
                                                               "separate drift"};
 
+// The finish pass's phases, timed block by block when asked
+// (Simulation::time_phases): each thread's busy time in them, averaged over
+// the team. What the finish timer holds beyond their sum is waiting (for the
+// pair pass near a boundary between threads, at the join).
+enum class FinishPhase { gather, walls, integrate, count };
+inline constexpr std::array<std::string_view, 3> kFinishPhaseNames{"gather", "walls", "kick+drift"};
+
 struct KernelTimers {
   std::array<double, static_cast<int>(Kernel::count)> seconds{};
-  void reset() { seconds.fill(0); }
+  std::array<double, static_cast<int>(FinishPhase::count)> finish_phase_s{};  // parts of seconds[finish]
+  void reset() {
+    seconds.fill(0);
+    finish_phase_s.fill(0);
+  }
+  bool phases_timed() const { return finish_phase_s[0] + finish_phase_s[1] + finish_phase_s[2] > 0; }
   double total() const {
     double s = 0;
     for (double x : seconds) s += x;

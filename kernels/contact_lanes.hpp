@@ -7,7 +7,9 @@
 // contact is a dependent chain of ~40 operations with square roots and
 // divisions; across lanes those chains run side by side (docs/performance.md).
 // On a GPU a lane is a thread.
+#include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "contact_model.hpp"
@@ -60,6 +62,7 @@ struct ContactLanes : LaneArrays<T, kLaneStride> {
   T* tjx() const { return B::template field<25>(); }  // N m on j
   T* tjy() const { return B::template field<26>(); }
   T* tjz() const { return B::template field<27>(); }
+  T* overlap() const { return B::template field<28>(); }  // m (the largest of a step is reported)
   // The pair table's index, the near entry, the owner's slot, where the partner's share goes.
   std::int32_t* pair_constants() const { return B::template int_field<0>(); }
   std::int32_t* near_entry() const { return B::template int_field<1>(); }
@@ -69,7 +72,7 @@ struct ContactLanes : LaneArrays<T, kLaneStride> {
 
 // Storage for the lanes of one thread.
 template <class T>
-struct LaneStorage : LaneArraysStorage<T, kLaneStride, 28, 4> {
+struct LaneStorage : LaneArraysStorage<T, kLaneStride, 29, 4> {
   std::vector<std::uint8_t> touch = std::vector<std::uint8_t>(std::size_t(kLaneStride), 0);
 
   ContactLanes<T> lanes() {
@@ -110,7 +113,30 @@ void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairCon
     Vec3<T> xi = lane_spring(l, k);
     const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, dt, xi);
     store_lane_result(l, k, xi, r);
+    l.overlap()[k] = g.overlap;
   }
+}
+
+// The largest of v[0, count) and `start`; with AVX-512 (double) by whole
+// vectors, which the lanes past `count` fill with copies of listed
+// contacts (copy_to_lanes), so they change nothing. Not a plain loop: a
+// floating-point maximum is not vectorised without -ffast-math, and its
+// chain (4 cycles a step) would cost ~2 % of the pair pass.
+template <class T>
+MIXSTRESS_INLINE T lanes_max(const T* __restrict v, std::int64_t count, T start) {
+#ifdef MIXSTRESS_AVX512
+  if constexpr (std::is_same_v<T, double>) {
+    __m512d m = _mm512_set1_pd(start);
+    for (std::int64_t k = 0; k < whole_vectors<T>(count); k += 8) m = _mm512_max_pd(m, _mm512_loadu_pd(v + k));
+    return _mm512_reduce_max_pd(m);
+  }
+#endif
+  T m[4] = {start, start, start, start};  // four chains side by side
+  std::int64_t k = 0;
+  for (; k + 4 <= count; k += 4)
+    for (int c = 0; c < 4; ++c) m[c] = std::max(m[c], v[k + c]);
+  for (; k < count; ++k) m[0] = std::max(m[0], v[k]);
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
 }
 
 }  // namespace mixstress

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "cycle_clock.hpp"
 #include "integrate.hpp"
 #include "near_list.hpp"
 #include "pair_buffers.hpp"
@@ -45,6 +46,7 @@ struct FinishPassArgs {
   T dt;
   Vec3<T> gravity;
   Vec3<T> lo, hi;                    // m, the domain (FinishEnd::kick_drift's check)
+  FinishPhaseTicks* phase_ticks;     // per thread, or null: the phases not timed
 };
 
 // The finish pass on block b, once the pair pass has run every block that
@@ -74,6 +76,8 @@ MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, i
   // Added in place to the block's force and torque (the pair pass's sums).
   Vec3<T>* __restrict acc_f = p.force + first;
   Vec3<T>* __restrict acc_t = p.torque + first;
+  FinishPhaseTicks* const ticks = a.phase_ticks ? a.phase_ticks + thread : nullptr;
+  const std::uint64_t c0 = ticks ? clock_ticks() : 0;
   const std::int32_t k_end = lower_offset[last];
   for (std::int32_t k_first = lower_offset[first]; k_first < k_end; k_first += kGatherRound) {
     std::int32_t listed[kGatherRound + 16];
@@ -85,12 +89,20 @@ MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, i
       acc_t[q] += buf.torque_j[k];
     }
   }
+  const std::uint64_t c1 = ticks ? clock_ticks() : 0;
   if (pieces > 0) walls_on_block<Model>(p, first, last, *a.walls, *a.table, a.dt, a.walls->lanes[thread].lanes(), acc_f, acc_t, bl);
+  const std::uint64_t c2 = ticks ? clock_ticks() : 0;
   if constexpr (End == FinishEnd::kick) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
   if constexpr (End == FinishEnd::kick_drift) {
     const DriftSums s = closing_kick_drift_range(p, first, last, a.dt, a.gravity, a.lo, a.hi);
     drift.outside += s.outside;
     drift.speed2 = std::max(drift.speed2, s.speed2);
+  }
+  if (ticks) {
+    const std::uint64_t c3 = clock_ticks();
+    ticks->gather += c1 - c0;
+    ticks->walls += c2 - c1;
+    ticks->end += c3 - c2;
   }
 }
 

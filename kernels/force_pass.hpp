@@ -27,9 +27,15 @@ namespace mixstress {
 
 struct ForcePassTimes {
   std::int64_t contacts = 0;  // touching particle pairs
+  double largest_pair_overlap_m = 0;  // of those (the walls': WallLoad)
   DriftSums drift;            // FinishEnd::kick_drift: the next step's drift checks
   double pair_s = 0;          // the master thread's pair phase
   double finish_s = 0;        // the rest of the region (its finish phase, waits, the join)
+  // With phase_ticks: the region's length in clock ticks (clock_ticks), and
+  // the finish phases' ticks summed over the threads and the team's size.
+  std::uint64_t region_ticks = 0;
+  FinishPhaseTicks finish_ticks;
+  int team = 1;
 };
 
 // One step of a wait loop: a pause, and after a while a yield (the thread
@@ -66,7 +72,7 @@ template <class Model, FinishEnd End, class T>
 ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table, PairBuffers<T>& buffers,
                           const WallPass<T>& walls, T dt, Vec3<T> gravity, Vec3<T> domain_lo, Vec3<T> domain_hi,
                           std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split,
-                          BlockSplit& finish_split) {
+                          BlockSplit& finish_split, std::vector<FinishPhaseTicks>* phase_ticks = nullptr) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int64_t blocks = pair_block_count(n);
   const bool parallel = n >= kParallelMinParticles;
@@ -77,22 +83,27 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   block_loads.resize(std::size_t(blocks + chunks) * pieces);
   WallLoad<T>* chunk_loads = block_loads.data() + std::size_t(blocks) * pieces;
   const PairPassArgs<T> pa = pair_pass_args(store, near, table, buffers, dt);
+  if (phase_ticks) phase_ticks->assign(buffers.lanes.size(), FinishPhaseTicks{});
   const FinishPassArgs<T> fa{view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table,
-                             block_loads.data(), n, dt, gravity, domain_lo, domain_hi};
+                             block_loads.data(), n, dt, gravity, domain_lo, domain_hi,
+                             phase_ticks ? phase_ticks->data() : nullptr};
   const std::int64_t reach = near.block_reach;
   LaneStorage<T>* storage = buffers.lanes.data();
   ForcePassTimes times;
   std::int64_t contacts = 0, outside = 0;
-  double speed2 = 0;
+  double speed2 = 0, largest_overlap = 0;
   int ran_team = 1;  // the team the region ran with (its ranges hold the chunks)
   pair_split.start(blocks);
   finish_split.start(blocks);
+  const std::uint64_t ticks0 = phase_ticks ? clock_ticks() : 0;
   const double t0 = omp_get_wtime();
-#pragma omp parallel if (parallel) reduction(+ : contacts, outside) reduction(max : speed2)
+#pragma omp parallel if (parallel) reduction(+ : contacts, outside) reduction(max : speed2, largest_overlap)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const ContactLanes<T> lanes = storage[parallel ? t : 0].lanes();
-    pair_split.run(t, team, blocks, [&](std::int64_t b) { contacts += pair_block<Model>(pa, b, lanes); });
+    T overlap = 0;
+    pair_split.run(t, team, blocks, [&](std::int64_t b) { contacts += pair_block<Model>(pa, b, lanes, overlap); });
+    largest_overlap = std::max(largest_overlap, double(overlap));
     if (t == 0) times.pair_s = omp_get_wtime() - t0;
     // Seconds spent waiting until the pair pass has run [b - reach, b + reach].
     const auto ready = [&](std::int64_t b) {
@@ -115,7 +126,17 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
       sum_chunk_loads(block_loads.data(), chunk_loads, c, blocks, pieces);
   }
   times.finish_s = omp_get_wtime() - t0 - times.pair_s;
+  if (phase_ticks) {
+    times.region_ticks = clock_ticks() - ticks0;
+    for (const FinishPhaseTicks& u : *phase_ticks) {
+      times.finish_ticks.gather += u.gather;
+      times.finish_ticks.walls += u.walls;
+      times.finish_ticks.end += u.end;
+    }
+  }
+  times.team = ran_team;
   times.contacts = contacts;
+  times.largest_pair_overlap_m = largest_overlap;
   times.drift = {outside, speed2};
   // Each piece's load: the chunks' sums in chunk order; a chunk that
   // straddles two threads' ranges is summed here.

@@ -106,9 +106,9 @@ PairPassArgs<T> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near,
 // thread's lanes (1a-c), (2) evaluate the contact law over the lanes
 // (vectorised, contact_lanes.hpp), (3) write the partners' shares and sum
 // each particle's own, in list order, so the sums do not depend on the
-// thread count.
+// thread count. `largest_overlap` (m) is raised to the block's largest.
 template <class Model, class T>
-MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T>& a, std::int64_t b, const ContactLanes<T>& lanes) {
+MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T>& a, std::int64_t b, const ContactLanes<T>& lanes, T& largest_overlap) {
   // Private copies of the views: the lanes' stores could otherwise alias
   // the shared ones, and every pointer would be reloaded per pair.
   const ParticleView<T> p = a.p;
@@ -147,6 +147,7 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T>& a, std::int64_t 
     const PairRound round{owner, partner, share, listed, count};
     copy_to_lanes<Model::has_history>(p, buf, round, a.materials, l);
     evaluate_lanes<Model>(l, count, a.constants, a.dt);
+    largest_overlap = lanes_max(l.overlap(), count, largest_overlap);
     contacts += count;
     // (3) Each contact's shares, in list order: the partner's into its
     // slot, the owner's added to its force and torque. Flat loops: a

@@ -16,7 +16,9 @@
 
 namespace mixstress {
 
-template <class T>
+// T: the floating-point type of every real field (double unless a scene
+// asks for float; both are built and tested).
+template <class T = double>
 struct ParticleStore {
   std::vector<Vec3<T>> position;          // m
   std::vector<Vec3<T>> velocity;          // m/s

@@ -32,8 +32,10 @@ struct WallLoad {
   Vec3<T> force{0, 0, 0};   // N, exerted by the particles on the wall
   Vec3<T> torque{0, 0, 0};  // N m about the origin
   std::int64_t contacts = 0;
+  T largest_overlap_m = 0;  // of its contacts (a maximum, not a sum)
   WallLoad& operator+=(const WallLoad& o) {
     force += o.force; torque += o.torque; contacts += o.contacts;
+    largest_overlap_m = std::max(largest_overlap_m, o.largest_overlap_m);
     return *this;
   }
 };
@@ -132,6 +134,7 @@ MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, 
     load[piece].force -= f;
     load[piece].torque += Vec3<T>{l.tjx()[k], l.tjy()[k], l.tjz()[k]};
     load[piece].contacts += 1;
+    load[piece].largest_overlap_m = std::max(load[piece].largest_overlap_m, l.overlap()[k]);
     if constexpr (History) w.history[std::size_t(first + o) * w.pieces + piece] = {l.hx()[k], l.hy()[k], l.hz()[k]};
     if (w.stress)
       add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]}, l.overlap()[k], l.radius()[k]));

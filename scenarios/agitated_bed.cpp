@@ -87,6 +87,8 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
   else
     std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n", -r.run.steady_revolution);
   std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
+  std::printf("largest overlap while stirred: %.4g mm, %.4f of the smallest radius\n", r.largest_overlap_m * 1e3,
+              r.largest_overlap_m / r.smallest_radius_m);
   std::printf("%s", measurement_tables(r.systems, cfg.measurement.law, int(cfg.measurement.report_cell)).c_str());
   std::printf("measurement cost: %.2f %% of a step (a sampling instant every %g steps, %lld instants, cell sums %.0f us each)\n",
               100 * r.measurement_cost_fraction(), cfg.measurement.sample_steps, static_cast<long long>(r.measurement.sample_count()),

@@ -63,6 +63,7 @@ struct Segment {
   std::int64_t builds = 0, near_builds = 0;
   double near_shell_m = 0;
   double rate_min = 0, rate_max = 0;  // over the runs a median was taken of
+  double largest_overlap_m = 0, smallest_radius_m = 0;  // of any contact at any timed step; of the particles
 };
 
 template <class Sim>
@@ -71,6 +72,8 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   s.reserve_buffers();  // as the run itself has them (a copy has no spare capacity)
   omp_set_num_threads(threads);
   s.timers.reset();
+  s.time_phases = true;
+  s.largest_overlap_m = 0;  // the walls and the integration apart from the gather (~0.5 % of a step)
   const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
   Segment seg;
   seg.threads = threads;
@@ -92,6 +95,8 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   seg.builds = s.neighbor_list().builds - builds0;
   seg.near_builds = s.near_list().builds - near_builds0;
   seg.near_shell_m = double(s.near_shell());
+  seg.largest_overlap_m = s.largest_overlap_m;
+  seg.smallest_radius_m = double(*std::min_element(s.particles.radius.begin(), s.particles.radius.end()));
   return seg;
 }
 
@@ -101,16 +106,30 @@ void print_segment(const Segment& g, double base_rate, std::int64_t steps) {
               g.seconds, g.rate, g.seconds / double(steps) * 1e6);
   if (base_rate > 0) std::printf(", speed-up %.2f, efficiency %.2f\n", g.rate / base_rate, g.rate / base_rate / g.threads);
   else std::printf(" (no 1-thread run to compare)\n");
-  for (int k = 0; k < static_cast<int>(Kernel::count); ++k)
-    std::printf("  %-14s %8.2f us/step  %5.1f %%\n", std::string(kKernelNames[k]).c_str(), g.timers.seconds[k] / double(steps) * 1e6,
-                100 * g.timers.seconds[k] / g.seconds);
+  const auto row = [&](const char* name, double s) {
+    std::printf("  %-24s %8.2f us/step  %5.1f %%\n", name, s / double(steps) * 1e6, 100 * s / g.seconds);
+  };
+  for (int k = 0; k < static_cast<int>(Kernel::count); ++k) {
+    row(std::string(kKernelNames[k]).c_str(), g.timers.seconds[k]);
+    if (k != static_cast<int>(Kernel::finish) || !g.timers.phases_timed()) continue;
+    // The finish pass's parts: each thread's busy time, averaged; the rest
+    // of the pass is waiting.
+    double busy = 0;
+    for (int f = 0; f < static_cast<int>(FinishPhase::count); ++f) {
+      row(("  " + std::string(kFinishPhaseNames[f])).c_str(), g.timers.finish_phase_s[f]);
+      busy += g.timers.finish_phase_s[f];
+    }
+    row("  waits, join, load sums", g.timers.seconds[k] - busy);
+  }
   const double timed = g.timers.total();
-  std::printf("  %-14s %8.2f us/step  %5.1f %%\n", "other", (g.seconds - timed) / double(steps) * 1e6, 100 * (g.seconds - timed) / g.seconds);
+  row("other", g.seconds - timed);
   std::printf("  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
               "neighbours/particle %.2f (half list)\n",
               g.torque_sum / double(steps), g.contacts_per_particle, static_cast<long long>(g.builds), g.neighbours_per_particle);
   std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", g.near_shell_m * 1e3, static_cast<long long>(g.near_builds),
               g.near_pairs_per_particle);
+  std::printf("  largest overlap at any timed step: %.4g mm, %.4f of the smallest radius (particle-particle and wall)\n",
+              g.largest_overlap_m * 1e3, g.largest_overlap_m / g.smallest_radius_m);
 }
 
 double median(std::vector<double> v) {
@@ -133,6 +152,11 @@ Segment median_segment(const std::vector<Segment>& runs) {
     x.clear();
     for (const Segment& s : runs) x.push_back(s.timers.seconds[k]);
     m.timers.seconds[k] = median(x);
+  }
+  for (std::size_t k = 0; k < m.timers.finish_phase_s.size(); ++k) {
+    x.clear();
+    for (const Segment& s : runs) x.push_back(s.timers.finish_phase_s[k]);
+    m.timers.finish_phase_s[k] = median(x);
   }
   return m;
 }
@@ -241,7 +265,8 @@ int run(const Options& o, const MixerGeometry& g) {
   }
   std::ostringstream csv;
   csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
-         "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max\n";
+         "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max,"
+         "gather_s,walls_s,integrate_s\n";
   for (std::size_t c = 0; c < counts.size(); ++c) {
     const Segment& m = med[c];
     const double speedup = base_rate > 0 ? m.rate / base_rate : std::nan("");
@@ -251,7 +276,9 @@ int run(const Options& o, const MixerGeometry& g) {
     // The torque to every digit: two builds or machines compare bit for bit.
     csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6);
     csv << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ',' << m.rate_min << ','
-        << m.rate_max << '\n';
+        << m.rate_max;
+    for (double x : m.timers.finish_phase_s) csv << ',' << x;
+    csv << '\n';
   }
   write_text_file(o.csv, csv.str());
   std::printf("table written to %s\n", o.csv.c_str());

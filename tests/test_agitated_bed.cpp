@@ -197,6 +197,12 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   EXPECT_TRUE(same_bits(second.final_velocity, a.final_velocity));
   EXPECT_TRUE(same_bits(second.run.series.torque_z_Nm, a.run.series.torque_z_Nm));
   EXPECT_EQ(second.settled.height_m, a.settled.height_m);
+  // The deepest contact of the stirred run travels with the checkpoint too
+  // (it is of the whole run, the part before the checkpoint included).
+  std::printf("largest overlap: %.4g of the smallest radius (%.4g before the checkpoint)\n",
+              a.largest_overlap_m / a.smallest_radius_m, first.largest_overlap_m / a.smallest_radius_m);
+  EXPECT_EQ(second.largest_overlap_m, a.largest_overlap_m);
+  EXPECT_GT(a.largest_overlap_m, 0.0);
   // The measurement sums travel with the checkpoint.
   EXPECT_TRUE(same_bits(second.measurement.state(), a.measurement.state()));
   ASSERT_EQ(second.systems.size(), a.systems.size());

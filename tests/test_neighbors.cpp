@@ -52,7 +52,11 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
   s.settings.gravity_m_s2 = {0, 0, 0};
   s.settings.skin_m = 0.3e-3;
   const double r_max = 1.0e-3;
-  const double cell = 2 * r_max + 0.3e-3;  // the grid's smallest cell size
+  // The grid's cells: at least the largest diameter plus the skin, stretched
+  // to fill the domain (checked against the simulation's grid below).
+  const CellGrid<double> grid = CellGrid<double>::make({0, 0, 0}, {L, L, 0.6 * L}, 2 * r_max + 0.3e-3);
+  const Vec3<double> cell{L / grid.nx, L / grid.ny, 0.6 * L / grid.nz};
+  const auto on_face = [](double x, double size) { return std::floor(x / size) * size; };
   const int n = 1500;
   // One particle of the largest radius fixes the cell size.
   s.add_sphere({0.5 * L, 0.5 * L, 0.3 * L}, {0, 0, 0}, {0, 0, 0}, r_max, kDensity, 0);
@@ -60,13 +64,20 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
     const double r = rng.uniform(0.3e-3, r_max);  // polydisperse, ratio 3
     Vec3<double> x{rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, 0.6 * L)};
     const int kind = k % 10;
-    if (kind == 1) x.x = std::floor(x.x / cell) * cell;  // on a cell face (the grid may stretch cells: near one)
-    if (kind == 2) x.y = 0;                              // on the domain boundary
+    if (kind == 1) x.x = on_face(x.x, cell.x);  // on a cell face
+    if (kind == 5) x.y = on_face(x.y, cell.y);
+    if (kind == 6) x.z = on_face(x.z, cell.z);
+    if (kind == 7) x = {on_face(x.x, cell.x), on_face(x.y, cell.y), on_face(x.z, cell.z)};  // a cell corner
+    if (kind == 2) x.y = 0;                     // on the domain boundary
     if (kind == 3) x.z = 0.6 * L;
-    if (kind == 4) x = {L, L, 0};                        // a corner
+    if (kind == 4) x = {L, L, 0};               // a corner
     s.add_sphere(x, {0, 0, 0}, {0, 0, 0}, r, kDensity, 0);
   }
   s.prepare();
+  ASSERT_EQ(s.cell_grid().nx, grid.nx);
+  ASSERT_EQ(s.cell_grid().ny, grid.ny);
+  ASSERT_EQ(s.cell_grid().nz, grid.nz);
+  ASSERT_GT(cell.x, 2 * r_max + 0.3e-3 + 1e-6) << "the faces should be those of stretched cells, not multiples of the minimum";
   const auto listed = listed_pairs(s);
   const auto brute = brute_force_pairs(s, s.skin());
   EXPECT_EQ(listed.size(), brute.size());

@@ -104,6 +104,9 @@ TEST(Restart, TravelBoundSinceTheLastBuildIsSaved) {
   const double saved = full.neighbour_travel_m(), loaded = resumed.neighbour_travel_m();
   EXPECT_GT(saved, 0.0);
   EXPECT_EQ(std::memcmp(&saved, &loaded, sizeof(double)), 0) << saved << " saved, " << loaded << " loaded";
+  // So is the deepest contact so far (a run's diagnostic spans its resumes).
+  EXPECT_GT(first.largest_overlap_m, 0.0);
+  EXPECT_EQ(resumed.largest_overlap_m, first.largest_overlap_m);
   const std::int64_t full0 = full.neighbor_list().builds, resumed0 = resumed.neighbor_list().builds;
   for (int chunk = 1; chunk <= 30; ++chunk) {
     full.run(50);
@@ -113,6 +116,26 @@ TEST(Restart, TravelBoundSinceTheLastBuildIsSaved) {
   EXPECT_GT(full.neighbor_list().builds - full0, 5);  // rebuilt by the particles' travel
   EXPECT_TRUE(same_bits(resumed.particles.position, full.particles.position));
   EXPECT_TRUE(same_bits(resumed.particles.velocity, full.particles.velocity));
+  std::filesystem::remove(path);
+}
+
+// A file of an earlier version lacks the newer entries: asking for one
+// under a group it does not have answers no, without HDF5's error stack on
+// stderr (what H5Lexists prints for a path through a missing group).
+TEST(Restart, EntryUnderAMissingGroupIsAbsentQuietly) {
+  const std::string path = (scratch_dir("restart") / "old.h5").string();
+  {
+    h5::File f = h5::File::create(path);
+    f.write_scalar<double>("x", 1.0);
+    f.commit();
+  }
+  const h5::File f = h5::File::open(path);
+  ::testing::internal::CaptureStderr();
+  const bool missing = f.has("diagnostics/largest_overlap_m"), present = f.has("x");
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_FALSE(missing);
+  EXPECT_TRUE(present);
+  EXPECT_EQ(err, "");
   std::filesystem::remove(path);
 }
 
