@@ -89,8 +89,9 @@ class File {
   void group(const std::string& name) {
     Handle g(check(H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "cannot create group " + name), H5Gclose);
   }
-  // Whether the path exists. Each group on it is tested in turn: H5Lexists
+  // Whether the path exists. Each link on it is tested in turn: H5Lexists
   // on a path through a missing group fails (and prints HDF5's error stack).
+  // (A path through a dataset still does; nothing asks for one.)
   bool has(const std::string& name) const {
     for (std::size_t slash = name.find('/', 1); slash != std::string::npos; slash = name.find('/', slash + 1))
       if (H5Lexists(id(), name.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;

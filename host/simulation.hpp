@@ -214,7 +214,8 @@ class Simulation {
   std::vector<Mat3<T>> contact_stress;
   bool record_stress = false;
   // Time the finish pass's phases block by block into timers.finish_phase_s
-  // (a clock read per phase and block: ~0.5 % of a step, kernels/cycle_clock.hpp).
+  // (a clock read per phase and block, kernels/cycle_clock.hpp; no measurable
+  // cost, docs/performance.md).
   bool time_phases = false;
 
   // One velocity Verlet step. `next_follows`: the caller calls step() again

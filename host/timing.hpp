@@ -17,8 +17,9 @@ inline constexpr std::array<std::string_view, 5> kKernelNames{"sort", "neighbour
 
 // The finish pass's phases, timed block by block when asked
 // (Simulation::time_phases): each thread's busy time in them, averaged over
-// the team. What the finish timer holds beyond their sum is waiting (for the
-// pair pass near a boundary between threads, at the join).
+// the team. What the master's finish timer holds beyond their sum is its
+// waiting (for the pair pass near a boundary between threads, at the
+// join), the wall loads' sums and the threads' imbalance.
 enum class FinishPhase { gather, walls, integrate, count };
 inline constexpr std::array<std::string_view, 3> kFinishPhaseNames{"gather", "walls", "kick+drift"};
 

@@ -95,7 +95,8 @@ void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairCon
   const ContactLanes<T> l = in;
   // `omp simd` would privatise the model's structs into per-lane arrays and
   // give up; ivdep lets the vectoriser see through them. Whole vectors only:
-  // the lanes past `count` hold stale finite data, so no scalar remainder
+  // the lanes past `count` hold finite data (copies of the last listed
+  // contact on the AVX-512 double path, else stale), so no scalar remainder
   // loop (which took 38 % of this loop's time at ~60 contacts per block).
   // Clang ignores ivdep and vectorises the loop on its own.
   const std::int64_t whole = whole_vectors<T>(count);

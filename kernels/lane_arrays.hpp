@@ -2,7 +2,7 @@
 // Flat per-contact arrays ("lanes") at a compile-time stride from one base:
 // lane k of real field F is real[F * Stride + k]. A loop over the lanes then
 // addresses every field from one register with constant offsets (as
-// separate pointers, the 28 fields of the pair lanes were spilled and
+// separate pointers, the then 28 fields of the pair lanes were spilled and
 // reloaded at nearly every store of the lane copy: the pair pass got 13 %
 // faster without them, docs/performance.md). Used by the pair lanes
 // (contact_lanes.hpp) and the wall lanes (wall_lanes.hpp).

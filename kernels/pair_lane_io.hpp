@@ -30,7 +30,9 @@ struct PairRound {
 
 // Lanes [0, count) from the listed entries; with AVX-512 (double) also the
 // lanes up to whole vectors, from the last listed entry (the law evaluates
-// whole vectors; those lanes are never read back).
+// whole vectors). Those lanes must be copies of a listed contact:
+// lanes_max reads their overlaps (contact_lanes.hpp); no share or spring
+// is read back from them.
 template <bool History, bool Simd = true, class T>
 MIXSTRESS_INLINE void copy_to_lanes(const ParticleView<T>& p, const PairView<T>& buf, const PairRound& r, int materials,
                                     const ContactLanes<T>& l) {

@@ -72,8 +72,8 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   s.reserve_buffers();  // as the run itself has them (a copy has no spare capacity)
   omp_set_num_threads(threads);
   s.timers.reset();
-  s.time_phases = true;
-  s.largest_overlap_m = 0;  // the walls and the integration apart from the gather (~0.5 % of a step)
+  s.time_phases = true;     // the walls and the integration apart from the gather (no measurable cost)
+  s.largest_overlap_m = 0;  // the timed segment's deepest contact
   const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
   Segment seg;
   seg.threads = threads;
@@ -107,19 +107,20 @@ void print_segment(const Segment& g, double base_rate, std::int64_t steps) {
   if (base_rate > 0) std::printf(", speed-up %.2f, efficiency %.2f\n", g.rate / base_rate, g.rate / base_rate / g.threads);
   else std::printf(" (no 1-thread run to compare)\n");
   const auto row = [&](const char* name, double s) {
-    std::printf("  %-24s %8.2f us/step  %5.1f %%\n", name, s / double(steps) * 1e6, 100 * s / g.seconds);
+    std::printf("  %-26s %8.2f us/step  %5.1f %%\n", name, s / double(steps) * 1e6, 100 * s / g.seconds);
   };
   for (int k = 0; k < static_cast<int>(Kernel::count); ++k) {
     row(std::string(kKernelNames[k]).c_str(), g.timers.seconds[k]);
     if (k != static_cast<int>(Kernel::finish) || !g.timers.phases_timed()) continue;
     // The finish pass's parts: each thread's busy time, averaged; the rest
-    // of the pass is waiting.
+    // of the master's time is waiting, the join, the load sums and the
+    // threads' imbalance.
     double busy = 0;
     for (int f = 0; f < static_cast<int>(FinishPhase::count); ++f) {
       row(("  " + std::string(kFinishPhaseNames[f])).c_str(), g.timers.finish_phase_s[f]);
       busy += g.timers.finish_phase_s[f];
     }
-    row("  waits, join, load sums", g.timers.seconds[k] - busy);
+    row("  rest (waits, join, sums)", g.timers.seconds[k] - busy);
   }
   const double timed = g.timers.total();
   row("other", g.seconds - timed);

@@ -1,7 +1,8 @@
 // The pair pass's AVX-512 moves into and out of its lanes (double) against
 // the portable loops they stand in for: the same lanes from the same listed
 // contacts, and the same bits of every partner share, spring and owner sum
-// afterwards, for counts that are and are not whole vectors.
+// afterwards, for counts that are and are not whole vectors; and the
+// round's deepest overlap (lanes_max) against the plain maximum.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -116,6 +117,32 @@ TEST(PairLaneIo, VectorPathGivesThePortableBits) {
     }
   }
 #endif
+}
+
+// The deepest overlap of a round (lanes_max) wherever it lies among the
+// listed lanes, for counts that are and are not whole vectors or multiples
+// of its four chains. The lanes up to whole vectors hold copies of the last
+// listed one, as copy_to_lanes leaves them; lanes beyond are never read.
+template <class T>
+void check_lanes_max() {
+  std::mt19937 g(5);
+  std::uniform_real_distribution<T> u(0, T(1e-5));
+  for (std::int64_t count = 1; count <= 40; ++count) {
+    for (std::int64_t at = 0; at < count; ++at) {
+      std::vector<T> v(std::size_t(kLaneStride), T(1e30));
+      for (std::int64_t k = 0; k < count; ++k) v[k] = u(g);
+      v[at] = T(2e-5);
+      for (std::int64_t k = count; k < whole_vectors<T>(count); ++k) v[k] = v[count - 1];
+      ASSERT_EQ(lanes_max(v.data(), count, T(0)), T(2e-5)) << "count " << count << ", largest at " << at;
+    }
+    std::vector<T> v(std::size_t(kLaneStride), T(1e-6));
+    EXPECT_EQ(lanes_max(v.data(), count, T(3e-6)), T(3e-6));  // the running maximum passed in stays
+  }
+}
+
+TEST(PairLaneIo, LanesMaxFindsTheDeepestContactOfARound) {
+  check_lanes_max<double>();
+  check_lanes_max<float>();
 }
 
 }  // namespace
