@@ -128,8 +128,16 @@ MIXSTRESS_INLINE T lanes_max(const T* __restrict v, std::int64_t count, T start)
 #ifdef MIXSTRESS_AVX512
   if constexpr (std::is_same_v<T, double>) {
     __m512d m = _mm512_set1_pd(start);
-    for (std::int64_t k = 0; k < whole_vectors<T>(count); k += 8) m = _mm512_max_pd(m, _mm512_loadu_pd(v + k));
-    return _mm512_reduce_max_pd(m);
+    // The masked form with every lane set: GCC 12's _mm512_max_pd (and
+    // _mm512_reduce_max_pd) pass an uninitialised vector it then warns about.
+    for (std::int64_t k = 0; k < whole_vectors<T>(count); k += 8)
+      m = _mm512_mask_max_pd(m, __mmask8(0xFF), m, _mm512_loadu_pd(v + k));
+    // The eight lanes by hand, for the same reason.
+    alignas(64) double lane[8];
+    _mm512_store_pd(lane, m);
+    double best = lane[0];
+    for (int c = 1; c < 8; ++c) best = std::max(best, lane[c]);
+    return best;
   }
 #endif
   T m[4] = {start, start, start, start};  // four chains side by side
