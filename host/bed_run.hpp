@@ -465,7 +465,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     if (st.series.phase[k] == double(static_cast<int>(BedPhase::measure))) { sum += st.series.torque_z_Nm[k]; ++n; }
   res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
   res.largest_overlap_m = sim.largest_overlap_m;
-  res.smallest_radius_m = *std::min_element(sim.particles.radius.begin(), sim.particles.radius.end());
+  res.smallest_radius_m = sim.smallest_radius_m();
   for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
   // Wall time of the whole run, across resumes.
   res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -392,6 +392,10 @@ class Simulation {
 
   const NeighborList& neighbor_list() const { return nlist_; }
   const CellGrid<T>& cell_grid() const { return grid_; }
+  // Of the particles present, m (what largest_overlap_m is reported against).
+  double smallest_radius_m() const {
+    return particles.radius.empty() ? 0.0 : double(*std::min_element(particles.radius.begin(), particles.radius.end()));
+  }
   const NearList<T>& near_list() const { return near_; }
   double near_shell() const { return double(near_shell_); }
   // Bound on any particle's displacement since the neighbour build, m.

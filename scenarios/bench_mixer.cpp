@@ -96,7 +96,7 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   seg.near_builds = s.near_list().builds - near_builds0;
   seg.near_shell_m = double(s.near_shell());
   seg.largest_overlap_m = s.largest_overlap_m;
-  seg.smallest_radius_m = double(*std::min_element(s.particles.radius.begin(), s.particles.radius.end()));
+  seg.smallest_radius_m = s.smallest_radius_m();
   return seg;
 }
 
@@ -149,16 +149,17 @@ Segment median_segment(const std::vector<Segment>& runs) {
   m.rate_min = *std::min_element(x.begin(), x.end());
   m.rate_max = *std::max_element(x.begin(), x.end());
   m.seconds = m.rate > 0 ? runs.front().rate * runs.front().seconds / m.rate : 0;
-  for (std::size_t k = 0; k < m.timers.seconds.size(); ++k) {
-    x.clear();
-    for (const Segment& s : runs) x.push_back(s.timers.seconds[k]);
-    m.timers.seconds[k] = median(x);
-  }
-  for (std::size_t k = 0; k < m.timers.finish_phase_s.size(); ++k) {
-    x.clear();
-    for (const Segment& s : runs) x.push_back(s.timers.finish_phase_s[k]);
-    m.timers.finish_phase_s[k] = median(x);
-  }
+  // Each timer's median: the passes', then the finish pass's parts.
+  const auto medians = [&](auto member) {
+    auto& out = m.timers.*member;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      x.clear();
+      for (const Segment& s : runs) x.push_back((s.timers.*member)[k]);
+      out[k] = median(x);
+    }
+  };
+  medians(&KernelTimers::seconds);
+  medians(&KernelTimers::finish_phase_s);
   return m;
 }
 
