@@ -252,12 +252,13 @@ inline void write_snapshots(h5::File& f, const std::string& prefix, const std::v
     f.write_scalar<double>(g + "/time_s", s.time_s);
     f.write_scalar<double>(g + "/revolution", s.revolution);
     f.write_scalar<double>(g + "/impeller_angle_rad", s.impeller_angle_rad);
-    f.write(g + "/position_m", &s.position[0].x, s.position.size(), 3);
-    f.write(g + "/velocity_m_s", &s.velocity[0].x, s.velocity.size(), 3);
-    f.write(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, s.angular_velocity.size(), 3);
+    // data(), not &v[0]: a snapshot of no particles is valid, and [0] of an empty vector is not.
+    f.write(g + "/position_m", reinterpret_cast<const double*>(s.position.data()), s.position.size(), 3);
+    f.write(g + "/velocity_m_s", reinterpret_cast<const double*>(s.velocity.data()), s.velocity.size(), 3);
+    f.write(g + "/angular_velocity_rad_s", reinterpret_cast<const double*>(s.angular_velocity.data()), s.angular_velocity.size(), 3);
     f.write(g + "/radius_m", s.radius);
     f.write(g + "/id", s.id);
-    f.write(g + "/contact_stress_Nm", &s.contact_stress[0].m[0], s.contact_stress.size(), 9);
+    f.write(g + "/contact_stress_Nm", reinterpret_cast<const double*>(s.contact_stress.data()), s.contact_stress.size(), 9);
   }
 }
 inline void read_snapshots(const h5::File& f, const std::string& prefix, std::vector<Snapshot>& snaps) {
@@ -272,12 +273,12 @@ inline void read_snapshots(const h5::File& f, const std::string& prefix, std::ve
     const std::size_t n = f.rows(g + "/radius_m");
     s.position.resize(n); s.velocity.resize(n); s.angular_velocity.resize(n); s.radius.resize(n); s.id.resize(n);
     s.contact_stress.resize(n);
-    f.read(g + "/position_m", &s.position[0].x, n, 3);
-    f.read(g + "/velocity_m_s", &s.velocity[0].x, n, 3);
-    f.read(g + "/angular_velocity_rad_s", &s.angular_velocity[0].x, n, 3);
+    f.read(g + "/position_m", reinterpret_cast<double*>(s.position.data()), n, 3);
+    f.read(g + "/velocity_m_s", reinterpret_cast<double*>(s.velocity.data()), n, 3);
+    f.read(g + "/angular_velocity_rad_s", reinterpret_cast<double*>(s.angular_velocity.data()), n, 3);
     f.read(g + "/radius_m", s.radius.data(), n);
     f.read(g + "/id", s.id.data(), n);
-    f.read(g + "/contact_stress_Nm", &s.contact_stress[0].m[0], n, 9);
+    f.read(g + "/contact_stress_Nm", reinterpret_cast<double*>(s.contact_stress.data()), n, 9);
     snaps.push_back(std::move(s));
   }
 }

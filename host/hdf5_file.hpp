@@ -1,15 +1,23 @@
 #pragma once
 // Thin RAII layer over the HDF5 C API: datasets of arithmetic arrays (1D, or
-// n x k for vectors), scalar and string attributes, and atomic creation
+// n x k for vectors), scalar and string datasets, and atomic creation
 // (write to "<path>.part", rename on commit; a file that was not committed is
 // removed, so no truncated file is ever left under the final name).
+//
+// Failures: HDF5 prints nothing (its automatic printing is off); every
+// failed call becomes one exception naming the file, the dataset or group and
+// the reason, taken from HDF5's error stack (the system's errno text where a
+// read or write of the file failed): IoError when writing, flushing, closing
+// or renaming fails, InputError when a file read back is corrupt or not ours.
 #include <hdf5.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <type_traits>
 #include <vector>
 
@@ -36,78 +44,184 @@ class Handle {
   Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
   Handle& operator=(Handle&& o) noexcept { reset(); id_ = o.id_; close_ = o.close_; o.id_ = -1; return *this; }
   ~Handle() { reset(); }
-  void reset() { if (id_ >= 0 && close_) close_(id_); id_ = -1; }
+  void reset() { close(); }
+  // Closes now and returns HDF5's result. The id is given up before the
+  // call: a failed close is never retried, because HDF5 may already have
+  // freed the object behind it (a second close of a file whose close failed
+  // crashes).
+  herr_t close() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id >= 0 && close_ ? close_(id) : 0;
+  }
   hid_t get() const { return id_; }
  private:
   hid_t id_ = -1;
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-inline hid_t check(hid_t id, const std::string& what) {
-  if (id < 0) throw RunError("HDF5: " + what);
-  return id;
+namespace detail {
+
+// Called by every File function before its first HDF5 call.
+inline void init() {
+  // A file whose close failed (a full disk) stays in HDF5's table of open
+  // ids although its structures were already freed; the library's own
+  // termination at exit closes every open id and crashed on it (SIGSEGV in
+  // H5F__close_cb from H5_term_library). Without the termination the
+  // operating system reclaims the memory at exit. Effective only before the
+  // library's first use: this is it, in every process that goes through
+  // this layer.
+  static const bool no_termination = [] { H5dont_atexit(); return true; }();
+  // The thread-safe library keeps the error stack, and whether it is
+  // printed, per thread.
+  thread_local const bool quiet = [] { return H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0; }();
+  (void)no_termination;
+  (void)quiet;
 }
+
+// What went wrong in the HDF5 call that just failed, from its error stack
+// (read before any other HDF5 call, which would clear it).
+struct Failure {
+  std::string reason;
+  bool system = false;    // a read or write of the file failed: reason is the system's (errno's) text
+  bool checksum = false;  // a checksum did not match: the file is corrupt
+};
+
+inline Failure last_failure() {
+  const int saved_errno = errno;
+  struct Walk {
+    Failure f;
+    std::string innermost;
+  } w;
+  auto visit = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+    auto& w = *static_cast<Walk*>(data);
+    const std::string desc = e->desc ? e->desc : "";
+    if (w.innermost.empty()) w.innermost = desc;
+    // The sec2 driver's failed read/write/open: "..., errno = 28, error
+    // message = 'No space left on device', ...".
+    if (const auto at = desc.find("error message = '"); !w.f.system && at != std::string::npos) {
+      const auto from = at + std::strlen("error message = '"), to = desc.find('\'', from);
+      w.f.reason = desc.substr(from, to == std::string::npos ? std::string::npos : to - from);
+      w.f.system = true;
+    }
+    if (!w.f.checksum && desc.find("checksum") != std::string::npos) {
+      w.f.checksum = true;
+      if (!w.f.system) w.f.reason = desc;
+    }
+    return 0;
+  };
+  // Upward: from the innermost function, where the error was detected.
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, visit, &w);
+  if (w.f.reason.empty()) w.f.reason = !w.innermost.empty() ? w.innermost : saved_errno != 0 ? std::strerror(saved_errno) : "unknown HDF5 error";
+  return w.f;
+}
+
+}  // namespace detail
 
 class File {
  public:
   // Creates "<path>.part" for writing; commit() renames it to path.
   static File create(const std::string& path) {
+    detail::init();
     File f;
     f.final_path_ = path;
+    const hid_t id = H5Fcreate((path + ".part").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (id < 0) throw IoError("cannot create " + path + ".part: " + detail::last_failure().reason);
     f.part_path_ = path + ".part";
-    f.file_ = Handle(check(H5Fcreate(f.part_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "cannot create " + f.part_path_),
-                     H5Fclose);
+    f.file_ = Handle(id, H5Fclose);
     return f;
   }
   static File open(const std::string& path) {
-    if (!std::filesystem::exists(path)) throw InputError("file not found: " + path);
+    detail::init();
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+      if (ec) throw IoError("cannot open " + path + ": " + ec.message());
+      throw InputError("file not found: " + path);
+    }
     File f;
     f.final_path_ = path;
-    H5E_BEGIN_TRY { f.file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose); } H5E_END_TRY;
-    if (f.file_.get() < 0) throw InputError("not an HDF5 file: " + path);
+    f.file_ = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (f.file_.get() < 0) {
+      const detail::Failure why = detail::last_failure();
+      if (why.checksum) throw InputError(path + ": its metadata fails its checksum: the file is corrupt (" + why.reason + ")");
+      if (why.system) throw IoError("cannot open " + path + ": " + why.reason);
+      throw InputError("not an HDF5 file, or a corrupt one: " + path + " (" + why.reason + ")");
+    }
     return f;
   }
   File() = default;
-  File(File&&) = default;
-  File& operator=(File&&) = default;
-  ~File() {
-    // Not committed: remove the partial file.
-    if (!part_path_.empty() && !committed_) {
-      file_.reset();
-      std::remove(part_path_.c_str());
-    }
+  // A moved-from File owns nothing: its destructor must not remove the
+  // .part the new owner writes.
+  File(File&& o) noexcept : file_(std::move(o.file_)), final_path_(std::move(o.final_path_)), part_path_(std::move(o.part_path_)),
+                            committed_(o.committed_) {
+    o.part_path_.clear();
   }
+  File& operator=(File&& o) noexcept {
+    if (this != &o) {
+      discard();
+      file_ = std::move(o.file_);
+      final_path_ = std::move(o.final_path_);
+      part_path_ = std::move(o.part_path_);
+      committed_ = o.committed_;
+      o.part_path_.clear();
+    }
+    return *this;
+  }
+  ~File() { discard(); }
+
+  // Flushes, closes (each checked: on a full disk the close's metadata write
+  // is what usually fails) and renames the .part to the final name. On any
+  // failure: IoError, and neither file is left.
   void commit() {
-    H5Fflush(file_.get(), H5F_SCOPE_GLOBAL);
-    file_.reset();
-    std::filesystem::rename(part_path_, final_path_);
+    if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) write_failed("flush");  // the destructor discards the .part
+    if (file_.close() < 0) {
+      const std::string why = detail::last_failure().reason;
+      discard();
+      throw IoError("cannot close " + part_path_of(final_path_) + ": " + why);
+    }
+    std::error_code ec;
+    std::filesystem::rename(part_path_, final_path_, ec);
+    if (ec) {
+      discard();
+      throw IoError("cannot rename " + part_path_of(final_path_) + " to " + final_path_ + ": " + ec.message());
+    }
     committed_ = true;
   }
   hid_t id() const { return file_.get(); }
   const std::string& path() const { return final_path_; }
 
   void group(const std::string& name) {
-    Handle g(check(H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "cannot create group " + name), H5Gclose);
+    Handle g(H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (g.get() < 0 || g.close() < 0) write_failed("create group " + name + " in");
   }
   // Whether the path exists. Each link on it is tested in turn: H5Lexists
-  // on a path through a missing group fails (and prints HDF5's error stack).
-  // (A path through a dataset still does; nothing asks for one.)
+  // on a path through a missing group fails. (A path through a dataset
+  // still does, and throws; nothing asks for one.) A failure is a corrupt
+  // group (its checksum) or a failed read, and throws.
   bool has(const std::string& name) const {
+    auto exists = [&](const std::string& link) {
+      const htri_t r = H5Lexists(id(), link.c_str(), H5P_DEFAULT);
+      if (r < 0) part_path_.empty() ? read_failed("entry " + link) : write_failed("look up " + link + " in");
+      return r > 0;
+    };
     for (std::size_t slash = name.find('/', 1); slash != std::string::npos; slash = name.find('/', slash + 1))
-      if (H5Lexists(id(), name.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;
-    return H5Lexists(id(), name.c_str(), H5P_DEFAULT) > 0;
+      if (!exists(name.substr(0, slash))) return false;
+    return exists(name);
   }
 
   // rows x cols array of X (cols = 1: a 1D dataset).
   template <class X>
   void write(const std::string& name, const X* data, std::size_t rows, std::size_t cols = 1) {
-    hsize_t dims[2] = {rows, cols};
-    Handle space(check(H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), "dataspace"), H5Sclose);
-    Handle ds(check(H5Dcreate2(id(), name.c_str(), native_type<X>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                    "cannot create dataset " + name),
-              H5Dclose);
+    const int rank = cols == 1 ? 1 : 2;
+    const hsize_t dims[2] = {rows, cols};
+    Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
+    if (space.get() < 0) write_failed("create dataset " + name + " in");
+    Handle ds(H5Dcreate2(id(), name.c_str(), native_type<X>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    if (ds.get() < 0) write_failed("create dataset " + name + " in");
     if (rows * cols > 0 && H5Dwrite(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      throw RunError("HDF5: cannot write " + name);
+      write_failed("write dataset " + name + " to");
+    // Data may wait in HDF5's buffers until the close: its write can fail here.
+    if (ds.close() < 0) write_failed("write dataset " + name + " to");
   }
   template <class X>
   void write(const std::string& name, const std::vector<X>& v) { write(name, v.data(), v.size()); }
@@ -118,22 +232,23 @@ class File {
   template <class X>
   void read(const std::string& name, X* data, std::size_t rows, std::size_t cols = 1) const {
     if (!has(name)) throw InputError(path() + ": missing dataset " + name);
-    Handle ds(check(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), "cannot open " + name), H5Dclose);
+    const Handle ds = open_dataset(name);
     Handle space(H5Dget_space(ds.get()), H5Sclose);
-    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+    const hssize_t n = space.get() < 0 ? -1 : H5Sget_simple_extent_npoints(space.get());
+    if (n < 0) read_failed("dataset " + name);
     if (n != hssize_t(rows * cols))
       throw InputError(path() + ": dataset " + name + " has " + std::to_string(n) + " elements, expected " + std::to_string(rows * cols));
-    if (n > 0 && H5Dread(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      throw RunError("HDF5: cannot read " + name);
+    if (n > 0 && H5Dread(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) read_failed("dataset " + name);
   }
   // Size of a dataset's first dimension.
   std::size_t rows(const std::string& name) const {
     if (!has(name)) throw InputError(path() + ": missing dataset " + name);
-    Handle ds(check(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), "cannot open " + name), H5Dclose);
+    const Handle ds = open_dataset(name);
     Handle space(H5Dget_space(ds.get()), H5Sclose);
-    hsize_t dims[2] = {0, 0};
-    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-    return dims[0];
+    hsize_t dims[H5S_MAX_RANK] = {};
+    const int rank = space.get() < 0 ? -1 : H5Sget_simple_extent_ndims(space.get());
+    if (rank < 0 || rank > H5S_MAX_RANK || H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0) read_failed("dataset " + name);
+    return rank == 0 ? 1 : dims[0];
   }
   template <class X>
   X read_scalar(const std::string& name) const {
@@ -142,28 +257,70 @@ class File {
     return v;
   }
 
+  // A fixed-length string.
   void write_string(const std::string& name, const std::string& value) {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(type.get(), value.size() + 1);
+    if (type.get() < 0 || H5Tset_size(type.get(), value.size() + 1) < 0) write_failed("create dataset " + name + " in");
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle ds(check(H5Dcreate2(id(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                    "cannot create " + name),
-              H5Dclose);
-    H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, value.c_str());
+    if (space.get() < 0) write_failed("create dataset " + name + " in");
+    Handle ds(H5Dcreate2(id(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    if (ds.get() < 0) write_failed("create dataset " + name + " in");
+    if (H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, value.c_str()) < 0) write_failed("write dataset " + name + " to");
+    if (ds.close() < 0) write_failed("write dataset " + name + " to");
   }
   std::string read_string(const std::string& name) const {
     if (!has(name)) throw InputError(path() + ": missing dataset " + name);
-    Handle ds(check(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), "cannot open " + name), H5Dclose);
+    const Handle ds = open_dataset(name);
     Handle type(H5Dget_type(ds.get()), H5Tclose);
+    if (type.get() < 0) read_failed("dataset " + name);
+    if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0)
+      throw InputError(path() + ": dataset " + name + " is not a fixed-length string");
     std::string s(H5Tget_size(type.get()), '\0');
-    H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data());
+    if (H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) < 0) read_failed("dataset " + name);
     s.resize(std::strlen(s.c_str()));
     return s;
   }
 
  private:
+  static std::string part_path_of(const std::string& path) { return path + ".part"; }
+
+  // Not committed (an exception unwinds the writer, or commit failed):
+  // close and remove the .part. Truncated first: on a full disk the close
+  // writes HDF5's remaining metadata, which fits once the file's own blocks
+  // are freed, so the close succeeds and the id is released (the file goes
+  // anyway). The close's result is not checked: nothing is kept of it.
+  void discard() noexcept {
+    if (part_path_.empty() || committed_) return;
+    if (file_.get() >= 0) {
+      std::error_code ignored;
+      std::filesystem::resize_file(part_path_, 0, ignored);
+      file_.close();
+    }
+    std::remove(part_path_.c_str());
+    part_path_.clear();
+  }
+
+  Handle open_dataset(const std::string& name) const {
+    Handle ds(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (ds.get() < 0) read_failed("dataset " + name);
+    return ds;
+  }
+
+  // "cannot <what> <file>.part: <reason>", e.g. "cannot write dataset
+  // run/series/time_s to /x/run.h5.part: No space left on device".
+  [[noreturn]] void write_failed(const std::string& what) const {
+    throw IoError("cannot " + what + " " + part_path_of(final_path_) + ": " + detail::last_failure().reason);
+  }
+  // what: "dataset <name>" or "entry <name>".
+  [[noreturn]] void read_failed(const std::string& what) const {
+    const detail::Failure why = detail::last_failure();
+    if (why.checksum) throw InputError(path() + ": " + what + " fails its checksum: the file is corrupt");
+    if (why.system) throw IoError("cannot read " + what + " from " + path() + ": " + why.reason);
+    throw InputError(path() + ": cannot read " + what + ": " + why.reason + " (a corrupt file, or not one of ours)");
+  }
+
   Handle file_;
-  std::string final_path_, part_path_;
+  std::string final_path_, part_path_;  // part_path_: set while a created file is not committed
   bool committed_ = false;
 };
 

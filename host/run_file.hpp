@@ -5,7 +5,9 @@
 // end, so an interrupted run never leaves a truncated file.
 #include <omp.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -84,9 +86,26 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
       x << "</Grid>\n";
     }
     x << "</Grid>\n</Domain>\n</Xdmf>\n";
+    x.close();
+    if (!x) {
+      const std::string why = std::strerror(errno);
+      std::remove((xmf + ".part").c_str());
+      throw IoError("cannot write " + xmf + ".part: " + why);
+    }
   }
-  f.commit();
-  std::filesystem::rename(xmf + ".part", xmf);
+  // The sidecar goes with the run file: neither is left when either fails.
+  try {
+    f.commit();
+  } catch (...) {
+    std::remove((xmf + ".part").c_str());
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(xmf + ".part", xmf, ec);
+  if (ec) {
+    std::remove((xmf + ".part").c_str());
+    throw IoError("cannot rename " + xmf + ".part to " + xmf + ": " + ec.message());
+  }
 }
 
 }  // namespace mixstress

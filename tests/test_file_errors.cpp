@@ -1,0 +1,156 @@
+// What the HDF5 layer does when a file goes wrong: a full disk gives one
+// IoError naming the file and the system's reason, leaves no file behind
+// and does not crash; a folder that cannot hold the file is named with the
+// reason. HDF5 itself prints nothing.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "host/run_file.hpp"
+#include "host/state_file.hpp"
+#include "mixer_fixture.hpp"
+#include "scratch_dir.hpp"
+#include "test_support.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A tmpfs of the given size (and options) mounted at dir for one test,
+// unmounted at its end; mounted() is false where mounting is not allowed.
+struct Tmpfs {
+  fs::path dir;
+  bool ok = false;
+  Tmpfs(const fs::path& d, const std::string& options) : dir(d) {
+    fs::create_directories(dir);
+    ok = std::system(("mount -t tmpfs -o " + options + " tmpfs '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
+  }
+  ~Tmpfs() {
+    if (ok) (void)std::system(("umount '" + dir.string() + "'").c_str());
+  }
+  bool mounted() const { return ok; }
+};
+
+void put_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// The message of the E that f throws (a test failure if it throws none or
+// another kind), and what was printed on stderr meanwhile.
+struct Failure {
+  std::string message, stderr_text;
+};
+template <class E, class F>
+Failure failure_of(F&& f) {
+  ::testing::internal::CaptureStderr();
+  std::string message;
+  try {
+    f();
+    ADD_FAILURE() << "no exception";
+  } catch (const E& e) {
+    message = e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "another kind of exception: " << e.what();
+    message = e.what();
+  }
+  return {message, ::testing::internal::GetCapturedStderr()};
+}
+
+// A run file with three snapshots of a mixer's particles (about 600 kB).
+BedResult result_with_snapshots(const Simulation<double, BedModel>& sim) {
+  BedResult r;
+  r.particles = sim.particles.size();
+  for (int k = 0; k < 3; ++k)
+    r.snapshots.push_back({0.1 * k, 0.2 * k, 0.3 * k, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
+                           sim.particles.radius, sim.particles.id, std::vector<Mat3<double>>(sim.particles.size(), Mat3<double>{})});
+  r.run.series.time_s = {0.0, 0.1};
+  return r;
+}
+
+TEST(FileErrors, FullDiskGivesOneIoErrorAndLeavesNothing) {
+  omp_set_num_threads(1);
+  const Tmpfs disk(scratch_dir("full") / "mnt", "size=256k");
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here (needs root and mount permission): no full disk to test with";
+  auto sim = small_mixer(1200, 200);
+  sim.run(10);  // (the contact history's arrays filled: about 1 MB)
+  const auto files = [&] { return std::distance(fs::directory_iterator(disk.dir), fs::directory_iterator{}); };
+
+  // A state (about 1 MB) fails while writing its datasets.
+  const std::string state = (disk.dir / "state.h5").string();
+  const Failure m = failure_of<IoError>([&] { save_state(sim, state, "full-test"); });
+  EXPECT_TRUE(contains(m.message, state + ".part: No space left on device")) << m.message;
+  EXPECT_TRUE(m.message.rfind("cannot write dataset ", 0) == 0) << m.message;
+  EXPECT_EQ(m.stderr_text, "");
+  EXPECT_EQ(files(), 0) << "a file was left on the full disk";
+
+  // A run file, with its XDMF sidecar: neither is left.
+  BedConfig c;
+  const std::string run = (disk.dir / "run.h5").string();
+  const Failure r = failure_of<IoError>([&] { write_run_file(run, c, result_with_snapshots(sim)); });
+  EXPECT_TRUE(contains(r.message, run + ".part: No space left on device")) << r.message;
+  EXPECT_EQ(r.stderr_text, "");
+  EXPECT_EQ(files(), 0) << "a file was left on the full disk";
+
+  // A file whose datasets were written but whose metadata finds the disk
+  // full at the commit (the flush and the close fail: HDF5 1.10 then
+  // keeps a file id whose structures it freed, which crashed at exit).
+  const std::string late = (disk.dir / "late.h5").string();
+  const Failure l = failure_of<IoError>([&] {
+    h5::File f = h5::File::create(late);
+    for (int k = 0; k < 40; ++k) f.write_scalar<double>("x" + std::to_string(k), k);
+    {
+      std::ofstream filler(disk.dir / "filler", std::ios::binary);
+      const std::string block(4096, 'x');
+      while (filler.write(block.data(), block.size())) {}
+    }
+    f.commit();
+  });
+  EXPECT_EQ(l.message, "cannot flush " + late + ".part: No space left on device");
+  EXPECT_EQ(l.stderr_text, "");
+  fs::remove(disk.dir / "filler");
+  EXPECT_EQ(files(), 0) << "a file was left on the full disk";
+
+  // The process goes on: with room again, the same names are written and
+  // read back.
+  for (const std::string& p : {state, late}) {
+    h5::File f = h5::File::create(p);
+    f.write_scalar<double>("x", 2.5);
+    f.commit();
+    EXPECT_EQ(h5::File::open(p).read_scalar<double>("x"), 2.5);
+  }
+}
+
+TEST(FileErrors, FolderThatCannotHoldTheFileIsNamedWithTheReason) {
+  omp_set_num_threads(1);
+  const fs::path dir = scratch_dir("folders");
+  put_bytes(dir / "plain_file", "not a folder");
+  auto sim = small_mixer(50, 200);
+  struct Case {
+    fs::path path;
+    std::string reason;
+  };
+  std::vector<Case> cases = {{dir / "missing" / "state.h5", "No such file or directory"}, {dir / "plain_file" / "state.h5", "Not a directory"}};
+  if (::geteuid() != 0) {  // (root writes whatever the permissions)
+    fs::create_directories(dir / "locked");
+    fs::permissions(dir / "locked", fs::perms::owner_read | fs::perms::owner_exec);
+    cases.push_back({dir / "locked" / "state.h5", "Permission denied"});
+  }
+  const Tmpfs ro(dir / "ro", "ro,size=64k");
+  if (ro.mounted()) cases.push_back({ro.dir / "state.h5", "Read-only file system"});
+  for (const Case& c : cases) {
+    const Failure m = failure_of<IoError>([&] { save_state(sim, c.path.string(), "folder-test"); });
+    EXPECT_EQ(m.message, "cannot create " + c.path.string() + ".part: " + c.reason);
+    EXPECT_EQ(m.stderr_text, "");
+  }
+  // Reading: a file that is not there is an input error naming it.
+  const std::string missing = (dir / "nothing.h5").string();
+  EXPECT_EQ(failure_of<InputError>([&] { (void)h5::File::open(missing); }).message, "file not found: " + missing);
+  if (::geteuid() != 0) fs::permissions(dir / "locked", fs::perms::owner_all);
+}
+
+}  // namespace
+}  // namespace mixstress::testing
