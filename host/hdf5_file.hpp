@@ -9,8 +9,15 @@
 // the reason, taken from HDF5's error stack (the system's errno text where a
 // read or write of the file failed): IoError when writing, flushing, closing
 // or renaming fails, InputError when a file read back is corrupt or not ours.
+//
+// Integrity: files are written in the HDF5 1.10 format, whose superblock,
+// object headers and chunk indexes carry checksums; a dataset of up to
+// kCompactBytes is stored inside its (checksummed) object header, a larger
+// one in chunks of about kChunkBytes with the Fletcher32 filter. A read that
+// fails a checksum throws InputError naming the file and the dataset.
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -34,6 +41,12 @@ template <class X> hid_t native_type() {
   else if constexpr (std::is_same_v<X, std::uint64_t>) return H5T_NATIVE_UINT64;
   else static_assert(sizeof(X) == 0, "unsupported HDF5 element type");
 }
+
+// Datasets up to this size live in their object header (compact layout:
+// covered by the header's checksum, and no separate block to seek to);
+// larger ones are chunked with Fletcher32, chunks of about kChunkBytes.
+inline constexpr std::size_t kCompactBytes = 16 * 1024;
+inline constexpr std::size_t kChunkBytes = 1024 * 1024;
 
 class Handle {
  public:
@@ -125,7 +138,13 @@ class File {
     detail::init();
     File f;
     f.final_path_ = path;
-    const hid_t id = H5Fcreate((path + ".part").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    // The 1.10 format (superblock 3, object header 2, fixed-array chunk
+    // indexes): all its metadata is checksummed. Read by HDF5 >= 1.10
+    // (h5py, ParaView).
+    if (fapl.get() < 0 || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST) < 0)
+      throw IoError("cannot create " + path + ".part: " + detail::last_failure().reason);
+    const hid_t id = H5Fcreate((path + ".part").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
     if (id < 0) throw IoError("cannot create " + path + ".part: " + detail::last_failure().reason);
     f.part_path_ = path + ".part";
     f.file_ = Handle(id, H5Fclose);
@@ -216,7 +235,8 @@ class File {
     const hsize_t dims[2] = {rows, cols};
     Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
     if (space.get() < 0) write_failed("create dataset " + name + " in");
-    Handle ds(H5Dcreate2(id(), name.c_str(), native_type<X>(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    const Handle dcpl = layout(name, rank, dims, sizeof(X));
+    Handle ds(H5Dcreate2(id(), name.c_str(), native_type<X>(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
     if (ds.get() < 0) write_failed("create dataset " + name + " in");
     if (rows * cols > 0 && H5Dwrite(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       write_failed("write dataset " + name + " to");
@@ -238,6 +258,7 @@ class File {
     if (n < 0) read_failed("dataset " + name);
     if (n != hssize_t(rows * cols))
       throw InputError(path() + ": dataset " + name + " has " + std::to_string(n) + " elements, expected " + std::to_string(rows * cols));
+    // (Fletcher32 chunks are verified here.)
     if (n > 0 && H5Dread(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) read_failed("dataset " + name);
   }
   // Size of a dataset's first dimension.
@@ -257,13 +278,16 @@ class File {
     return v;
   }
 
-  // A fixed-length string.
+  // A fixed-length string, stored compact (in its object header, which
+  // HDF5 limits to 64 KiB: keys and names, not bulk text).
   void write_string(const std::string& name, const std::string& value) {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
     if (type.get() < 0 || H5Tset_size(type.get(), value.size() + 1) < 0) write_failed("create dataset " + name + " in");
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     if (space.get() < 0) write_failed("create dataset " + name + " in");
-    Handle ds(H5Dcreate2(id(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (dcpl.get() < 0 || H5Pset_layout(dcpl.get(), H5D_COMPACT) < 0) write_failed("create dataset " + name + " in");
+    Handle ds(H5Dcreate2(id(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
     if (ds.get() < 0) write_failed("create dataset " + name + " in");
     if (H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, value.c_str()) < 0) write_failed("write dataset " + name + " to");
     if (ds.close() < 0) write_failed("write dataset " + name + " to");
@@ -298,6 +322,20 @@ class File {
     }
     std::remove(part_path_.c_str());
     part_path_.clear();
+  }
+
+  // Where a new dataset's bytes go so that all of them are checksummed.
+  Handle layout(const std::string& name, int rank, const hsize_t* dims, std::size_t element_bytes) {
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (dcpl.get() < 0) write_failed("create dataset " + name + " in");
+    const std::size_t row_bytes = element_bytes * (rank == 2 ? dims[1] : 1), bytes = row_bytes * dims[0];
+    if (bytes <= kCompactBytes) {
+      if (H5Pset_layout(dcpl.get(), H5D_COMPACT) < 0) write_failed("create dataset " + name + " in");
+    } else {
+      const hsize_t chunk[2] = {std::clamp<hsize_t>(kChunkBytes / row_bytes, 1, dims[0]), rank == 2 ? dims[1] : 1};
+      if (H5Pset_chunk(dcpl.get(), rank, chunk) < 0 || H5Pset_fletcher32(dcpl.get()) < 0) write_failed("create dataset " + name + " in");
+    }
+    return dcpl;
   }
 
   Handle open_dataset(const std::string& name) const {

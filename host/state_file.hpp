@@ -3,7 +3,11 @@
 // exact continuation needs, walked through Simulation::visit_state. The scene
 // (materials, walls, domain) is rebuilt by the caller from its own inputs; a
 // key string describing those inputs is stored and checked, so a state is
-// never loaded into a different scene.
+// never loaded into a different scene. Every dataset is checksummed
+// (hdf5_file.hpp) and the file says so (kStateIntegrity): a state of an
+// older version, which no checksum covers, is not taken as a cache and is
+// refused by load_state.
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -11,6 +15,11 @@
 #include "simulation.hpp"
 
 namespace mixstress {
+
+// Stored in every state file as "integrity": its datasets carry checksums
+// (the 1.10 format's metadata checksums, compact datasets in checksummed
+// headers, Fletcher32 chunks) that every read verifies.
+inline constexpr const char* kStateIntegrity = "fletcher32 v1";
 
 namespace detail {
 
@@ -78,6 +87,7 @@ void save_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   sim.require_step_end();
   sim.stash_pair_history();
   h5::File f = h5::File::create(path);
+  f.write_string("integrity", kStateIntegrity);
   f.write_string("scene_key", scene_key);
   f.write_string("cell_key_order", kCellKeyOrder);
   f.write_scalar<std::int32_t>("real_bytes", sizeof(T));
@@ -95,13 +105,17 @@ namespace detail {
 inline std::string cell_key_order(const h5::File& f) {
   return f.has("cell_key_order") ? f.read_string("cell_key_order") : std::string("z-y-x");
 }
+// The integrity scheme a state file was written with ("" before checksums).
+inline std::string integrity(const h5::File& f) { return f.has("integrity") ? f.read_string("integrity") : std::string(); }
 }  // namespace detail
 
-// The key stored in a state file, or "" if the file is missing, unreadable
-// or sorted in another cell order than this build's (a cache to regenerate).
+// The key stored in a state file, or "" if the file is missing, unreadable,
+// corrupt, written without checksums or sorted in another cell order than
+// this build's (a cache to regenerate).
 inline std::string state_key(const std::string& path) {
   try {
     const h5::File f = h5::File::open(path);
+    if (detail::integrity(f) != kStateIntegrity) return {};
     if (detail::cell_key_order(f) != kCellKeyOrder) return {};
     return f.read_string("scene_key");
   } catch (const std::exception&) {
@@ -120,12 +134,23 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   if (const std::string order = detail::cell_key_order(f); order != kCellKeyOrder)
     throw InputError(path + ": its particles are sorted in cell order " + order + " (an older version); this version sorts " +
                      kCellKeyOrder + " and cannot continue it exactly: start the run again");
+  if (const std::string integrity = detail::integrity(f); integrity != kStateIntegrity)
+    throw InputError(integrity.empty() ? path + ": written by an older version without checksums: its data cannot be verified; start the run again"
+                                       : path + ": integrity scheme '" + integrity + "' (another version); this version reads '" +
+                                             kStateIntegrity + "'");
   if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(T)))
     throw InputError(path + ": saved with another floating-point precision");
   sim.settings.history_slots = f.read_scalar<std::int32_t>("history_slots");
   const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));
   detail::StateReader r{f, n};
   sim.visit_state(r);
+  // Checksums catch a damaged file; this catches a state that was wrong when
+  // it was written (a run saves no NaN: it stops with an error instead).
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    const Vec3<T> &p = sim.particles.position[i], &v = sim.particles.velocity[i];
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)))
+      throw InputError(path + ": particle " + std::to_string(sim.particles.id[i]) + " has a position or velocity that is not finite");
+  }
   if (extra) extra(f);
   sim.resume_loaded_state();
 }

@@ -1,13 +1,16 @@
-// What the HDF5 layer does when a file goes wrong: a full disk gives one
-// IoError naming the file and the system's reason, leaves no file behind
-// and does not crash; a folder that cannot hold the file is named with the
-// reason. HDF5 itself prints nothing.
+// What the HDF5 layer does when a file goes wrong: a state damaged on disk
+// is refused, naming the file and the dataset, never loaded; a full disk
+// gives one IoError naming the file and the system's reason, leaves no file
+// behind and does not crash; a folder that cannot hold the file is named
+// with the reason. HDF5 itself prints nothing.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "host/run_file.hpp"
 #include "host/state_file.hpp"
@@ -35,7 +38,53 @@ struct Tmpfs {
   bool mounted() const { return ok; }
 };
 
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
 void put_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+
+// A copy of `from` with the bytes [at, at + n) inverted.
+void flipped_copy(const fs::path& from, const fs::path& to, std::size_t at, std::size_t n) {
+  std::string s = file_bytes(from);
+  ASSERT_LE(at + n, s.size());
+  for (std::size_t k = at; k < at + n; ++k) s[k] = static_cast<char>(~s[k]);
+  put_bytes(to, s);
+}
+
+// The names of a state's per-particle (and per-pair) arrays.
+struct ArrayNames {
+  std::vector<std::string> names;
+  template <class X>
+  void array(const std::string& name, std::vector<X>&, std::size_t) { names.push_back(name); }
+  template <class X>
+  void scalar(const std::string&, X&) {}
+  template <class X>
+  bool optional_scalar(const std::string&, X&) { return true; }
+};
+
+// The dataset among `names` one of whose chunks holds file offset `at`, or "".
+std::string dataset_at(const fs::path& file, const std::vector<std::string>& names, haddr_t at) {
+  std::string found;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  for (const std::string& name : names) {
+    const hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+    const hid_t space = H5Dget_space(ds);
+    hsize_t chunks = 0;
+    if (H5Dget_num_chunks(ds, space, &chunks) < 0) chunks = 0;  // (compact: no chunks)
+    for (hsize_t k = 0; k < chunks; ++k) {
+      hsize_t offset[2];
+      unsigned mask;
+      haddr_t addr;
+      hsize_t size;
+      if (H5Dget_chunk_info(ds, space, k, offset, &mask, &addr, &size) >= 0 && at >= addr && at < addr + size) found = name;
+    }
+    H5Sclose(space);
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+  return found;
+}
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -58,6 +107,85 @@ Failure failure_of(F&& f) {
     message = e.what();
   }
   return {message, ::testing::internal::GetCapturedStderr()};
+}
+
+TEST(FileErrors, DamagedStateIsRefusedNamingFileAndDataset) {
+  omp_set_num_threads(1);
+  const fs::path dir = scratch_dir("damaged");
+  const fs::path good = dir / "state.h5";
+  auto sim = small_mixer(1200, 200);
+  sim.run(200);
+  save_state(sim, good.string(), "damage-test");
+  const std::size_t size = fs::file_size(good);
+  ASSERT_GT(size, 64u * 1024);
+
+  // 256 bytes in the middle: particle data, in a Fletcher32 chunk.
+  const fs::path middle = dir / "middle.h5";
+  const std::size_t mid = size / 2 - 128;
+  flipped_copy(good, middle, mid, 256);
+  ArrayNames arrays;
+  sim.visit_state(arrays);
+  const std::string hit = dataset_at(good, arrays.names, mid);
+  EXPECT_NE(hit, "") << "the middle of the state is expected to lie in a chunk of particle data";
+  auto a = small_mixer(0, 200);
+  const Failure m = failure_of<InputError>([&] { load_state(a, middle.string(), "damage-test"); });
+  EXPECT_TRUE(contains(m.message, middle.string() + ": dataset " + hit + " fails its checksum: the file is corrupt")) << m.message;
+  EXPECT_EQ(m.stderr_text, "");  // one message, from the exception, not HDF5's stack
+
+  // 256 bytes in the first KiB: the superblock and the root group's header.
+  const fs::path head = dir / "head.h5";
+  flipped_copy(good, head, 256, 256);
+  auto b = small_mixer(0, 200);
+  const Failure h = failure_of<InputError>([&] { load_state(b, head.string(), "damage-test"); });
+  EXPECT_TRUE(contains(h.message, head.string() + ": ")) << h.message;
+  EXPECT_TRUE(contains(h.message, "corrupt")) << h.message;
+  EXPECT_EQ(h.stderr_text, "");
+  EXPECT_EQ(state_key(head.string()), "");  // a damaged cache is regenerated
+
+  // The undamaged file loads (and the flips were what broke the others).
+  auto c = small_mixer(0, 200);
+  load_state(c, good.string(), "damage-test");
+  EXPECT_TRUE(same_bits(c.particles.position, sim.particles.position));
+}
+
+// A state written before the checksums (no integrity marker) is not a cache
+// (state_key is empty) and is refused by load_state, saying why.
+TEST(FileErrors, StateWithoutChecksumsIsRefused) {
+  omp_set_num_threads(1);
+  const fs::path path = scratch_dir("unverified") / "old.h5";
+  auto sim = small_mixer(300, 200);
+  sim.run(10);
+  {
+    h5::File f = h5::File::create(path.string());
+    f.write_string("scene_key", "old-test");
+    f.write_string("cell_key_order", kCellKeyOrder);
+    f.write_scalar<std::int32_t>("real_bytes", sizeof(double));
+    f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(sim.particles.size()));
+    f.write_scalar<std::int32_t>("history_slots", sim.settings.history_slots);
+    detail::StateWriter w{f};
+    sim.visit_state(w);
+    f.commit();
+  }
+  EXPECT_EQ(state_key(path.string()), "");
+  auto loaded = small_mixer(0, 200);
+  const Failure m = failure_of<InputError>([&] { load_state(loaded, path.string(), "old-test"); });
+  EXPECT_TRUE(contains(m.message, path.string() + ": written by an older version without checksums")) << m.message;
+}
+
+// A state that was wrong when written (a velocity that is NaN) is refused
+// on load, naming the particle.
+TEST(FileErrors, StateWithNonFiniteVelocityIsRefused) {
+  omp_set_num_threads(1);
+  const fs::path path = scratch_dir("nonfinite") / "nan.h5";
+  auto sim = small_mixer(300, 200);
+  sim.run(10);
+  sim.particles.velocity[7].y = std::numeric_limits<double>::quiet_NaN();
+  const std::int32_t id = sim.particles.id[7];
+  save_state(sim, path.string(), "nan-test");
+  auto loaded = small_mixer(0, 200);
+  const Failure m = failure_of<InputError>([&] { load_state(loaded, path.string(), "nan-test"); });
+  EXPECT_TRUE(contains(m.message, path.string() + ": particle " + std::to_string(id) + " has a position or velocity that is not finite"))
+      << m.message;
 }
 
 // A run file with three snapshots of a mixer's particles (about 600 kB).
