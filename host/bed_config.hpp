@@ -16,6 +16,7 @@
 #include "hare_materials.hpp"
 #include "measurement.hpp"
 #include "mixer_geometry.hpp"
+#include "number_check.hpp"
 
 namespace mixstress {
 
@@ -38,6 +39,10 @@ struct BedConfig {
   double snapshot_interval_rev = 0.25;
   double checkpoint_minutes = 30;
   double threads = 0;              // 0: all cores
+  // The overlap guard, as fractions of the smallest radius: a contact deeper
+  // than the first is a warning (with time and place), deeper than the
+  // second an error that writes a checkpoint first.
+  double overlap_warning = 0.05, overlap_error = 0.25;
   MeasurementConfig measurement;   // cells, sampling, attrition law
   std::string output = "agitated_bed.h5";
   std::string settled_dir = ".";   // where settled beds are kept for reuse
@@ -51,6 +56,11 @@ struct BedParam {
   double scale;              // stored value = given value x scale (e.g. mm -> m)
   double lo, hi;             // allowed range of the given value
   std::function<double&(BedConfig&)> ref;
+  bool integer = false;      // a count, seed or index
+  bool lo_open = false;      // lo itself is not allowed
+  NumberRule rule() const { return {lo, hi, integer, lo_open, unit}; }
+  // How a message names it: "--rpm (impeller.rpm)" or "settle.max_time_s".
+  std::string name() const { return flag.empty() ? section + "." + key : flag + " (" + section + "." + key + ")"; }
 };
 
 inline const std::vector<BedParam>& bed_params() {
@@ -58,15 +68,15 @@ inline const std::vector<BedParam>& bed_params() {
       {"bed", "mass_kg", "--bed-mass-kg", "kg", "bed mass", 1, 1e-4, 100, [](BedConfig& c) -> double& { return c.bed_mass_kg; }},
       {"bed", "median_diameter_mm", "--d-med-mm", "mm", "median particle diameter", 1e-3, 0.1, 20,
        [](BedConfig& c) -> double& { return c.sizes.median_diameter_m; }},
-      {"bed", "span", "--span", "-", "(d90 - d10) / d50 of the size distribution", 1, 0, 0.9,
+      {"bed", "span", "--span", "-", "(d90 - d10) / d50 of the size distribution (below 0.854 at 3 sigma: the smallest diameter stays positive)", 1, 0, 0.85,
        [](BedConfig& c) -> double& { return c.sizes.span; }},
       {"bed", "truncation_sigma", "", "-", "normal distribution truncated at +- this many sigma", 1, 0.5, 6,
        [](BedConfig& c) -> double& { return c.sizes.truncation_sigma; }},
-      {"bed", "seed", "--seed", "-", "random seed of the fill", 1, 0, 4e9, [](BedConfig& c) -> double& { return c.seed; }},
+      {"bed", "seed", "--seed", "-", "random seed of the fill", 1, 0, 4e9, [](BedConfig& c) -> double& { return c.seed; }, true},
       {"bed", "density_kg_m3", "", "kg/m^3", "solid density", 1, 10, 30000,
        [](BedConfig& c) -> double& { return c.contacts.density_kg_m3; }},
       {"impeller", "rpm", "--rpm", "rev/min", "impeller speed (anticlockwise from above)", 1, 0, 2000,
-       [](BedConfig& c) -> double& { return c.geometry.rpm; }},
+       [](BedConfig& c) -> double& { return c.geometry.rpm; }, false, true},
       {"impeller", "ramp_s", "--ramp-s", "s", "time to ramp the impeller from rest to full speed", 1, 0, 100,
        [](BedConfig& c) -> double& { return c.ramp_s; }},
       {"impeller", "tip_angle_deg", "", "deg", "retreat-curve blade angle to the radius at the tip", 1, 1, 79,
@@ -99,9 +109,9 @@ inline const std::vector<BedParam>& bed_params() {
       {"time", "dt_over_tc", "--dt-over-tc", "-", "time step as a fraction of the shortest contact time (used when dt = 0)", 1, 0, 1,
        [](BedConfig& c) -> double& { return c.dt_over_tc; }},
       {"time", "force_dt", "", "0/1", "accept a time step above the stability limit t_c/5", 1, 0, 1,
-       [](BedConfig& c) -> double& { return c.force_dt; }},
+       [](BedConfig& c) -> double& { return c.force_dt; }, true},
       {"time", "revolutions", "--revolutions", "rev", "revolutions measured after the steady state", 1, 0, 1e4,
-       [](BedConfig& c) -> double& { return c.revolutions; }},
+       [](BedConfig& c) -> double& { return c.revolutions; }, false, true},
       {"time", "max_spinup_revolutions", "", "rev", "give up waiting for the steady state after this many revolutions", 1, 0, 1e4,
        [](BedConfig& c) -> double& { return c.max_spinup_revolutions; }},
       {"time", "steady_tolerance", "", "-", "steady state: successive half-revolution mean torques agree within this fraction", 1, 1e-4, 1,
@@ -121,9 +131,9 @@ inline const std::vector<BedParam>& bed_params() {
       {"measurement", "interval_deg", "--interval-deg", "deg", "measurement interval of impeller rotation (must divide 360)", 1, 0.1, 180,
        [](BedConfig& c) -> double& { return c.measurement.interval_deg; }},
       {"measurement", "sample_steps", "--sample-steps", "steps", "a sampling instant every this many time steps", 1, 1, 1e7,
-       [](BedConfig& c) -> double& { return c.measurement.sample_steps; }},
+       [](BedConfig& c) -> double& { return c.measurement.sample_steps; }, true},
       {"measurement", "report_cell", "--report-cell", "-", "cell (1-based) whose tau_D against impeller angle is printed", 1, 1, 400,
-       [](BedConfig& c) -> double& { return c.measurement.report_cell; }},
+       [](BedConfig& c) -> double& { return c.measurement.report_cell; }, true},
       {"attrition", "tau_ref_MPa", "--tau-ref-mpa", "MPa", "reference shear stress of the shear-cell law", 1e6, 1e-9, 1e6,
        [](BedConfig& c) -> double& { return c.measurement.law.tau_ref_Pa; }},
       {"attrition", "K_N", "--attrition-kn", "%", "K_N of the shear-cell law (W in percent by mass)", 1, 0, 1e6,
@@ -132,16 +142,20 @@ inline const std::vector<BedParam>& bed_params() {
        [](BedConfig& c) -> double& { return c.measurement.law.phi; }},
       {"attrition", "beta", "--attrition-beta", "-", "exponent beta of the shear-cell law", 1, 0, 10,
        [](BedConfig& c) -> double& { return c.measurement.law.beta; }},
-      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 1024, [](BedConfig& c) -> double& { return c.threads; }},
+      {"guard", "overlap_warning", "--overlap-warning", "-",
+       "warn when a contact's overlap exceeds this fraction of the smallest radius (time and place named)", 1, 1e-4, 1,
+       [](BedConfig& c) -> double& { return c.overlap_warning; }},
+      {"guard", "overlap_error", "--overlap-error", "-",
+       "stop with an error (a checkpoint written first) when a contact's overlap exceeds this fraction of the smallest radius", 1, 1e-4, 2,
+       [](BedConfig& c) -> double& { return c.overlap_error; }},
+      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 1024, [](BedConfig& c) -> double& { return c.threads; }, true},
   };
   return params;
 }
 
 // Checks a given (unscaled) value against its parameter's range.
 inline void check_range(const BedParam& p, double v, const std::string& where) {
-  if (!(v >= p.lo && v <= p.hi))
-    throw InputError(fmt::format("{}: {} = {} {} is out of range [{}, {}] {}", where, p.section + "." + p.key, v, p.unit, p.lo, p.hi,
-                                 p.unit));
+  if (const std::string why = p.rule().violation(v); !why.empty()) throw InputError(fmt::format("{}: {}.{} = {}", where, p.section, p.key, why));
 }
 
 // The settled bed depends on these inputs only (not on rpm, time step of the

@@ -4,6 +4,7 @@
 // against their ranges. Errors name the file, the key and the limit.
 #include <toml++/toml.h>
 
+#include <filesystem>
 #include <string>
 
 #include "bed_config.hpp"
@@ -11,6 +12,12 @@
 namespace mixstress {
 
 inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
+  // An empty file or a folder would parse as an empty scene and start the
+  // reference case: surely not what was meant.
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("--scene {}: no such file", path));
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("--scene {}: not a file (a folder?)", path));
+  if (std::filesystem::file_size(path, ec) == 0) throw InputError(fmt::format("--scene {}: the file is empty", path));
   toml::table root;
   try {
     root = toml::parse_file(path);
@@ -44,6 +51,7 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
         for (const auto& item : *a) {
           const auto v = item.value<double>();
           if (!v || item.is_boolean()) throw InputError(fmt::format("{}: {} must hold numbers only", path, name));
+          if (!std::isfinite(*v)) throw InputError(fmt::format("{}: {} holds {}, not a finite number", path, name, *v));
           list.push_back(*v);
         }
         continue;

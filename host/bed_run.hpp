@@ -68,11 +68,16 @@ struct BedRunState {
 
 struct SettledBed {
   double height_m = 0, solid_fraction = 0, settle_time_s = 0;
+  double ke_per_particle_J = 0;  // when settling ended (0 for a reused bed)
+  bool converged = true;         // settling ended below its kinetic-energy target, not at its time cap
+  std::vector<std::string> warnings;
   bool reused = false;
   bool continued = false;    // settling went on from a partial bed
   bool interrupted = false;  // settling stopped; the partial bed is saved
   std::string file, partial_file;
 };
+
+struct BedResult;
 
 struct BedRunControl {
   std::string resume_path;                 // continue from this checkpoint
@@ -82,6 +87,11 @@ struct BedRunControl {
   const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and return
   std::function<void(const BedSim&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
   std::function<void(const BedSim&, double ke_per_particle_J)> settle_progress;
+  std::function<void(const std::string&)> warn;  // a warning, when it arises (also kept in BedResult::warnings)
+  // Writes the results (the run file) while the simulation still exists: if
+  // it fails, the end state is saved as a checkpoint, and --resume writes
+  // the results without simulating again.
+  std::function<void(const BedResult&)> write_result;
 };
 
 struct BedResult {
@@ -94,6 +104,10 @@ struct BedResult {
   std::size_t particles = 0;
   double bed_mass_kg = 0;
   bool interrupted = false;
+  // A physics error (a particle left the vessel, an overlap past its limit)
+  // stopped the run: its message. The results are of what was computed.
+  std::string stopped_by;
+  std::vector<std::string> warnings;  // settling, overlaps, checkpoints that failed
   double mean_torque_measured_Nm = 0;
   // The deepest contact (particle-particle or wall) of the stirred run, from
   // the impeller's start: what the stiffness allowed.
@@ -124,11 +138,31 @@ inline double bed_domain_top(const BedConfig& c) {
   return lattice_domain_top(c.geometry, c.sizes.d_max(), c.bed_mass_kg / mean_mass + 1);
 }
 
+// Solid fractions a settled bed of spheres can have, as measure_bed counts
+// it (the impeller's volume is not taken from the annulus, so a little low).
+inline constexpr double kSolidFractionMin = 0.2, kSolidFractionMax = 0.75;
+
 inline MixerGeometry bed_geometry(const BedConfig& c) {
   MixerGeometry g = c.geometry;
   g.blade = c.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
   g.shaft_top_m = bed_domain_top(c);
   return g;
+}
+
+// The checks that need more than one input, before any work: the sizes, the
+// measurement systems, and a bed that can settle in the time allowed.
+inline void validate_bed_config(const BedConfig& c) {
+  c.sizes.validate();
+  validate(c.measurement);
+  // The loose fill starts as high as bed_domain_top; a bed whose particles
+  // need longer than the settling cap to fall from there cannot settle.
+  const double top_m = bed_domain_top(c), fall_s = std::sqrt(2 * top_m / 9.81);
+  if (fall_s > 0.8 * c.settle_max_s)
+    throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles: the loose fill reaches {:.3g} m, and a fall from there "
+                                 "takes {:.2g} s, too long for settle.max_time_s = {:g} s: a smaller bed, or a longer settling",
+                                 c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, top_m, fall_s, c.settle_max_s));
+  if (!(c.overlap_warning < c.overlap_error))
+    throw InputError(fmt::format("guard.overlap_warning = {:g} must be below guard.overlap_error = {:g}", c.overlap_warning, c.overlap_error));
 }
 
 inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
@@ -179,6 +213,31 @@ inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) 
   out.solid_fraction = solid / (area * out.height_m);
 }
 
+// Why a bed is not a settled bed in this vessel ("" if it is): a particle
+// outside the vessel, or a solid fraction no packing of spheres has (a bed
+// still falling, a file that was tampered with).
+inline std::string settled_bed_problem(const BedSim& sim, const BedConfig& c, const SettledBed& b) {
+  const double R = c.geometry.vessel_radius_m;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    const Vec3<double> x = sim.particles.position[i];
+    const double r = sim.particles.radius[i], rho = std::hypot(x.x, x.y);
+    if (!(rho + 0.75 * r <= R && x.z >= 0.25 * r))
+      return fmt::format("particle {} at (r, z) = ({:.4g}, {:.4g}) mm is outside the vessel (R = {:.4g} mm)", sim.particles.id[i],
+                         rho * 1e3, x.z * 1e3, R * 1e3);
+  }
+  if (!(b.solid_fraction >= kSolidFractionMin && b.solid_fraction <= kSolidFractionMax))
+    return fmt::format("solid fraction {:.3g} (bed height {:.4g} mm) is outside [{}, {}], where settled beds of spheres lie",
+                       b.solid_fraction, b.height_m * 1e3, kSolidFractionMin, kSolidFractionMax);
+  return {};
+}
+
+// A digest of the particles' positions as saved: a settled bed whose
+// positions were edited after it was settled (its HDF5 checksums then still
+// hold) is not reused.
+inline std::uint64_t position_digest(const std::vector<Vec3<double>>& x) {
+  return fnv1a(std::string(reinterpret_cast<const char*>(x.data()), x.size() * sizeof(Vec3<double>)));
+}
+
 // Fills and settles, or loads the settled bed saved by an earlier run with the
 // same inputs (the file name carries a hash of them; the key inside is
 // compared in full). A settling stopped by stop() is saved beside it as
@@ -192,9 +251,28 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
   out.file = (std::filesystem::path(c.settled_dir) / (stem + ".h5")).string();
   out.partial_file = (std::filesystem::path(c.settled_dir) / (stem + ".partial.h5")).string();
   if (state_key(out.file) == key) {
-    load_state(sim, out.file, key);
-    out.reused = true;
-  } else {
+    // (The digest is of the positions as the file holds them: loading may
+    // reorder the particles.)
+    std::uint64_t stored_digest = 0, file_digest = 1;
+    load_state(sim, out.file, key, [&](const h5::File& f) {
+      if (f.has("settled/position_digest")) stored_digest = f.read_scalar<std::uint64_t>("settled/position_digest");
+      std::vector<Vec3<double>> x(sim.particles.size());
+      f.read("particles/position", &x.data()->x, x.size(), 3);
+      file_digest = position_digest(x);
+    });
+    measure_bed(sim, c, out);
+    std::string why = settled_bed_problem(sim, c, out);
+    if (why.empty() && stored_digest != file_digest)
+      why = "its particle positions were changed after it was settled";
+    if (why.empty()) {
+      out.reused = true;
+      return out;
+    }
+    out.warnings.push_back(fmt::format("the saved bed {} is not a settled bed ({}): settling anew", out.file, why));
+    sim = BedSim(3);
+    build_bed_scene(sim, c);
+  }
+  {
     if (state_key(out.partial_file) == partial_key) {
       load_state(sim, out.partial_file, partial_key);
       out.continued = true;
@@ -205,16 +283,39 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
     }
     const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
     out.settle_time_s = st.time_s;
+    out.ke_per_particle_J = st.ke_per_particle_J;
+    out.converged = st.converged;
     if (st.interrupted) {
       save_state(sim, out.partial_file, partial_key);
       out.interrupted = true;
       return out;
     }
+    if (!st.converged) {
+      // Not settled at all: still moving with more than the energy of a fall
+      // through one median diameter.
+      double mass = 0;
+      for (std::size_t i = 0; i < sim.particles.size(); ++i) mass += 1 / sim.particles.inv_mass[i];
+      const double fall_J = mass / double(sim.particles.size()) * 9.81 * c.sizes.median_diameter_m;
+      const std::string what = fmt::format(
+          "settling stopped at its time cap settle.max_time_s = {:g} s with a kinetic energy of {:.3g} J per particle, above its "
+          "target settle.ke_per_particle_J = {:.3g} J",
+          c.settle_max_s, st.ke_per_particle_J, c.settle_ke_J);
+      if (st.ke_per_particle_J > fall_J)
+        throw RunError(fmt::format("the bed did not settle: {} and above a fall through one diameter ({:.3g} J): raise "
+                                   "settle.max_time_s",
+                                   what, fall_J));
+      out.warnings.push_back(what + "; the bed is taken as settled");
+    }
+    measure_bed(sim, c, out);
+    if (const std::string why = settled_bed_problem(sim, c, out); !why.empty())
+      throw RunError(fmt::format("the bed did not settle into the vessel: {}", why));
     // The settled bed starts at t = 0 for every run that reuses it.
-    save_state(sim, out.file, key);
+    save_state(sim, out.file, key, [&](h5::File& f) {
+      f.group("settled");
+      f.write_scalar<std::uint64_t>("settled/position_digest", position_digest(sim.particles.position));
+    });
     std::filesystem::remove(out.partial_file);
   }
-  measure_bed(sim, c, out);
   return out;
 }
 
@@ -222,7 +323,7 @@ inline std::string run_key(const BedConfig& c) {
   std::string key = "agitated-bed run v1";
   BedConfig copy = c;
   for (const auto& p : bed_params())
-    if (p.key != "threads" && p.key != "checkpoint_minutes") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+    if (p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
   for (double v : c.measurement.sectors_deg) key += fmt::format(" sector={}", v);
   for (double v : c.measurement.divisions) key += fmt::format(" divisions={}", v);
   return key + " blade=" + c.blade;
@@ -301,8 +402,13 @@ inline void read_run_state(const h5::File& f, BedRunState& s) {
 }  // namespace detail
 
 inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) {
+  validate_bed_config(c);
   const auto wall0 = std::chrono::steady_clock::now();
   BedResult res;
+  auto warn = [&](const std::string& w) {
+    res.warnings.push_back(w);
+    if (ctl.warn) ctl.warn(w);
+  };
   BedSim sim(3);
   build_bed_scene(sim, c);
   const std::string key = run_key(c);
@@ -323,6 +429,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     res.settled.solid_fraction = st.settled_solid_fraction;
   } else {
     res.settled = settled_bed(sim, c, ctl.settle_progress, [&] { return ctl.stop && ctl.stop->load() != 0; });
+    for (const auto& w : res.settled.warnings) warn(w);
     if (res.settled.interrupted) {
       res.interrupted = true;
       return res;
@@ -345,6 +452,12 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   res.dt_s = sim.dt();
   res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
   res.contact_time_pair = sim.contact_time_report().pair;
+  // Every measurement interval must hold sampling instants.
+  const double steps_per_interval = c.measurement.interval_deg / 360 * 60 / c.geometry.rpm / sim.dt();
+  if (c.measurement.sample_steps > steps_per_interval)
+    throw InputError(fmt::format("measurement.sample_steps = {:g} steps is more than the {:.0f} steps of one measurement interval "
+                                 "({:g} deg at {:g} rpm, dt = {:.3g} s): the intervals would hold no sampling instant",
+                                 c.measurement.sample_steps, steps_per_interval, c.measurement.interval_deg, c.geometry.rpm, sim.dt()));
   auto revolution = [&] { return (sim.bodies[0].angle_rad - st.start_angle_rad) / (2 * M_PI); };
   auto checkpoint = [&] {
     if (ctl.checkpoint_path.empty()) return;
@@ -354,6 +467,39 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       f.write("run/measurement_state", rec.state());
       f.write_scalar<double>("run/wall_s", st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
     });
+  };
+  // The overlap guard: a contact deeper than the warning level is named once
+  // (time and place); one deeper than the error level stops the run after a
+  // checkpoint.
+  const double smallest_radius_m = sim.smallest_radius_m();
+  bool overlap_warned = false, overlap_stop_due = false;
+  auto guard_overlap = [&] {
+    const double rel = sim.largest_overlap_m / smallest_radius_m;
+    if (rel <= c.overlap_warning || (overlap_warned && rel <= c.overlap_error)) return;
+    const auto d = sim.deepest_contact();
+    const std::string where = fmt::format(
+        "an overlap of {:.3g} of the smallest radius ({:.3g} mm) at t = {:.5g} s, revolution {:.3f}; deepest now: particle {} at "
+        "(r, theta, z) = ({:.1f} mm, {:.0f} deg, {:.1f} mm) against {}, {:.3g} of its radius",
+        rel, sim.largest_overlap_m * 1e3, sim.time_s, revolution(), d.id, std::hypot(d.position_m.x, d.position_m.y) * 1e3,
+        std::atan2(d.position_m.y, d.position_m.x) * 180 / M_PI, d.position_m.z * 1e3, d.partner, d.relative);
+    if (rel > c.overlap_error) {
+      if (sim.drift_ahead()) {
+        overlap_stop_due = true;  // the checkpoint needs a whole step: after the next one, which is not fused
+        return;
+      }
+      std::string saved;
+      if (!ctl.checkpoint_path.empty()) {
+        sim.require_step_end();
+        checkpoint();
+        saved = "; checkpoint written to " + ctl.checkpoint_path;
+      }
+      throw RunError(fmt::format("{}, beyond guard.overlap_error = {:g}: the contacts are too soft or the time step too long for this "
+                                 "scene, or particles are wedged (see the clearance warnings){}",
+                                 where, c.overlap_error, saved));
+    }
+    warn(fmt::format("{}, beyond guard.overlap_warning = {:g}: check the stiffness, the time step and the clearances", where,
+                     c.overlap_warning));
+    overlap_warned = true;
   };
   auto begin_measuring = [&](double rev) {
     st.phase = BedPhase::measure;
@@ -385,13 +531,20 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     // stresses, which step() never fuses. Predicted with a step's margin:
     // an unfused step costs a pass, not a result.
     const double dt = sim.dt(), rev_step = std::abs(sim.bodies[0].omega_rad_s) * dt / (2 * M_PI);
-    const bool next_follows = !stop && !checkpoint_waiting && sim.step_count + 1 != ctl.stop_at_step &&
+    const bool next_follows = !stop && !checkpoint_waiting && !overlap_stop_due && sim.step_count + 1 != ctl.stop_at_step &&
                               !(ctl.checkpoint_every_steps > 0 && (sim.step_count + 1) % ctl.checkpoint_every_steps == 0) &&
                               sim.time_s + 2 * dt < st.next_sample_s &&
                               c.revolutions > 2 * rev_step &&  // (else the step that starts measuring may end the run)
                               !(st.phase == BedPhase::measure && rev_after + 2 * rev_step >= st.measure_start_rev + c.revolutions);
     const auto step0 = std::chrono::steady_clock::now();
-    sim.step(next_follows);
+    try {
+      sim.step(next_follows);
+    } catch (const RunError& e) {
+      // A particle left the vessel (or its history overflowed): stop, and
+      // let the caller write what was computed so far.
+      res.stopped_by = e.what();
+      break;
+    }
     if (sample_now)
       rec.sample(sim.bodies[0].angle_rad, std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
                  sim.particles.inv_mass.data(), sim.contact_stress.data());
@@ -402,6 +555,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     }
     const double tz = sim.body_load(0).torque.z;
     const double rev = revolution();
+    if (sim.largest_overlap_m > c.overlap_warning * smallest_radius_m) guard_overlap();
     // Half-revolution means of the torque decide the steady state.
     st.torque_sum += tz;
     st.torque_steps += 1;
@@ -448,7 +602,13 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
         std::chrono::duration<double>(now - last_checkpoint).count() > 60 * c.checkpoint_minutes) {
       checkpoint_waiting = sim.drift_ahead();
       if (!checkpoint_waiting) {
-        checkpoint();
+        // A periodic checkpoint that cannot be written (a full disk) must not
+        // kill a run whose results may still fit: a warning, and on.
+        try {
+          checkpoint();
+        } catch (const std::exception& e) {
+          warn(fmt::format("the periodic checkpoint could not be written ({}); the run goes on", e.what()));
+        }
         last_checkpoint = now;
       }
     }
@@ -467,13 +627,37 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
   res.largest_overlap_m = sim.largest_overlap_m;
   res.smallest_radius_m = sim.smallest_radius_m();
-  for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
+  if (rec.sample_count() > 0)  // (none when a physics error stopped the run before measuring)
+    for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
   // Wall time of the whole run, across resumes.
   res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  sim.require_step_end();  // the last step was never fused (next_follows above)
+  if (res.stopped_by.empty()) sim.require_step_end();  // the last step was never fused (next_follows above)
   res.final_position = sim.particles.position;
   res.final_velocity = sim.particles.velocity;
   res.final_id = sim.particles.id;
+  if (ctl.write_result && !res.interrupted) {
+    try {
+      ctl.write_result(res);
+    } catch (const std::exception& e) {
+      // Keep what was computed: the end state as a checkpoint, from which
+      // --resume writes the results without simulating again.
+      std::string kept = "nothing could be saved";
+      if (!ctl.checkpoint_path.empty() && res.stopped_by.empty()) {
+        try {
+          checkpoint();
+          kept = fmt::format("the finished run is saved in {}: make room, then --resume {} writes the results without simulating again",
+                             ctl.checkpoint_path, ctl.checkpoint_path);
+        } catch (const std::exception& e2) {
+          kept = std::filesystem::exists(ctl.checkpoint_path)
+                     ? fmt::format("the end state could not be saved either ({}); the last checkpoint {} is kept: make room, then "
+                                   "--resume {} continues from it",
+                                   e2.what(), ctl.checkpoint_path, ctl.checkpoint_path)
+                     : fmt::format("the end state could not be saved either ({})", e2.what());
+        }
+      }
+      throw IoError(fmt::format("{}; {}", e.what(), kept));
+    }
+  }
   return res;
 }
 

@@ -123,7 +123,16 @@ inline std::vector<std::string> clearance_warnings(const MixerGeometry& g, doubl
                               what, gap * 1e3, r_min * 1e3, d_max * 1e3));
   };
   check(g.blade_bottom_m, "blade-base");
-  check(g.vessel_radius_m - blade_reach_m(g), "blade tip-vessel wall");
+  const double tip_gap = g.vessel_radius_m - blade_reach_m(g);
+  check(tip_gap, "blade tip-vessel wall");
+  // A flat blade's face meets the wall head-on: two particles side by side
+  // wedge between its tip and the wall when the gap lies between two of the
+  // smallest and two of the largest diameters (a retreat blade's swept-back
+  // tip lets them slide past).
+  if (g.blade == BladeShape::flat && tip_gap >= 4 * r_min && tip_gap <= 2 * d_max)
+    w.push_back(fmt::format("flat-blade tip-vessel wall clearance {:.3g} mm lies in [2 d_min, 2 d_max] = [{:.3g}, {:.3g}] mm: two "
+                            "particles side by side can wedge between the blade tip and the wall",
+                            tip_gap * 1e3, 4 * r_min * 1e3, 2 * d_max * 1e3));
   if (g.hub_radius_m > 0) check(g.blade_bottom_m, "hub-base");
   if (g.shaft_bottom_m < g.blade_top_m) check(g.shaft_bottom_m, "shaft-base");
   return w;

@@ -52,6 +52,12 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.write_scalar<double>("results/steady_state_revolution", r.run.steady_revolution);
   f.write_scalar<double>("results/mean_impeller_torque_z_Nm", r.mean_torque_measured_Nm);
   f.write_scalar<std::int64_t>("results/particles_lost", r.particles_lost);
+  // Empty for a run that ended well; else the physics error that stopped it
+  // (the results are then of what was computed until then).
+  f.write_string("results/stopped_by", r.stopped_by);
+  std::string warnings;
+  for (const auto& w : r.warnings) warnings += w + "\n";
+  f.write_string("results/warnings", warnings);
   f.write_scalar<double>("results/largest_overlap_m", r.largest_overlap_m);
   f.write_scalar<double>("results/largest_overlap_over_smallest_radius", r.largest_overlap_m / r.smallest_radius_m);
   f.write("results/half_revolution_mean_torque_z_Nm", r.run.half_rev_torque);

@@ -296,30 +296,45 @@ class Simulation {
     });
   }
 
-  // Largest overlap divided by the smaller radius of the pair, over all
-  // particle-particle and particle-wall contacts (a diagnostic, not per step).
-  double max_relative_overlap() const {
+  // Where a contact is deepest: what the overlap guard reports.
+  struct DeepestContact {
+    double overlap_m = 0, relative = 0;  // relative: over the smaller radius of the pair
+    std::int32_t id = -1;                // the particle's persistent id (-1: no contact)
+    std::string partner;                 // "particle 17" or a wall's name
+    Vec3<double> position_m{};           // the particle's centre
+  };
+  // Calls f(slot i, partner slot j or -1, wall index k or -1, overlap m,
+  // the smaller radius m) for every touching contact of the particles'
+  // current positions (a diagnostic scan, not per step).
+  template <class F>
+  void for_each_contact(F&& f) const {
     const auto& p = particles;
-    const std::int64_t n = static_cast<std::int64_t>(p.size());
-    double worst = 0;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(max : worst)
-    for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t i = 0; i < static_cast<std::int64_t>(p.size()); ++i) {
       for (std::int32_t e = nlist_.upper_offset[i]; e < nlist_.upper_offset[i + 1]; ++e) {
         const std::int32_t j = nlist_.upper[e];
         ContactGeometry<T> g;
         if (sphere_sphere_contact(p.position[i], p.radius[i], p.position[j], p.radius[j], g))
-          worst = std::max(worst, double(g.overlap / std::min(p.radius[i], p.radius[j])));
+          f(i, std::int64_t(j), -1, double(g.overlap), double(std::min(p.radius[i], p.radius[j])));
       }
-      for (const auto& w : walls) {
-        const RigidMotionZ<T> m = motion_of(w);
+      for (std::size_t k = 0; k < walls.size(); ++k) {
+        const RigidMotionZ<T> m = motion_of(walls[k]);
         std::visit([&](const auto& geo) {
           Vec3<T> nb; T ov;
           if (geo.contact(rotate_z(p.position[i], m.cos_theta, -m.sin_theta), p.radius[i], nb, ov))
-            worst = std::max(worst, double(ov / p.radius[i]));
-        }, w.geometry);
+            f(i, std::int64_t(-1), int(k), double(ov), double(p.radius[i]));
+        }, walls[k].geometry);
       }
     }
-    return worst;
+  }
+  // The deepest particle-particle or particle-wall contact now.
+  DeepestContact deepest_contact() const {
+    DeepestContact d;
+    for_each_contact([&](std::int64_t i, std::int64_t j, int k, double overlap, double smaller_radius) {
+      if (overlap <= d.overlap_m) return;
+      d = {overlap, overlap / smaller_radius, particles.id[i], j >= 0 ? fmt::format("particle {}", particles.id[j]) : walls[k].name,
+           cast<double>(particles.position[i])};
+    });
+    return d;
   }
 
   // Refuses a state half a step ahead (before it is saved or read as a whole).

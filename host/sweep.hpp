@@ -45,8 +45,10 @@ inline bool read_sweep_case(const std::string& path, const std::string& run_key,
   return true;
 }
 
+inline constexpr const char* kSweepCsvHeader = "d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave\n";
+
 inline void write_sweep_csv(const std::string& path, const std::vector<SweepCase>& cases) {
-  std::string o = "d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave\n";
+  std::string o = kSweepCsvHeader;
   for (const auto& c : cases)
     for (const auto& s : c.systems) o += fmt::format("{:g},{:g},{},{:.8g},{:.8g}\n", c.d_med_mm, s.sector_deg, s.divisions, s.W_I1_percent, s.Np_ave);
   write_text_file(path, o);

@@ -10,11 +10,14 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "host/bed_config_file.hpp"
 #include "host/bed_run.hpp"
+#include "host/command_line.hpp"
 #include "host/measurement_report.hpp"
+#include "host/output_check.hpp"
 #include "host/run_file.hpp"
 #include "host/sweep.hpp"
 #include "render/pictures.hpp"
@@ -32,6 +35,33 @@ std::string checkpoint_path_of(const BedConfig& cfg) {
 struct CaseOutcome {
   int exit_code = 0;
 };
+
+// The outputs of one case, checked before it starts (output_check.hpp): the
+// run file and its XDMF sidecar are ours if an earlier run wrote them; an
+// existing checkpoint is never replaced by a new run unless --overwrite
+// (--resume continues it).
+void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool overwrite, bool no_pictures, const std::string& pictures_dir) {
+  std::vector<std::string> notes;
+  check_output_path("--output", cfg.output, is_run_file, overwrite, &notes);
+  const std::string xmf = std::filesystem::path(cfg.output).replace_extension(".xmf").string();
+  check_output_path("--output (its XDMF sidecar)", xmf, [](const std::string& p) { return text_starts_with(p, "<?xml version=\"1.0\" ?>\n<Xdmf"); },
+                    overwrite, &notes);
+  const std::string ckpt = checkpoint_path_of(cfg);
+  if (resume != ckpt && std::filesystem::exists(ckpt) && !overwrite) {
+    const std::string key = stored_scene_key(ckpt);
+    if (key == run_key(cfg))
+      throw IoError(fmt::format("{} is a checkpoint of this very run: continue it with --resume {}, or pass --overwrite to start "
+                                "again and replace it",
+                                ckpt, ckpt));
+    throw IoError(fmt::format("{} exists and is not a checkpoint of this run ({}); a new run would replace it: move it, choose "
+                              "another --output, or pass --overwrite",
+                              ckpt, key.empty() ? "not a state file of this program" : "saved for other inputs"));
+  }
+  check_output_path("--output (its checkpoint)", ckpt, [](const std::string&) { return true; }, true, &notes);
+  check_output_folder("--settled-dir", cfg.settled_dir);
+  if (!no_pictures) check_output_folder("--pictures", pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
+  for (const auto& n : notes) spdlog::info("{}", n);
+}
 
 // One run: progress on stderr, the run file, its pictures (unless
 // no_pictures; into pictures_dir, default beside the run file), the report on
@@ -55,6 +85,11 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
     if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
     else spdlog::info("{}", line);
   };
+  ctl.warn = [&](const std::string& w) {
+    if (tty) std::fprintf(stderr, "\n");
+    spdlog::warn("{}", w);
+  };
+  ctl.write_result = [&](const BedResult& res) { write_run_file(cfg.output, cfg, res); };
   ctl.settle_progress = [&](const BedSim& s, double ke) {
     const std::string line = fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke,
                                          cfg.settle_ke_J);
@@ -68,13 +103,17 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
   if (r.interrupted && r.settled.interrupted) {
     spdlog::warn("interrupted while settling: the partial bed is saved in {}; the next run with the same inputs continues it",
                  r.settled.partial_file);
-    return {130};
+    return {kExitInterrupted};
   }
   if (r.interrupted) {
     spdlog::warn("interrupted: checkpoint written to {}; continue with --resume {}", ctl.checkpoint_path, ctl.checkpoint_path);
-    return {130};
+    return {kExitInterrupted};
   }
-  write_run_file(cfg.output, cfg, r);
+  if (!r.stopped_by.empty()) {
+    spdlog::error("{}", r.stopped_by);
+    spdlog::error("the run stopped; what was computed until then is in {} (results/stopped_by)", cfg.output);
+    return {kExitPhysics};
+  }
   if (!no_pictures)
     render::write_default_pictures_or_warn(cfg.output, pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
   std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
@@ -95,6 +134,7 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
               r.measurement.sample_count() > 0 ? 1e6 * r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
   std::printf("particles lost: %lld; wall time %.1f s; output %s (%.2f MB)\n", static_cast<long long>(r.particles_lost), r.wall_s,
               cfg.output.c_str(), double(std::filesystem::file_size(cfg.output)) / 1e6);
+  if (!r.warnings.empty()) std::printf("warnings: %zu (on stderr, and in the run file's results/warnings)\n", r.warnings.size());
   std::fflush(stdout);
   std::remove(ctl.checkpoint_path.c_str());
   return {0};
@@ -108,13 +148,15 @@ int main(int argc, char** argv) {
   app.set_help_flag("-h,--help", "print this help (every flag with its unit and default) and exit");
   BedConfig defaults;
   std::string scene, resume, log_level = "info", output, settled_dir, blade;
-  bool force_dt = false;
-  app.add_option("--scene", scene, "scene file (TOML)");
+  bool force_dt = false, overwrite = false;
+  app.add_option("--scene", scene, "scene file (TOML)")->check(non_empty_path());
   app.add_option("--resume", resume, "continue from this checkpoint (same inputs)");
   app.add_option("--output", output, "run file (HDF5; an .xmf sidecar is written beside it) [default: agitated_bed.h5]");
   app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]");
   app.add_option("--blade", blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
   app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
+  app.add_flag("--overwrite", overwrite,
+               "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
   std::string pictures;
   bool no_pictures = false;
   app.add_option("--pictures", pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
@@ -126,29 +168,33 @@ int main(int argc, char** argv) {
                  "sweep: one run per median diameter [mm] (e.g. 2,3,4), files <output stem>_d<d>mm.h5 and <stem>_sweep.csv; "
                  "finished cases are read back, interrupted ones resume")
       ->delimiter(',')
-      ->check(CLI::Range(0.1, 20.0));
+      ->check(number_validator({0.1, 20, false, false, "mm"}));
   app.add_option("--sectors-deg", sectors, "measurement sector angles [deg] (default 10,25,40; file key measurement.sectors_deg)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(number_validator({0, 179.999, false, true, "deg"}));
   app.add_option("--divisions", divisions, "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(number_validator({1, 20, true, false, ""}));
   std::vector<double> given(bed_params().size(), 0);
   for (std::size_t k = 0; k < bed_params().size(); ++k) {
     const BedParam& p = bed_params()[k];
     if (p.flag.empty()) continue;
     const double def = p.ref(defaults) / p.scale;
-    app.add_option(p.flag, given[k], fmt::format("{} [{}] (default {:g}; file key {}.{})", p.help, p.unit, def, p.section, p.key))
-        ->check(CLI::Range(p.lo, p.hi));
+    add_number(app, p.flag, given[k], fmt::format("{} [{}] (default {:g}; file key {}.{})", p.help, p.unit, def, p.section, p.key),
+               p.rule());
   }
   app.footer([] {
     std::string s = "Scene-file keys ([section] key, unit, range):\n";
     BedConfig d;
     for (const auto& p : bed_params())
-      s += fmt::format("  [{}] {} ({}; [{:g}, {:g}]; default {:g}): {}\n", p.section, p.key, p.unit, p.lo, p.hi, p.ref(d) / p.scale, p.help);
+      s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
     return s + "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
                "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
                "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
   }());
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+  // Log lines, errors included, go to stderr; stdout has the results only.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("agitated_bed"));
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("[%H:%M:%S] [%^%l%$] %v");
   try {
@@ -164,24 +210,30 @@ int main(int argc, char** argv) {
     if (force_dt) cfg.force_dt = 1;
     if (!sectors.empty()) cfg.measurement.sectors_deg = sectors;
     if (!divisions.empty()) cfg.measurement.divisions = divisions;
-    validate(cfg.measurement);
-    cfg.sizes.validate();
+    validate_bed_config(cfg);
     if (cfg.threads > 0) omp_set_num_threads(int(cfg.threads));
     for (const auto& w : clearance_warnings(bed_geometry(cfg), 0.5 * cfg.sizes.d_min(), cfg.sizes.d_max())) spdlog::warn("{}", w);
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (sweep_d_med_mm.empty()) return run_case(cfg, resume, no_pictures, pictures).exit_code;
+    if (sweep_d_med_mm.empty()) {
+      if (!resume.empty() && !std::filesystem::is_regular_file(resume)) throw InputError("--resume " + resume + ": no such file");
+      check_case_outputs(cfg, resume, overwrite, no_pictures, pictures);
+      return run_case(cfg, resume, no_pictures, pictures).exit_code;
+    }
     // The sweep: one run per median diameter (everything else as given), each
     // into its own file; a case whose file exists with the same inputs is read
     // back, one with a checkpoint continues from it.
     const auto wall0 = std::chrono::steady_clock::now();
+    const std::filesystem::path out(cfg.output);
+    const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
+    check_output_path("--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); },
+                      overwrite);
     std::vector<SweepCase> cases;
     for (double d_mm : sweep_d_med_mm) {
       BedConfig one = cfg;
       one.sizes.median_diameter_m = d_mm * 1e-3;
-      one.sizes.validate();
-      const std::filesystem::path out(cfg.output);
+      validate_bed_config(one);
       one.output = (out.parent_path() / fmt::format("{}_d{:g}mm.h5", out.stem().string(), d_mm)).string();
       SweepCase sc{d_mm, one.output, {}, 0, 0};
       if (read_sweep_case(one.output, run_key(one), sc)) {
@@ -190,15 +242,15 @@ int main(int argc, char** argv) {
         spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
         for (const auto& w : clearance_warnings(bed_geometry(one), 0.5 * one.sizes.d_min(), one.sizes.d_max())) spdlog::warn("{}", w);
         const std::string ckpt = checkpoint_path_of(one);
-        const CaseOutcome o = run_case(one, state_key(ckpt) == run_key(one) ? ckpt : std::string(), no_pictures);
+        const std::string resume_case = state_key(ckpt) == run_key(one) ? ckpt : std::string();
+        check_case_outputs(one, resume_case, overwrite, no_pictures, {});
+        const CaseOutcome o = run_case(one, resume_case, no_pictures);
         if (o.exit_code != 0) return o.exit_code;
         if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
       }
       cases.push_back(sc);
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    const std::filesystem::path out(cfg.output);
-    const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
     write_sweep_csv(csv, cases);
     std::printf("%s", sweep_tables(cases).c_str());
     double runs_s = 0;
@@ -208,6 +260,6 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return exit_code_of(e);
   }
 }

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "host/bed_fill.hpp"
+#include "host/command_line.hpp"
+#include "host/output_check.hpp"
 #include "host/hare_materials.hpp"
 #include "host/mixer_geometry.hpp"
 #include "host/simulation.hpp"
@@ -49,6 +51,11 @@ struct Options {
 };
 
 using Model = SpringDashpotFrictionRolling;
+
+constexpr const char* kCsvHeader =
+    "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
+    "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max,"
+    "gather_s,walls_s,integrate_s\n";
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -229,7 +236,7 @@ int run(const Options& o, const MixerGeometry& g) {
               sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm,
               sim.dt(), sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3,
               sizeof(T) == 8 ? "double" : "float");
-  std::printf("largest overlap / radius at the start of timing: %.4f\n", sim.max_relative_overlap());
+  std::printf("largest overlap / radius at the start of timing: %.4f\n", sim.deepest_contact().relative);
 
   std::vector<int> counts;
   if (o.threads > 0) counts.push_back(o.threads);
@@ -266,9 +273,7 @@ int run(const Options& o, const MixerGeometry& g) {
     }
   }
   std::ostringstream csv;
-  csv << "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
-         "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max,"
-         "gather_s,walls_s,integrate_s\n";
+  csv << kCsvHeader;
   for (std::size_t c = 0; c < counts.size(); ++c) {
     const Segment& m = med[c];
     const double speedup = base_rate > 0 ? m.rate / base_rate : std::nan("");
@@ -296,36 +301,46 @@ int main(int argc, char** argv) {
   app.add_option("--preset", o.preset, "scene: reference (spec, retreat-curve) or liggghts-anchor (flat blades, 13,500 spheres)")
       ->check(CLI::IsMember({"reference", "liggghts-anchor"}))->capture_default_str();
   app.add_option("--blade", o.blade, "blade shape: retreat or flat (default: the preset's)")->check(CLI::IsMember({"retreat", "flat"}));
-  app.add_option("--hub-radius-mm", o.hub_mm, "hub radius [mm] (0: no hub)");
-  app.add_option("--root-radius-mm", o.root_mm, "blade root radius [mm]");
-  app.add_option("--tip-radius-mm", o.tip_mm, "blade tip radius [mm]");
-  app.add_option("--blade-bottom-mm", o.bottom_mm, "blade bottom height = base clearance [mm]");
-  app.add_option("--blade-top-mm", o.top_mm, "blade top height [mm]");
-  app.add_option("--blade-thickness-mm", o.thickness_mm, "blade thickness [mm]");
-  app.add_option("--tip-angle-deg", o.sweep_deg, "retreat-curve angle to the radius at the tip [deg]");
-  app.add_option("--shaft-radius-mm", o.shaft_mm, "shaft radius [mm]");
-  app.add_option("--shaft-bottom-mm", o.shaft_bottom_mm, "shaft bottom height [mm]");
-  app.add_option("--particles", o.particles, "number of spheres (13600; e.g. 100000)")->check(CLI::Range(1, 5000000));
-  app.add_option("--diameter-mm", o.diameter_mm, "sphere diameter, monodisperse [mm]")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--rpm", o.rpm, "impeller speed [rev/min]")->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--dt", o.dt_s, "time step [s]")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--skin-mm", o.skin_mm, "neighbour-list skin [mm] (default 0.1 d)");
-  app.add_option("--near-shell", o.near_shell, "near-list shell as a fraction of the skin [-] (default 0.1)")
-      ->check(CLI::Range(1e-6, 1.0));
-  app.add_option("--threads", o.threads, "run only this thread count (default: 1..nproc)")->check(CLI::Range(1, 256));
-  app.add_option("--repeats", o.repeats,
-                 "timed runs per thread count, the counts interleaved run by run; figures, CSV and the last line are their medians")
-      ->check(CLI::Range(1, 1000))
+  // Geometry flags override the preset's value only when given.
+  const NumberRule length_mm{0, 500, false, false, "mm"}, positive_mm{0, 500, false, true, "mm"};
+  add_number(app, "--hub-radius-mm", o.hub_mm, "hub radius [mm] (0: no hub)", length_mm);
+  add_number(app, "--root-radius-mm", o.root_mm, "blade root radius [mm]", length_mm);
+  add_number(app, "--tip-radius-mm", o.tip_mm, "blade tip radius [mm]", positive_mm);
+  add_number(app, "--blade-bottom-mm", o.bottom_mm, "blade bottom height = base clearance [mm]", length_mm);
+  add_number(app, "--blade-top-mm", o.top_mm, "blade top height [mm]", positive_mm);
+  add_number(app, "--blade-thickness-mm", o.thickness_mm, "blade thickness [mm]", NumberRule{0, 50, false, true, "mm"});
+  add_number(app, "--tip-angle-deg", o.sweep_deg, "retreat-curve angle to the radius at the tip [deg]", NumberRule{0, 79, false, false, "deg"});
+  add_number(app, "--shaft-radius-mm", o.shaft_mm, "shaft radius [mm]", NumberRule{0, 100, false, true, "mm"});
+  add_number(app, "--shaft-bottom-mm", o.shaft_bottom_mm, "shaft bottom height [mm]", length_mm);
+  add_number(app, "--particles", o.particles, "number of spheres (13600; e.g. 100000)", NumberRule{1, 5e6, true, false, ""});
+  add_number(app, "--diameter-mm", o.diameter_mm, "sphere diameter, monodisperse [mm]", NumberRule{0.1, 50, false, false, "mm"})
       ->capture_default_str();
-  app.add_option("--steps", o.steps, "timed steps per thread count")->check(CLI::Range(1, 100000000))->capture_default_str();
-  app.add_option("--stir-time", o.stir_time_s, "stirring before timing [s]")->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--settle-max", o.settle_max_s, "longest settling [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  add_number(app, "--rpm", o.rpm, "impeller speed [rev/min]", NumberRule{0, 2000, false, true, "rev/min"})->capture_default_str();
+  add_number(app, "--dt", o.dt_s, "time step [s]", NumberRule{0, 1e-2, false, true, "s"})->capture_default_str();
+  add_number(app, "--skin-mm", o.skin_mm, "neighbour-list skin [mm] (default 0.1 d)", NumberRule{0, 100, false, true, "mm"});
+  add_number(app, "--near-shell", o.near_shell, "near-list shell as a fraction of the skin [-] (default 0.1)", NumberRule{1e-6, 1, false, false, ""});
+  add_number(app, "--threads", o.threads, "run only this thread count (default: 1..nproc)", NumberRule{1, 256, true, false, ""});
+  add_number(app, "--repeats", o.repeats,
+             "timed runs per thread count, the counts interleaved run by run; figures, CSV and the last line are their medians",
+             NumberRule{1, 1000, true, false, ""})
+      ->capture_default_str();
+  add_number(app, "--steps", o.steps, "timed steps per thread count", NumberRule{1, 1e8, true, false, ""})->capture_default_str();
+  add_number(app, "--stir-time", o.stir_time_s, "stirring before timing [s]", NumberRule{0, 100, false, false, "s"})->capture_default_str();
+  add_number(app, "--settle-max", o.settle_max_s, "longest settling [s]", NumberRule{0, 100, false, true, "s"})->capture_default_str();
   app.add_option("--precision", o.precision, "floating point: double or float")->check(CLI::IsMember({"double", "float"}))->capture_default_str();
-  app.add_option("--csv", o.csv, "thread-scaling table (CSV) path")->capture_default_str();
-  app.add_option("--seed", o.seed, "lattice jitter seed")->capture_default_str();
-  app.add_option("--state", o.state_path, "HDF5 cache of the stirred state: loaded if it matches the inputs, else written");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--csv", o.csv, "thread-scaling table (CSV) path")->check(non_empty_path())->capture_default_str();
+  add_number(app, "--seed", o.seed, "lattice jitter seed", NumberRule{0, 4e9, true, false, ""})->capture_default_str();
+  app.add_option("--state", o.state_path, "HDF5 cache of the stirred state: loaded if it matches the inputs, else written")
+      ->check(non_empty_path());
+  bool overwrite = false;
+  app.add_flag("--overwrite", overwrite, "replace an existing --csv or --state file that this program did not write");
+  if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
+    // Both outputs are checked before the minutes of settling and stirring.
+    check_output_path("--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "threads,steps,particles,"); }, overwrite);
+    if (!o.state_path.empty())
+      check_output_path("--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("bench_mixer ", 0) == 0; },
+                        overwrite);
     MixerGeometry g = o.preset == "liggghts-anchor" ? MixerGeometry::liggghts_anchor() : MixerGeometry::reference();
     if (o.preset == "liggghts-anchor" && app.count("--particles") == 0) o.particles = 13500;
     if (!o.blade.empty()) {
@@ -342,6 +357,6 @@ int main(int argc, char** argv) {
     return o.precision == "float" ? run<float>(o, g) : run<double>(o, g);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_mixer: error: %s\n", e.what());
-    return 2;
+    return exit_code_of(e);
   }
 }

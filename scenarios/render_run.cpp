@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "host/command_line.hpp"
+#include "host/output_check.hpp"
 #include "render/offscreen_window.hpp"
 #include "render/pictures.hpp"
 #include "render/style.hpp"
@@ -86,39 +88,45 @@ int main(int argc, char** argv) {
   bool cutaway = false, bench = false, log_colour = false, no_cull = false;
   std::size_t bench_particles = 100000;
   app.add_option("run", run_path, "run file (HDF5) written by agitated_bed");
-  app.add_option("--out", out, "folder of the pictures [default: <run file stem>_pictures]");
   app.add_option("--picture", pictures,
                  "picture(s) to draw (repeatable): mixer, base, cells, torque, tau-angle, w-np, scaling, sequence, all [default: all = "
                  "the standard set]");
-  app.add_option("--snapshot", snapshot, "snapshot index 0.. for mixer and base [default: the last]");
+  add_number(app, "--snapshot", snapshot, "snapshot index 0.. for mixer and base [default: the last]", NumberRule{0, 1e9, true, false, ""});
   app.add_option("--measure", measure, "particle colour: sqrt_j2 [Pa], von_mises [Pa], pressure [Pa] or speed [m/s] [default: sqrt_j2]");
   app.add_option("--camera", camera, "camera of the mixer view and sequence: oblique, top or side [default: oblique]");
   app.add_flag("--cutaway", cutaway, "cut away the front half (y < 0) of the vessel and bed");
   app.add_option("--size", size, "image size WIDTHxHEIGHT in pixels [default: 1600x1200]");
-  app.add_option("--range-lo", range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]");
-  app.add_option("--range-hi", range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]");
+  const NumberRule finite{-HUGE_VAL, HUGE_VAL, false, false, ""};
+  add_number(app, "--range-lo", range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]", finite);
+  add_number(app, "--range-hi", range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]", finite);
   app.add_flag("--log-colour", log_colour, "logarithmic colour scale for the particles (stresses are heavy-tailed)");
-  app.add_option("--slice-z-mm", slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]");
-  app.add_option("--slice-thickness-mm", slice_mm, "base map: slice thickness [mm] [default: d_med]");
-  app.add_option("--system", system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)");
-  app.add_option("--cell", cell, "cell number 1..n_d^2 (as on the cell maps) for tau-angle [default: highest tau_D]");
+  add_number(app, "--slice-z-mm", slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]",
+             NumberRule{0, 1e4, false, false, "mm"});
+  add_number(app, "--slice-thickness-mm", slice_mm, "base map: slice thickness [mm] [default: d_med]", NumberRule{0, 1e4, false, true, "mm"});
+  add_number(app, "--system", system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)",
+             NumberRule{0, 1e4, true, false, ""});
+  add_number(app, "--cell", cell, "cell number 1..n_d^2 (as on the cell maps) for tau-angle [default: highest tau_D]",
+             NumberRule{1, 400, true, false, ""});
   app.add_option("--sweep-csv", sweep_csv, "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
   app.add_option("--bench-csv", bench_csv, "scaling: thread-scaling CSV written by bench_mixer [default: bench_mixer.csv]");
-  app.add_option("--every-deg", every_deg,
-                 "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
-                 "frame per snapshot, in order [default: 5]");
+  add_number(app, "--every-deg", every_deg,
+             "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
+             "frame per snapshot, in order [default: 5]",
+             NumberRule{0, 360, false, false, "deg"});
   app.add_option("--mapper", mapper, "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
   app.add_flag("--no-cull", no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
   app.add_flag("--benchmark", bench, "time a synthetic mixer view and sequence frames (no run file needed)");
-  app.add_option("--particles", bench_particles, "benchmark: particle count [default: 100000]");
-  app.add_option("--frames", frames, "benchmark: sequence frames timed after the first view [default: 10]");
-  CLI11_PARSE(app, argc, argv);
+  add_number(app, "--particles", bench_particles, "benchmark: particle count [default: 100000]", NumberRule{1, 1e7, true, false, ""});
+  add_number(app, "--frames", frames, "benchmark: sequence frames timed after the first view [default: 10]", NumberRule{0, 1e4, true, false, ""});
+  app.add_option("--out", out, "folder of the pictures [default: <run file stem>_pictures]")->check(non_empty_path());
+  if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
     check_gl_binding();
     PictureSettings s;
     s.measure = parse_measure(measure);
-    if (std::sscanf(size.c_str(), "%dx%d", &s.width_px, &s.height_px) != 2)
-      throw InputError("--size '" + size + "' is not WIDTHxHEIGHT (e.g. 1600x1200)");
+    char tail = 0;
+    if (std::sscanf(size.c_str(), "%dx%d%c", &s.width_px, &s.height_px, &tail) != 2)  // (the window checks the range)
+      throw UsageError("--size '" + size + "' is not WIDTHxHEIGHT (e.g. 1600x1200)");
     if (mapper != "sphere" && mapper != "gaussian") throw InputError("--mapper '" + mapper + "' unknown (choose sphere or gaussian)");
     s.point_gaussian = mapper == "gaussian";
     s.range_lo = range_lo;
@@ -130,7 +138,7 @@ int main(int argc, char** argv) {
     const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
     if (run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
     if (out.empty()) out = run_path.empty() ? "pictures" : default_picture_dir(run_path);
-    fs::create_directories(out);
+    check_output_folder("--out", out);
     auto file = [&](const std::string& n) { return (fs::path(out) / n).string(); };
     if (pictures.empty() || (pictures.size() == 1 && pictures[0] == "all")) {
       const auto files = write_default_pictures(run_path, out, s);
@@ -142,7 +150,6 @@ int main(int argc, char** argv) {
         throw InputError("unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
     std::unique_ptr<RunData> run;
     if (!run_path.empty()) run = std::make_unique<RunData>(run_path);
-    if (snapshot < -1) throw InputError("--snapshot " + std::to_string(snapshot) + " must be >= 0");
     const std::size_t snap = snapshot >= 0 ? std::size_t(snapshot) : (run && run->snapshot_count() > 0 ? run->snapshot_count() - 1 : 0);
     for (const auto& p : pictures) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -187,6 +194,6 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "render_run: error: %s\n", e.what());
-    return 2;
+    return exit_code_of(e);
   }
 }

@@ -218,6 +218,40 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   fs::remove_all(dir);
 }
 
+// A saved settled bed that is not the bed that was settled any more (a
+// particle moved 5 cm up) is not reused: it is settled anew, with a warning.
+TEST(AgitatedBed, TamperedSettledBedIsSettledAnew) {
+  omp_set_num_threads(1);
+  const fs::path dir = scratch_dir("bed_tampered");
+  BedConfig c = small_bed(dir);
+  c.seed = 7;
+  c.revolutions = 0.005;
+  BedRunControl ctl;
+  const BedResult a = run_agitated_bed(c, ctl);
+  ASSERT_FALSE(a.settled.reused);
+  EXPECT_TRUE(a.warnings.empty() || a.warnings[0].find("settled bed") == std::string::npos);
+  {
+    // As an HDF5 tool would edit it: the data changed, the checksums valid,
+    // the digest of the positions the one written when it was settled.
+    BedSim sim(3);
+    build_bed_scene(sim, c);
+    std::uint64_t digest = 0;
+    load_state(sim, a.settled.file, settled_bed_key(c), [&](const h5::File& f) { digest = f.read_scalar<std::uint64_t>("settled/position_digest"); });
+    sim.particles.position[0].z += 0.05;
+    save_state(sim, a.settled.file, settled_bed_key(c), [&](h5::File& f) {
+      f.group("settled");
+      f.write_scalar<std::uint64_t>("settled/position_digest", digest);
+    });
+  }
+  const BedResult b = run_agitated_bed(c, ctl);
+  EXPECT_FALSE(b.settled.reused);
+  ASSERT_FALSE(b.warnings.empty());
+  EXPECT_NE(b.warnings[0].find("is not a settled bed (its particle positions were changed after it was settled)"), std::string::npos)
+      << b.warnings[0];
+  EXPECT_NE(b.warnings[0].find("settling anew"), std::string::npos) << b.warnings[0];
+  EXPECT_EQ(b.settled.solid_fraction, a.settled.solid_fraction);  // the same bed as before, settled again from the fill
+}
+
 std::string scene_error(const std::string& text) {
   const fs::path dir = scratch_dir("scene");
   const fs::path p = dir / "scene.toml";
@@ -233,7 +267,7 @@ std::string scene_error(const std::string& text) {
 
 TEST(AgitatedBed, BadSceneFilesAreRefusedByName) {
   EXPECT_NE(scene_error("[impeller]\nrpmm = 78\n").find("unknown key impeller.rpmm"), std::string::npos);
-  EXPECT_NE(scene_error("[impeller]\nrpm = -3\n").find("impeller.rpm = -3 rev/min is out of range [0, 2000] rev/min"),
+  EXPECT_NE(scene_error("[impeller]\nrpm = -3\n").find("impeller.rpm = -3 rev/min is out of range (0, 2000] rev/min"),
             std::string::npos);
   EXPECT_NE(scene_error("[bed]\nmass_kg = \"heavy\"\n").find("bed.mass_kg must be a number in kg"), std::string::npos);
   EXPECT_NE(scene_error("[impeller]\nblade = \"curly\"\n").find("must be \"retreat\" or \"flat\""), std::string::npos);

@@ -1,0 +1,43 @@
+#pragma once
+// What every binary's command line shares: the number check as a CLI11
+// validator (CLI11's own Range lets NaN through and prints its bounds to
+// every digit), and parsing that ends with the usage exit code and the
+// message on stderr.
+#include <CLI/CLI.hpp>
+
+#include "errors.hpp"
+#include "number_check.hpp"
+
+namespace mixstress {
+
+// Checks the flag's text before CLI11 converts it: "fast", "nan", "inf",
+// "1.5" for a count and values out of range are refused with the flag's name,
+// the value and the allowed range.
+inline CLI::Validator number_validator(const NumberRule& rule) {
+  return CLI::Validator([rule](std::string& text) { return number_text_violation(text, rule); }, rule.describe());
+}
+
+// A number option checked by `rule`.
+template <class X>
+CLI::Option* add_number(CLI::App& app, const std::string& flag, X& value, const std::string& help, const NumberRule& rule) {
+  return app.add_option(flag, value, help)->check(number_validator(rule));
+}
+
+// A path option that must not be empty when given ("--csv ''").
+inline CLI::Validator non_empty_path() {
+  return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path is not a file name") : std::string(); },
+                        "PATH");
+}
+
+// Parses the command line: -1 to go on, else the code to exit with (0 after
+// --help; kExitUsage after a bad command line, whose message went to stderr).
+inline int parse_command_line(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+}
+
+}  // namespace mixstress

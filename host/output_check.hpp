@@ -1,0 +1,100 @@
+#pragma once
+// Every output path is checked before any work is done: its folder exists
+// and takes a new file, the path is not a folder, and a file already there is
+// ours to replace (a run file, state or table this program wrote) unless the
+// user says --overwrite. A run that would fail at its final write fails at
+// start-up instead, and no file that is not ours is overwritten or deleted.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "errors.hpp"
+#include "hdf5_file.hpp"
+
+namespace mixstress {
+
+// The scene key stored in a state file (state, checkpoint, settled bed), or
+// "" if the file is not one of ours.
+inline std::string stored_scene_key(const std::string& path) {
+  try {
+    const h5::File f = h5::File::open(path);
+    return f.has("scene_key") ? f.read_string("scene_key") : std::string();
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// Whether path is an agitated-bed run file.
+inline bool is_run_file(const std::string& path) {
+  try {
+    const h5::File f = h5::File::open(path);
+    return f.has("provenance/run_key") && f.read_string("provenance/run_key").rfind("agitated-bed run", 0) == 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// Whether a text file starts with `prefix` (a CSV header, an XML prolog).
+inline bool text_starts_with(const std::string& path, const std::string& prefix) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(prefix.size(), '\0');
+  return in.read(head.data(), std::streamsize(head.size())) && head == prefix;
+}
+
+// Checks that `path` (given by `what`, e.g. "--output") can be written now:
+// the folder exists and a file can be created in it (probed with path.part,
+// created and removed; a stale path.part of an interrupted write is removed
+// and named in `notes`); path is not a folder; an existing file at path is
+// replaced only if `ours(path)` or `overwrite`. Throws IoError naming the
+// flag, the path and the reason.
+inline void check_output_path(const std::string& what, const std::string& path, const std::function<bool(const std::string&)>& ours,
+                              bool overwrite, std::vector<std::string>* notes = nullptr) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw UsageError(what + ": an empty path is not a file name");
+  const fs::path p(path);
+  const fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec))
+    throw IoError(fmt::format("{} {}: the folder {} {}", what, path, folder.string(),
+                              fs::exists(folder, ec) ? "is not a folder" : "does not exist"));
+  if (fs::is_directory(p, ec)) throw IoError(fmt::format("{} {}: is a folder, not a file name", what, path));
+  if (fs::exists(p, ec) && !overwrite && !(ours && ours(path)))
+    throw IoError(fmt::format("{} {}: the file exists and was not written by this program for this purpose; it is not overwritten "
+                              "(move it, choose another path, or pass --overwrite)",
+                              what, path));
+  const std::string part = path + ".part";
+  if (fs::exists(part, ec)) {
+    if (fs::is_directory(part, ec)) throw IoError(fmt::format("{} {}: {} is a folder in the way of the temporary file", what, path, part));
+    fs::remove(part, ec);
+    if (notes) notes->push_back(fmt::format("removed {}, left by an interrupted write", part));
+  }
+  const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) throw IoError(fmt::format("{} {}: cannot create a file in {}: {}", what, path, folder.string(), std::strerror(errno)));
+  ::close(fd);
+  ::unlink(part.c_str());
+}
+
+// Creates the folder `dir` (given by `what`) if needed and checks that it
+// takes a new file.
+inline void check_output_folder(const std::string& what, const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw UsageError(what + ": an empty path is not a folder name");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec))
+    throw IoError(fmt::format("{} {}: cannot create the folder{}", what, dir, ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
+  const std::string probe = (fs::path(dir) / ".mixstress-write-probe").string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(errno)));
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
+}  // namespace mixstress

@@ -1,0 +1,272 @@
+// The binaries as a hostile user meets them: every numeric flag refused when
+// it is NaN, inf, not a number or not an integer where a count is meant, by
+// name, with the usage exit code, the message on stderr and nothing written;
+// outputs checked before any work (a missing or unwritable folder, a folder
+// as the output, a file that is not ours, a checkpoint of another run); and
+// on a small bed, the physics guards (overlap, settling at its cap, a
+// particle leaving the vessel) and a full disk.
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "host/bed_config.hpp"
+#include "host/errors.hpp"
+#include "host/hdf5_file.hpp"
+#include "scratch_dir.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Runs `binary args` in `dir` (one thread), stdout and stderr apart.
+Outcome run(const std::string& binary, const std::string& args, const fs::path& dir, const std::string& prefix = "") {
+  const std::string cmd = "cd " + dir.string() + " && " + prefix + "env -u DISPLAY OMP_NUM_THREADS=1 " + binary + " " + args + " > out.txt 2> err.txt";
+  const int status = std::system(cmd.c_str());
+  Outcome o;
+  o.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.out = slurp(dir / "out.txt");
+  o.err = slurp(dir / "err.txt");
+  return o;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// Files in dir other than the test's own out.txt / err.txt.
+int files_left(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    n += e.path().filename() != "out.txt" && e.path().filename() != "err.txt";
+  return n;
+}
+
+// A flag's bad value: refused with the usage code, named on stderr, stdout
+// empty, nothing written.
+void expect_usage_error(const std::string& binary, const std::string& flag, const std::string& value, const std::string& says,
+                        const fs::path& dir, const std::string& rest = "") {
+  const Outcome o = run(binary, flag + " " + value + " " + rest, dir);
+  EXPECT_EQ(o.rc, kExitUsage) << flag << " " << value << ": " << o.err;
+  EXPECT_TRUE(contains(o.err, flag)) << flag << " " << value << " is not named: " << o.err;
+  EXPECT_TRUE(contains(o.err, says)) << flag << " " << value << ": " << o.err;
+  EXPECT_TRUE(o.out.empty()) << flag << " " << value << " printed on stdout: " << o.out;
+  EXPECT_EQ(files_left(dir), 0) << flag << " " << value << " left a file";
+}
+
+TEST(Refusals, AgitatedBedEveryNumericFlag) {
+  const fs::path dir = scratch_dir("refuse_bed");
+  std::vector<std::pair<std::string, bool>> flags;  // flag, integer
+  for (const auto& p : bed_params())
+    if (!p.flag.empty()) flags.push_back({p.flag, p.integer});
+  ASSERT_GE(flags.size(), 20u);
+  flags.push_back({"--sweep-d-med-mm", false});
+  flags.push_back({"--sectors-deg", false});
+  flags.push_back({"--divisions", true});
+  for (const auto& [flag, integer] : flags) {
+    expect_usage_error(MIXSTRESS_AGITATED_BED, flag, "nan", "not a number", dir);
+    expect_usage_error(MIXSTRESS_AGITATED_BED, flag, "inf", "not finite", dir);
+    expect_usage_error(MIXSTRESS_AGITATED_BED, flag, "fast", "'fast' is not a number", dir);
+    if (integer) expect_usage_error(MIXSTRESS_AGITATED_BED, flag, "1.5", "not an integer", dir);
+  }
+  // Ranges that are true: rpm 0 never ends a revolution; a span past 0.854
+  // gives a negative smallest diameter at 3 sigma; the bound is printed
+  // short (not 309 digits).
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--d-med-mm", "NaN", "NaN is not a number", dir);
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--dt", "-1e999", "-1e999 is not finite", dir);
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--rpm", "0", "(0, 2000] rev/min", dir);
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--span", "0.86", "[0, 0.85]", dir);
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--seed", "-1", "-1 is out of range [0, 4e+09] (an integer)", dir);
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--sectors-deg", "10,nan", "not a number", dir);
+  expect_usage_error(MIXSTRESS_AGITATED_BED, "--no-such-flag", "1", "", dir);
+}
+
+TEST(Refusals, BenchMixerEveryNumericFlag) {
+  const fs::path dir = scratch_dir("refuse_bench");
+  for (const char* flag : {"--hub-radius-mm", "--root-radius-mm", "--tip-radius-mm", "--blade-bottom-mm", "--blade-top-mm",
+                           "--blade-thickness-mm", "--tip-angle-deg", "--shaft-radius-mm", "--shaft-bottom-mm", "--particles",
+                           "--diameter-mm", "--rpm", "--dt", "--skin-mm", "--near-shell", "--threads", "--repeats", "--steps",
+                           "--stir-time", "--settle-max", "--seed"}) {
+    expect_usage_error(MIXSTRESS_BENCH_MIXER, flag, "nan", "not a number", dir);
+    expect_usage_error(MIXSTRESS_BENCH_MIXER, flag, "inf", "not finite", dir);
+  }
+  for (const char* v : {"0", "-1"}) expect_usage_error(MIXSTRESS_BENCH_MIXER, "--skin-mm", v, "out of range", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--tip-radius-mm", "-5", "out of range", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--seed", "-1", "out of range", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--particles", "1.5", "not an integer", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--csv", "''", "empty path", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--state", "''", "empty path", dir);
+}
+
+TEST(Refusals, RenderRunEveryNumericFlag) {
+  const fs::path dir = scratch_dir("refuse_render");
+  for (const char* flag : {"--snapshot", "--system", "--cell", "--range-lo", "--range-hi", "--every-deg", "--slice-z-mm",
+                           "--slice-thickness-mm", "--particles", "--frames"}) {
+    expect_usage_error(MIXSTRESS_RENDER_RUN, flag, "nan", "not a number", dir, "run.h5");
+    expect_usage_error(MIXSTRESS_RENDER_RUN, flag, "inf", "not finite", dir, "run.h5");
+  }
+  expect_usage_error(MIXSTRESS_RENDER_RUN, "--snapshot", "-1", "out of range", dir, "run.h5");
+  expect_usage_error(MIXSTRESS_RENDER_RUN, "--system", "-1", "out of range", dir, "run.h5");
+  expect_usage_error(MIXSTRESS_RENDER_RUN, "--cell", "0", "out of range", dir, "run.h5");
+  expect_usage_error(MIXSTRESS_RENDER_RUN, "--out", "''", "empty path", dir, "run.h5");
+}
+
+// Outputs are checked before any work: each of these ends within a second
+// with the I/O (or input) code, the file that was there unchanged.
+TEST(Refusals, OutputsCheckedBeforeTheWork) {
+  const fs::path dir = scratch_dir("refuse_outputs");
+  auto expect_refused = [&](const std::string& args, int code, const std::string& says) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Outcome o = run(MIXSTRESS_AGITATED_BED, args, dir);
+    EXPECT_EQ(o.rc, code) << args << ": " << o.err;
+    EXPECT_TRUE(contains(o.err, says)) << args << ": " << o.err;
+    EXPECT_TRUE(contains(o.err, "[error]")) << args << ": " << o.err;
+    EXPECT_TRUE(o.out.empty()) << args << ": " << o.out;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30) << args;
+  };
+  expect_refused("--output /nonexistent-folder/x.h5", kExitIo, "/nonexistent-folder does not exist");
+  fs::create_directories(dir / "a_folder");
+  expect_refused("--output a_folder", kExitIo, "is a folder");
+  { std::ofstream(dir / "a_file") << "x"; }
+  expect_refused("--output a_file/x.h5", kExitIo, "is not a folder");
+  { std::ofstream(dir / "notes.h5") << "my notes, not a run file"; }
+  expect_refused("--output notes.h5", kExitIo, "not overwritten");
+  EXPECT_EQ(slurp(dir / "notes.h5"), "my notes, not a run file");
+  // A checkpoint of another run beside the output is not deleted by a new run.
+  { std::ofstream(dir / "run.checkpoint.h5") << "another scene's checkpoint"; }
+  expect_refused("--output run.h5", kExitIo, "run.checkpoint.h5 exists and is not a checkpoint of this run");
+  EXPECT_EQ(slurp(dir / "run.checkpoint.h5"), "another scene's checkpoint");
+  EXPECT_FALSE(fs::exists(dir / "run.h5"));
+  // An empty scene file or a folder would start the 50-minute reference case.
+  { std::ofstream(dir / "empty.toml"); }
+  expect_refused("--scene empty.toml --output r.h5", kExitInput, "empty.toml: the file is empty");
+  expect_refused("--scene a_folder --output r.h5", kExitInput, "a_folder: not a file");
+  { std::ofstream(dir / "nan.toml") << "[impeller]\nrpm = nan\n"; }
+  expect_refused("--scene nan.toml --output r.h5", kExitInput, "impeller.rpm = nan is not a number");
+  { std::ofstream(dir / "seed.toml") << "[bed]\nseed = 1.5\n"; }
+  expect_refused("--scene seed.toml --output r.h5", kExitInput, "bed.seed = 1.5 is not an integer");
+  // bench_mixer: an agitated-bed file or a foreign table is never its cache.
+  const Outcome b = run(MIXSTRESS_BENCH_MIXER, "--state notes.h5 --steps 1", dir);
+  EXPECT_EQ(b.rc, kExitIo) << b.err;
+  EXPECT_TRUE(contains(b.err, "--state notes.h5")) << b.err;
+  EXPECT_EQ(slurp(dir / "notes.h5"), "my notes, not a run file");
+  const Outcome c = run(MIXSTRESS_BENCH_MIXER, "--csv notes.h5 --steps 1", dir);
+  EXPECT_EQ(c.rc, kExitIo) << c.err;
+  EXPECT_EQ(slurp(dir / "notes.h5"), "my notes, not a run file");
+  // The bed too large for its vessel to settle is refused before filling.
+  expect_refused("--bed-mass-kg 100 --d-med-mm 20 --output r.h5", kExitInput, "too long for settle.max_time_s");
+}
+
+// About 2,000 spheres of 4 mm, a coarse step and a short run (as in
+// test_agitated_bed): a few seconds a run.
+const char* kSmallBed = R"([bed]
+mass_kg = 0.087
+median_diameter_mm = 4
+[time]
+dt_s = 0
+dt_over_tc = 0.1
+max_spinup_revolutions = 0.03
+revolutions = 0.02
+[settle]
+ke_per_particle_J = 1e-7
+max_time_s = 0.3
+[output]
+snapshot_interval_rev = 0.01
+sample_interval_s = 2e-4
+)";
+
+struct SmallBed : ::testing::Test {
+  fs::path dir;
+  void SetUp() override {
+    dir = scratch_dir("refuse_small_bed");
+    std::ofstream(dir / "small.toml") << kSmallBed;
+  }
+  Outcome bed(const std::string& args, const std::string& prefix = "") {
+    return run(MIXSTRESS_AGITATED_BED, "--scene small.toml --no-pictures --settled-dir settled " + args, dir, prefix);
+  }
+};
+
+// The overlap guard: past the warning level a warning naming time and
+// place, in the run file too; past the error level an error with the
+// physics code and a checkpoint written first.
+TEST_F(SmallBed, OverlapGuard) {
+  const Outcome w = bed("--output w.h5 --overlap-warning 0.001");
+  ASSERT_EQ(w.rc, 0) << w.err;
+  EXPECT_TRUE(contains(w.err, "beyond guard.overlap_warning = 0.001")) << w.err;
+  EXPECT_TRUE(contains(w.err, "deepest now: particle")) << w.err;
+  EXPECT_TRUE(contains(w.out, "warnings: 1")) << w.out;
+  EXPECT_TRUE(contains(h5::File::open((dir / "w.h5").string()).read_string("results/warnings"), "overlap_warning"));
+  const Outcome e = bed("--output e.h5 --overlap-warning 0.0005 --overlap-error 0.001");
+  EXPECT_EQ(e.rc, kExitPhysics) << e.err;
+  EXPECT_TRUE(contains(e.err, "beyond guard.overlap_error = 0.001")) << e.err;
+  EXPECT_TRUE(contains(e.err, "checkpoint written to e.checkpoint.h5")) << e.err;
+  EXPECT_TRUE(fs::exists(dir / "e.checkpoint.h5"));
+  EXPECT_FALSE(fs::exists(dir / "e.h5"));
+  // The checkpoint is this run's: a new run with the same output is refused
+  // rather than replacing it, and --resume is the way on.
+  const Outcome again = bed("--output e.h5 --overlap-warning 0.0005 --overlap-error 0.001");
+  EXPECT_EQ(again.rc, kExitIo) << again.err;
+  EXPECT_TRUE(contains(again.err, "--resume e.checkpoint.h5")) << again.err;
+}
+
+// Settling that ends at its time cap is a warning with the energy reached.
+TEST_F(SmallBed, SettlingAtItsCapIsAWarning) {
+  // A smaller bed and the shortest cap its fill allows: the energy target
+  // cannot be reached in it.
+  std::string scene = kSmallBed;
+  for (auto [from, to] : {std::pair{"ke_per_particle_J = 1e-7", "ke_per_particle_J = 1e-15"}, {"max_time_s = 0.3", "max_time_s = 0.2"},
+                          {"mass_kg = 0.087", "mass_kg = 0.03"}})
+    scene.replace(scene.find(from), std::string(from).size(), to);
+  std::ofstream(dir / "cap.toml") << scene;
+  const Outcome c = run(MIXSTRESS_AGITATED_BED, "--scene cap.toml --no-pictures --settled-dir settled --output cap.h5", dir);
+  ASSERT_EQ(c.rc, 0) << c.err;
+  EXPECT_TRUE(contains(c.err, "settling stopped at its time cap settle.max_time_s = 0.2 s")) << c.err;
+  EXPECT_TRUE(contains(h5::File::open((dir / "cap.h5").string()).read_string("results/warnings"), "time cap"));
+}
+
+// A particle thrown out of the vessel (2000 rpm throws them metres high, far
+// above the domain) stops the run with the physics code, after the run file
+// of what was computed has been written.
+TEST_F(SmallBed, ParticleLeavingStopsAfterTheRunFile) {
+  const Outcome o = bed("--output fly.h5 --rpm 2000 --revolutions 2 --overlap-error 2 --overlap-warning 1");
+  EXPECT_EQ(o.rc, kExitPhysics) << o.err;
+  EXPECT_TRUE(contains(o.err, "left the domain")) << o.err;
+  ASSERT_TRUE(fs::exists(dir / "fly.h5"));
+  const h5::File f = h5::File::open((dir / "fly.h5").string());
+  EXPECT_TRUE(contains(f.read_string("results/stopped_by"), "left the domain"));
+  EXPECT_GT(f.rows("timeseries/time_s"), 10u);
+}
+
+// A full disk: periodic checkpoints that fail are warnings, the final write
+// that fails is one message naming the file and the system's reason, no
+// crash, no partial file, and the exit code of an I/O error.
+TEST_F(SmallBed, FullDisk) {
+  const fs::path full = dir / "full";
+  fs::create_directories(full);
+  if (::mount("tmpfs", full.c_str(), "tmpfs", 0, "size=512k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << "; needs root): the full-disk case is not run";
+  const Outcome o = bed("--output full/run.h5 --checkpoint-minutes 0.01");
+  const int left = files_left(full);
+  ::umount(full.c_str());
+  EXPECT_EQ(left, 0) << "a partial file is left on the full disk";
+  EXPECT_EQ(o.rc, kExitIo) << o.err;
+  EXPECT_TRUE(contains(o.err, "No space left on device")) << o.err;
+  EXPECT_TRUE(contains(o.err, "run.h5")) << o.err;
+  EXPECT_LT(o.err.size(), 20000u) << "HDF5's error stacks are printed";
+}
+
+}  // namespace
+}  // namespace mixstress::testing
