@@ -165,6 +165,22 @@ inline void validate_bed_config(const BedConfig& c) {
     throw InputError(fmt::format("guard.overlap_warning = {:g} must be below guard.overlap_error = {:g}", c.overlap_warning, c.overlap_error));
 }
 
+// What the scene's inputs let happen that a user should know before the run:
+// gaps that pinch or wedge particles, and friction high enough to lock a
+// sphere between a blade and the base. The impeller turns at its set speed
+// whatever the load, so a locked sphere is pressed ever deeper (the overlap
+// guard stops such a run): a sphere pushed along the base by a blade face
+// needs mu m g / (1 - mu), which has no solution at mu >= 1, and the corners
+// of the blades lock it from about 0.8.
+inline std::vector<std::string> scene_warnings(const BedConfig& c) {
+  auto w = clearance_warnings(bed_geometry(c), 0.5 * c.sizes.d_min(), c.sizes.d_max());
+  if (c.contacts.sliding_friction >= 0.8)
+    w.push_back(fmt::format("contact.sliding_friction = {:g}: from about 0.8 (and always from 1) a sphere pushed by a blade along the "
+                            "base locks, and the blade, turning at its set speed, crushes it; expect the overlap guard to stop the run",
+                            c.contacts.sliding_friction));
+  return w;
+}
+
 inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
   set_hare_contacts(sim, c.contacts);
   sim.settings.dt_s = c.dt_s;
@@ -254,16 +270,20 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
     // (The digest is of the positions as the file holds them: loading may
     // reorder the particles.)
     std::uint64_t stored_digest = 0, file_digest = 1;
-    load_state(sim, out.file, key, [&](const h5::File& f) {
-      if (f.has("settled/position_digest")) stored_digest = f.read_scalar<std::uint64_t>("settled/position_digest");
-      std::vector<Vec3<double>> x(sim.particles.size());
-      f.read("particles/position", &x.data()->x, x.size(), 3);
-      file_digest = position_digest(x);
-    });
-    measure_bed(sim, c, out);
-    std::string why = settled_bed_problem(sim, c, out);
-    if (why.empty() && stored_digest != file_digest)
-      why = "its particle positions were changed after it was settled";
+    std::string why;
+    try {
+      load_state(sim, out.file, key, [&](const h5::File& f) {
+        if (f.has("settled/position_digest")) stored_digest = f.read_scalar<std::uint64_t>("settled/position_digest");
+        std::vector<Vec3<double>> x(sim.particles.size());
+        f.read("particles/position", &x.data()->x, x.size(), 3);
+        file_digest = position_digest(x);
+      });
+      measure_bed(sim, c, out);
+      why = settled_bed_problem(sim, c, out);
+      if (why.empty() && stored_digest != file_digest) why = "its particle positions were changed after it was settled";
+    } catch (const InputError& e) {
+      why = e.what();  // a corrupt file: a cache, so settle again
+    }
     if (why.empty()) {
       out.reused = true;
       return out;

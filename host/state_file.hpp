@@ -9,6 +9,7 @@
 // refused by load_state.
 #include <cmath>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include "hdf5_file.hpp"
@@ -100,6 +101,28 @@ void save_state(Simulation<T, Model>& sim, const std::string& path, const std::s
 }
 
 namespace detail {
+// How a saved scene key differs from the wanted one: both when short, else
+// the inputs that differ (keys are "name v1 key=value key=value ...").
+inline std::string key_difference(const std::string& saved, const std::string& wanted) {
+  if (saved.size() + wanted.size() < 200) return "(" + saved + "), not for " + wanted;
+  auto tokens = [](const std::string& k) {
+    std::vector<std::string> t;
+    std::istringstream in(k);
+    for (std::string w; in >> w;) t.push_back(w);
+    return t;
+  };
+  const auto a = tokens(saved), b = tokens(wanted);
+  std::string out;
+  int differing = 0;
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
+    const std::string x = i < a.size() ? a[i] : "(nothing)", y = i < b.size() ? b[i] : "(nothing)";
+    if (x == y) continue;
+    if (++differing <= 3) out += fmt::format("{}its {} where this run has {}", out.empty() ? "" : "; ", x, y);
+  }
+  if (differing > 3) out += fmt::format("; and {} more", differing - 3);
+  return "(" + out + ")";
+}
+
 // The cell order a state file's particles are sorted in (files written
 // before it was stored were sorted z-y-x).
 inline std::string cell_key_order(const h5::File& f) {
@@ -130,7 +153,7 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
                 const std::function<void(const h5::File&)>& extra = nullptr) {
   const h5::File f = h5::File::open(path);
   const std::string key = f.read_string("scene_key");
-  if (key != scene_key) throw InputError(path + ": saved for another scene (" + key + "), not for " + scene_key);
+  if (key != scene_key) throw InputError(path + ": saved for another scene " + detail::key_difference(key, scene_key));
   if (const std::string order = detail::cell_key_order(f); order != kCellKeyOrder)
     throw InputError(path + ": its particles are sorted in cell order " + order + " (an older version); this version sorts " +
                      kCellKeyOrder + " and cannot continue it exactly: start the run again");

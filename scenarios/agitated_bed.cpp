@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
     if (!divisions.empty()) cfg.measurement.divisions = divisions;
     validate_bed_config(cfg);
     if (cfg.threads > 0) omp_set_num_threads(int(cfg.threads));
-    for (const auto& w : clearance_warnings(bed_geometry(cfg), 0.5 * cfg.sizes.d_min(), cfg.sizes.d_max())) spdlog::warn("{}", w);
+    for (const auto& w : scene_warnings(cfg)) spdlog::warn("{}", w);
 
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
@@ -240,7 +240,7 @@ int main(int argc, char** argv) {
         spdlog::info("sweep: d_med {:g} mm already done ({}), read back", d_mm, one.output);
       } else {
         spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
-        for (const auto& w : clearance_warnings(bed_geometry(one), 0.5 * one.sizes.d_min(), one.sizes.d_max())) spdlog::warn("{}", w);
+        for (const auto& w : scene_warnings(one)) spdlog::warn("{}", w);
         const std::string ckpt = checkpoint_path_of(one);
         const std::string resume_case = state_key(ckpt) == run_key(one) ? ckpt : std::string();
         check_case_outputs(one, resume_case, overwrite, no_pictures, {});

@@ -250,6 +250,43 @@ TEST(AgitatedBed, TamperedSettledBedIsSettledAnew) {
       << b.warnings[0];
   EXPECT_NE(b.warnings[0].find("settling anew"), std::string::npos) << b.warnings[0];
   EXPECT_EQ(b.settled.solid_fraction, a.settled.solid_fraction);  // the same bed as before, settled again from the fill
+  // A cache with bytes flipped in its middle fails its checksums: settled anew.
+  {
+    std::fstream f(b.settled.file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const std::streamoff middle = f.tellg() / 2;
+    std::string bytes(256, '\0');
+    f.seekg(middle);
+    f.read(bytes.data(), 256);
+    for (char& ch : bytes) ch = char(~ch);
+    f.seekp(middle);
+    f.write(bytes.data(), 256);
+  }
+  const BedResult d = run_agitated_bed(c, ctl);
+  EXPECT_FALSE(d.settled.reused);
+  ASSERT_FALSE(d.warnings.empty());
+  EXPECT_NE(d.warnings[0].find("fails its checksum"), std::string::npos) << d.warnings[0];
+  EXPECT_EQ(d.settled.solid_fraction, a.settled.solid_fraction);
+}
+
+// The warnings before a run: at the reference defaults the flat blade's tip
+// gap (47 - 42.03 mm = 4.97 mm) lies between two of the smallest and two of
+// the largest diameters (4.74-7.26 mm), where two particles wedge; the
+// retreat blade is clear; friction from 0.8 locks spheres under the blades.
+TEST(AgitatedBed, SceneWarningsCoverTheFlatBladeWedgeAndHighFriction) {
+  BedConfig c;
+  EXPECT_TRUE(scene_warnings(c).empty());
+  c.blade = "flat";
+  const auto flat = scene_warnings(c);
+  ASSERT_EQ(flat.size(), 1u);
+  EXPECT_NE(flat[0].find("flat-blade tip-vessel wall clearance 4.97 mm lies in [2 d_min, 2 d_max] = [4.74, 7.26] mm"), std::string::npos)
+      << flat[0];
+  c.blade = "retreat";
+  c.contacts.sliding_friction = 0.79;
+  EXPECT_TRUE(scene_warnings(c).empty());
+  c.contacts.sliding_friction = 1;
+  ASSERT_EQ(scene_warnings(c).size(), 1u);
+  EXPECT_NE(scene_warnings(c)[0].find("contact.sliding_friction = 1"), std::string::npos);
 }
 
 std::string scene_error(const std::string& text) {

@@ -222,6 +222,27 @@ TEST_F(SmallBed, OverlapGuard) {
   EXPECT_TRUE(contains(again.err, "--resume e.checkpoint.h5")) << again.err;
 }
 
+// Friction at and above 1 locks spheres between the blades and the base,
+// and the blade, turning at its set speed, presses them in ever deeper (the
+// mechanism: test_friction's HighFriction tests). Before the guard this ejected
+// particles at 7-46 m/s; now the run is warned of at the start and stopped by
+// the overlap guard, with a checkpoint, long before anything leaves.
+TEST_F(SmallBed, HighFrictionIsStoppedByTheOverlapGuard) {
+  for (const char* mu : {"1", "2", "10"}) {
+    std::string scene = kSmallBed;
+    scene.replace(scene.find("[time]"), 6, std::string("[contact]\nsliding_friction = ") + mu + "\n[time]");
+    scene.replace(scene.find("revolutions = 0.02"), 18, "revolutions = 0.3");
+    std::ofstream(dir / "mu.toml", std::ios::trunc) << scene;
+    fs::remove(dir / "mu.checkpoint.h5");
+    const Outcome o = run(MIXSTRESS_AGITATED_BED, "--scene mu.toml --no-pictures --settled-dir settled --output mu.h5", dir);
+    EXPECT_EQ(o.rc, kExitPhysics) << mu << ": " << o.err;
+    EXPECT_TRUE(contains(o.err, std::string("contact.sliding_friction = ") + mu + ": from about 0.8")) << o.err;
+    EXPECT_TRUE(contains(o.err, "beyond guard.overlap_error = 0.25")) << mu << ": " << o.err;
+    EXPECT_FALSE(contains(o.err, "left the domain")) << mu << ": " << o.err;
+    EXPECT_TRUE(fs::exists(dir / "mu.checkpoint.h5")) << mu;
+  }
+}
+
 // Settling that ends at its time cap is a warning with the energy reached.
 TEST_F(SmallBed, SettlingAtItsCapIsAWarning) {
   // A smaller bed and the shortest cap its fill allows: the energy target

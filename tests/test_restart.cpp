@@ -40,6 +40,21 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
   const std::string another = message_of<InputError>([&] { load_state(other, path, "another-scene"); });
   EXPECT_NE(another.find("saved for another scene (restart-test)"), std::string::npos) << another;
   std::filesystem::remove(path);
+  // Long keys (an agitated-bed run's is ~2,500 characters): the message names
+  // the inputs that differ, not both keys whole.
+  {
+    std::string saved = "agitated-bed run v1", wanted = saved;
+    for (int k = 0; k < 60; ++k) {
+      saved += fmt::format(" section.key_{}={}", k, k);
+      wanted += fmt::format(" section.key_{}={}", k, k == 17 ? 78.5 : double(k));
+    }
+    const std::string long_path = (scratch_dir("restart") / "long-key.h5").string();
+    save_state(full, long_path, saved);
+    auto again = small_mixer(0, 200);
+    const std::string m = message_of<InputError>([&] { load_state(again, long_path, wanted); });
+    EXPECT_NE(m.find("its section.key_17=17 where this run has section.key_17=78.5"), std::string::npos) << m;
+    EXPECT_LT(m.size(), 300u) << m;
+  }
 
   // A state written before the cell order was stored (its particles sorted
   // z slowest) is not a cache to load (state_key is empty) and is refused
