@@ -529,7 +529,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   };
   auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
   std::int64_t steps_at_progress = sim.step_count;
-  bool checkpoint_waiting = false;  // a timed checkpoint fell due half a step ahead (step(true)): after the next step
+  bool checkpoint_waiting = false;
+  int checkpoints_failed = 0;  // periodic checkpoints in a row that could not be written  // a timed checkpoint fell due half a step ahead (step(true)): after the next step
   while (st.phase != BedPhase::done) {
     const bool stop = (ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step;
     if (stop && !sim.drift_ahead()) {
@@ -624,10 +625,16 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       if (!checkpoint_waiting) {
         // A periodic checkpoint that cannot be written (a full disk) must not
         // kill a run whose results may still fit: a warning, and on.
+        // Named once; then tried on schedule, and its return is named too.
         try {
           checkpoint();
+          if (checkpoints_failed > 0)
+            warn(fmt::format("the periodic checkpoint is written again, after {} that could not be", checkpoints_failed));
+          checkpoints_failed = 0;
         } catch (const std::exception& e) {
-          warn(fmt::format("the periodic checkpoint could not be written ({}); the run goes on", e.what()));
+          if (checkpoints_failed++ == 0)
+            warn(fmt::format("the periodic checkpoint could not be written ({}); the run goes on, trying again every {:g} min",
+                             e.what(), c.checkpoint_minutes));
         }
         last_checkpoint = now;
       }

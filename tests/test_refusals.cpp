@@ -220,6 +220,24 @@ TEST_F(SmallBed, OverlapGuard) {
   const Outcome again = bed("--output e.h5 --overlap-warning 0.0005 --overlap-error 0.001");
   EXPECT_EQ(again.rc, kExitIo) << again.err;
   EXPECT_TRUE(contains(again.err, "--resume e.checkpoint.h5")) << again.err;
+  // 256 bytes flipped in the checkpoint's middle: --resume refuses it, naming
+  // the file and the dataset, and writes nothing.
+  {
+    std::fstream f(dir / "e.checkpoint.h5", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const std::streamoff middle = f.tellg() / 2;
+    std::string bytes(256, '\0');
+    f.seekg(middle);
+    f.read(bytes.data(), 256);
+    for (char& ch : bytes) ch = char(~ch);
+    f.seekp(middle);
+    f.write(bytes.data(), 256);
+  }
+  const Outcome bad = bed("--output e.h5 --overlap-error 2 --overlap-warning 1 --resume e.checkpoint.h5");
+  EXPECT_EQ(bad.rc, kExitInput) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "e.checkpoint.h5: dataset")) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "fails its checksum")) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "e.h5"));
 }
 
 // Friction at and above 1 locks spheres between the blades and the base,
@@ -287,6 +305,13 @@ TEST_F(SmallBed, FullDisk) {
   EXPECT_TRUE(contains(o.err, "No space left on device")) << o.err;
   EXPECT_TRUE(contains(o.err, "run.h5")) << o.err;
   EXPECT_LT(o.err.size(), 20000u) << "HDF5's error stacks are printed";
+  // The periodic checkpoints failed first: named once, and the run went on
+  // to its final write.
+  const auto first = o.err.find("the periodic checkpoint could not be written");
+  EXPECT_NE(first, std::string::npos) << o.err;
+  EXPECT_EQ(o.err.find("the periodic checkpoint could not be written", first + 1), std::string::npos) << o.err;
+  EXPECT_TRUE(contains(o.err, "cannot write dataset")) << o.err;
+  EXPECT_TRUE(contains(o.err, "the end state could not be saved either")) << o.err;
 }
 
 }  // namespace
