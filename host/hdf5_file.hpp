@@ -51,7 +51,7 @@ inline constexpr std::size_t kChunkBytes = 1024 * 1024;
 class Handle {
  public:
   Handle() = default;
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(hid_t id, herr_t (*closer)(hid_t)) : id_(id), close_(closer) {}
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
@@ -107,19 +107,19 @@ inline Failure last_failure() {
     std::string innermost;
   } w;
   auto visit = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
-    auto& w = *static_cast<Walk*>(data);
+    auto& walk = *static_cast<Walk*>(data);
     const std::string desc = e->desc ? e->desc : "";
-    if (w.innermost.empty()) w.innermost = desc;
+    if (walk.innermost.empty()) walk.innermost = desc;
     // The sec2 driver's failed read/write/open: "..., errno = 28, error
     // message = 'No space left on device', ...".
-    if (const auto at = desc.find("error message = '"); !w.f.system && at != std::string::npos) {
+    if (const auto at = desc.find("error message = '"); !walk.f.system && at != std::string::npos) {
       const auto from = at + std::strlen("error message = '"), to = desc.find('\'', from);
-      w.f.reason = desc.substr(from, to == std::string::npos ? std::string::npos : to - from);
-      w.f.system = true;
+      walk.f.reason = desc.substr(from, to == std::string::npos ? std::string::npos : to - from);
+      walk.f.system = true;
     }
-    if (!w.f.checksum && desc.find("checksum") != std::string::npos) {
-      w.f.checksum = true;
-      if (!w.f.system) w.f.reason = desc;
+    if (!walk.f.checksum && desc.find("checksum") != std::string::npos) {
+      walk.f.checksum = true;
+      if (!walk.f.system) walk.f.reason = desc;
     }
     return 0;
   };
