@@ -148,7 +148,7 @@ inline const std::vector<BedParam>& bed_params() {
       {"guard", "overlap_error", "--overlap-error", "-",
        "stop with an error (a checkpoint written first) when a contact's overlap exceeds this fraction of the smallest radius", 1, 1e-4, 2,
        [](BedConfig& c) -> double& { return c.overlap_error; }},
-      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 1024, [](BedConfig& c) -> double& { return c.threads; }, true},
+      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 256, [](BedConfig& c) -> double& { return c.threads; }, true},
   };
   return params;
 }

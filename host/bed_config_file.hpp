@@ -32,6 +32,7 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
       if (name == "impeller.blade" || name == "output.path" || name == "output.settled_dir") {
         const auto s = value.value<std::string>();
         if (!s) throw InputError(fmt::format("{}: {} must be a string", path, name));
+        if (s->empty()) throw InputError(fmt::format("{}: {} = \"\" is not a path", path, name));
         if (name == "impeller.blade") {
           if (*s != "retreat" && *s != "flat")
             throw InputError(fmt::format("{}: impeller.blade = \"{}\" must be \"retreat\" or \"flat\"", path, *s));

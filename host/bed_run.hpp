@@ -138,6 +138,12 @@ inline double bed_domain_top(const BedConfig& c) {
   return lattice_domain_top(c.geometry, c.sizes.d_max(), c.bed_mass_kg / mean_mass + 1);
 }
 
+// Beyond this, memory and time: refused before filling.
+inline constexpr double kMaxBedParticles = 5e6;
+// A run longer than this many steps is refused (about a week at a few
+// thousand steps a second): an input mistake, not a run anyone waits for.
+inline constexpr double kMaxRunSteps = 1e9;
+
 // Solid fractions a settled bed of spheres can have, as measure_bed counts
 // it (the impeller's volume is not taken from the annulus, so a little low).
 inline constexpr double kSolidFractionMin = 0.2, kSolidFractionMax = 0.75;
@@ -147,6 +153,15 @@ inline MixerGeometry bed_geometry(const BedConfig& c) {
   g.blade = c.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
   g.shaft_top_m = bed_domain_top(c);
   return g;
+}
+
+// A run the user would not wait for is an input mistake: refused.
+inline void check_run_length(const BedConfig& c, double dt_s) {
+  const double longest_s = c.settle_max_s + c.ramp_s + (c.max_spinup_revolutions + c.revolutions) * 60 / c.geometry.rpm;
+  if (longest_s / dt_s > kMaxRunSteps)
+    throw InputError(fmt::format("the run could take {:.3g} steps ({:.3g} s of settling, ramp, spin-up and measurement at dt = {:.3g} s), "
+                                 "more than {:g}: a longer time step, a higher speed or fewer revolutions",
+                                 longest_s / dt_s, longest_s, dt_s, kMaxRunSteps));
 }
 
 // The checks that need more than one input, before any work: the sizes, the
@@ -161,6 +176,21 @@ inline void validate_bed_config(const BedConfig& c) {
     throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles: the loose fill reaches {:.3g} m, and a fall from there "
                                  "takes {:.2g} s, too long for settle.max_time_s = {:g} s: a smaller bed, or a longer settling",
                                  c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, top_m, fall_s, c.settle_max_s));
+  const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
+  const double particles = c.bed_mass_kg / (c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig));
+  if (particles > kMaxBedParticles)
+    throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles makes about {:.3g} particles, more than the {:g} this "
+                                 "program takes: larger particles or a smaller bed",
+                                 c.bed_mass_kg, dm * 1e3, particles, kMaxBedParticles));
+  if (c.geometry.blade_top_m >= top_m)
+    throw InputError(fmt::format("impeller.blade_top_mm = {:g} mm lies above the simulated space, which ends at {:.4g} mm above the base",
+                                 c.geometry.blade_top_m * 1e3, top_m * 1e3));
+  const double measured_s = c.revolutions * 60 / c.geometry.rpm;
+  if (c.sample_interval_s > measured_s / 10)
+    throw InputError(fmt::format("output.sample_interval_s = {:g} s leaves fewer than 10 samples of the torque in the {:.3g} s of the "
+                                 "measured revolutions (time.revolutions = {:g} at {:g} rpm)",
+                                 c.sample_interval_s, measured_s, c.revolutions, c.geometry.rpm));
+  if (c.dt_s > 0) check_run_length(c, c.dt_s);
   if (!(c.overlap_warning < c.overlap_error))
     throw InputError(fmt::format("guard.overlap_warning = {:g} must be below guard.overlap_error = {:g}", c.overlap_warning, c.overlap_error));
 }
@@ -241,7 +271,8 @@ inline std::string settled_bed_problem(const BedSim& sim, const BedConfig& c, co
       return fmt::format("particle {} at (r, z) = ({:.4g}, {:.4g}) mm is outside the vessel (R = {:.4g} mm)", sim.particles.id[i],
                          rho * 1e3, x.z * 1e3, R * 1e3);
   }
-  if (!(b.solid_fraction >= kSolidFractionMin && b.solid_fraction <= kSolidFractionMax))
+  // (A bed a few diameters deep or less has no bulk to measure.)
+  if (b.height_m > 3 * c.sizes.median_diameter_m && !(b.solid_fraction >= kSolidFractionMin && b.solid_fraction <= kSolidFractionMax))
     return fmt::format("solid fraction {:.3g} (bed height {:.4g} mm) is outside [{}, {}], where settled beds of spheres lie",
                        b.solid_fraction, b.height_m * 1e3, kSolidFractionMin, kSolidFractionMax);
   return {};
@@ -472,6 +503,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   res.dt_s = sim.dt();
   res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
   res.contact_time_pair = sim.contact_time_report().pair;
+  check_run_length(c, sim.dt());  // (for time.dt_over_tc: the time step is known only now)
   // Every measurement interval must hold sampling instants.
   const double steps_per_interval = c.measurement.interval_deg / 360 * 60 / c.geometry.rpm / sim.dt();
   if (c.measurement.sample_steps > steps_per_interval)
@@ -655,7 +687,15 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   res.largest_overlap_m = sim.largest_overlap_m;
   res.smallest_radius_m = sim.smallest_radius_m();
   if (rec.sample_count() > 0)  // (none when a physics error stopped the run before measuring)
-    for (int s = 0; s < int(rec.systems().size()); ++s) res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
+    for (int s = 0; s < int(rec.systems().size()); ++s) {
+      res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
+      const auto& cells = res.systems.back().cell_particles_mean;
+      if (std::all_of(cells.begin(), cells.end(), [](double n) { return n == 0; }))
+        warn(fmt::format("measurement system {} ({:g} deg, {} divisions) held no particle in any cell: its W is 0 (cells {:.3g} mm "
+                         "high; measurement.height_mm)",
+                         s, res.systems.back().system.sector_deg, res.systems.back().system.divisions,
+                         res.systems.back().system.height_m * 1e3));
+    }
   // Wall time of the whole run, across resumes.
   res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (res.stopped_by.empty()) sim.require_step_end();  // the last step was never fused (next_follows above)

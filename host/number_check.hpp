@@ -6,6 +6,7 @@
 // the flag or key, the value and the allowed range.
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -38,15 +39,16 @@ struct NumberRule {
     if (std::isnan(v)) return fmt::format("{} is not a number; allowed: {}", shown, describe());
     if (std::isinf(v)) return fmt::format("{} is not finite; allowed: {}", shown, describe());
     if (v < lo || v > hi || (lo_open && v == lo))
-      return fmt::format("{:g}{} is out of range {}{}", v, u, interval(), integer ? " (an integer)" : "");
-    if (integer && v != std::floor(v)) return fmt::format("{:g} is not an integer; allowed: {}", v, describe());
+      return fmt::format("{}{} is out of range {}{}", text.empty() ? fmt::format("{:g}", v) : text, u, interval(), integer ? " (an integer)" : "");
+    if (integer && v != std::floor(v)) return fmt::format("{} is not an integer; allowed: {}", text.empty() ? fmt::format("{:g}", v) : text, describe());
     return {};
   }
 };
 
 // The whole string as a number, or nothing ("fast", "1.5x", "" are not).
 inline std::optional<double> parse_number(const std::string& s) {
-  if (s.empty()) return std::nullopt;
+  // Only the decimal forms: strtod would also take leading blanks and hex ("0x10").
+  if (s.empty() || std::isspace(static_cast<unsigned char>(s[0])) || s.find_first_of("xX") != std::string::npos) return std::nullopt;
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);

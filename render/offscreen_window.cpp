@@ -16,6 +16,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <cerrno>
+#include <fstream>
 #include <vector>
 
 #include "host/errors.hpp"
@@ -136,14 +138,22 @@ void OffscreenWindow::write_png(const std::string& path) {
   grab->Update();
   const auto t2 = clock::now();
   const std::string part = path + ".part";
+  // A file of that name that is not a PNG is not ours to replace.
+  if (std::filesystem::exists(path)) {
+    std::ifstream in(path, std::ios::binary);
+    char sig[8] = {};
+    if (!in.read(sig, 8) || std::string(sig, 8) != std::string("\x89PNG\r\n\x1a\n", 8))
+      throw IoError("cannot write " + path + ": a file of that name that is not a PNG is in the way (it is not overwritten)");
+  }
   vtkNew<vtkPNGWriter> png;
   png->SetFileName(part.c_str());
   png->SetInputConnection(grab->GetOutputPort());
   png->SetCompressionLevel(png_compression);
   png->Write();
   if (png->GetErrorCode() != 0 || !std::filesystem::exists(part)) {
+    const int err = errno;
     std::remove(part.c_str());
-    throw RunError("cannot write " + path);
+    throw IoError("cannot write " + path + (err != 0 ? std::string(": ") + std::strerror(err) : std::string()));
   }
   std::filesystem::rename(part, path);
   const auto t3 = clock::now();

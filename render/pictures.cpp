@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -84,7 +85,7 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path, con
     for (std::string c; std::getline(ss, c, ','); ++i) {
       if (i >= names.size()) break;
       try {
-        cols[names[i]].push_back(std::stod(c));
+        cols[names[i]].push_back(c.empty() ? std::nan("") : std::stod(c));  // an empty field is a missing value
       } catch (const std::exception&) {
         throw InputError(fmt::format("{}: row {}, column '{}': '{}' is not a number", path, row, names[i], c));
       }

@@ -150,16 +150,18 @@ int main(int argc, char** argv) {
   std::string scene, resume, log_level = "info", output, settled_dir, blade;
   bool force_dt = false, overwrite = false;
   app.add_option("--scene", scene, "scene file (TOML)")->check(non_empty_path());
-  app.add_option("--resume", resume, "continue from this checkpoint (same inputs)");
-  app.add_option("--output", output, "run file (HDF5; an .xmf sidecar is written beside it) [default: agitated_bed.h5]");
-  app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]");
+  app.add_option("--resume", resume, "continue from this checkpoint (same inputs)")->check(non_empty_path());
+  app.add_option("--output", output, "run file (HDF5; an .xmf sidecar is written beside it) [default: agitated_bed.h5]")
+      ->check(non_empty_path());
+  app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]")->check(non_empty_path());
   app.add_option("--blade", blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
   app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
   app.add_flag("--overwrite", overwrite,
                "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
   std::string pictures;
   bool no_pictures = false;
-  app.add_option("--pictures", pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
+  app.add_option("--pictures", pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]")
+      ->check(non_empty_path());
   app.add_flag("--no-pictures", no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
@@ -217,7 +219,8 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (sweep_d_med_mm.empty()) {
-      if (!resume.empty() && !std::filesystem::is_regular_file(resume)) throw InputError("--resume " + resume + ": no such file");
+      if (!resume.empty() && !std::filesystem::is_regular_file(resume))
+        throw InputError("--resume " + resume + (std::filesystem::exists(resume) ? ": not a file" : ": no such file"));
       check_case_outputs(cfg, resume, overwrite, no_pictures, pictures);
       return run_case(cfg, resume, no_pictures, pictures).exit_code;
     }

@@ -276,9 +276,10 @@ int run(const Options& o, const MixerGeometry& g) {
   csv << kCsvHeader;
   for (std::size_t c = 0; c < counts.size(); ++c) {
     const Segment& m = med[c];
-    const double speedup = base_rate > 0 ? m.rate / base_rate : std::nan("");
-    csv << counts[c] << ',' << o.steps << ',' << sim.particles.size() << ',' << m.seconds << ',' << m.rate << ',' << speedup << ','
-        << speedup / counts[c];
+    // No 1-thread run: no speed-up to give (empty fields, not NaN).
+    csv << counts[c] << ',' << o.steps << ',' << sim.particles.size() << ',' << m.seconds << ',' << m.rate << ',';
+    if (base_rate > 0) csv << m.rate / base_rate << ',' << m.rate / base_rate / counts[c];
+    else csv << ',';
     for (double x : m.timers.seconds) csv << ',' << x;
     // The torque to every digit: two builds or machines compare bit for bit.
     csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6);
@@ -338,6 +339,8 @@ int main(int argc, char** argv) {
   try {
     // Both outputs are checked before the minutes of settling and stirring.
     check_output_path("--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "threads,steps,particles,"); }, overwrite);
+    if (!o.state_path.empty() && std::filesystem::absolute(o.state_path) == std::filesystem::absolute(o.csv))
+      throw UsageError("--state and --csv name the same file, " + o.csv);
     if (!o.state_path.empty())
       check_output_path("--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("bench_mixer ", 0) == 0; },
                         overwrite);

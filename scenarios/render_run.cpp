@@ -135,6 +135,9 @@ int main(int argc, char** argv) {
     s.cull_hidden = !no_cull;
     const CameraPreset cam = parse_camera(camera);
     if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
+    if (every_deg > 0 && every_deg < 0.1)
+      throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", every_deg,
+                                   360 / every_deg));
     const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
     if (run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
     if (out.empty()) out = run_path.empty() ? "pictures" : default_picture_dir(run_path);

@@ -166,6 +166,26 @@ TEST(Refusals, OutputsCheckedBeforeTheWork) {
   const Outcome c = run(MIXSTRESS_BENCH_MIXER, "--csv notes.h5 --steps 1", dir);
   EXPECT_EQ(c.rc, kExitIo) << c.err;
   EXPECT_EQ(slurp(dir / "notes.h5"), "my notes, not a run file");
+  // Empty paths are not "not given"; hex and blanks are not numbers.
+  {
+    const fs::path clean = scratch_dir("refuse_paths");
+    for (const char* flag : {"--output", "--settled-dir", "--resume", "--pictures", "--scene"})
+      expect_usage_error(MIXSTRESS_AGITATED_BED, flag, "''", "an empty path", clean);
+    expect_usage_error(MIXSTRESS_AGITATED_BED, "--rpm", "0x10", "'0x10' is not a number", clean);
+    expect_usage_error(MIXSTRESS_AGITATED_BED, "--rpm", "' 10'", "' 10' is not a number", clean);
+  }
+  // Values in range whose combination cannot work are refused before work.
+  expect_refused("--d-med-mm 0.1 --output r.h5", kExitInput, "more than the 5e+06 this program takes");
+  expect_refused("--dt 1e-12 --output r.h5", kExitInput, "more than 1e+09");
+  { std::ofstream(dir / "sparse.toml") << "[output]\nsample_interval_s = 10\n"; }
+  expect_refused("--scene sparse.toml --output r.h5", kExitInput, "output.sample_interval_s = 10 s leaves fewer than 10 samples");
+  { std::ofstream(dir / "high.toml") << "[impeller]\nblade_bottom_mm = 499\nblade_top_mm = 500\n"; }
+  expect_refused("--scene high.toml --output r.h5", kExitInput, "impeller.blade_top_mm = 500 mm lies above the simulated space");
+  EXPECT_FALSE(fs::exists(dir / "r.h5"));
+  // bench_mixer's state and table are two files.
+  const Outcome same = run(MIXSTRESS_BENCH_MIXER, "--state t.csv --csv t.csv --steps 1", dir);
+  EXPECT_EQ(same.rc, kExitUsage) << same.err;
+  EXPECT_TRUE(contains(same.err, "--state and --csv name the same file")) << same.err;
   // The bed too large for its vessel to settle is refused before filling.
   expect_refused("--bed-mass-kg 100 --d-med-mm 20 --output r.h5", kExitInput, "too long for settle.max_time_s");
 }
@@ -209,6 +229,13 @@ TEST_F(SmallBed, OverlapGuard) {
   EXPECT_TRUE(contains(w.err, "deepest now: particle")) << w.err;
   EXPECT_TRUE(contains(w.out, "warnings: 1")) << w.out;
   EXPECT_TRUE(contains(h5::File::open((dir / "w.h5").string()).read_string("results/warnings"), "overlap_warning"));
+  // render_run does not replace a file of a picture's name that is not a PNG.
+  fs::create_directories(dir / "pics");
+  { std::ofstream(dir / "pics" / "torque.png") << "mine"; }
+  const Outcome r = run(MIXSTRESS_RENDER_RUN, "w.h5 --picture torque --out pics --size 320x240", dir);
+  EXPECT_EQ(r.rc, kExitIo) << r.err;
+  EXPECT_TRUE(contains(r.err, "not a PNG is in the way")) << r.err;
+  EXPECT_EQ(slurp(dir / "pics" / "torque.png"), "mine");
   const Outcome e = bed("--output e.h5 --overlap-warning 0.0005 --overlap-error 0.001");
   EXPECT_EQ(e.rc, kExitPhysics) << e.err;
   EXPECT_TRUE(contains(e.err, "beyond guard.overlap_error = 0.001")) << e.err;
@@ -259,6 +286,17 @@ TEST_F(SmallBed, HighFrictionIsStoppedByTheOverlapGuard) {
     EXPECT_FALSE(contains(o.err, "left the domain")) << mu << ": " << o.err;
     EXPECT_TRUE(fs::exists(dir / "mu.checkpoint.h5")) << mu;
   }
+}
+
+// bench_mixer on a tiny bed, on two threads only: no 1-thread run to
+// compare with, so the speed-up fields are empty, never NaN.
+TEST(Refusals, BenchMixerWritesNoNaN) {
+  const fs::path dir = scratch_dir("bench_nan");
+  const Outcome o = run(MIXSTRESS_BENCH_MIXER, "--particles 300 --steps 50 --stir-time 0.001 --settle-max 0.01 --threads 2 --csv b.csv", dir);
+  ASSERT_EQ(o.rc, 0) << o.err;
+  const std::string csv = slurp(dir / "b.csv");
+  EXPECT_FALSE(contains(csv, "nan")) << csv;
+  EXPECT_TRUE(contains(csv, "\n2,50,")) << csv;
 }
 
 // Settling that ends at its time cap is a warning with the energy reached.
