@@ -64,16 +64,19 @@ inline std::vector<MeasurementSystem> measurement_systems(const MeasurementConfi
 inline void validate(const MeasurementConfig& m) {
   if (m.sectors_deg.empty() || m.divisions.empty()) throw InputError("measurement: at least one sector angle and one division count");
   for (double s : m.sectors_deg)
-    if (!(s > 0 && s < 180)) throw InputError(fmt::format("measurement.sectors_deg: {} deg is out of range (0, 180) deg", s));
+    if (!(s > 0 && s < 180))
+      throw InputError(fmt::format("measurement.sectors_deg (--sectors-deg): {} deg is out of range (0, 180) deg", s));
   for (double d : m.divisions)
     if (!(d >= 1 && d <= 20 && d == std::floor(d)))
-      throw InputError(fmt::format("measurement.divisions: {} must be an integer in [1, 20]", d));
+      throw InputError(fmt::format("measurement.divisions (--divisions): {} must be an integer in [1, 20]", d));
   const double n = 360 / m.interval_deg;
   if (!(std::abs(n - std::round(n)) < 1e-9))
-    throw InputError(fmt::format("measurement.interval_deg = {} deg must divide 360 deg", m.interval_deg));
+    throw InputError(fmt::format("measurement.interval_deg (--interval-deg) = {} deg must divide 360 deg (e.g. 1, 2.5, 5, 7.5, 10, 15)",
+                                 m.interval_deg));
   int most = 0;
   for (double d : m.divisions) most = std::max(most, int(d * d));
-  if (m.report_cell > most) throw InputError(fmt::format("measurement.report_cell = {} is beyond the largest grid's {} cells", m.report_cell, most));
+  if (m.report_cell > most)
+    throw InputError(fmt::format("measurement.report_cell (--report-cell) = {} is beyond the largest grid's {} cells", m.report_cell, most));
 }
 
 // Sums over the sampling instants, per interval of the revolution and cell.

@@ -123,34 +123,46 @@ int main(int argc, char** argv) {
   try {
     check_gl_binding();
     PictureSettings s;
-    s.measure = parse_measure(measure);
+    // A flag's unknown word is a usage error, like a bad number.
+    const auto usage = [](auto&& parse) {
+      try {
+        return parse();
+      } catch (const InputError& e) {
+        throw UsageError(e.what());
+      }
+    };
+    s.measure = usage([&] { return parse_measure(measure); });
     char tail = 0;
     if (std::sscanf(size.c_str(), "%dx%d%c", &s.width_px, &s.height_px, &tail) != 2)  // (the window checks the range)
       throw UsageError("--size '" + size + "' is not WIDTHxHEIGHT (e.g. 1600x1200)");
-    if (mapper != "sphere" && mapper != "gaussian") throw InputError("--mapper '" + mapper + "' unknown (choose sphere or gaussian)");
+    if (mapper != "sphere" && mapper != "gaussian") throw UsageError("--mapper '" + mapper + "' unknown (choose sphere or gaussian)");
     s.point_gaussian = mapper == "gaussian";
     s.range_lo = range_lo;
     s.range_hi = range_hi;
     s.log_colour = log_colour;
     s.cull_hidden = !no_cull;
-    const CameraPreset cam = parse_camera(camera);
+    const CameraPreset cam = usage([&] { return parse_camera(camera); });
     if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
     if (every_deg > 0 && every_deg < 0.1)
       throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", every_deg,
                                    360 / every_deg));
     const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
     if (run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
+    const bool default_set = pictures.empty() || (pictures.size() == 1 && pictures[0] == "all");
+    if (!default_set)
+      for (const auto& p : pictures)
+        if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" && p != "sequence")
+          throw UsageError("--picture: unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
+    // (Before the picture folder is made: a refused call leaves nothing.)
+    if (!run_path.empty() && !fs::is_regular_file(run_path)) throw InputError("file not found: " + run_path);
     if (out.empty()) out = run_path.empty() ? "pictures" : default_picture_dir(run_path);
     check_output_folder("--out", out);
     auto file = [&](const std::string& n) { return (fs::path(out) / n).string(); };
-    if (pictures.empty() || (pictures.size() == 1 && pictures[0] == "all")) {
+    if (default_set) {
       const auto files = write_default_pictures(run_path, out, s);
       for (const auto& f : files) std::printf("%s\n", f.c_str());
       return 0;
     }
-    for (const auto& p : pictures)
-      if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" && p != "sequence")
-        throw InputError("unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
     std::unique_ptr<RunData> run;
     if (!run_path.empty()) run = std::make_unique<RunData>(run_path);
     const std::size_t snap = snapshot >= 0 ? std::size_t(snapshot) : (run && run->snapshot_count() > 0 ? run->snapshot_count() - 1 : 0);

@@ -122,6 +122,13 @@ TEST(Refusals, RenderRunEveryNumericFlag) {
   expect_usage_error(MIXSTRESS_RENDER_RUN, "--system", "-1", "out of range", dir, "run.h5");
   expect_usage_error(MIXSTRESS_RENDER_RUN, "--cell", "0", "out of range", dir, "run.h5");
   expect_usage_error(MIXSTRESS_RENDER_RUN, "--out", "''", "empty path", dir, "run.h5");
+  {
+    // (--picture takes several words: the run file goes first.)
+    const Outcome o = run(MIXSTRESS_RENDER_RUN, "run.h5 --picture fancy", dir);
+    EXPECT_EQ(o.rc, kExitUsage) << o.err;
+    EXPECT_TRUE(contains(o.err, "--picture: unknown picture 'fancy'")) << o.err;
+  }
+  expect_usage_error(MIXSTRESS_RENDER_RUN, "--mapper", "fancy", "'fancy' unknown", dir, "run.h5");
 }
 
 // Outputs are checked before any work: each of these ends within a second
