@@ -11,6 +11,7 @@
 #include "host/bed_run.hpp"
 #include "host/run_file.hpp"
 #include "host/sweep.hpp"
+#include "flip_bytes.hpp"
 #include "scratch_dir.hpp"
 #include "test_support.hpp"
 
@@ -251,17 +252,7 @@ TEST(AgitatedBed, TamperedSettledBedIsSettledAnew) {
   EXPECT_NE(b.warnings[0].find("settling anew"), std::string::npos) << b.warnings[0];
   EXPECT_EQ(b.settled.solid_fraction, a.settled.solid_fraction);  // the same bed as before, settled again from the fill
   // A cache with bytes flipped in its middle fails its checksums: settled anew.
-  {
-    std::fstream f(b.settled.file, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekg(0, std::ios::end);
-    const std::streamoff middle = f.tellg() / 2;
-    std::string bytes(256, '\0');
-    f.seekg(middle);
-    f.read(bytes.data(), 256);
-    for (char& ch : bytes) ch = char(~ch);
-    f.seekp(middle);
-    f.write(bytes.data(), 256);
-  }
+  flip_middle(b.settled.file, 256);
   const BedResult d = run_agitated_bed(c, ctl);
   EXPECT_FALSE(d.settled.reused);
   ASSERT_FALSE(d.warnings.empty());

@@ -15,6 +15,7 @@
 #include "host/run_file.hpp"
 #include "host/state_file.hpp"
 #include "mixer_fixture.hpp"
+#include "flip_bytes.hpp"
 #include "scratch_dir.hpp"
 #include "test_support.hpp"
 
@@ -38,18 +39,13 @@ struct Tmpfs {
   bool mounted() const { return ok; }
 };
 
-std::string file_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 void put_bytes(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
 // A copy of `from` with the bytes [at, at + n) inverted.
 void flipped_copy(const fs::path& from, const fs::path& to, std::size_t at, std::size_t n) {
-  std::string s = file_bytes(from);
-  ASSERT_LE(at + n, s.size());
-  for (std::size_t k = at; k < at + n; ++k) s[k] = static_cast<char>(~s[k]);
-  put_bytes(to, s);
+  ASSERT_LE(at + n, fs::file_size(from));
+  fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+  flip_bytes(to, std::streamoff(at), n);
 }
 
 // The names of a state's per-particle (and per-pair) arrays.

@@ -17,6 +17,7 @@
 #include "host/bed_config.hpp"
 #include "host/errors.hpp"
 #include "host/hdf5_file.hpp"
+#include "flip_bytes.hpp"
 #include "scratch_dir.hpp"
 
 namespace mixstress::testing {
@@ -256,17 +257,7 @@ TEST_F(SmallBed, OverlapGuard) {
   EXPECT_TRUE(contains(again.err, "--resume e.checkpoint.h5")) << again.err;
   // 256 bytes flipped in the checkpoint's middle: --resume refuses it, naming
   // the file and the dataset, and writes nothing.
-  {
-    std::fstream f(dir / "e.checkpoint.h5", std::ios::in | std::ios::out | std::ios::binary);
-    f.seekg(0, std::ios::end);
-    const std::streamoff middle = f.tellg() / 2;
-    std::string bytes(256, '\0');
-    f.seekg(middle);
-    f.read(bytes.data(), 256);
-    for (char& ch : bytes) ch = char(~ch);
-    f.seekp(middle);
-    f.write(bytes.data(), 256);
-  }
+  flip_middle(dir / "e.checkpoint.h5", 256);
   const Outcome bad = bed("--output e.h5 --overlap-error 2 --overlap-warning 1 --resume e.checkpoint.h5");
   EXPECT_EQ(bad.rc, kExitInput) << bad.err;
   EXPECT_TRUE(contains(bad.err, "e.checkpoint.h5: dataset")) << bad.err;
