@@ -237,6 +237,12 @@ TEST_F(SmallBed, OverlapGuard) {
   EXPECT_TRUE(contains(w.err, "deepest now: particle")) << w.err;
   EXPECT_TRUE(contains(w.out, "warnings: 1")) << w.out;
   EXPECT_TRUE(contains(h5::File::open((dir / "w.h5").string()).read_string("results/warnings"), "overlap_warning"));
+  // bench_mixer does not take an agitated-bed run file for its state cache.
+  const std::string run_bytes = slurp(dir / "w.h5");
+  const Outcome b = run(MIXSTRESS_BENCH_MIXER, "--state w.h5 --steps 1", dir);
+  EXPECT_EQ(b.rc, kExitIo) << b.err;
+  EXPECT_TRUE(contains(b.err, "--state w.h5")) << b.err;
+  EXPECT_EQ(slurp(dir / "w.h5"), run_bytes);
   // render_run does not replace a file of a picture's name that is not a PNG.
   fs::create_directories(dir / "pics");
   { std::ofstream(dir / "pics" / "torque.png") << "mine"; }
