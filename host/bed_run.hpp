@@ -131,11 +131,17 @@ struct BedResult {
   }
 };
 
+// The particles the fill will draw, from the mean particle mass (E[d^3] of
+// the normal distribution).
+inline double expected_particle_count(const BedConfig& c) {
+  const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
+  const double mean_mass = c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig);
+  return c.bed_mass_kg / mean_mass;
+}
+
 // Room for the loose lattice the fill starts from.
 inline double bed_domain_top(const BedConfig& c) {
-  const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
-  const double mean_mass = c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig);  // E[d^3]
-  return lattice_domain_top(c.geometry, c.sizes.d_max(), c.bed_mass_kg / mean_mass + 1);
+  return lattice_domain_top(c.geometry, c.sizes.d_max(), expected_particle_count(c) + 1);
 }
 
 // Beyond this, memory and time: refused before filling.
@@ -176,12 +182,11 @@ inline void validate_bed_config(const BedConfig& c) {
     throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles: the loose fill reaches {:.3g} m, and a fall from there "
                                  "takes {:.2g} s, too long for settle.max_time_s = {:g} s: a smaller bed, or a longer settling",
                                  c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, top_m, fall_s, c.settle_max_s));
-  const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
-  const double particles = c.bed_mass_kg / (c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig));
+  const double particles = expected_particle_count(c);
   if (particles > kMaxBedParticles)
     throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles makes about {:.3g} particles, more than the {:g} this "
                                  "program takes: larger particles or a smaller bed",
-                                 c.bed_mass_kg, dm * 1e3, particles, kMaxBedParticles));
+                                 c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, particles, kMaxBedParticles));
   if (c.geometry.blade_top_m >= top_m)
     throw InputError(fmt::format("impeller.blade_top_mm = {:g} mm lies above the simulated space, which ends at {:.4g} mm above the base",
                                  c.geometry.blade_top_m * 1e3, top_m * 1e3));
@@ -541,7 +546,6 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       }
       std::string saved;
       if (!ctl.checkpoint_path.empty()) {
-        sim.require_step_end();
         checkpoint();
         saved = "; checkpoint written to " + ctl.checkpoint_path;
       }
@@ -561,8 +565,8 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   };
   auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
   std::int64_t steps_at_progress = sim.step_count;
-  bool checkpoint_waiting = false;
-  int checkpoints_failed = 0;  // periodic checkpoints in a row that could not be written  // a timed checkpoint fell due half a step ahead (step(true)): after the next step
+  bool checkpoint_waiting = false;  // a timed checkpoint fell due half a step ahead (step(true)): after the next step
+  int checkpoints_failed = 0;       // periodic checkpoints in a row that could not be written
   while (st.phase != BedPhase::done) {
     const bool stop = (ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step;
     if (stop && !sim.drift_ahead()) {

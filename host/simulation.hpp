@@ -303,37 +303,30 @@ class Simulation {
     std::string partner;                 // "particle 17" or a wall's name
     Vec3<double> position_m{};           // the particle's centre
   };
-  // Calls f(slot i, partner slot j or -1, wall index k or -1, overlap m,
-  // the smaller radius m) for every touching contact of the particles'
+  // The deepest particle-particle or particle-wall contact of the particles'
   // current positions (a diagnostic scan, not per step).
-  template <class F>
-  void for_each_contact(F&& f) const {
+  DeepestContact deepest_contact() const {
     const auto& p = particles;
+    DeepestContact d;
+    auto keep = [&](std::int64_t i, double overlap, double smaller_radius, auto&& partner) {
+      if (overlap > d.overlap_m) d = {overlap, overlap / smaller_radius, p.id[i], partner(), cast<double>(p.position[i])};
+    };
     for (std::int64_t i = 0; i < static_cast<std::int64_t>(p.size()); ++i) {
       for (std::int32_t e = nlist_.upper_offset[i]; e < nlist_.upper_offset[i + 1]; ++e) {
         const std::int32_t j = nlist_.upper[e];
         ContactGeometry<T> g;
         if (sphere_sphere_contact(p.position[i], p.radius[i], p.position[j], p.radius[j], g))
-          f(i, std::int64_t(j), -1, double(g.overlap), double(std::min(p.radius[i], p.radius[j])));
+          keep(i, double(g.overlap), double(std::min(p.radius[i], p.radius[j])), [&] { return fmt::format("particle {}", p.id[j]); });
       }
-      for (std::size_t k = 0; k < walls.size(); ++k) {
-        const RigidMotionZ<T> m = motion_of(walls[k]);
+      for (const auto& w : walls) {
+        const RigidMotionZ<T> m = motion_of(w);
         std::visit([&](const auto& geo) {
           Vec3<T> nb; T ov;
           if (geo.contact(rotate_z(p.position[i], m.cos_theta, -m.sin_theta), p.radius[i], nb, ov))
-            f(i, std::int64_t(-1), int(k), double(ov), double(p.radius[i]));
-        }, walls[k].geometry);
+            keep(i, double(ov), double(p.radius[i]), [&] { return w.name; });
+        }, w.geometry);
       }
     }
-  }
-  // The deepest particle-particle or particle-wall contact now.
-  DeepestContact deepest_contact() const {
-    DeepestContact d;
-    for_each_contact([&](std::int64_t i, std::int64_t j, int k, double overlap, double smaller_radius) {
-      if (overlap <= d.overlap_m) return;
-      d = {overlap, overlap / smaller_radius, particles.id[i], j >= 0 ? fmt::format("particle {}", particles.id[j]) : walls[k].name,
-           cast<double>(particles.position[i])};
-    });
     return d;
   }
 
