@@ -694,7 +694,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     for (int s = 0; s < int(rec.systems().size()); ++s) {
       res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
       const auto& cells = res.systems.back().cell_particles_mean;
-      if (std::all_of(cells.begin(), cells.end(), [](double n) { return n == 0; }))
+      if (std::all_of(cells.begin(), cells.end(), [](double particles) { return particles == 0; }))
         warn(fmt::format("measurement system {} ({:g} deg, {} divisions) held no particle in any cell: its W is 0 (cells {:.3g} mm "
                          "high; measurement.height_mm)",
                          s, res.systems.back().system.sector_deg, res.systems.back().system.divisions,
