@@ -80,7 +80,7 @@ void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const s
   std::size_t next = 0;
   const T rmax = T(0.5 * d_max);
   auto touches_wall = [&](Vec3<double> x) {
-    for (const auto& w : sim.walls) {
+    for (const auto& w : sim.walls()) {
       const RigidMotionZ<T> m = sim.motion_of(w);
       bool hit = false;
       std::visit([&](const auto& geo) {
@@ -130,7 +130,7 @@ SettleReport settle(Simulation<T, Model>& sim, double ke_threshold_J, double max
                     const std::function<void(const Simulation<T, Model>&, double)>& progress = nullptr, double fill_time_s = 0,
                     const std::function<bool()>& stop = nullptr) {
   std::vector<double> omega;
-  for (auto& b : sim.bodies) { omega.push_back(b.omega_rad_s); b.omega_rad_s = 0; }
+  for (auto& b : sim.bodies()) { omega.push_back(b.omega_rad_s); b.omega_rad_s = 0; }
   SettleReport r;
   const double t0 = fill_time_s;
   const double n = double(sim.particles.size());
@@ -145,7 +145,7 @@ SettleReport settle(Simulation<T, Model>& sim, double ke_threshold_J, double max
     if (stop && stop()) { r.interrupted = true; break; }
   }
   r.time_s = sim.time_s - t0;
-  for (std::size_t k = 0; k < sim.bodies.size(); ++k) sim.bodies[k].omega_rad_s = omega[k];
+  for (std::size_t k = 0; k < sim.bodies().size(); ++k) sim.bodies()[k].omega_rad_s = omega[k];
   return r;
 }
 

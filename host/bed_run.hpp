@@ -218,12 +218,12 @@ inline std::vector<std::string> scene_warnings(const BedConfig& c) {
 
 inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
   set_hare_contacts(sim, c.contacts);
-  sim.settings.dt_s = c.dt_s;
+  sim.edit_settings().dt_s = c.dt_s;
   if (c.dt_s <= 0) {
     if (c.dt_over_tc <= 0) throw InputError("time.dt_s = 0 needs time.dt_over_tc > 0");
-    sim.settings.dt_fraction_of_contact_time = c.dt_over_tc;
+    sim.edit_settings().dt_fraction_of_contact_time = c.dt_over_tc;
   }
-  sim.settings.force_dt = c.force_dt != 0;
+  sim.edit_settings().force_dt = c.force_dt != 0;
   const MixerGeometry g = bed_geometry(c);
   const double d = c.sizes.d_max();
   sim.set_domain({-g.vessel_radius_m - d, -g.vessel_radius_m - d, -d}, {g.vessel_radius_m + d, g.vessel_radius_m + d, g.shaft_top_m});
@@ -493,7 +493,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     sim.time_s = 0;
     sim.step_count = 0;
     st.start_time_s = sim.time_s;
-    st.start_angle_rad = sim.bodies[0].angle_rad;
+    st.start_angle_rad = sim.bodies()[0].angle_rad;
     st.settled_height_m = res.settled.height_m;
     st.settled_solid_fraction = res.settled.solid_fraction;
   }
@@ -515,7 +515,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     throw InputError(fmt::format("measurement.sample_steps = {:g} steps is more than the {:.0f} steps of one measurement interval "
                                  "({:g} deg at {:g} rpm, dt = {:.3g} s): the intervals would hold no sampling instant",
                                  c.measurement.sample_steps, steps_per_interval, c.measurement.interval_deg, c.geometry.rpm, sim.dt()));
-  auto revolution = [&] { return (sim.bodies[0].angle_rad - st.start_angle_rad) / (2 * M_PI); };
+  auto revolution = [&] { return (sim.bodies()[0].angle_rad - st.start_angle_rad) / (2 * M_PI); };
   auto checkpoint = [&] {
     if (ctl.checkpoint_path.empty()) return;
     save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) {
@@ -561,11 +561,11 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     st.phase = BedPhase::measure;
     st.measure_start_rev = rev;
     st.next_snapshot_rev = rev;
-    rec.start(sim.bodies[0].angle_rad);
+    rec.start(sim.bodies()[0].angle_rad);
   };
   auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
   std::int64_t steps_at_progress = sim.step_count;
-  bool checkpoint_waiting = false;  // a timed checkpoint fell due half a step ahead (step(true)): after the next step
+  bool checkpoint_waiting = false;  // a timed checkpoint fell due half a step ahead (the last step did not read): after the next step
   int checkpoints_failed = 0;       // periodic checkpoints in a row that could not be written
   while (st.phase != BedPhase::done) {
     const bool stop = (ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step;
@@ -575,19 +575,18 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       break;
     }
     const double t_run = sim.time_s - st.start_time_s;
-    sim.bodies[0].omega_rad_s = c.ramp_s > 0 ? omega * std::min(1.0, t_run / c.ramp_s) : omega;
+    sim.bodies()[0].omega_rad_s = c.ramp_s > 0 ? omega * std::min(1.0, t_run / c.ramp_s) : omega;
     // Contact stresses are summed only on the steps that end in a snapshot.
-    const double rev_after = revolution() + sim.bodies[0].omega_rad_s * sim.dt() / (2 * M_PI);
+    const double rev_after = revolution() + sim.bodies()[0].omega_rad_s * sim.dt() / (2 * M_PI);
     const bool snapshot_now = st.phase == BedPhase::measure && c.snapshot_interval_rev > 0 && rev_after >= st.next_snapshot_rev;
     const bool measuring = st.phase == BedPhase::measure;
     const bool sample_now = measuring && sim.step_count % sample_steps == 0;
-    sim.record_stress = snapshot_now || sample_now;
     // The next step's drift is fused into this one's finish pass unless
     // something after it may read the particles: a stop, a checkpoint, a
     // series sample (kinetic energy), the end; snapshots and samples record
     // stresses, which step() never fuses. Predicted with a step's margin:
     // an unfused step costs a pass, not a result.
-    const double dt = sim.dt(), rev_step = std::abs(sim.bodies[0].omega_rad_s) * dt / (2 * M_PI);
+    const double dt = sim.dt(), rev_step = std::abs(sim.bodies()[0].omega_rad_s) * dt / (2 * M_PI);
     const bool next_follows = !stop && !checkpoint_waiting && !overlap_stop_due && sim.step_count + 1 != ctl.stop_at_step &&
                               !(ctl.checkpoint_every_steps > 0 && (sim.step_count + 1) % ctl.checkpoint_every_steps == 0) &&
                               sim.time_s + 2 * dt < st.next_sample_s &&
@@ -595,7 +594,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
                               !(st.phase == BedPhase::measure && rev_after + 2 * rev_step >= st.measure_start_rev + c.revolutions);
     const auto step0 = std::chrono::steady_clock::now();
     try {
-      sim.step(next_follows);
+      sim.step({.read_particles = !next_follows, .record_stress = snapshot_now || sample_now});
     } catch (const RunError& e) {
       // A particle left the vessel (or its history overflowed): stop, and
       // let the caller write what was computed so far.
@@ -603,7 +602,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       break;
     }
     if (sample_now)
-      rec.sample(sim.bodies[0].angle_rad, std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
+      rec.sample(sim.bodies()[0].angle_rad, std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
                  sim.particles.inv_mass.data(), sim.contact_stress.data());
     if (measuring) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count();
@@ -635,7 +634,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
       st.series.time_s.push_back(sim.time_s);
       st.series.revolution.push_back(rev);
       st.series.torque_z_Nm.push_back(tz);
-      st.series.power_W.push_back(-tz * sim.bodies[0].omega_rad_s);
+      st.series.power_W.push_back(-tz * sim.bodies()[0].omega_rad_s);
       st.series.kinetic_energy_J.push_back(sim.kinetic_energy());
       st.series.contacts.push_back(double(sim.pair_contacts + sim.wall_contacts()));
       st.series.particles_lost.push_back(0);
@@ -648,7 +647,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     }
     if (st.phase == BedPhase::measure) {
       if (snapshot_now) {
-        snaps.push_back({sim.time_s, rev, sim.bodies[0].angle_rad, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
+        snaps.push_back({sim.time_s, rev, sim.bodies()[0].angle_rad, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
                          sim.particles.radius, sim.particles.id, sim.contact_stress});
         st.next_snapshot_rev += c.snapshot_interval_rev;
       }

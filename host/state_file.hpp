@@ -86,16 +86,15 @@ template <class T, class Model>
 void save_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key,
                 const std::function<void(h5::File&)>& extra = nullptr) {
   sim.require_step_end();
-  sim.stash_pair_history();
   h5::File f = h5::File::create(path);
   f.write_string("integrity", kStateIntegrity);
   f.write_string("scene_key", scene_key);
   f.write_string("cell_key_order", kCellKeyOrder);
   f.write_scalar<std::int32_t>("real_bytes", sizeof(T));
   f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(sim.particles.size()));
-  f.write_scalar<std::int32_t>("history_slots", sim.settings.history_slots);
+  f.write_scalar<std::int32_t>("history_slots", sim.settings().history_slots);
   detail::StateWriter w{f};
-  sim.visit_state(w);
+  sim.save_to(w);
   if (extra) extra(f);
   f.commit();
 }
@@ -163,7 +162,7 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
                                              kStateIntegrity + "'");
   if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(T)))
     throw InputError(path + ": saved with another floating-point precision");
-  sim.settings.history_slots = f.read_scalar<std::int32_t>("history_slots");
+  sim.set_history_slots_of_saved_state(f.read_scalar<std::int32_t>("history_slots"));
   const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));
   detail::StateReader r{f, n};
   sim.visit_state(r);

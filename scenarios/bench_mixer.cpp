@@ -87,7 +87,7 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   double near_sum = 0, contacts_sum = 0;
   const double t0 = now_s();
   for (std::int64_t k = 0; k < steps; ++k) {
-    s.step(k + 1 < steps);  // only the impeller load and counts are read in between
+    s.step({.read_particles = k + 1 == steps});  // only the impeller load and counts are read in between
     seg.torque_sum += double(s.body_load(impeller).torque.z);
     contacts_sum += double(s.pair_contacts + s.wall_contacts());
     near_sum += double(s.near_list().size());
@@ -178,9 +178,9 @@ int run(const Options& o, const MixerGeometry& g) {
   Sim sim(3);
   HareContacts contacts;
   set_hare_contacts(sim, contacts);
-  sim.settings.dt_s = o.dt_s;
-  if (o.skin_mm > 0) sim.settings.skin_m = o.skin_mm * 1e-3;
-  sim.settings.near_shell_fraction = o.near_shell;
+  sim.edit_settings().dt_s = o.dt_s;
+  if (o.skin_mm > 0) sim.edit_settings().skin_m = o.skin_mm * 1e-3;
+  sim.edit_settings().near_shell_fraction = o.near_shell;
   const double d = o.diameter_mm * 1e-3;
   // Tall enough for the loose lattice (about 1.45 x the settled height).
   const double top = lattice_domain_top(g, d, double(o.particles));

@@ -14,7 +14,7 @@ using BedModel = SpringDashpotFrictionRolling;
 inline Simulation<double, BedModel> small_mixer(std::size_t count, double rpm = 78, double dt = 7.5e-7) {
   Simulation<double, BedModel> s(3);
   set_hare_contacts(s, HareContacts{});
-  s.settings.dt_s = dt;
+  s.edit_settings().dt_s = dt;
   MixerGeometry g = MixerGeometry::reference();
   g.rpm = rpm;
   g.shaft_top_m = 0.2;

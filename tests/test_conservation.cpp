@@ -51,7 +51,7 @@ TEST(Conservation, MomentumInParticleCollisionsWithFrictionAndRolling) {
   // No walls and no gravity: a dense cloud in a large domain.
   auto s = make_sim<double, SpringDashpotFrictionRolling>(pair_params(1.2e5, 0.42, 0.5, 0.1), pair_params(1.2e5, 0.42),
                                                           {-0.05, -0.05, -0.05}, {0.07, 0.07, 0.07});
-  s.settings.gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
   fill_gas(s, 300, 0.015, 1.0, 7, true);
   s.prepare();
   const Vec3<double> p0 = momentum(s), l0 = angular_momentum(s);
@@ -90,8 +90,8 @@ TEST(Conservation, EnergyOfElasticFrictionlessGasOver1e5Steps) {
   const double box = 0.02, kn = 1.2e5, knw = 4.5e5;
   auto s = make_sim<double, ElasticSpring>(pair_params(kn, 1.0), pair_params(knw, 1.0), {-0.001, -0.001, -0.001},
                                            {box + 0.001, box + 0.001, box + 0.001});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.dt_fraction_of_contact_time = 0.02;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().dt_fraction_of_contact_time = 0.02;
   add_box_walls(s, box);
   fill_gas(s, 200, box, 1.0, 11, false);
   s.prepare();

@@ -25,9 +25,9 @@ struct Final {
 Final run_on(int threads, double near_shell_fraction = 0.1, bool fused = true) {
   omp_set_num_threads(threads);
   auto s = small_mixer(1500, 200);  // faster impeller: more contacts and sliding in a short run
-  s.settings.near_shell_fraction = near_shell_fraction;
+  s.edit_settings().near_shell_fraction = near_shell_fraction;
   for (int k = 0; k < 6000; ++k) {
-    s.step(fused && k + 1 < 6000);  // as run() does, or not fused
+    s.step({.read_particles = !(fused && k + 1 < 6000)});  // as run() does, or not fused
     if (k == 0) {
       EXPECT_EQ(s.drift_ahead(), fused);  // fused only if asked
     }
@@ -53,7 +53,7 @@ TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
   }
 }
 
-// The drift fused into the previous step's finish pass (run, step(true))
+// The drift fused into the previous step's finish pass (run, a step told nothing reads the particles after it)
 // gives the bits of the separate drift pass (step()), on 1 and 2 threads.
 TEST(Determinism, FusedDriftGivesTheSeparatePassBits) {
   for (int threads : {1, 2}) {

@@ -157,7 +157,7 @@ TEST(FileErrors, StateWithoutChecksumsIsRefused) {
     f.write_string("cell_key_order", kCellKeyOrder);
     f.write_scalar<std::int32_t>("real_bytes", sizeof(double));
     f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(sim.particles.size()));
-    f.write_scalar<std::int32_t>("history_slots", sim.settings.history_slots);
+    f.write_scalar<std::int32_t>("history_slots", sim.settings().history_slots);
     detail::StateWriter w{f};
     sim.visit_state(w);
     f.commit();

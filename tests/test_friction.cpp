@@ -15,7 +15,7 @@ template <class Model>
 Simulation<double, Model> sphere_on_plane(double mu, double mu_r, Vec3<double> v, Vec3<double> w, double dt_fraction = 0.02) {
   auto s = make_sim<double, Model>(pair_params(1.2e5, 0.42, mu, mu_r), pair_params(kKn, 0.42, mu, mu_r), {-1, -0.01, -0.001},
                                    {1, 0.01, 0.01});
-  s.settings.dt_fraction_of_contact_time = dt_fraction;
+  s.edit_settings().dt_fraction_of_contact_time = dt_fraction;
   s.add_wall("base", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
   const double m = sphere_mass(kR);
   s.add_sphere({0, 0, kR - m * kG / kKn}, v, w, kR, kDensity, 0);
@@ -110,7 +110,7 @@ TEST(HighFriction, PileInABoxNeverGainsEnergyAndComesToRest) {
     const double box = 0.012;
     auto s = make_sim<double, SpringDashpotFrictionRolling>(pair_params(1.2e5, 0.42, mu, 0.1), pair_params(4.5e5, 0.42, mu, 0.1),
                                                             {-0.001, -0.001, -0.001}, {box + 0.001, box + 0.001, 0.03});
-    s.settings.dt_fraction_of_contact_time = 0.05;
+    s.edit_settings().dt_fraction_of_contact_time = 0.05;
     add_box_walls(s, box);
     SplitMix64 rng(7);
     const double spacing = 3.4e-3;  // clear of each other and the walls
@@ -161,7 +161,7 @@ TEST(HighFriction, BladeDragsSphereOverBaseBelowMuOneAndWedgesItAbove) {
   for (double mu : {0.5, 2.0}) {
     auto s = make_sim<double, SpringDashpotFrictionRolling>(pair_params(1.2e5, 0.42, mu, 0.1), pair_params(4.5e5, 0.42, mu, 0.1),
                                                             {-0.05, -0.05, -0.001}, {0.05, 0.05, 0.02});
-    s.settings.dt_s = 7.5e-7;
+    s.edit_settings().dt_s = 7.5e-7;
     s.add_wall("base", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
     const int body = s.add_body("impeller", 78 * 2 * M_PI / 60);
     const double h = 1.5e-3;
@@ -175,7 +175,7 @@ TEST(HighFriction, BladeDragsSphereOverBaseBelowMuOneAndWedgesItAbove) {
       s.step();
       // After the blade's impact on the sphere (~1 N for a few steps).
       if (s.time_s > 0.01) {
-        const double f = std::sqrt(norm2(s.walls[1].load.force));
+        const double f = std::sqrt(norm2(s.walls()[1].load.force));
         f_max = std::max(f_max, f);
         f_sum += f;
         ++n;

@@ -64,8 +64,8 @@ TEST_P(Impact, TwoSpheresHeadOn) {
   omp_set_num_threads(1);
   const double e = GetParam(), kn = 1.2e5, r = 1.5e-3, v = 0.5;
   auto s = make_sim<double, SpringDashpot>(pair_params(kn, e), pair_params(kn, e), {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.dt_fraction_of_contact_time = 0.01;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().dt_fraction_of_contact_time = 0.01;
   s.add_sphere({-r - 1e-4, 0, 0}, {v, 0, 0}, {0, 0, 0}, r, kDensity, 0);
   s.add_sphere({r + 1e-4, 0, 0}, {-v, 0, 0}, {0, 0, 0}, r, kDensity, 0);
   auto overlap = [&](const auto& sim) {
@@ -93,8 +93,8 @@ TEST_P(Impact, SphereOnPlane) {
   omp_set_num_threads(1);
   const double e = GetParam(), kn = 4.5e5, r = 1.5e-3, v = 1.0;
   auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, e), pair_params(kn, e), {-0.01, -0.01, -0.001}, {0.01, 0.01, 0.02});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.dt_fraction_of_contact_time = 0.01;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().dt_fraction_of_contact_time = 0.01;
   s.add_wall("base", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
   s.add_sphere({0, 0, r + 1e-4}, {0, 0, -v}, {0, 0, 0}, r, kDensity, 0);
   const ImpactResult res = run_impact<double>(
@@ -115,8 +115,8 @@ TEST(ImpactFloat, SphereOnPlane) {
   omp_set_num_threads(1);
   const double e = 0.42, kn = 4.5e5, r = 1.5e-3, v = 1.0;
   auto s = make_sim<float, SpringDashpot>(pair_params(1.2e5, e), pair_params(kn, e), {-0.01, -0.01, -0.001}, {0.01, 0.01, 0.02});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.dt_fraction_of_contact_time = 0.01;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().dt_fraction_of_contact_time = 0.01;
   s.add_wall("base", PlaneWall<float>{{0, 0, 0}, {0, 0, 1}}, 1);
   s.add_sphere({0, 0, r + 1e-4}, {0, 0, -v}, {0, 0, 0}, r, kDensity, 0);
   const ImpactResult res = run_impact<float>(

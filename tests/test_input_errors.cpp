@@ -55,12 +55,12 @@ TEST(InputErrors, TimeStepAboveStabilityLimitNamesBoth) {
   auto s = base_sim();
   s.add_sphere({0, 0, 0.005}, {0, 0, 0}, {0, 0, 0}, 0.001, kDensity, 0);
   const double tc = s.contact_time().contact_time_s;
-  s.settings.dt_s = 0.3 * tc;
+  s.edit_settings().dt_s = 0.3 * tc;
   const auto m = message_of<InputError>([&] { s.prepare(); });
   EXPECT_NE(m.find(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s", 0.3 * tc, 0.2 * tc)), std::string::npos) << m;
   EXPECT_NE(m.find(fmt::format("contact time {:.4g} s", tc)), std::string::npos) << m;
   // Forcing it is allowed.
-  s.settings.force_dt = true;
+  s.edit_settings().force_dt = true;
   EXPECT_NO_THROW(s.prepare());
 }
 
@@ -87,8 +87,8 @@ TEST(InputErrors, NaNDuringTheRunIsCaught) {
 TEST(InputErrors, HistoryOverflowIsAnError) {
   omp_set_num_threads(1);
   auto s = base_sim();
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.history_slots = 2;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().history_slots = 2;
   // Particle 0 (smallest id) spins against three larger-id neighbours at once,
   // so all three contacts carry tangential history.
   s.add_sphere({0, 0, 0.005}, {0, 0, 0}, {50, 60, 70}, 0.001, kDensity, 0);

@@ -19,8 +19,13 @@ ParticleStore<double> random_store(int n, unsigned seed) {
   std::mt19937 g(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < n; ++i) {
-    s.push_back({0.05 * u(g), 0.05 * u(g), 0.05 * u(g)}, {u(g), u(g), u(g)}, {100 * u(g), 100 * u(g), 100 * u(g)}, 0.0015,
-                1e4 * (1.5 + u(g)), 1e9 * (1.5 + u(g)), 0);
+    s.push_back({.position = {0.05 * u(g), 0.05 * u(g), 0.05 * u(g)},
+                 .velocity = {u(g), u(g), u(g)},
+                 .angular_velocity = {100 * u(g), 100 * u(g), 100 * u(g)},
+                 .radius = 0.0015,
+                 .inv_mass = 1e4 * (1.5 + u(g)),
+                 .inv_inertia = 1e9 * (1.5 + u(g)),
+                 .material = 0});
     s.force[i] = {1e-3 * u(g), 1e-3 * u(g), 1e-3 * u(g)};
     s.torque[i] = {1e-6 * u(g), 1e-6 * u(g), 1e-6 * u(g)};
   }

@@ -49,8 +49,8 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
   SplitMix64 rng(seed);
   const double L = 0.02;
   auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, 0.5), pair_params(1.2e5, 0.5), {0, 0, 0}, {L, L, 0.6 * L});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.skin_m = 0.3e-3;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().skin_m = 0.3e-3;
   const double r_max = 1.0e-3;
   // The grid's cells: at least the largest diameter plus the skin, stretched
   // to fill the domain (checked against the simulation's grid below).
@@ -129,7 +129,7 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
   const double L = 0.015;
   auto s = make_sim<double, SpringDashpot>(pair_params(1.2e5, 0.5), pair_params(1.2e5, 0.5), {-0.001, -0.001, -0.001},
                                            {L + 0.001, L + 0.001, L + 0.001});
-  s.settings.skin_m = 0.2e-3;
+  s.edit_settings().skin_m = 0.2e-3;
   for (int k = 0; k < 1000; ++k)
     s.add_sphere({rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L)}, {0, 0, 0}, {0, 0, 0}, rng.uniform(0.4e-3, 0.8e-3),
                  kDensity, 0);
@@ -181,7 +181,7 @@ void crowded_block_matches_brute_force(double tolerance) {
   const double kn = 1.2e5;
   auto s = make_sim<T, SpringDashpotFrictionRolling>(pair_params(kn, 0.5, 0.5, 0.1), pair_params(kn, 0.5, 0.5, 0.1),
                                                     {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
-  s.settings.gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
   for (int k = 0; k < 160; ++k) {
     Vec3<double> x;
     do x = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};

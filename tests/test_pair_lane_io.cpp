@@ -27,8 +27,13 @@ struct Scene {
   std::mt19937 g(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < n; ++i)
-    s.store.push_back({0.05 * u(g), 0.05 * u(g), 0.05 * u(g)}, {u(g), u(g), u(g)}, {100 * u(g), 100 * u(g), 100 * u(g)},
-                      0.0015 * (1.2 + u(g)), 1e4 * (1.5 + u(g)), 1e9 * (1.5 + u(g)), std::int32_t(g() % 3));
+    s.store.push_back({.position = {0.05 * u(g), 0.05 * u(g), 0.05 * u(g)},
+                       .velocity = {u(g), u(g), u(g)},
+                       .angular_velocity = {100 * u(g), 100 * u(g), 100 * u(g)},
+                       .radius = 0.0015 * (1.2 + u(g)),
+                       .inv_mass = 1e4 * (1.5 + u(g)),
+                       .inv_inertia = 1e9 * (1.5 + u(g)),
+                       .material = std::int32_t(g() % 3)});
   // Owners ascending (as a near list's), partners above them; the last
   // particle is a partner, so a 4-wide read at the array's end is exercised.
   for (int q = 0; q < entries; ++q) {

@@ -35,7 +35,7 @@ TEST(StaticPile, BaseForceEqualsWeight) {
                      kDensity, 0);
         weight += sphere_mass(r) * 9.81;
       }
-  s.settings.dt_fraction_of_contact_time = 0.1;  // a static pile needs no finer step
+  s.edit_settings().dt_fraction_of_contact_time = 0.1;  // a static pile needs no finer step
   s.prepare();
   s.run(static_cast<std::int64_t>(0.2 / s.dt()));
   // Contact stress sums (Love-Weber, per particle sum_c f (x) l): summed over a
@@ -48,10 +48,10 @@ TEST(StaticPile, BaseForceEqualsWeight) {
   double fz = 0, szz = 0, moment = 0, antisym = 0, scale = 0;
   const int samples = 2000, stress_every = 10;
   for (int k = 0; k < samples; ++k) {
-    s.record_stress = k % stress_every == 0;
-    s.step();
-    fz += s.walls[0].load.force.z;
-    if (!s.record_stress) continue;
+    const bool record = k % stress_every == 0;
+    s.step({.record_stress = record});
+    fz += s.walls()[0].load.force.z;
+    if (!record) continue;
     for (std::size_t i = 0; i < s.particles.size(); ++i) {
       const auto& t = s.contact_stress[i].m;
       szz += t[8];
@@ -60,12 +60,11 @@ TEST(StaticPile, BaseForceEqualsWeight) {
       moment += 9.81 / s.particles.inv_mass[i] * s.particles.position[i].z;
     }
   }
-  s.record_stress = false;
   fz /= samples;
   szz /= samples / stress_every;
   moment /= samples / stress_every;
   std::printf("%zu particles, weight %.6g N, base force %.6g N, side wall z-force %.3g N, KE %.3g J\n", s.particles.size(), weight,
-              -fz, s.walls[1].load.force.z, s.kinetic_energy());
+              -fz, s.walls()[1].load.force.z, s.kinetic_energy());
   // The load on the base points down (the particles push on it).
   EXPECT_NEAR(-fz, weight, 0.01 * weight);
   std::printf("sum of sigma_zz %.6g N m, -sum m g z %.6g N m, antisymmetric/diagonal %.2g (means over %d sampling steps)\n", szz,

@@ -65,7 +65,7 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
     f.write_string("scene_key", "restart-test");
     f.write_scalar<std::int32_t>("real_bytes", sizeof(double));
     f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(first.particles.size()));
-    f.write_scalar<std::int32_t>("history_slots", first.settings.history_slots);
+    f.write_scalar<std::int32_t>("history_slots", first.settings().history_slots);
     detail::StateWriter w{f};
     first.visit_state(w);
     f.commit();
@@ -78,7 +78,7 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
   std::filesystem::remove(old_path);
 }
 
-// Half a step ahead (step(true): the finish pass ran the next step's
+// Half a step ahead (a step told nothing reads the particles: the finish pass ran the next step's
 // drift) the state is not a step's end: saving it is refused, and no file
 // is left; after the next step() it saves, and the run goes on in the
 // bits of one that was never fused.
@@ -88,7 +88,7 @@ TEST(Restart, StateHalfAStepAheadIsNotSaved) {
   auto s = small_mixer(1200, 200);
   auto plain = s;
   s.run(100);
-  s.step(true);
+  s.step({.read_particles = false});
   ASSERT_TRUE(s.drift_ahead());
   EXPECT_THROW(save_state(s, path, "ahead-test"), std::logic_error);
   EXPECT_FALSE(std::filesystem::exists(path));

@@ -75,8 +75,8 @@ template <class Model>
 Simulation<double, Model> gas_box(bool fill = true, double box = 0.015, double skin = 0.1e-3, std::uint64_t seed = 5) {
   auto s = make_sim<double, Model>(pair_params(1.2e5, 0.9), pair_params(4.5e5, 0.9), {-0.001, -0.001, -0.001},
                                    {box + 0.001, box + 0.001, box + 0.001});
-  s.settings.gravity_m_s2 = {0, 0, 0};
-  s.settings.skin_m = skin;
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().skin_m = skin;
   add_box_walls(s, box);
   if (!fill) return s;
   SplitMix64 rng(seed);

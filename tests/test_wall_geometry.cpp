@@ -135,8 +135,8 @@ TEST(WallGeometry, RetreatCurveBladeFollowsTheSpec) {
   Simulation<double, SpringDashpot> s(2);
   s.set_domain({-0.05, -0.05, -0.01}, {0.05, 0.05, 0.2});
   add_mixer(s, MixerGeometry::reference(), 0, 1);
-  const auto& blade1 = std::get<ArcBandPrism<double>>(s.walls[4].geometry);
-  EXPECT_EQ(s.walls[4].name, "blade 1");
+  const auto& blade1 = std::get<ArcBandPrism<double>>(s.walls()[4].geometry);
+  EXPECT_EQ(s.walls()[4].name, "blade 1");
   EXPECT_TRUE(blade1.shape.closest(rt - 1e-5, 0).inside);
   EXPECT_FALSE(blade1.shape.closest(rt + 1e-5, 0).inside);
   // The root is inside the hub (no crevice) and the blade leaves it radially.
@@ -160,7 +160,7 @@ TEST(WallGeometry, RetreatBladeReachAndTipClearance) {
   Simulation<double, SpringDashpot> s(2);
   s.set_domain({-0.05, -0.05, -0.01}, {0.05, 0.05, 0.2});
   add_mixer(s, g, 0, 1);
-  const auto& blade1 = std::get<ArcBandPrism<double>>(s.walls[4].geometry);
+  const auto& blade1 = std::get<ArcBandPrism<double>>(s.walls()[4].geometry);
   // The extreme point found by brute force over the shape.
   double brute = 0;
   for (int iy = -400; iy <= 400; ++iy)

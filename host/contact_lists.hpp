@@ -1,0 +1,219 @@
+#pragma once
+// The lists that say who may touch whom, and the memory of each contact: the
+// cell grid and sort, the neighbour (Verlet) list, the near list inside it,
+// the per-pair buffers, and the contact history kept per particle across
+// rebuilds. A rebuild sorts the particles by cell and permutes every
+// per-particle array (the store's registry, the history rows and the walls'
+// rows) by the same order, so a field cannot be left behind.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include "../kernels/block_split.hpp"
+#include "../kernels/cell_list.hpp"
+#include "../kernels/contact_history.hpp"
+#include "../kernels/near_list.hpp"
+#include "../kernels/neighbor_list.hpp"
+#include "../kernels/pair_buffers.hpp"
+#include "../kernels/particle_store.hpp"
+#include "errors.hpp"
+#include "wall_set.hpp"
+
+namespace mixstress {
+
+template <class T, bool HasHistory>
+class ContactLists {
+ public:
+  // Rebuild the near list when a particle may have moved this fraction of
+  // the shell, the neighbour list this fraction of the skin (half of it
+  // closes a gap; the rest is margin for rounding).
+  static constexpr double kTravelLimit = 0.45;
+
+  // The grid for cells of at least 2 r_max + skin over the domain box; the
+  // near shell; the history's slots per particle.
+  void configure(Vec3<T> lo, Vec3<T> hi, T r_max, T skin_m, T shell_m, int history_slots) {
+    skin_ = skin_m;
+    shell_ = shell_m;
+    grid_ = CellGrid<T>::make(lo, hi, T(2) * r_max + skin_);
+    history_.slots = history_slots;
+  }
+  // Sizes the history and the sort's scratch arrays for n particles: their
+  // pages faulted in on the first rebuild of a run cost ~50 M cycles on
+  // this VM (24 ms, 1.4 % of a 5000-step benchmark), more than ten later
+  // rebuilds.
+  void size_for(const ParticleStore<T>& p, std::size_t n_new_history) {
+    if (n_new_history > 0) history_.resize(n_new_history);
+    const std::size_t n = p.size();
+    scratch_vec_.resize(n);
+    scratch_real_.resize(n);
+    scratch_i32_.resize(n);
+    if (p.oriented()) scratch_quat_.resize(n);
+    scratch_partner_.resize(history_.partner.size());
+    scratch_tangential_.resize(history_.tangential.size());
+  }
+
+  // Room in the per-pair arrays for 1/8 more pairs than the neighbour list
+  // holds now, so later builds do not reallocate: fresh pages fault in at
+  // ~25k cycles per 4 KB on this VM (10-18 ms for the near list's arrays).
+  void reserve_buffers() {
+    const std::size_t m = nlist_.upper.size(), room = m + m / 8;
+    nlist_.reserve(room);
+    buffers_.tangential.reserve(room);
+    buffers_.touching.reserve(room);
+    near_.reserve(room, buffers_);
+  }
+
+  // Moves the pairs' history into the per-particle slots (before a sort, or
+  // before the state is saved).
+  void stash_pair_history(const ParticleStore<T>& p) {
+    near_.put_back(buffers_);
+    if constexpr (HasHistory) {
+      if (nlist_.upper_offset.empty()) return;
+      const std::int64_t bad = stash_history(nlist_, buffers_.tangential, p.id, history_);
+      if (bad >= 0)
+        throw RunError(fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
+                                   "(raise the history slots)",
+                                   p.id[bad], history_.slots));
+    }
+  }
+
+  // A rebuild, in two parts (timed apart): sort the particles by cell and
+  // permute every per-particle array; then build the neighbour and near
+  // lists and the walls' candidates.
+  void sort(ParticleStore<T>& p, WallSet<T>& walls) {
+    stash_pair_history(p);
+    near_.invalidate();
+    sort_.sort(grid_, p.position);
+    p.for_each_field([&](auto& field) { permute(field); });
+    // The rows by the counts and masks before those are permuted.
+    const auto used_slots = [&](std::int32_t i) { return history_.count[i]; };
+    permute_gather_rows(history_.partner, history_.slots, sort_.order, scratch_partner_, used_slots);
+    permute_gather_rows(history_.tangential, history_.slots, sort_.order, scratch_tangential_, used_slots);
+    permute_gather(history_.count, sort_.order, scratch_i32_);
+    walls.permute(sort_.order);
+  }
+  void build(const ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
+    build_from(p, p.position, split);
+    position_at_build_ = p.position;
+    neighbour_travel_m_ = 0;
+    walls.mark_near(p, skin_);
+    walls.mark_close(p, shell_);
+  }
+
+  // The near list from the neighbour list, for the positions now.
+  void rebuild_near(const ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
+    near_.put_back(buffers_, split);
+    build_near(p, split);
+    walls.mark_close(p, shell_);
+  }
+
+  // After a saved state was loaded: the neighbour list exactly as at the
+  // last build (from the positions of that build, which are already in
+  // sorted order, so the sort is the identity), and the walls' candidates.
+  void rebuild_as_saved(ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
+    sort_.sort(grid_, position_at_build_);
+    for (std::size_t k = 0; k < sort_.order.size(); ++k)
+      if (sort_.order[k] != static_cast<std::int32_t>(k))
+        throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
+    near_.invalidate();
+    build_from(p, position_at_build_, split);
+    if (neighbour_travel_m_ < 0) {
+      // A file without the travel bound: a gap closes by at most the
+      // displacements since the build, so the largest one is a bound.
+      double moved2 = 0;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        moved2 = std::max(moved2, norm2(cast<double>(p.position[i]) - cast<double>(position_at_build_[i])));
+      neighbour_travel_m_ = std::sqrt(moved2);
+    }
+    walls.remark_as_at_build(p, position_at_build_, skin_, shell_);
+  }
+
+  // A step's largest travel (m) added to both bounds; which list is due.
+  enum class Due { nothing, near, neighbour };
+  Due travel(double step_travel_m, bool walls_moved, double wall_travel_m) {
+    near_travel_m_ += step_travel_m;
+    neighbour_travel_m_ += step_travel_m;
+    // A particle-particle gap closes by twice a particle's travel, a
+    // particle-wall gap by a particle's plus a wall's.
+    const double limit = kTravelLimit * double(shell_);
+    if (neighbour_travel_m_ >= kTravelLimit * double(skin_) || walls_moved) return Due::neighbour;
+    if (near_travel_m_ >= limit || near_travel_m_ + wall_travel_m >= 2 * limit) return Due::near;
+    return Due::nothing;
+  }
+
+  // The state an exact restart needs (the history in its slots: stashed
+  // before a save).
+  template <class V>
+  void visit_state(V& v, int history_slots) {
+    history_.slots = history_slots;
+    v.array("history/count", history_.count, 1);
+    v.array("history/partner", history_.partner, history_.slots);
+    v.array("history/tangential", history_.tangential, history_.slots);
+    v.array("neighbour/position_at_build", position_at_build_, 1);
+    // Absent in files of earlier versions (which tested the displacement):
+    // then bounded on resume by the largest displacement since the build.
+    if (!v.optional_scalar("neighbour/travel_m", neighbour_travel_m_)) neighbour_travel_m_ = -1;
+  }
+
+  const NeighborList& neighbor_list() const { return nlist_; }
+  const NearList<T>& near_list() const { return near_; }
+  NearList<T>& near_list() { return near_; }
+  PairBuffers<T>& buffers() { return buffers_; }
+  const PairBuffers<T>& buffers() const { return buffers_; }
+  const CellGrid<T>& cell_grid() const { return grid_; }
+  const ContactHistory<T>& history() const { return history_; }
+  T skin() const { return skin_; }
+  T shell() const { return shell_; }
+  // Bound on any particle's displacement since the neighbour build, m.
+  double neighbour_travel_m() const { return neighbour_travel_m_; }
+
+ private:
+  template <class X>
+  void permute(std::vector<X>& v) {
+    if constexpr (std::is_same_v<X, Vec3<T>>) permute_gather(v, sort_.order, scratch_vec_);
+    else if constexpr (std::is_same_v<X, T>) permute_gather(v, sort_.order, scratch_real_);
+    else if constexpr (std::is_same_v<X, std::int32_t>) permute_gather(v, sort_.order, scratch_i32_);
+    else if constexpr (std::is_same_v<X, Quat<T>>) permute_gather(v, sort_.order, scratch_quat_);
+    else static_assert(sizeof(X) == 0, "no scratch buffer for this field type");
+  }
+
+  // The neighbour list for `position` (sorted), the per-pair buffers for its
+  // entries (history restored from the slots) and the near list.
+  void build_from(const ParticleStore<T>& p, const std::vector<Vec3<T>>& position, const BlockSplit* split) {
+    nlist_.build(grid_, sort_, position, p.radius, p.id, skin_);
+    buffers_.fit(nlist_);
+    if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_.tangential, buffers_.touching);
+    else std::fill(buffers_.touching.begin(), buffers_.touching.end(), std::uint8_t(0));
+    build_near(p, split);
+  }
+  void build_near(const ParticleStore<T>& p, const BlockSplit* split) {
+    near_.build(nlist_, p, shell_, buffers_, split);
+    near_travel_m_ = 0;
+  }
+
+  T skin_ = 0, shell_ = 0;       // m
+  double near_travel_m_ = 0;       // bound on any particle's displacement since the near build
+  double neighbour_travel_m_ = 0;  // the same since the neighbour build
+  CellGrid<T> grid_;
+  CellSort sort_;
+  NeighborList nlist_;
+  NearList<T> near_;
+  ContactHistory<T> history_;
+  PairBuffers<T> buffers_;
+  std::vector<Vec3<T>> position_at_build_;
+  std::vector<Vec3<T>> scratch_vec_;
+  std::vector<T> scratch_real_;
+  std::vector<std::int32_t> scratch_i32_;
+  std::vector<Quat<T>> scratch_quat_;
+  // One scratch per array size: a shared one would be reallocated (and its
+  // pages faulted in) at every switch between sizes (measured: 10 ms per
+  // rebuild instead of 3).
+  std::vector<std::int32_t> scratch_partner_;
+  std::vector<Vec3<T>> scratch_tangential_;
+};
+
+}  // namespace mixstress
