@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -457,25 +458,318 @@ inline void read_run_state(const h5::File& f, BedRunState& s) {
 }
 }  // namespace detail
 
-inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) {
-  validate_bed_config(c);
-  const auto wall0 = std::chrono::steady_clock::now();
-  BedResult res;
-  auto warn = [&](const std::string& w) {
-    res.warnings.push_back(w);
-    if (ctl.warn) ctl.warn(w);
-  };
-  BedSim sim(3);
-  build_bed_scene(sim, c);
-  const std::string key = run_key(c);
+// The stirred run once the bed is ready: spin-up to a steady torque, the
+// measured revolutions, the results. Each phase is a member function; what
+// they share (the simulation, the run's state, the clocks) is kept here.
+class BedStirring {
+ public:
+  BedStirring(const BedConfig& c, const BedRunControl& ctl, BedSim& sim, BedResult& res, std::vector<double> measurement_state,
+              std::chrono::steady_clock::time_point wall0)
+      : c_(c), ctl_(ctl), sim_(sim), res_(res), st_(res.run), key_(run_key(c)), omega_(c.geometry.omega_rad_s()), wall0_(wall0) {
+    const double cell_height_m = c.measurement.height_m > 0 ? c.measurement.height_m : st_.settled_height_m;
+    res.measurement =
+        MeasurementRecorder(measurement_systems(c.measurement, c.geometry.vessel_radius_m, cell_height_m), c.measurement.interval_deg);
+    if (!measurement_state.empty()) res.measurement.restore(measurement_state);
+    smallest_radius_m_ = sim.smallest_radius_m();
+  }
+
+  // Steps until the measurement is done, a stop was asked for (then a
+  // checkpoint is written) or a physics error stopped the run.
+  void stir() {
+    last_checkpoint_ = last_progress_ = std::chrono::steady_clock::now();
+    steps_at_progress_ = sim_.step_count;
+    while (st_.phase != BedPhase::done) {
+      const bool stop = (ctl_.stop && ctl_.stop->load()) || sim_.step_count == ctl_.stop_at_step;
+      if (stop && !sim_.drift_ahead()) {
+        checkpoint();
+        res_.interrupted = true;
+        return;
+      }
+      if (!step_once(stop)) return;
+      after_step();
+    }
+  }
+
+  // The results of the measured revolutions; then the run file (through
+  // the caller), or the end state kept as a checkpoint if that fails.
+  void finish() {
+    double sum = 0;  // mean torque over the measured revolutions (from the series)
+    int n = 0;
+    for (std::size_t k = 0; k < st_.series.time_s.size(); ++k)
+      if (st_.series.phase[k] == double(static_cast<int>(BedPhase::measure))) {
+        sum += st_.series.torque_z_Nm[k];
+        ++n;
+      }
+    res_.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
+    res_.largest_overlap_m = sim_.largest_overlap_m;
+    res_.smallest_radius_m = sim_.smallest_radius_m();
+    if (res_.measurement.sample_count() > 0) analyse_systems();  // (none when a physics error stopped the run before measuring)
+    // Wall time of the whole run, across resumes.
+    res_.wall_s = st_.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    if (res_.stopped_by.empty()) sim_.require_step_end();  // (the last step read the particles: the end was due after it)
+    res_.final_position = sim_.particles.position;
+    res_.final_velocity = sim_.particles.velocity;
+    res_.final_id = sim_.particles.id;
+    if (ctl_.write_result && !res_.interrupted) write_result();
+  }
+
+  void warn(const std::string& w) {
+    res_.warnings.push_back(w);
+    if (ctl_.warn) ctl_.warn(w);
+  }
+
+ private:
+  double revolution() const { return (sim_.bodies()[0].angle_rad - st_.start_angle_rad) / (2 * M_PI); }
+  // The revolution at the end of the next step: the same arithmetic as the
+  // step's turn of the impeller, so the prediction is exact.
+  double revolution_after_step() const {
+    const RotatingBody& b = sim_.bodies()[0];
+    return (b.angle_rad + b.omega_rad_s * sim_.dt() - st_.start_angle_rad) / (2 * M_PI);
+  }
+
+  // What is read after the next step: the particles whenever anything of
+  // this run will look at them (a stop, a checkpoint, a series sample, the
+  // end); stresses on sampling and snapshot steps. Otherwise the stepper
+  // fuses the next step's drift into this one.
+  StepUse next_step_use(bool stop, bool sample_now, bool snapshot_now) const {
+    const std::int64_t after = sim_.step_count + 1;
+    // The end by the impeller's angle, with a margin to the safe side (the
+    // step's own turn may round differently, e.g. by a fused multiply-add;
+    // a step that reads needlessly costs a pass, not a result); and a run
+    // so short that the step that starts measuring may also end it.
+    const double rev_step = std::abs(sim_.bodies()[0].omega_rad_s) * sim_.dt() / (2 * M_PI);
+    const bool end_due = (st_.phase == BedPhase::measure &&
+                          revolution_after_step() >= st_.measure_start_rev + c_.revolutions - 1e-9 * std::max(1.0, c_.revolutions)) ||
+                         c_.revolutions <= 2 * rev_step;
+    const bool read = stop || checkpoint_waiting_ || overlap_stop_due_ || after == ctl_.stop_at_step ||
+                      (ctl_.checkpoint_every_steps > 0 && after % ctl_.checkpoint_every_steps == 0) ||
+                      sim_.time_s + sim_.dt() >= st_.next_sample_s || end_due;
+    return {.read_particles = read, .record_stress = sample_now || snapshot_now};
+  }
+
+  // One step with its measurement sample; false if a physics error stopped it.
+  bool step_once(bool stop) {
+    const double t_run = sim_.time_s - st_.start_time_s;
+    sim_.bodies()[0].omega_rad_s = c_.ramp_s > 0 ? omega_ * std::min(1.0, t_run / c_.ramp_s) : omega_;
+    const bool measuring = st_.phase == BedPhase::measure;
+    // Contact stresses are summed only on the steps that end in a sample or a snapshot.
+    snapshot_now_ = measuring && c_.snapshot_interval_rev > 0 && revolution_after_step() >= st_.next_snapshot_rev;
+    const bool sample_now = measuring && sim_.step_count % static_cast<std::int64_t>(c_.measurement.sample_steps) == 0;
+    const auto step0 = std::chrono::steady_clock::now();
+    try {
+      sim_.step(next_step_use(stop, sample_now, snapshot_now_));
+    } catch (const RunError& e) {
+      // A particle left the vessel (or its history overflowed): stop, and
+      // let the caller write what was computed so far.
+      res_.stopped_by = e.what();
+      return false;
+    }
+    if (sample_now)
+      res_.measurement.sample(sim_.bodies()[0].angle_rad, std::int64_t(sim_.particles.size()), sim_.particles.position.data(),
+                              sim_.particles.velocity.data(), sim_.particles.inv_mass.data(), sim_.contact_stress.data());
+    if (measuring) {
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count();
+      (sample_now ? res_.sampled_step_s : res_.plain_step_s) += secs;
+      ++(sample_now ? res_.sampled_steps : res_.plain_steps);
+    }
+    return true;
+  }
+
+  // What follows a step: the overlap guard, the steady-state test, the time
+  // series, the phase changes and snapshots, checkpoints, progress.
+  void after_step() {
+    const double tz = sim_.body_load(0).torque.z;
+    const double rev = revolution();
+    if (sim_.largest_overlap_m > c_.overlap_warning * smallest_radius_m_) guard_overlap();
+    track_torque(tz, rev);
+    if (sim_.time_s >= st_.next_sample_s) record_series(tz, rev);
+    if (st_.phase == BedPhase::spin_up && rev >= c_.max_spinup_revolutions) {
+      st_.steady_revolution = -rev;  // negative: the steady state was not reached
+      begin_measuring(rev);
+    }
+    if (st_.phase == BedPhase::measure) {
+      if (snapshot_now_) {
+        res_.snapshots.push_back({sim_.time_s, rev, sim_.bodies()[0].angle_rad, sim_.particles.position, sim_.particles.velocity,
+                                  sim_.particles.angular_velocity, sim_.particles.radius, sim_.particles.id, sim_.contact_stress});
+        st_.next_snapshot_rev += c_.snapshot_interval_rev;
+      }
+      if (rev >= st_.measure_start_rev + c_.revolutions) st_.phase = BedPhase::done;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    checkpoint_if_due(now);
+    if (ctl_.progress && std::chrono::duration<double>(now - last_progress_).count() >= 1.0) {
+      const double rate = double(sim_.step_count - steps_at_progress_) / std::chrono::duration<double>(now - last_progress_).count();
+      ctl_.progress(sim_, st_, rate);
+      last_progress_ = now;
+      steps_at_progress_ = sim_.step_count;
+    }
+  }
+
+  // Half-revolution means of the torque decide the steady state.
+  void track_torque(double tz, double rev) {
+    st_.torque_sum += tz;
+    st_.torque_steps += 1;
+    if (rev < 0.5 * double(st_.half_rev_torque.size() + 1)) return;
+    st_.half_rev_torque.push_back(st_.torque_sum / st_.torque_steps);
+    st_.torque_sum = st_.torque_steps = 0;
+    const std::size_t k = st_.half_rev_torque.size();
+    // The first half revolution is the start-up transient: compare from the
+    // second and third on.
+    const auto& h = st_.half_rev_torque;
+    const bool agree = k >= 3 && std::abs(h[k - 1] - h[k - 2]) <= c_.steady_tolerance * std::max(std::abs(h[k - 1]), std::abs(h[k - 2]));
+    if (st_.phase == BedPhase::spin_up && agree) {
+      st_.steady_revolution = rev;
+      begin_measuring(rev);
+    }
+  }
+
+  void record_series(double tz, double rev) {
+    TimeSeries& s = st_.series;
+    s.time_s.push_back(sim_.time_s);
+    s.revolution.push_back(rev);
+    s.torque_z_Nm.push_back(tz);
+    s.power_W.push_back(-tz * sim_.bodies()[0].omega_rad_s);
+    s.kinetic_energy_J.push_back(sim_.kinetic_energy());
+    s.contacts.push_back(double(sim_.pair_contacts + sim_.wall_contacts()));
+    s.particles_lost.push_back(0);
+    s.phase.push_back(double(static_cast<int>(st_.phase)));
+    st_.next_sample_s += c_.sample_interval_s;
+  }
+
+  void begin_measuring(double rev) {
+    st_.phase = BedPhase::measure;
+    st_.measure_start_rev = rev;
+    st_.next_snapshot_rev = rev;
+    res_.measurement.start(sim_.bodies()[0].angle_rad);
+  }
+
+  void checkpoint() {
+    if (ctl_.checkpoint_path.empty()) return;
+    save_state(sim_, ctl_.checkpoint_path, key_, [&](h5::File& f) {
+      detail::write_run_state(f, st_);
+      detail::write_snapshots(f, "run/snapshots", res_.snapshots);
+      f.write("run/measurement_state", res_.measurement.state());
+      f.write_scalar<double>("run/wall_s", st_.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count());
+    });
+  }
+
+  // On its step schedule or every checkpoint_minutes; one that falls due
+  // half a step ahead waits for the next step (which then reads the state).
+  void checkpoint_if_due(std::chrono::steady_clock::time_point now) {
+    if (!(checkpoint_waiting_ || (ctl_.checkpoint_every_steps > 0 && sim_.step_count % ctl_.checkpoint_every_steps == 0) ||
+          std::chrono::duration<double>(now - last_checkpoint_).count() > 60 * c_.checkpoint_minutes))
+      return;
+    checkpoint_waiting_ = sim_.drift_ahead();
+    if (checkpoint_waiting_) return;
+    // A periodic checkpoint that cannot be written (a full disk) must not
+    // kill a run whose results may still fit: a warning, and on. Named
+    // once; then tried on schedule, and its return is named too.
+    try {
+      checkpoint();
+      if (checkpoints_failed_ > 0) warn(fmt::format("the periodic checkpoint is written again, after {} that could not be", checkpoints_failed_));
+      checkpoints_failed_ = 0;
+    } catch (const std::exception& e) {
+      if (checkpoints_failed_++ == 0)
+        warn(fmt::format("the periodic checkpoint could not be written ({}); the run goes on, trying again every {:g} min", e.what(),
+                         c_.checkpoint_minutes));
+    }
+    last_checkpoint_ = now;
+  }
+
+  // The overlap guard: a contact deeper than the warning level is named once
+  // (time and place); one deeper than the error level stops the run after a
+  // checkpoint.
+  void guard_overlap() {
+    const double rel = sim_.largest_overlap_m / smallest_radius_m_;
+    if (rel <= c_.overlap_warning || (overlap_warned_ && rel <= c_.overlap_error)) return;
+    const auto d = sim_.deepest_contact();
+    const std::string where = fmt::format(
+        "an overlap of {:.3g} of the smallest radius ({:.3g} mm) at t = {:.5g} s, revolution {:.3f}; deepest now: particle {} at "
+        "(r, theta, z) = ({:.1f} mm, {:.0f} deg, {:.1f} mm) against {}, {:.3g} of its radius",
+        rel, sim_.largest_overlap_m * 1e3, sim_.time_s, revolution(), d.id, std::hypot(d.position_m.x, d.position_m.y) * 1e3,
+        std::atan2(d.position_m.y, d.position_m.x) * 180 / M_PI, d.position_m.z * 1e3, d.partner, d.relative);
+    if (rel > c_.overlap_error) {
+      if (sim_.drift_ahead()) {
+        overlap_stop_due_ = true;  // the checkpoint needs a whole step: after the next one, which reads the state
+        return;
+      }
+      std::string saved;
+      if (!ctl_.checkpoint_path.empty()) {
+        checkpoint();
+        saved = "; checkpoint written to " + ctl_.checkpoint_path;
+      }
+      throw RunError(fmt::format("{}, beyond guard.overlap_error = {:g}: the contacts are too soft or the time step too long for this "
+                                 "scene, or particles are wedged (see the clearance warnings){}",
+                                 where, c_.overlap_error, saved));
+    }
+    warn(fmt::format("{}, beyond guard.overlap_warning = {:g}: check the stiffness, the time step and the clearances", where,
+                     c_.overlap_warning));
+    overlap_warned_ = true;
+  }
+
+  void analyse_systems() {
+    for (int s = 0; s < int(res_.measurement.systems().size()); ++s) {
+      res_.systems.push_back(analyse(res_.measurement, s, omega_, c_.measurement.law));
+      const SystemResult& r = res_.systems.back();
+      if (std::all_of(r.cell_particles_mean.begin(), r.cell_particles_mean.end(), [](double particles) { return particles == 0; }))
+        warn(fmt::format("measurement system {} ({:g} deg, {} divisions) held no particle in any cell: its W is 0 (cells {:.3g} mm "
+                         "high; measurement.height_mm)",
+                         s, r.system.sector_deg, r.system.divisions, r.system.height_m * 1e3));
+    }
+  }
+
+  // Keeps what was computed if the run file cannot be written: the end
+  // state as a checkpoint, from which --resume writes the results without
+  // simulating again.
+  void write_result() {
+    try {
+      ctl_.write_result(res_);
+    } catch (const std::exception& e) {
+      std::string kept = "nothing could be saved";
+      if (!ctl_.checkpoint_path.empty() && res_.stopped_by.empty()) {
+        try {
+          checkpoint();
+          kept = fmt::format("the finished run is saved in {}: make room, then --resume {} writes the results without simulating again",
+                             ctl_.checkpoint_path, ctl_.checkpoint_path);
+        } catch (const std::exception& e2) {
+          kept = std::filesystem::exists(ctl_.checkpoint_path)
+                     ? fmt::format("the end state could not be saved either ({}); the last checkpoint {} is kept: make room, then "
+                                   "--resume {} continues from it",
+                                   e2.what(), ctl_.checkpoint_path, ctl_.checkpoint_path)
+                     : fmt::format("the end state could not be saved either ({})", e2.what());
+        }
+      }
+      throw IoError(fmt::format("{}; {}", e.what(), kept));
+    }
+  }
+
+  const BedConfig& c_;
+  const BedRunControl& ctl_;
+  BedSim& sim_;
+  BedResult& res_;
+  BedRunState& st_;
+  const std::string key_;
+  const double omega_;
+  double smallest_radius_m_ = 0;
+  const std::chrono::steady_clock::time_point wall0_;  // when this invocation began
+  std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
+  std::int64_t steps_at_progress_ = 0;
+  bool snapshot_now_ = false;       // the step just taken ends in a snapshot
+  bool overlap_warned_ = false, overlap_stop_due_ = false;
+  bool checkpoint_waiting_ = false;  // a timed checkpoint fell due half a step ahead: after the next step
+  int checkpoints_failed_ = 0;       // periodic checkpoints in a row that could not be written
+};
+
+// The bed to stir: the settled bed (filled and settled, or reused) at t = 0,
+// or the state of a checkpoint. Returns the measurement sums to restore (a
+// checkpoint's), or nullopt if settling was interrupted.
+inline std::optional<std::vector<double>> bed_to_stir(BedSim& sim, const BedConfig& c, const BedRunControl& ctl, BedResult& res) {
   BedRunState& st = res.run;
   std::vector<double> measurement_state;
-  std::vector<Snapshot>& snaps = res.snapshots;
-  const double omega = c.geometry.omega_rad_s();
   if (!ctl.resume_path.empty()) {
-    load_state(sim, ctl.resume_path, key, [&](const h5::File& f) {
+    load_state(sim, ctl.resume_path, run_key(c), [&](const h5::File& f) {
       detail::read_run_state(f, st);
-      detail::read_snapshots(f, "run/snapshots", snaps);
+      detail::read_snapshots(f, "run/snapshots", res.snapshots);
       st.earlier_wall_s = f.has("run/wall_s") ? f.read_scalar<double>("run/wall_s") : 0.0;
       measurement_state.resize(f.rows("run/measurement_state"));
       f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
@@ -483,251 +777,56 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     res.settled.reused = true;
     res.settled.height_m = st.settled_height_m;
     res.settled.solid_fraction = st.settled_solid_fraction;
-  } else {
-    res.settled = settled_bed(sim, c, ctl.settle_progress, [&] { return ctl.stop && ctl.stop->load() != 0; });
-    for (const auto& w : res.settled.warnings) warn(w);
-    if (res.settled.interrupted) {
-      res.interrupted = true;
-      return res;
-    }
-    sim.time_s = 0;
-    sim.step_count = 0;
-    st.start_time_s = sim.time_s;
-    st.start_angle_rad = sim.bodies()[0].angle_rad;
-    st.settled_height_m = res.settled.height_m;
-    st.settled_solid_fraction = res.settled.solid_fraction;
+    return measurement_state;
   }
-  if (ctl.resume_path.empty()) sim.largest_overlap_m = 0;  // the stirred run's, not the settling's
-  const double cell_height_m = c.measurement.height_m > 0 ? c.measurement.height_m : st.settled_height_m;
-  res.measurement = MeasurementRecorder(measurement_systems(c.measurement, c.geometry.vessel_radius_m, cell_height_m), c.measurement.interval_deg);
-  if (!measurement_state.empty()) res.measurement.restore(measurement_state);
-  MeasurementRecorder& rec = res.measurement;
-  const auto sample_steps = static_cast<std::int64_t>(c.measurement.sample_steps);
-  res.particles = sim.particles.size();
-  for (std::size_t i = 0; i < sim.particles.size(); ++i) res.bed_mass_kg += 1 / sim.particles.inv_mass[i];
-  res.dt_s = sim.dt();
-  res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
-  res.contact_time_pair = sim.contact_time_report().pair;
-  check_run_length(c, sim.dt());  // (for time.dt_over_tc: the time step is known only now)
+  res.settled = settled_bed(sim, c, ctl.settle_progress, [&] { return ctl.stop && ctl.stop->load() != 0; });
+  for (const auto& w : res.settled.warnings) {
+    res.warnings.push_back(w);
+    if (ctl.warn) ctl.warn(w);
+  }
+  if (res.settled.interrupted) return std::nullopt;
+  sim.time_s = 0;
+  sim.step_count = 0;
+  sim.largest_overlap_m = 0;  // the stirred run's, not the settling's
+  st.start_time_s = sim.time_s;
+  st.start_angle_rad = sim.bodies()[0].angle_rad;
+  st.settled_height_m = res.settled.height_m;
+  st.settled_solid_fraction = res.settled.solid_fraction;
+  return measurement_state;
+}
+
+// Checks that need the time step, known only once the bed is ready.
+inline void check_with_time_step(const BedConfig& c, const BedSim& sim) {
+  check_run_length(c, sim.dt());  // (for time.dt_over_tc)
   // Every measurement interval must hold sampling instants.
   const double steps_per_interval = c.measurement.interval_deg / 360 * 60 / c.geometry.rpm / sim.dt();
   if (c.measurement.sample_steps > steps_per_interval)
     throw InputError(fmt::format("measurement.sample_steps = {:g} steps is more than the {:.0f} steps of one measurement interval "
                                  "({:g} deg at {:g} rpm, dt = {:.3g} s): the intervals would hold no sampling instant",
                                  c.measurement.sample_steps, steps_per_interval, c.measurement.interval_deg, c.geometry.rpm, sim.dt()));
-  auto revolution = [&] { return (sim.bodies()[0].angle_rad - st.start_angle_rad) / (2 * M_PI); };
-  auto checkpoint = [&] {
-    if (ctl.checkpoint_path.empty()) return;
-    save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) {
-      detail::write_run_state(f, st);
-      detail::write_snapshots(f, "run/snapshots", snaps);
-      f.write("run/measurement_state", rec.state());
-      f.write_scalar<double>("run/wall_s", st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
-    });
-  };
-  // The overlap guard: a contact deeper than the warning level is named once
-  // (time and place); one deeper than the error level stops the run after a
-  // checkpoint.
-  const double smallest_radius_m = sim.smallest_radius_m();
-  bool overlap_warned = false, overlap_stop_due = false;
-  auto guard_overlap = [&] {
-    const double rel = sim.largest_overlap_m / smallest_radius_m;
-    if (rel <= c.overlap_warning || (overlap_warned && rel <= c.overlap_error)) return;
-    const auto d = sim.deepest_contact();
-    const std::string where = fmt::format(
-        "an overlap of {:.3g} of the smallest radius ({:.3g} mm) at t = {:.5g} s, revolution {:.3f}; deepest now: particle {} at "
-        "(r, theta, z) = ({:.1f} mm, {:.0f} deg, {:.1f} mm) against {}, {:.3g} of its radius",
-        rel, sim.largest_overlap_m * 1e3, sim.time_s, revolution(), d.id, std::hypot(d.position_m.x, d.position_m.y) * 1e3,
-        std::atan2(d.position_m.y, d.position_m.x) * 180 / M_PI, d.position_m.z * 1e3, d.partner, d.relative);
-    if (rel > c.overlap_error) {
-      if (sim.drift_ahead()) {
-        overlap_stop_due = true;  // the checkpoint needs a whole step: after the next one, which is not fused
-        return;
-      }
-      std::string saved;
-      if (!ctl.checkpoint_path.empty()) {
-        checkpoint();
-        saved = "; checkpoint written to " + ctl.checkpoint_path;
-      }
-      throw RunError(fmt::format("{}, beyond guard.overlap_error = {:g}: the contacts are too soft or the time step too long for this "
-                                 "scene, or particles are wedged (see the clearance warnings){}",
-                                 where, c.overlap_error, saved));
-    }
-    warn(fmt::format("{}, beyond guard.overlap_warning = {:g}: check the stiffness, the time step and the clearances", where,
-                     c.overlap_warning));
-    overlap_warned = true;
-  };
-  auto begin_measuring = [&](double rev) {
-    st.phase = BedPhase::measure;
-    st.measure_start_rev = rev;
-    st.next_snapshot_rev = rev;
-    rec.start(sim.bodies()[0].angle_rad);
-  };
-  auto last_checkpoint = std::chrono::steady_clock::now(), last_progress = last_checkpoint;
-  std::int64_t steps_at_progress = sim.step_count;
-  bool checkpoint_waiting = false;  // a timed checkpoint fell due half a step ahead (the last step did not read): after the next step
-  int checkpoints_failed = 0;       // periodic checkpoints in a row that could not be written
-  while (st.phase != BedPhase::done) {
-    const bool stop = (ctl.stop && ctl.stop->load()) || sim.step_count == ctl.stop_at_step;
-    if (stop && !sim.drift_ahead()) {
-      checkpoint();
-      res.interrupted = true;
-      break;
-    }
-    const double t_run = sim.time_s - st.start_time_s;
-    sim.bodies()[0].omega_rad_s = c.ramp_s > 0 ? omega * std::min(1.0, t_run / c.ramp_s) : omega;
-    // Contact stresses are summed only on the steps that end in a snapshot.
-    const double rev_after = revolution() + sim.bodies()[0].omega_rad_s * sim.dt() / (2 * M_PI);
-    const bool snapshot_now = st.phase == BedPhase::measure && c.snapshot_interval_rev > 0 && rev_after >= st.next_snapshot_rev;
-    const bool measuring = st.phase == BedPhase::measure;
-    const bool sample_now = measuring && sim.step_count % sample_steps == 0;
-    // The next step's drift is fused into this one's finish pass unless
-    // something after it may read the particles: a stop, a checkpoint, a
-    // series sample (kinetic energy), the end; snapshots and samples record
-    // stresses, which step() never fuses. Predicted with a step's margin:
-    // an unfused step costs a pass, not a result.
-    const double dt = sim.dt(), rev_step = std::abs(sim.bodies()[0].omega_rad_s) * dt / (2 * M_PI);
-    const bool next_follows = !stop && !checkpoint_waiting && !overlap_stop_due && sim.step_count + 1 != ctl.stop_at_step &&
-                              !(ctl.checkpoint_every_steps > 0 && (sim.step_count + 1) % ctl.checkpoint_every_steps == 0) &&
-                              sim.time_s + 2 * dt < st.next_sample_s &&
-                              c.revolutions > 2 * rev_step &&  // (else the step that starts measuring may end the run)
-                              !(st.phase == BedPhase::measure && rev_after + 2 * rev_step >= st.measure_start_rev + c.revolutions);
-    const auto step0 = std::chrono::steady_clock::now();
-    try {
-      sim.step({.read_particles = !next_follows, .record_stress = snapshot_now || sample_now});
-    } catch (const RunError& e) {
-      // A particle left the vessel (or its history overflowed): stop, and
-      // let the caller write what was computed so far.
-      res.stopped_by = e.what();
-      break;
-    }
-    if (sample_now)
-      rec.sample(sim.bodies()[0].angle_rad, std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
-                 sim.particles.inv_mass.data(), sim.contact_stress.data());
-    if (measuring) {
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count();
-      (sample_now ? res.sampled_step_s : res.plain_step_s) += secs;
-      ++(sample_now ? res.sampled_steps : res.plain_steps);
-    }
-    const double tz = sim.body_load(0).torque.z;
-    const double rev = revolution();
-    if (sim.largest_overlap_m > c.overlap_warning * smallest_radius_m) guard_overlap();
-    // Half-revolution means of the torque decide the steady state.
-    st.torque_sum += tz;
-    st.torque_steps += 1;
-    if (rev >= 0.5 * double(st.half_rev_torque.size() + 1)) {
-      st.half_rev_torque.push_back(st.torque_sum / st.torque_steps);
-      st.torque_sum = st.torque_steps = 0;
-      const std::size_t k = st.half_rev_torque.size();
-      // The first half revolution is the start-up transient: compare from the
-      // second and third on.
-      const bool agree = k >= 3 && std::abs(st.half_rev_torque[k - 1] - st.half_rev_torque[k - 2]) <=
-                                       c.steady_tolerance * std::max(std::abs(st.half_rev_torque[k - 1]), std::abs(st.half_rev_torque[k - 2]));
-      if (st.phase == BedPhase::spin_up) {
-        if (agree) {
-          st.steady_revolution = rev;
-          begin_measuring(rev);
-        }
-      }
-    }
-    if (sim.time_s >= st.next_sample_s) {
-      st.series.time_s.push_back(sim.time_s);
-      st.series.revolution.push_back(rev);
-      st.series.torque_z_Nm.push_back(tz);
-      st.series.power_W.push_back(-tz * sim.bodies()[0].omega_rad_s);
-      st.series.kinetic_energy_J.push_back(sim.kinetic_energy());
-      st.series.contacts.push_back(double(sim.pair_contacts + sim.wall_contacts()));
-      st.series.particles_lost.push_back(0);
-      st.series.phase.push_back(double(static_cast<int>(st.phase)));
-      st.next_sample_s += c.sample_interval_s;
-    }
-    if (st.phase == BedPhase::spin_up && rev >= c.max_spinup_revolutions) {
-      st.steady_revolution = -rev;  // negative: the steady state was not reached
-      begin_measuring(rev);
-    }
-    if (st.phase == BedPhase::measure) {
-      if (snapshot_now) {
-        snaps.push_back({sim.time_s, rev, sim.bodies()[0].angle_rad, sim.particles.position, sim.particles.velocity, sim.particles.angular_velocity,
-                         sim.particles.radius, sim.particles.id, sim.contact_stress});
-        st.next_snapshot_rev += c.snapshot_interval_rev;
-      }
-      if (rev >= st.measure_start_rev + c.revolutions) st.phase = BedPhase::done;
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (checkpoint_waiting || (ctl.checkpoint_every_steps > 0 && sim.step_count % ctl.checkpoint_every_steps == 0) ||
-        std::chrono::duration<double>(now - last_checkpoint).count() > 60 * c.checkpoint_minutes) {
-      checkpoint_waiting = sim.drift_ahead();
-      if (!checkpoint_waiting) {
-        // A periodic checkpoint that cannot be written (a full disk) must not
-        // kill a run whose results may still fit: a warning, and on.
-        // Named once; then tried on schedule, and its return is named too.
-        try {
-          checkpoint();
-          if (checkpoints_failed > 0)
-            warn(fmt::format("the periodic checkpoint is written again, after {} that could not be", checkpoints_failed));
-          checkpoints_failed = 0;
-        } catch (const std::exception& e) {
-          if (checkpoints_failed++ == 0)
-            warn(fmt::format("the periodic checkpoint could not be written ({}); the run goes on, trying again every {:g} min",
-                             e.what(), c.checkpoint_minutes));
-        }
-        last_checkpoint = now;
-      }
-    }
-    if (ctl.progress && std::chrono::duration<double>(now - last_progress).count() >= 1.0) {
-      const double rate = double(sim.step_count - steps_at_progress) / std::chrono::duration<double>(now - last_progress).count();
-      ctl.progress(sim, st, rate);
-      last_progress = now;
-      steps_at_progress = sim.step_count;
-    }
+}
+
+// The whole run: the bed, the stirring, the results.
+inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) {
+  validate_bed_config(c);
+  const auto wall0 = std::chrono::steady_clock::now();
+  BedResult res;
+  BedSim sim(3);
+  build_bed_scene(sim, c);
+  std::optional<std::vector<double>> measurement_state = bed_to_stir(sim, c, ctl, res);
+  if (!measurement_state) {
+    res.interrupted = true;
+    return res;
   }
-  // Mean torque over the measured revolutions (from the series).
-  double sum = 0;
-  int n = 0;
-  for (std::size_t k = 0; k < st.series.time_s.size(); ++k)
-    if (st.series.phase[k] == double(static_cast<int>(BedPhase::measure))) { sum += st.series.torque_z_Nm[k]; ++n; }
-  res.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
-  res.largest_overlap_m = sim.largest_overlap_m;
-  res.smallest_radius_m = sim.smallest_radius_m();
-  if (rec.sample_count() > 0)  // (none when a physics error stopped the run before measuring)
-    for (int s = 0; s < int(rec.systems().size()); ++s) {
-      res.systems.push_back(analyse(rec, s, omega, c.measurement.law));
-      const auto& cells = res.systems.back().cell_particles_mean;
-      if (std::all_of(cells.begin(), cells.end(), [](double particles) { return particles == 0; }))
-        warn(fmt::format("measurement system {} ({:g} deg, {} divisions) held no particle in any cell: its W is 0 (cells {:.3g} mm "
-                         "high; measurement.height_mm)",
-                         s, res.systems.back().system.sector_deg, res.systems.back().system.divisions,
-                         res.systems.back().system.height_m * 1e3));
-    }
-  // Wall time of the whole run, across resumes.
-  res.wall_s = st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (res.stopped_by.empty()) sim.require_step_end();  // the last step was never fused (next_follows above)
-  res.final_position = sim.particles.position;
-  res.final_velocity = sim.particles.velocity;
-  res.final_id = sim.particles.id;
-  if (ctl.write_result && !res.interrupted) {
-    try {
-      ctl.write_result(res);
-    } catch (const std::exception& e) {
-      // Keep what was computed: the end state as a checkpoint, from which
-      // --resume writes the results without simulating again.
-      std::string kept = "nothing could be saved";
-      if (!ctl.checkpoint_path.empty() && res.stopped_by.empty()) {
-        try {
-          checkpoint();
-          kept = fmt::format("the finished run is saved in {}: make room, then --resume {} writes the results without simulating again",
-                             ctl.checkpoint_path, ctl.checkpoint_path);
-        } catch (const std::exception& e2) {
-          kept = std::filesystem::exists(ctl.checkpoint_path)
-                     ? fmt::format("the end state could not be saved either ({}); the last checkpoint {} is kept: make room, then "
-                                   "--resume {} continues from it",
-                                   e2.what(), ctl.checkpoint_path, ctl.checkpoint_path)
-                     : fmt::format("the end state could not be saved either ({})", e2.what());
-        }
-      }
-      throw IoError(fmt::format("{}; {}", e.what(), kept));
-    }
-  }
+  res.particles = sim.particles.size();
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) res.bed_mass_kg += 1 / sim.particles.inv_mass[i];
+  res.dt_s = sim.dt();
+  res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
+  res.contact_time_pair = sim.contact_time_report().pair;
+  check_with_time_step(c, sim);
+  BedStirring stirring(c, ctl, sim, res, std::move(*measurement_state), wall0);
+  stirring.stir();
+  stirring.finish();
   return res;
 }
 
