@@ -108,65 +108,20 @@ struct NearList {
       const std::int64_t s0 = nl.lower_offset[i0], s1 = nl.lower_offset[i1];
       kept_upper[t + 1] = mark_kept(nl, store, shell, buffers, e0, e1);
 #pragma omp barrier
-      std::int64_t kl = 0;
-      {
-        const std::int32_t* __restrict low = nl.lower.data();
-        const std::uint8_t* __restrict kp = keep.data();
-        for (std::int64_t s = s0; s < s1; ++s) kl += kp[low[s]];
-      }
-      kept_lower[t + 1] = kl;
+      kept_lower[t + 1] = count_kept_lower(nl, s0, s1);
 #pragma omp single
-      {
-        // Sized exactly, as the lists of the serial build were: an upper
-        // bound (the neighbour list's sizes) made the pair pass 2-3 % slower
-        // on one thread (a different layout of its streams in memory).
-        std::int64_t size_near = 0;
-        for (std::size_t u = 1; u < kept_upper.size(); ++u) size_near += kept_upper[u];
-        const std::size_t sz = std::size_t(size_near);
-        for (auto* v : {&entry, &owner, &partner, &share, &lower, &lower_owner}) v->resize(sz + 1);
-        touch_reach2.resize(sz + 1);
-        buffers.force_j.resize(sz);
-        buffers.torque_j.resize(sz);
-        buffers.near_tangential.resize(sz);
-        buffers.near_touching.resize(sz);
-        buffers.share_touching.resize(sz);
-      }
+      size_arrays(buffers);
       std::int64_t qu = 0, ql = 0;  // this thread's first places
       for (std::int64_t u = 0; u <= t; ++u) { qu += kept_upper[u]; ql += kept_lower[u]; }
       place_upper(nl, store, i0, i1, qu);
       place_lower(nl, i0, i1, ql);
-      {
-        const std::int32_t* __restrict ow = owner.data();
-        const std::int32_t* __restrict pa = partner.data();
-        for (std::int64_t q = qu; q < qu + kept_upper[t + 1]; ++q) {
-          const std::int64_t d = ow[q] / kPairBlock - pa[q] / kPairBlock;
-          reach = std::max(reach, d < 0 ? -d : d);
-        }
-      }
+      reach = std::max(reach, block_reach_of(qu, qu + kept_upper[t + 1]));
       if (t == team - 1) {
         upper_offset[n] = static_cast<std::int32_t>(qu + kept_upper[t + 1]);
         lower_offset[n] = static_cast<std::int32_t>(ql + kept_lower[t + 1]);
       }
 #pragma omp barrier
-      {
-        const std::int32_t* __restrict ent = entry.data();
-        const std::int32_t* __restrict lslot = nl.lower_slot.data();
-        const std::int32_t* __restrict place = lower_slot_place.data();
-        std::int32_t* __restrict sh = share.data();
-        Vec3<T>* __restrict near_h = buffers.near_tangential.data();
-        std::uint8_t* __restrict near_t = buffers.near_touching.data();
-        std::uint8_t* __restrict share_t = buffers.share_touching.data();
-        const Vec3<T>* __restrict h = buffers.tangential.data();
-        const std::uint8_t* __restrict touching = buffers.touching.data();
-        for (std::int64_t q = qu; q < qu + kept_upper[t + 1]; ++q) {
-          const std::int32_t e = ent[q];
-          const std::int32_t k = place[lslot[e]];
-          sh[q] = k;
-          near_h[q] = h[e];
-          near_t[q] = touching[e];
-          share_t[k] = touching[e];  // each slot is one entry's: written once
-        }
-      }
+      copy_entry_state(nl, buffers, qu, qu + kept_upper[t + 1]);
     }
     block_reach = reach;
     current = true;
@@ -216,6 +171,64 @@ struct NearList {
   void invalidate() { current = false; }
 
  private:
+  // How many of the lower slots [s0, s1) point to kept entries.
+  std::int64_t count_kept_lower(const NeighborList& nl, std::int64_t s0, std::int64_t s1) const {
+    std::int64_t kl = 0;
+    const std::int32_t* __restrict low = nl.lower.data();
+    const std::uint8_t* __restrict kp = keep.data();
+    for (std::int64_t s = s0; s < s1; ++s) kl += kp[low[s]];
+    return kl;
+  }
+  // The near arrays and the per-slot buffers, for the entries kept.
+  void size_arrays(PairBuffers<T>& buffers) {
+    // Sized exactly, as the lists of the serial build were: an upper
+    // bound (the neighbour list's sizes) made the pair pass 2-3 % slower
+    // on one thread (a different layout of its streams in memory).
+    std::int64_t size_near = 0;
+    for (std::size_t u = 1; u < kept_upper.size(); ++u) size_near += kept_upper[u];
+    const std::size_t sz = std::size_t(size_near);
+    for (auto* v : {&entry, &owner, &partner, &share, &lower, &lower_owner}) v->resize(sz + 1);
+    touch_reach2.resize(sz + 1);
+    buffers.force_j.resize(sz);
+    buffers.torque_j.resize(sz);
+    buffers.near_tangential.resize(sz);
+    buffers.near_touching.resize(sz);
+    buffers.share_touching.resize(sz);
+  }
+  // The largest distance in blocks between an owner and a partner of the
+  // entries [q0, q1).
+  std::int64_t block_reach_of(std::int64_t q0, std::int64_t q1) const {
+    std::int64_t reach = 0;
+    const std::int32_t* __restrict ow = owner.data();
+    const std::int32_t* __restrict pa = partner.data();
+    for (std::int64_t q = q0; q < q1; ++q) {
+      const std::int64_t d = ow[q] / kPairBlock - pa[q] / kPairBlock;
+      reach = std::max(reach, d < 0 ? -d : d);
+    }
+    return reach;
+  }
+  // The share index, history and touching flags of the near entries
+  // [q0, q1), from the neighbour list's entries.
+  void copy_entry_state(const NeighborList& nl, PairBuffers<T>& buffers, std::int64_t q0, std::int64_t q1) {
+    const std::int32_t* __restrict ent = entry.data();
+    const std::int32_t* __restrict lslot = nl.lower_slot.data();
+    const std::int32_t* __restrict place = lower_slot_place.data();
+    std::int32_t* __restrict sh = share.data();
+    Vec3<T>* __restrict near_h = buffers.near_tangential.data();
+    std::uint8_t* __restrict near_t = buffers.near_touching.data();
+    std::uint8_t* __restrict share_t = buffers.share_touching.data();
+    const Vec3<T>* __restrict h = buffers.tangential.data();
+    const std::uint8_t* __restrict touching = buffers.touching.data();
+    for (std::int64_t q = q0; q < q1; ++q) {
+      const std::int32_t e = ent[q];
+      const std::int32_t k = place[lslot[e]];
+      sh[q] = k;
+      near_h[q] = h[e];
+      near_t[q] = touching[e];
+      share_t[k] = touching[e];  // each slot is one entry's: written once
+    }
+  }
+
   std::vector<std::int32_t> lower_slot_place;          // per neighbour-list lower slot: its place in the partner rows, scratch
   std::vector<std::int64_t> kept_upper, kept_lower;   // per thread (from 1): kept owner and partner slots
 

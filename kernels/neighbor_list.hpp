@@ -46,6 +46,47 @@ struct NeighborList {
     for (auto* v : {&upper, &owner, &lower, &lower_slot, &lower_owner}) v->reserve(entries);
   }
 
+  // Particle i's candidates from the 27 cells around it, into its upper
+  // row ru and lower row rl (W places each); nu, nl: how many counted.
+  template <class T>
+  static MIXSTRESS_INLINE void list_candidates(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position,
+                                               const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin, std::int64_t i,
+                                               int W, std::int32_t* ru, std::int32_t* rl, int& nu, int& nl) {
+    const Vec3<T> pi = position[i];
+    const T ri = radius[i];
+    const std::int32_t idi = id[i];
+    int ix, iy, iz;
+    grid.coords(pi, ix, iy, iz);
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int cx = ix + dx;
+      if (cx < 0 || cx >= grid.nx) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int cy = iy + dy;
+        if (cy < 0 || cy >= grid.ny) continue;
+        // The three cells along z are consecutive keys: one slot range.
+        const int cz0 = std::max(iz - 1, 0), cz1 = std::min(iz + 1, grid.nz - 1);
+        const std::int32_t b = cells.cell_start[grid.key(cx, cy, cz0)];
+        const std::int32_t e = cells.cell_start[grid.key(cx, cy, cz1) + 1];
+        // Branch-free: whether a candidate is within reach, and whether
+        // it is an upper or a lower partner, are coin tosses (two
+        // mispredictions per candidate made the build ~900 cycles per
+        // particle). Every candidate is written to the next place of both
+        // rows and advances one of them only if it counts; a row that
+        // overflows keeps writing its last place and the build repeats
+        // wider.
+        for (std::int32_t j = b; j < e; ++j) {
+          const T reach = ri + radius[j] + skin;
+          const bool in = (norm2(position[j] - pi) < reach * reach) & (j != i);
+          const bool is_upper = id[j] > idi;
+          ru[std::min(nu, W - 1)] = j;
+          rl[std::min(nl, W - 1)] = j;
+          nu += in & is_upper;
+          nl += in & !is_upper;
+        }
+      }
+    }
+  }
+
   // Candidates: centre distance < r_i + r_j + skin. `position` etc. must be in
   // the order of `cells` (freshly sorted).
   template <class T>
@@ -62,42 +103,9 @@ struct NeighborList {
       const int W = width;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(max : need)
       for (std::int64_t i = 0; i < n; ++i) {
-        const Vec3<T> pi = position[i];
-        const T ri = radius[i];
-        const std::int32_t idi = id[i];
-        int ix, iy, iz;
-        grid.coords(pi, ix, iy, iz);
         int nu = 0, nl = 0;
-        std::int32_t* ru = row_upper.data() + std::size_t(i) * W;
-        std::int32_t* rl = row_lower.data() + std::size_t(i) * W;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int cx = ix + dx;
-          if (cx < 0 || cx >= grid.nx) continue;
-          for (int dy = -1; dy <= 1; ++dy) {
-            const int cy = iy + dy;
-            if (cy < 0 || cy >= grid.ny) continue;
-            // The three cells along z are consecutive keys: one slot range.
-            const int cz0 = std::max(iz - 1, 0), cz1 = std::min(iz + 1, grid.nz - 1);
-            const std::int32_t b = cells.cell_start[grid.key(cx, cy, cz0)];
-            const std::int32_t e = cells.cell_start[grid.key(cx, cy, cz1) + 1];
-            // Branch-free: whether a candidate is within reach, and whether
-            // it is an upper or a lower partner, are coin tosses (two
-            // mispredictions per candidate made the build ~900 cycles per
-            // particle). Every candidate is written to the next place of both
-            // rows and advances one of them only if it counts; a row that
-            // overflows keeps writing its last place and the build repeats
-            // wider.
-            for (std::int32_t j = b; j < e; ++j) {
-              const T reach = ri + radius[j] + skin;
-              const bool in = (norm2(position[j] - pi) < reach * reach) & (j != i);
-              const bool is_upper = id[j] > idi;
-              ru[std::min(nu, W - 1)] = j;
-              rl[std::min(nl, W - 1)] = j;
-              nu += in & is_upper;
-              nl += in & !is_upper;
-            }
-          }
-        }
+        list_candidates(grid, cells, position, radius, id, skin, i, W, row_upper.data() + std::size_t(i) * W,
+                        row_lower.data() + std::size_t(i) * W, nu, nl);
         count_upper[i] = nu;
         count_lower[i] = nl;
         need = std::max(need, std::max(nu, nl));
@@ -105,7 +113,13 @@ struct NeighborList {
       if (need <= width) break;
       width = need + 8;
     }
-    // Compress (exclusive scans, then parallel copies).
+    compress(n);
+  }
+
+ private:
+  // The rows into flat arrays (exclusive scans, then parallel copies) and
+  // the reverse index.
+  void compress(std::int64_t n) {
     upper_offset.resize(n + 1);
     lower_offset.resize(n + 1);
     upper_offset[0] = lower_offset[0] = 0;
