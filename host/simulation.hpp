@@ -4,7 +4,7 @@
 // (host/wall_set.hpp), with the time step from host/time_step_policy.hpp.
 // `Model` is the contact model the scene composed (kernels/contact_model.hpp);
 // it is fixed for the whole loop. The force evaluation itself is the
-// execution layer kernels/force_pass.hpp (OpenMP threads over blocks).
+// execution layer host/openmp/force_pass.hpp (OpenMP threads over blocks).
 #include <fmt/format.h>
 
 #include <omp.h>
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "../kernels/contact_model.hpp"
-#include "../kernels/force_pass.hpp"
+#include "openmp/force_pass.hpp"
 #include "../kernels/integrate.hpp"
 #include "../kernels/pair_forces.hpp"
 #include "../kernels/particle_store.hpp"
@@ -60,7 +60,7 @@ class Simulation {
   // asked for it (StepUse::record_stress).
   std::vector<Mat3<T>> contact_stress;
   // Time the finish pass's phases block by block into timers.finish_phase_s
-  // (a clock read per phase and block, kernels/cycle_clock.hpp; no
+  // (a clock read per phase and block, host/openmp/cycle_clock.hpp; no
   // measurable cost, docs/performance.md).
   bool time_phases = false;
 
@@ -335,7 +335,7 @@ class Simulation {
   }
 
   // Pair pass, then the fused gather + walls (+ closing kick) pass, in one
-  // parallel region (kernels/force_pass.hpp). The kernel timers get the
+  // parallel region (host/openmp/force_pass.hpp). The kernel timers get the
   // master thread's two phases. Returns the drift's sums of
   // FinishEnd::kick_drift.
   template <FinishEnd End>

@@ -6,13 +6,12 @@
 // (FinishEnd::kick_drift: the particles are then half a step ahead of
 // `time_s` until the next step, see Simulation::step). The
 // wall loads are kept per fixed block of particles (reduced by
-// force_pass.hpp), so they do not depend on the thread count or on the
+// host/openmp/force_pass.hpp), so they do not depend on the thread count or on the
 // split of the blocks between threads.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
 
-#include "cycle_clock.hpp"
 #include "integrate.hpp"
 #include "near_list.hpp"
 #include "pair_buffers.hpp"
@@ -46,38 +45,32 @@ struct FinishPassArgs {
   T dt;
   Vec3<T> gravity;
   Vec3<T> lo, hi;                    // m, the domain (FinishEnd::kick_drift's check)
-  FinishPhaseTicks* phase_ticks;     // per thread, or null: the phases not timed
 };
 
 // The finish pass on block b, once the pair pass has run every block that
-// holds an owner of b's partner slots (and b itself): the partners' shares
-// added, the wall contacts, and the end `End`. Its wall loads go to
+// holds an owner of b's partner slots (and b itself), in three phases that
+// the execution layer runs in order on one thread (and may time apart):
+// the partners' shares added (finish_gather), the wall contacts
+// (finish_walls), and the end `End` (finish_end). Its wall loads go to
 // block_loads[b]; the drift's sums (FinishEnd::kick_drift) are added to
 // `drift`. The drift moves only block b's particles, which no block still
 // in its pair pass reads (the caller waits for the pair pass within the
-// near list's reach of b, force_pass.hpp).
-template <class Model, FinishEnd End, class T>
-MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, int thread, DriftSums& drift) {
+// near list's reach of b, host/openmp/force_pass.hpp).
+
+// The partners' shares of the block: its touching partner slots listed (in
+// order, in rounds), then added as one flat loop (a loop per particle would
+// mispredict its exit at nearly every particle). Two thirds of the near
+// slots do not touch; their shares are not read. Added in place to the
+// block's force and torque (the pair pass's sums).
+template <class T>
+MIXSTRESS_INLINE void finish_gather(const FinishPassArgs<T>& a, std::int64_t b) {
   const ParticleView<T> p = a.p;
   const PairView<T> buf = a.buf;
   const std::int32_t* __restrict lower_offset = a.lower_offset;
   const std::int32_t* __restrict lower_owner = a.lower_owner;
-  const int pieces = a.walls->pieces;
-  // Each block zeroes its own loads (zeroed by the master, the other
-  // thread's blocks cost a cross-core transfer per line: 6 us of a 2-thread
-  // step on this VM, where a barrier takes 1.6 us).
-  WallLoad<T>* bl = a.block_loads + std::size_t(b) * pieces;
-  std::fill(bl, bl + pieces, WallLoad<T>{});
   const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
-  // The partners' shares of the block: its touching partner slots listed
-  // (in order, in rounds), then added as one flat loop (a loop per
-  // particle would mispredict its exit at nearly every particle). Two
-  // thirds of the near slots do not touch; their shares are not read.
-  // Added in place to the block's force and torque (the pair pass's sums).
   Vec3<T>* __restrict acc_f = p.force + first;
   Vec3<T>* __restrict acc_t = p.torque + first;
-  FinishPhaseTicks* const ticks = a.phase_ticks ? a.phase_ticks + thread : nullptr;
-  const std::uint64_t c0 = ticks ? clock_ticks() : 0;
   const std::int32_t k_end = lower_offset[last];
   for (std::int32_t k_first = lower_offset[first]; k_first < k_end; k_first += kGatherRound) {
     std::int32_t listed[kGatherRound + 16];
@@ -89,20 +82,30 @@ MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, i
       acc_t[q] += buf.torque_j[k];
     }
   }
-  const std::uint64_t c1 = ticks ? clock_ticks() : 0;
-  if (pieces > 0) walls_on_block<Model>(p, first, last, *a.walls, *a.table, a.dt, a.walls->lanes[thread].lanes(), acc_f, acc_t, bl);
-  const std::uint64_t c2 = ticks ? clock_ticks() : 0;
-  if constexpr (End == FinishEnd::kick) closing_kick(p, first, last, T(0.5) * a.dt, a.gravity);
+}
+
+// The block's wall contacts, with the thread's wall lanes; its loads into
+// block_loads[b] (each block zeroes its own: zeroed by the master, the
+// other thread's blocks cost a cross-core transfer per line, 6 us of a
+// 2-thread step on this VM, where a barrier takes 1.6 us).
+template <class Model, class T>
+MIXSTRESS_INLINE void finish_walls(const FinishPassArgs<T>& a, std::int64_t b, const WallLanes<T>& lanes) {
+  const int pieces = a.walls->pieces;
+  WallLoad<T>* bl = a.block_loads + std::size_t(b) * pieces;
+  std::fill(bl, bl + pieces, WallLoad<T>{});
+  if (pieces == 0) return;
+  const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
+  walls_on_block<Model>(a.p, first, last, *a.walls, *a.table, a.dt, lanes, a.p.force + first, a.p.torque + first, bl);
+}
+
+template <FinishEnd End, class T>
+MIXSTRESS_INLINE void finish_end(const FinishPassArgs<T>& a, std::int64_t b, DriftSums& drift) {
+  const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
+  if constexpr (End == FinishEnd::kick) closing_kick(a.p, first, last, T(0.5) * a.dt, a.gravity);
   if constexpr (End == FinishEnd::kick_drift) {
-    const DriftSums s = closing_kick_drift_range(p, first, last, a.dt, a.gravity, a.lo, a.hi);
+    const DriftSums s = closing_kick_drift_range(a.p, first, last, a.dt, a.gravity, a.lo, a.hi);
     drift.outside += s.outside;
     drift.speed2 = std::max(drift.speed2, s.speed2);
-  }
-  if (ticks) {
-    const std::uint64_t c3 = clock_ticks();
-    ticks->gather += c1 - c0;
-    ticks->walls += c2 - c1;
-    ticks->end += c3 - c2;
   }
 }
 

@@ -52,7 +52,7 @@ struct NearList {
   bool current = false;  // built from the neighbour list as it is now
   // The largest distance, in blocks of kPairBlock, between a near entry's
   // owner and partner: the finish pass on a block needs the pair pass on
-  // the blocks this far on either side (force_pass.hpp).
+  // the blocks this far on either side (host/openmp/force_pass.hpp).
   std::int64_t block_reach = 0;
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }

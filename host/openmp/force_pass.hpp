@@ -1,5 +1,8 @@
 #pragma once
-// The forces of a step in one parallel region: each thread runs the pair
+// The execution layer of a step's forces on OpenMP threads (what a GPU or
+// MPI backend would replace; the kernels it runs are pure functions of
+// views, kernels/pair_forces.hpp and kernels/finish_pass.hpp). One
+// parallel region: each thread runs the pair
 // pass over its range of blocks (pair_forces.hpp), then, without a barrier,
 // the finish pass over its finish range from the top down
 // (finish_pass.hpp), each block as soon as the pair pass has run every
@@ -18,10 +21,11 @@
 #include <thread>
 #include <vector>
 
-#include "block_split.hpp"
-#include "finish_pass.hpp"
-#include "pair_forces.hpp"
-#include "parallel.hpp"
+#include "../../kernels/block_split.hpp"
+#include "../../kernels/finish_pass.hpp"
+#include "../../kernels/pair_forces.hpp"
+#include "../../kernels/parallel.hpp"
+#include "cycle_clock.hpp"
 
 namespace mixstress {
 
@@ -85,8 +89,8 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   const PairPassArgs<T> pa = pair_pass_args(store, near, table, buffers, dt);
   if (phase_ticks) phase_ticks->assign(buffers.lanes.size(), FinishPhaseTicks{});
   const FinishPassArgs<T> fa{view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table,
-                             block_loads.data(), n, dt, gravity, domain_lo, domain_hi,
-                             phase_ticks ? phase_ticks->data() : nullptr};
+                             block_loads.data(), n, dt, gravity, domain_lo, domain_hi};
+  FinishPhaseTicks* const all_ticks = phase_ticks ? phase_ticks->data() : nullptr;
   const std::int64_t reach = near.block_reach;
   LaneStorage<T>* storage = buffers.lanes.data();
   ForcePassTimes times;
@@ -114,7 +118,28 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
       return omp_get_wtime() - w0;
     };
     DriftSums drift;  // an integer sum and a maximum: the same for any split
-    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) { finish_block<Model, End>(fa, b, parallel ? t : 0, drift); });
+    const int slot = parallel ? t : 0;
+    const WallLanes<T> wall_lanes = walls.lanes[slot].lanes();
+    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) {
+      if (!all_ticks) {
+        finish_gather(fa, b);
+        finish_walls<Model>(fa, b, wall_lanes);
+        finish_end<End>(fa, b, drift);
+        return;
+      }
+      // The phases timed apart, block by block (a clock read per phase).
+      FinishPhaseTicks& ticks = all_ticks[slot];
+      const std::uint64_t c0 = clock_ticks();
+      finish_gather(fa, b);
+      const std::uint64_t c1 = clock_ticks();
+      finish_walls<Model>(fa, b, wall_lanes);
+      const std::uint64_t c2 = clock_ticks();
+      finish_end<End>(fa, b, drift);
+      const std::uint64_t c3 = clock_ticks();
+      ticks.gather += c1 - c0;
+      ticks.walls += c2 - c1;
+      ticks.end += c3 - c2;
+    });
     outside += drift.outside;
     speed2 = std::max(speed2, drift.speed2);
     // The chunks wholly in this thread's range, summed while their block
