@@ -15,10 +15,12 @@
 
 #include "bed_config.hpp"
 #include "bed_fill.hpp"
+#include "bed_geometry.hpp"
 #include "hare_materials.hpp"
 #include "measurement.hpp"
-#include "mixer_geometry.hpp"
+#include "mixer_scene.hpp"
 #include "simulation.hpp"
+#include "snapshot_file.hpp"
 #include "state_file.hpp"
 
 namespace mixstress {
@@ -40,15 +42,6 @@ struct TimeSeries {
     f("particles_lost", particles_lost);
     f("phase", phase);
   }
-};
-
-struct Snapshot {
-  double time_s, revolution;
-  double impeller_angle_rad;  // lab-frame angle of blade 1's tip (body +x axis)
-  std::vector<Vec3<double>> position, velocity, angular_velocity;
-  std::vector<double> radius;
-  std::vector<std::int32_t> id;
-  std::vector<Mat3<double>> contact_stress;  // N m, sum_c f (x) l per particle
 };
 
 // Everything of the run beyond the simulation that a checkpoint must keep.
@@ -131,19 +124,6 @@ struct BedResult {
   }
 };
 
-// The particles the fill will draw, from the mean particle mass (E[d^3] of
-// the normal distribution).
-inline double expected_particle_count(const BedConfig& c) {
-  const double dm = c.sizes.median_diameter_m, sig = c.sizes.sigma_m();
-  const double mean_mass = c.contacts.density_kg_m3 * M_PI / 6 * dm * (dm * dm + 3 * sig * sig);
-  return c.bed_mass_kg / mean_mass;
-}
-
-// Room for the loose lattice the fill starts from.
-inline double bed_domain_top(const BedConfig& c) {
-  return lattice_domain_top(c.geometry, c.sizes.d_max(), expected_particle_count(c) + 1);
-}
-
 // Beyond this, memory and time: refused before filling.
 inline constexpr double kMaxBedParticles = 5e6;
 // A run longer than this many steps is refused (about a week at a few
@@ -153,13 +133,6 @@ inline constexpr double kMaxRunSteps = 1e9;
 // Solid fractions a settled bed of spheres can have, as measure_bed counts
 // it (the impeller's volume is not taken from the annulus, so a little low).
 inline constexpr double kSolidFractionMin = 0.2, kSolidFractionMax = 0.75;
-
-inline MixerGeometry bed_geometry(const BedConfig& c) {
-  MixerGeometry g = c.geometry;
-  g.blade = c.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
-  g.shaft_top_m = bed_domain_top(c);
-  return g;
-}
 
 // A run the user would not wait for is an input mistake: refused.
 inline void check_run_length(const BedConfig& c, double dt_s) {
@@ -216,19 +189,21 @@ inline std::vector<std::string> scene_warnings(const BedConfig& c) {
   return w;
 }
 
-inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
-  set_hare_contacts(sim, c.contacts);
-  sim.settings.dt_s = c.dt_s;
+inline MixerScene bed_scene(const BedConfig& c) {
+  MixerScene s;
+  s.geometry = bed_geometry(c);
+  s.contacts = c.contacts;
+  s.settings.dt_s = c.dt_s;
   if (c.dt_s <= 0) {
     if (c.dt_over_tc <= 0) throw InputError("time.dt_s = 0 needs time.dt_over_tc > 0");
-    sim.settings.dt_fraction_of_contact_time = c.dt_over_tc;
+    s.settings.dt_fraction_of_contact_time = c.dt_over_tc;
   }
-  sim.settings.force_dt = c.force_dt != 0;
-  const MixerGeometry g = bed_geometry(c);
-  const double d = c.sizes.d_max();
-  sim.set_domain({-g.vessel_radius_m - d, -g.vessel_radius_m - d, -d}, {g.vessel_radius_m + d, g.vessel_radius_m + d, g.shaft_top_m});
-  add_mixer(sim, g, kVessel, kImpeller);
+  s.settings.force_dt = c.force_dt != 0;
+  set_mixer_domain(s, c.sizes.d_max());
+  return s;
 }
+
+inline void build_bed_scene(BedSim& sim, const BedConfig& c) { build_mixer_scene(sim, bed_scene(c)); }
 
 // Bed height: the solid fraction is measured in horizontal slices one median
 // diameter thick (particle volume by centre, annulus between impeller core and
@@ -334,7 +309,7 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
       out.continued = true;
     } else {
       const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg, 0, std::uint64_t(c.seed));
-      place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed));
+      fill_mixer(sim, bed_scene(c), diameters, std::uint64_t(c.seed));
       sim.prepare();  // (a loaded state is ready as saved: preparing again would change the rebuild schedule)
     }
     const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
@@ -399,47 +374,6 @@ inline void write_run_state(h5::File& f, const BedRunState& s) {
   TimeSeries series = s.series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("run/series/") + name, v); });
 }
-// Snapshots under `prefix` (the run file's /snapshots, or a checkpoint's).
-inline void write_snapshots(h5::File& f, const std::string& prefix, const std::vector<Snapshot>& snaps) {
-  f.group(prefix);
-  for (std::size_t k = 0; k < snaps.size(); ++k) {
-    const Snapshot& s = snaps[k];
-    const std::string g = fmt::format("{}/{:05d}", prefix, k);
-    f.group(g);
-    f.write_scalar<double>(g + "/time_s", s.time_s);
-    f.write_scalar<double>(g + "/revolution", s.revolution);
-    f.write_scalar<double>(g + "/impeller_angle_rad", s.impeller_angle_rad);
-    // data(), not &v[0]: a snapshot of no particles is valid, and [0] of an empty vector is not.
-    f.write(g + "/position_m", reinterpret_cast<const double*>(s.position.data()), s.position.size(), 3);
-    f.write(g + "/velocity_m_s", reinterpret_cast<const double*>(s.velocity.data()), s.velocity.size(), 3);
-    f.write(g + "/angular_velocity_rad_s", reinterpret_cast<const double*>(s.angular_velocity.data()), s.angular_velocity.size(), 3);
-    f.write(g + "/radius_m", s.radius);
-    f.write(g + "/id", s.id);
-    f.write(g + "/contact_stress_Nm", reinterpret_cast<const double*>(s.contact_stress.data()), s.contact_stress.size(), 9);
-  }
-}
-inline void read_snapshots(const h5::File& f, const std::string& prefix, std::vector<Snapshot>& snaps) {
-  snaps.clear();
-  for (std::size_t k = 0;; ++k) {
-    const std::string g = fmt::format("{}/{:05d}", prefix, k);
-    if (!f.has(prefix) || !f.has(g)) break;
-    Snapshot s;
-    s.time_s = f.read_scalar<double>(g + "/time_s");
-    s.revolution = f.read_scalar<double>(g + "/revolution");
-    s.impeller_angle_rad = f.read_scalar<double>(g + "/impeller_angle_rad");
-    const std::size_t n = f.rows(g + "/radius_m");
-    s.position.resize(n); s.velocity.resize(n); s.angular_velocity.resize(n); s.radius.resize(n); s.id.resize(n);
-    s.contact_stress.resize(n);
-    f.read(g + "/position_m", reinterpret_cast<double*>(s.position.data()), n, 3);
-    f.read(g + "/velocity_m_s", reinterpret_cast<double*>(s.velocity.data()), n, 3);
-    f.read(g + "/angular_velocity_rad_s", reinterpret_cast<double*>(s.angular_velocity.data()), n, 3);
-    f.read(g + "/radius_m", s.radius.data(), n);
-    f.read(g + "/id", s.id.data(), n);
-    f.read(g + "/contact_stress_Nm", reinterpret_cast<double*>(s.contact_stress.data()), n, 9);
-    snaps.push_back(std::move(s));
-  }
-}
-
 inline void read_run_state(const h5::File& f, BedRunState& s) {
   s.phase = static_cast<BedPhase>(f.read_scalar<std::int32_t>("run/phase"));
   for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s}, {"start_angle_rad", &s.start_angle_rad},
@@ -475,7 +409,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   if (!ctl.resume_path.empty()) {
     load_state(sim, ctl.resume_path, key, [&](const h5::File& f) {
       detail::read_run_state(f, st);
-      detail::read_snapshots(f, "run/snapshots", snaps);
+      read_snapshots(f, "run/snapshots", snaps);
       st.earlier_wall_s = f.has("run/wall_s") ? f.read_scalar<double>("run/wall_s") : 0.0;
       measurement_state.resize(f.rows("run/measurement_state"));
       f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
@@ -520,7 +454,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     if (ctl.checkpoint_path.empty()) return;
     save_state(sim, ctl.checkpoint_path, key, [&](h5::File& f) {
       detail::write_run_state(f, st);
-      detail::write_snapshots(f, "run/snapshots", snaps);
+      write_snapshots(f, "run/snapshots", snaps);
       f.write("run/measurement_state", rec.state());
       f.write_scalar<double>("run/wall_s", st.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
     });

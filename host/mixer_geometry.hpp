@@ -1,15 +1,16 @@
 #pragma once
 // The agitated vessel of ../shared/spec/hare-bed.md: flat base, cylindrical
 // wall, and an impeller of two blades (retreat-curve arcs or flat radial
-// slabs) on a hub and shaft, all as analytic wall pieces.
+// slabs) on a hub and shaft: the numbers only, with no engine code (the
+// wall pieces are built from them in mixer_scene.hpp, the pictures draw them).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "errors.hpp"
-#include "simulation.hpp"
 
 namespace mixstress {
 
@@ -138,41 +139,40 @@ inline std::vector<std::string> clearance_warnings(const MixerGeometry& g, doubl
   return w;
 }
 
-// Adds the vessel (base, wall) and the impeller (one rotating body) to the
-// simulation. Returns the impeller's body index. Materials: `vessel_material`
-// for base and wall, `impeller_material` for hub, shaft and blades.
-template <class T, class Model>
-int add_mixer(Simulation<T, Model>& sim, const MixerGeometry& g, int vessel_material, int impeller_material) {
-  validate(g);
-  sim.add_wall("base", PlaneWall<T>{{0, 0, 0}, {0, 0, 1}}, vessel_material);
-  sim.add_wall("vessel wall", CylinderInsideWall<T>{T(g.vessel_radius_m)}, vessel_material);
-  const int body = sim.add_body("impeller", g.omega_rad_s());
-  const T z0 = T(g.blade_bottom_m), z1 = T(g.blade_top_m), h = T(0.5 * g.blade_thickness_m);
-  if (g.hub_radius_m > 0)
-    sim.add_wall("hub", DiscPrism<T>::make(DiscShape<T>{0, 0, T(g.hub_radius_m)}, z0, z1), impeller_material, body);
-  sim.add_wall("shaft", DiscPrism<T>::make(DiscShape<T>{0, 0, T(g.shaft_radius_m)}, T(g.shaft_bottom_m), T(g.shaft_top_m)),
-               impeller_material, body);
-  // Blade 1 has its tip on the +x axis of the impeller frame.
-  for (int b = 0; b < g.blade_count; ++b) {
-    const double turn = 2 * M_PI * b / g.blade_count;
-    const std::string name = fmt::format("blade {}", b + 1);
-    if (g.blade == BladeShape::flat) {
-      // The slab starts 2 mm inside the root so no crevice opens at the hub.
-      const double u0 = g.hub_radius_m > 0 ? g.blade_root_radius_m - 0.002 : g.blade_root_radius_m;
-      sim.add_wall(name, RectanglePrism<T>::make(RectangleShape<T>::make(T(turn), T(u0), T(g.tip_radius_m), h), z0, z1),
-                   impeller_material, body);
-    } else {
-      const RetreatArc arc = RetreatArc::make(g.blade_root_radius_m, g.tip_radius_m, g.tip_angle_deg * M_PI / 180);
-      const double rot = turn - arc.tip_polar_angle;  // puts the tip at polar angle `turn`
-      const double cx = g.blade_root_radius_m * std::cos(rot) + arc.arc_radius_m * std::sin(rot);
-      const double cy = g.blade_root_radius_m * std::sin(rot) - arc.arc_radius_m * std::cos(rot);
-      // Start the arc 2 mm inside the hub (no crevice at the root).
-      const double a_start = (g.hub_radius_m > 0 ? -0.002 / arc.arc_radius_m : 0) - rot;
-      ArcBandShape<T> s{T(cx), T(cy), T(arc.arc_radius_m), h, T(a_start), T(arc.a_tip - rot)};
-      sim.add_wall(name, ArcBandPrism<T>::make(s, z0, z1), impeller_material, body);
-    }
+// Blade b (0-based) in the impeller frame, blade 1's tip on the +x axis:
+// the one construction that add_mixer builds its wall piece from and the
+// pictures draw. A flat blade is a slab of half thickness h along the polar
+// angle turn_rad, from u_start_m to u_end_m; a retreat-curve blade is a band
+// of half thickness h around the arc of centre (centre_x_m, centre_y_m) and
+// radius arc_radius_m, points C + rho (sin a, cos a) for a in
+// [a_start_rad, a_end_rad]. Both start 2 mm inside the hub, so no crevice
+// opens at the root.
+struct BladeLayout {
+  BladeShape shape = BladeShape::flat;
+  double half_thickness_m = 0;
+  double turn_rad = 0;  // polar angle of the tip
+  double u_start_m = 0, u_end_m = 0;
+  double centre_x_m = 0, centre_y_m = 0, arc_radius_m = 0, a_start_rad = 0, a_end_rad = 0;
+};
+
+inline BladeLayout blade_layout(const MixerGeometry& g, int b) {
+  BladeLayout l;
+  l.shape = g.blade;
+  l.half_thickness_m = 0.5 * g.blade_thickness_m;
+  l.turn_rad = 2 * M_PI * b / g.blade_count;
+  if (g.blade == BladeShape::flat) {
+    l.u_start_m = g.hub_radius_m > 0 ? g.blade_root_radius_m - 0.002 : g.blade_root_radius_m;
+    l.u_end_m = g.tip_radius_m;
+    return l;
   }
-  return body;
+  const RetreatArc arc = RetreatArc::make(g.blade_root_radius_m, g.tip_radius_m, g.tip_angle_deg * M_PI / 180);
+  const double rot = l.turn_rad - arc.tip_polar_angle;  // puts the tip at polar angle `turn`
+  l.arc_radius_m = arc.arc_radius_m;
+  l.centre_x_m = g.blade_root_radius_m * std::cos(rot) + arc.arc_radius_m * std::sin(rot);
+  l.centre_y_m = g.blade_root_radius_m * std::sin(rot) - arc.arc_radius_m * std::cos(rot);
+  l.a_start_rad = (g.hub_radius_m > 0 ? -0.002 / arc.arc_radius_m : 0) - rot;
+  l.a_end_rad = arc.a_tip - rot;
+  return l;
 }
 
 }  // namespace mixstress

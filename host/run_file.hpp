@@ -1,7 +1,7 @@
 #pragma once
 // The run's HDF5 file: configuration and provenance, time series, particle
 // snapshots, and an XDMF sidecar so ParaView opens the snapshots as a time
-// series. Both files are written under a temporary name and renamed at the
+// series (read back by run_file_reader.hpp). Both files are written under a temporary name and renamed at the
 // end, so an interrupted run never leaves a truncated file.
 #include <omp.h>
 
@@ -68,7 +68,7 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.group("timeseries");
   TimeSeries series = r.run.series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("timeseries/") + name, v); });
-  detail::write_snapshots(f, "snapshots", r.snapshots);
+  write_snapshots(f, "snapshots", r.snapshots);
   // XDMF sidecar next to the file (written first, renamed with it).
   const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
   const std::string h5name = std::filesystem::path(path).filename().string();
@@ -78,7 +78,7 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
          "CollectionType=\"Temporal\">\n";
     for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
       const auto n = r.snapshots[k].position.size();
-      const std::string g = fmt::format("snapshots/{:05d}", k);
+      const std::string g = snapshot_group("snapshots", k);
       x << fmt::format("<Grid Name=\"t{}\"><Time Value=\"{}\"/>\n", k, r.snapshots[k].time_s);
       x << fmt::format("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\"/>\n", n);
       x << fmt::format("<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "

@@ -10,8 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "hdf5_file.hpp"
-#include "measurement_file.hpp"
+#include "run_file_reader.hpp"
 #include "text_file.hpp"
 
 namespace mixstress {
@@ -34,13 +33,13 @@ struct SweepCase {
 // these inputs.
 inline bool read_sweep_case(const std::string& path, const std::string& run_key, SweepCase& out) {
   if (!std::filesystem::exists(path)) return false;
-  const h5::File f = h5::File::open(path);
-  if (!f.has("provenance/run_key") || f.read_string("provenance/run_key") != run_key) return false;
+  const RunFileReader f(path);
+  if (f.run_key() != run_key) return false;
   out.file = path;
-  out.wall_s = f.read_scalar<double>("provenance/wall_time_s");
-  out.particles = double(f.read_scalar<std::int64_t>("results/particle_count"));
+  out.wall_s = f.wall_time_s();
+  out.particles = double(f.particle_count());
   out.systems.clear();
-  for (const SystemResult& r : read_measurement(f))
+  for (const SystemResult& r : f.measurement())
     out.systems.push_back({r.system.sector_deg, r.system.divisions, r.W_one_revolution_percent, r.particles_per_cell_mean});
   return true;
 }

@@ -55,8 +55,9 @@ class MixerView {
   std::unique_ptr<Impl> impl_;
 };
 
-// Blade b's outline in the impeller frame (closed polygon, m): the same
-// construction as add_mixer (host/mixer_geometry.hpp).
+// Blade b's outline in the impeller frame (closed polygon, m): from the
+// numbers add_mixer builds the wall piece from (blade_layout,
+// host/mixer_geometry.hpp).
 std::vector<std::pair<double, double>> blade_outline_m(const MixerGeometry& g, int b);
 
 // Colour range of a set of values: [1st, 99th] percentile (a few contacts at

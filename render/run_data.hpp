@@ -1,18 +1,13 @@
 #pragma once
-// A finished run read back from its HDF5 file (host/run_file.hpp layout, plus
-// /measurement): configuration and geometry, snapshots on demand, the time
-// series and the measurement systems.
-#include <cstdint>
+// A finished run as the pictures take it: the host's reader of the run file
+// (host/run_file_reader.hpp) with its configuration and geometry read once
+// and its snapshots as flat frames.
 #include <string>
 #include <vector>
 
 #include "host/bed_config.hpp"
-#include "host/hdf5_file.hpp"
-#include "host/measurement.hpp"
+#include "host/run_file_reader.hpp"
 
-namespace mixstress {
-struct Snapshot;
-}
 namespace mixstress::render {
 
 struct ParticleFrame {
@@ -21,33 +16,28 @@ struct ParticleFrame {
   std::size_t size() const { return radius_m.size(); }
 };
 
-// A snapshot of a run in memory, as the pictures take it.
-ParticleFrame frame_of(const mixstress::Snapshot& s);  // host/bed_run.hpp
-
-struct RunSeries {
-  std::vector<double> time_s, revolution, torque_z_Nm, power_W, phase;
-};
+// A snapshot of a run, in memory or read back, as the pictures take it.
+ParticleFrame frame_of(const mixstress::Snapshot& s);
 
 class RunData {
  public:
   explicit RunData(const std::string& path);  // InputError if missing or not a run file
-  const std::string& path() const { return file_.path(); }
+  const std::string& path() const { return reader_.path(); }
   const BedConfig& config() const { return config_; }
   const MixerGeometry& geometry() const { return geometry_; }
-  std::size_t snapshot_count() const { return snapshots_; }
+  std::size_t snapshot_count() const { return reader_.snapshot_count(); }
   // InputError naming k and the valid range.
-  ParticleFrame snapshot(std::size_t k) const;
-  double snapshot_angle_rad(std::size_t k) const;
-  double snapshot_time_s(std::size_t k) const;
-  double snapshot_revolution(std::size_t k) const;
-  RunSeries series() const;
-  std::vector<SystemResult> measurement() const;  // empty if the file has none (host/measurement_file.hpp)
+  ParticleFrame snapshot(std::size_t k) const { return frame_of(reader_.snapshot(k)); }
+  double snapshot_angle_rad(std::size_t k) const { return reader_.snapshot_time(k).impeller_angle_rad; }
+  double snapshot_time_s(std::size_t k) const { return reader_.snapshot_time(k).time_s; }
+  double snapshot_revolution(std::size_t k) const { return reader_.snapshot_time(k).revolution; }
+  RunSeries series() const { return reader_.series(); }
+  std::vector<SystemResult> measurement() const { return reader_.measurement(); }  // empty if the file has none
 
  private:
-  h5::File file_;
+  RunFileReader reader_;
   BedConfig config_;
   MixerGeometry geometry_;
-  std::size_t snapshots_ = 0;
 };
 
 }  // namespace mixstress::render

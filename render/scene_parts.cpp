@@ -14,31 +14,29 @@ namespace mixstress::render {
 
 namespace {
 // Centre line of blade b in the impeller frame: samples (x, y) and unit
-// normals across the blade (add_mixer's construction).
+// normals across the blade, from the numbers add_mixer builds its wall
+// piece from (blade_layout).
 struct CentreLine {
   std::vector<double> x, y, nx, ny;
+  double half_thickness_m = 0;
 };
 CentreLine blade_centre_line(const MixerGeometry& g, int b, int samples = 48) {
   CentreLine c;
-  const double turn = 2 * M_PI * b / g.blade_count;
-  if (g.blade == BladeShape::flat) {
-    const double u0 = g.hub_radius_m > 0 ? g.blade_root_radius_m - 0.002 : g.blade_root_radius_m;
+  const BladeLayout l = blade_layout(g, b);
+  c.half_thickness_m = l.half_thickness_m;
+  if (l.shape == BladeShape::flat) {
     for (int k = 0; k <= 1; ++k) {
-      const double u = k == 0 ? u0 : g.tip_radius_m;
-      c.x.push_back(u * std::cos(turn)); c.y.push_back(u * std::sin(turn));
-      c.nx.push_back(-std::sin(turn)); c.ny.push_back(std::cos(turn));
+      const double u = k == 0 ? l.u_start_m : l.u_end_m;
+      c.x.push_back(u * std::cos(l.turn_rad)); c.y.push_back(u * std::sin(l.turn_rad));
+      c.nx.push_back(-std::sin(l.turn_rad)); c.ny.push_back(std::cos(l.turn_rad));
     }
     return c;
   }
-  const RetreatArc arc = RetreatArc::make(g.blade_root_radius_m, g.tip_radius_m, g.tip_angle_deg * M_PI / 180);
-  const double rot = turn - arc.tip_polar_angle;
-  const double cx = g.blade_root_radius_m * std::cos(rot) + arc.arc_radius_m * std::sin(rot);
-  const double cy = g.blade_root_radius_m * std::sin(rot) - arc.arc_radius_m * std::cos(rot);
-  const double a0 = (g.hub_radius_m > 0 ? -0.002 / arc.arc_radius_m : 0) - rot, a1 = arc.a_tip - rot;
+  const double a0 = l.a_start_rad, a1 = l.a_end_rad;
   for (int k = 0; k <= samples; ++k) {
     const double a = a0 + (a1 - a0) * k / samples;
     c.nx.push_back(std::sin(a)); c.ny.push_back(std::cos(a));
-    c.x.push_back(cx + arc.arc_radius_m * std::sin(a)); c.y.push_back(cy + arc.arc_radius_m * std::cos(a));
+    c.x.push_back(l.centre_x_m + l.arc_radius_m * std::sin(a)); c.y.push_back(l.centre_y_m + l.arc_radius_m * std::cos(a));
   }
   return c;
 }
@@ -56,7 +54,7 @@ vtkSmartPointer<vtkPolyData> with_normals(vtkPolyData* p) {
 
 std::vector<std::pair<double, double>> blade_outline_m(const MixerGeometry& g, int b) {
   const CentreLine c = blade_centre_line(g, b);
-  const double h = 0.5 * g.blade_thickness_m;
+  const double h = c.half_thickness_m;
   std::vector<std::pair<double, double>> out;
   for (std::size_t k = 0; k < c.x.size(); ++k) out.emplace_back(c.x[k] + h * c.nx[k], c.y[k] + h * c.ny[k]);
   for (std::size_t k = c.x.size(); k-- > 0;) out.emplace_back(c.x[k] - h * c.nx[k], c.y[k] - h * c.ny[k]);
@@ -65,7 +63,7 @@ std::vector<std::pair<double, double>> blade_outline_m(const MixerGeometry& g, i
 
 vtkSmartPointer<vtkPolyData> blade_m(const MixerGeometry& g, int b) {
   const CentreLine c = blade_centre_line(g, b);
-  const double h = 0.5 * g.blade_thickness_m, z[2] = {g.blade_bottom_m, g.blade_top_m};
+  const double h = c.half_thickness_m, z[2] = {g.blade_bottom_m, g.blade_top_m};
   vtkNew<vtkPoints> pts;
   const vtkIdType n = vtkIdType(c.x.size());
   // Point 4k + 2s + t: sample k, side s (0 inner, 1 outer), height t.

@@ -15,12 +15,10 @@
 #include <sstream>
 #include <vector>
 
-#include "host/bed_fill.hpp"
+#include "host/bed_config.hpp"
 #include "host/command_line.hpp"
+#include "host/mixer_scene.hpp"
 #include "host/output_check.hpp"
-#include "host/hare_materials.hpp"
-#include "host/mixer_geometry.hpp"
-#include "host/simulation.hpp"
 #include "host/state_file.hpp"
 #include "host/text_file.hpp"
 
@@ -48,6 +46,7 @@ struct Options {
   std::string csv = "bench_mixer.csv";
   std::uint64_t seed = 1;
   std::string state_path;  // stirred state cache
+  std::vector<std::string> contact;  // KEY=VALUE, keys of the agitated bed's [contact] section
 };
 
 using Model = SpringDashpotFrictionRolling;
@@ -170,42 +169,58 @@ Segment median_segment(const std::vector<Segment>& runs) {
   return m;
 }
 
+// Settling ends below this kinetic energy per particle, checked every
+// kSettleCheckSteps steps; stirring runs in chunks of kStirChunkSteps.
+constexpr double kSettleKeJ = 1e-9;
+constexpr std::int64_t kSettleCheckSteps = 4000, kStirChunkSteps = 4000;
+
+// The scene of the options: the geometry with the shaft up to the top of a
+// domain tall enough for the loose lattice (about 1.45 x the settled
+// height), the spec's contacts (with the --contact values), the settings.
+MixerScene bench_scene(const Options& o, const MixerGeometry& g, const HareContacts& contacts) {
+  MixerScene m;
+  m.geometry = g;
+  m.contacts = contacts;
+  m.settings.dt_s = o.dt_s;
+  if (o.skin_mm > 0) m.settings.skin_m = o.skin_mm * 1e-3;
+  m.settings.near_shell_fraction = o.near_shell;
+  const double d = o.diameter_mm * 1e-3;
+  m.geometry.shaft_top_m = lattice_domain_top(g, d, double(o.particles));
+  set_mixer_domain(m, d);
+  return m;
+}
+
+// Everything that determines the stirred state: the scene (geometry,
+// contacts, settings, domain), the fill, the settling and the stirring.
 template <class T>
-int run(const Options& o, const MixerGeometry& g) {
+std::string bench_state_key(const Options& o, const MixerScene& m) {
+  return fmt::format("bench_mixer v4 {} n={} d={} seed={} settle_ke={} settle_max={} settle_check={} stir={} stir_chunk={} {}",
+                     sizeof(T) == 8 ? "double" : "float", o.particles, o.diameter_mm * 1e-3, o.seed, kSettleKeJ, o.settle_max_s,
+                     kSettleCheckSteps, o.stir_time_s, kStirChunkSteps, mixer_scene_key(m));
+}
+
+template <class T>
+int run(const Options& o, const MixerScene& scene) {
   using Sim = Simulation<T, Model>;
   const int nproc = omp_get_num_procs();
   omp_set_num_threads(nproc);
   Sim sim(3);
-  HareContacts contacts;
-  set_hare_contacts(sim, contacts);
-  sim.settings.dt_s = o.dt_s;
-  if (o.skin_mm > 0) sim.settings.skin_m = o.skin_mm * 1e-3;
-  sim.settings.near_shell_fraction = o.near_shell;
+  const int impeller = build_mixer_scene(sim, scene);
+  const MixerGeometry& geom = scene.geometry;
   const double d = o.diameter_mm * 1e-3;
-  // Tall enough for the loose lattice (about 1.45 x the settled height).
-  const double top = lattice_domain_top(g, d, double(o.particles));
-  sim.set_domain({-g.vessel_radius_m - d, -g.vessel_radius_m - d, -d}, {g.vessel_radius_m + d, g.vessel_radius_m + d, top});
-  MixerGeometry geom = g;
-  geom.shaft_top_m = top;
-  const int impeller = add_mixer(sim, geom, kVessel, kImpeller);
   for (const auto& w : clearance_warnings(geom, 0.5 * d, d)) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  // Everything that determines the stirred state.
-  const std::string key = fmt::format(
-      "bench_mixer v3 {} n={} d={} rpm={} dt={} seed={} settle_max={} stir={} skin={} blade={} hub={} root={} tip={} z={}..{} "
-      "t={} psi={} shaft={} from {}",
-      sizeof(T) == 8 ? "double" : "float", o.particles, d, geom.rpm, o.dt_s, o.seed, o.settle_max_s, o.stir_time_s, o.skin_mm,
-      int(geom.blade), geom.hub_radius_m, geom.blade_root_radius_m, geom.tip_radius_m, geom.blade_bottom_m, geom.blade_top_m,
-      geom.blade_thickness_m, geom.tip_angle_deg, geom.shaft_radius_m, geom.shaft_bottom_m);
+  const std::string key = bench_state_key<T>(o, scene);
   const bool tty = isatty(STDERR_FILENO);
   if (!o.state_path.empty() && state_key(o.state_path) == key) {
     load_state(sim, o.state_path, key);
     std::printf("stirred state loaded from %s (t = %.4f s)\n", o.state_path.c_str(), sim.time_s);
   } else {
-    const std::vector<double> diam(o.particles, d);
-    place_on_lattice(sim, geom, diam, contacts.density_kg_m3, kParticle, o.seed);
+    if (!o.state_path.empty() && !state_key(o.state_path).empty())
+      std::printf("the stirred state in %s is of other inputs: settling and stirring anew\n", o.state_path.c_str());
+    fill_mixer(sim, scene, std::vector<double>(o.particles, d), o.seed);
     sim.prepare();
     double t_wall = now_s();
-    const SettleReport st = settle<T, Model>(sim, 1e-9, o.settle_max_s, 4000, [&](const Sim& s, double ke) {
+    const SettleReport st = settle<T, Model>(sim, kSettleKeJ, o.settle_max_s, kSettleCheckSteps, [&](const Sim& s, double ke) {
       std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
                    s.time_s, ke);
     });
@@ -218,7 +233,7 @@ int run(const Options& o, const MixerGeometry& g) {
     t_wall = now_s();
     const double t_stir0 = sim.time_s;
     while (sim.time_s - t_stir0 < o.stir_time_s) {
-      sim.run(4000);
+      sim.run(kStirChunkSteps);
       const double rev = (sim.time_s - t_stir0) * geom.rpm / 60;
       std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
                    sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
@@ -294,6 +309,42 @@ int run(const Options& o, const MixerGeometry& g) {
   return 0;
 }
 
+// The [contact] parameter of the agitated bed's table named `key` ("" if none).
+const BedParam* contact_param(const std::string& key) {
+  for (const auto& p : bed_params())
+    if (p.section == "contact" && p.key == key) return &p;
+  return nullptr;
+}
+
+// --contact KEY=VALUE: a known key, a number in its range.
+CLI::Validator contact_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const auto eq = text.find('=');
+        const BedParam* p = eq == std::string::npos ? nullptr : contact_param(text.substr(0, eq));
+        if (!p) {
+          std::string keys;
+          for (const auto& q : bed_params())
+            if (q.section == "contact") keys += (keys.empty() ? "" : ", ") + q.key;
+          return fmt::format("'{}' is not KEY=VALUE with KEY one of {}", text, keys);
+        }
+        const std::string why = number_text_violation(text.substr(eq + 1), p->rule());
+        return why.empty() ? why : p->key + " = " + why;
+      },
+      "KEY=VALUE");
+}
+
+// The spec's contact parameters with the --contact values.
+HareContacts bench_contacts(const std::vector<std::string>& given) {
+  BedConfig c;
+  for (const std::string& kv : given) {
+    const auto eq = kv.find('=');
+    const BedParam* p = contact_param(kv.substr(0, eq));
+    p->ref(c) = *parse_number(kv.substr(eq + 1)) * p->scale;
+  }
+  return c.contacts;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -333,6 +384,10 @@ int main(int argc, char** argv) {
   add_number(app, "--seed", o.seed, "lattice jitter seed", NumberRule{0, 4e9, true, false, ""})->capture_default_str();
   app.add_option("--state", o.state_path, "HDF5 cache of the stirred state: loaded if it matches the inputs, else written")
       ->check(non_empty_path());
+  app.add_option("--contact", o.contact,
+                 "contact parameter KEY=VALUE as in the agitated bed's [contact] section, e.g. sliding_friction=0.4 (repeatable; "
+                 "default: the spec's)")
+      ->check(contact_validator());
   bool overwrite = false;
   app.add_flag("--overwrite", overwrite, "replace an existing --csv or --state file that this program did not write");
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
@@ -357,7 +412,8 @@ int main(int argc, char** argv) {
     mm(o.shaft_mm, g.shaft_radius_m); mm(o.shaft_bottom_mm, g.shaft_bottom_m);
     if (o.sweep_deg >= 0) g.tip_angle_deg = o.sweep_deg;
     g.rpm = o.rpm;
-    return o.precision == "float" ? run<float>(o, g) : run<double>(o, g);
+    const MixerScene scene = bench_scene(o, g, bench_contacts(o.contact));
+    return o.precision == "float" ? run<float>(o, scene) : run<double>(o, scene);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_mixer: error: %s\n", e.what());
     return exit_code_of(e);

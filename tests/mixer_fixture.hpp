@@ -1,28 +1,35 @@
 #pragma once
 // A small stirred bed in the spec's vessel, for tests that need the whole
-// scene (determinism, geometry in use).
-#include "host/bed_fill.hpp"
-#include "host/hare_materials.hpp"
-#include "host/mixer_geometry.hpp"
+// scene (determinism, geometry in use), assembled as the agitated bed and
+// bench_mixer assemble theirs (host/mixer_scene.hpp).
+#include "host/mixer_scene.hpp"
 #include "test_support.hpp"
 
 namespace mixstress::testing {
 
 using BedModel = SpringDashpotFrictionRolling;
 
+// The fixture's scene: the reference vessel and impeller at `rpm`, the
+// spec's contacts, a fixed time step.
+inline MixerScene small_mixer_scene(double rpm, double dt) {
+  MixerScene m;
+  m.geometry = MixerGeometry::reference();
+  m.geometry.rpm = rpm;
+  m.geometry.shaft_top_m = 0.2;
+  m.settings.dt_s = dt;
+  m.domain_lo_m = {-0.05, -0.05, -0.005};
+  m.domain_hi_m = {0.05, 0.05, 0.2};
+  return m;
+}
+
 // `count` spheres of median 4 mm (span 0.18) on the lattice, impeller turning.
 inline Simulation<double, BedModel> small_mixer(std::size_t count, double rpm = 78, double dt = 7.5e-7) {
+  const MixerScene m = small_mixer_scene(rpm, dt);
   Simulation<double, BedModel> s(3);
-  set_hare_contacts(s, HareContacts{});
-  s.settings.dt_s = dt;
-  MixerGeometry g = MixerGeometry::reference();
-  g.rpm = rpm;
-  g.shaft_top_m = 0.2;
-  s.set_domain({-0.05, -0.05, -0.005}, {0.05, 0.05, 0.2});
-  add_mixer(s, g, kVessel, kImpeller);
+  build_mixer_scene(s, m);
   SizeDistribution dist;
   dist.median_diameter_m = 0.004;
-  place_on_lattice(s, g, draw_diameters(dist, 1300, 0, count, 3), 1300, kParticle, 3);
+  fill_mixer(s, m, draw_diameters(dist, m.contacts.density_kg_m3, 0, count, 3), 3);
   return s;
 }
 

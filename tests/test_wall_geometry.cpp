@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "host/bed_fill.hpp"
-#include "host/mixer_geometry.hpp"
+#include "host/mixer_scene.hpp"
 #include "host/random.hpp"
 
 namespace mixstress {
