@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -110,6 +111,10 @@ TEST(Refusals, BenchMixerEveryNumericFlag) {
   expect_usage_error(MIXSTRESS_BENCH_MIXER, "--particles", "1.5", "not an integer", dir);
   expect_usage_error(MIXSTRESS_BENCH_MIXER, "--csv", "''", "empty path", dir);
   expect_usage_error(MIXSTRESS_BENCH_MIXER, "--state", "''", "empty path", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--contact", "grip=1", "'grip=1' is not KEY=VALUE with KEY one of kn_particle_N_m", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--contact", "sliding_friction", "is not KEY=VALUE", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--contact", "sliding_friction=nan", "sliding_friction = nan is not a number", dir);
+  expect_usage_error(MIXSTRESS_BENCH_MIXER, "--contact", "restitution=2", "restitution = 2 is out of range [0.01, 1]", dir);
 }
 
 TEST(Refusals, RenderRunEveryNumericFlag) {
@@ -301,6 +306,44 @@ TEST(Refusals, BenchMixerWritesNoNaN) {
   const std::string csv = slurp(dir / "b.csv");
   EXPECT_FALSE(contains(csv, "nan")) << csv;
   EXPECT_TRUE(contains(csv, "\n2,50,")) << csv;
+}
+
+// bench_mixer's stirred-state cache holds the contact parameters in its key:
+// a state stirred with other contacts (a changed default, or --contact) is
+// settled and stirred anew, not reused; the same inputs reuse it.
+TEST(Refusals, BenchMixerStateOfOtherContactsIsNotReused) {
+  const fs::path dir = scratch_dir("bench_state_key");
+  const std::string tiny = "--particles 300 --steps 20 --stir-time 0.001 --settle-max 0.01 --threads 1 --state s.h5 --csv t.csv ";
+  auto positions = [&](const std::string& file) {  // of the stirred state saved
+    const h5::File f = h5::File::open((dir / file).string());
+    std::vector<double> x(3 * f.rows("particles/position"));
+    f.read("particles/position", x.data(), x.size());
+    return x;
+  };
+  const Outcome first = run(MIXSTRESS_BENCH_MIXER, tiny, dir);
+  ASSERT_EQ(first.rc, 0) << first.err;
+  EXPECT_TRUE(contains(first.out, "stirred state saved to s.h5")) << first.out;
+  const std::vector<double> spec = positions("s.h5");
+  ASSERT_EQ(spec.size(), 900u);
+  const Outcome again = run(MIXSTRESS_BENCH_MIXER, tiny, dir);
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_TRUE(contains(again.out, "stirred state loaded from s.h5")) << again.out;
+  // A softer vessel (the bed falls onto its base in the 10 ms of settling).
+  const Outcome other = run(MIXSTRESS_BENCH_MIXER, tiny + "--contact kn_vessel_N_m=2e5", dir);
+  ASSERT_EQ(other.rc, 0) << other.err;
+  EXPECT_FALSE(contains(other.out, "stirred state loaded")) << other.out;
+  EXPECT_TRUE(contains(other.out, "the stirred state in s.h5 is of other inputs: settling and stirring anew")) << other.out;
+  EXPECT_TRUE(contains(other.out, "stirred state saved to s.h5")) << other.out;
+  EXPECT_NE(positions("s.h5"), spec);  // the parameter reached the contacts
+  const std::string key = h5::File::open((dir / "s.h5").string()).read_string("scene_key");
+  EXPECT_TRUE(contains(key, "contact.kn_vessel_N_m=200000")) << key;
+  EXPECT_TRUE(contains(key, "contact.sliding_friction=0.5")) << key;
+  // Back to the spec's contacts: the state of the softer vessel is not
+  // theirs; stirred anew, it is the first state again, bit for bit.
+  const Outcome back = run(MIXSTRESS_BENCH_MIXER, tiny, dir);
+  ASSERT_EQ(back.rc, 0) << back.err;
+  EXPECT_FALSE(contains(back.out, "stirred state loaded")) << back.out;
+  EXPECT_EQ(positions("s.h5"), spec);
 }
 
 // Settling that ends at its time cap is a warning with the energy reached.
