@@ -1,0 +1,56 @@
+#pragma once
+// The run's own state in a checkpoint (beside the simulation's), and the
+// key of the inputs a checkpoint or run file belongs to.
+#include <fmt/format.h>
+
+#include <string>
+#include <utility>
+
+#include "bed_config.hpp"
+#include "bed_run_types.hpp"
+#include "hdf5_file.hpp"
+
+namespace mixstress {
+
+inline std::string run_key(const BedConfig& c) {
+  std::string key = "agitated-bed run v1";
+  BedConfig copy = c;
+  for (const auto& p : bed_params())
+    if (p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+  for (double v : c.measurement.sectors_deg) key += fmt::format(" sector={}", v);
+  for (double v : c.measurement.divisions) key += fmt::format(" divisions={}", v);
+  return key + " blade=" + c.blade;
+}
+
+namespace detail {
+inline void write_run_state(h5::File& f, const BedRunState& s) {
+  f.group("run");
+  f.write_scalar<std::int32_t>("run/phase", static_cast<std::int32_t>(s.phase));
+  for (auto [name, v] : {std::pair{"start_time_s", s.start_time_s}, {"start_angle_rad", s.start_angle_rad},
+                         {"steady_revolution", s.steady_revolution}, {"measure_start_rev", s.measure_start_rev},
+                         {"torque_sum", s.torque_sum}, {"torque_steps", s.torque_steps}, {"next_sample_s", s.next_sample_s},
+                         {"next_snapshot_rev", s.next_snapshot_rev}, {"settled_height_m", s.settled_height_m}, {"settled_solid_fraction", s.settled_solid_fraction}})
+    f.write_scalar<double>(std::string("run/") + name, v);
+  f.write("run/half_rev_torque", s.half_rev_torque);
+  f.group("run/series");
+  TimeSeries series = s.series;
+  series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("run/series/") + name, v); });
+}
+inline void read_run_state(const h5::File& f, BedRunState& s) {
+  s.phase = static_cast<BedPhase>(f.read_scalar<std::int32_t>("run/phase"));
+  for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s}, {"start_angle_rad", &s.start_angle_rad},
+                         {"steady_revolution", &s.steady_revolution}, {"measure_start_rev", &s.measure_start_rev},
+                         {"torque_sum", &s.torque_sum}, {"torque_steps", &s.torque_steps}, {"next_sample_s", &s.next_sample_s},
+                         {"next_snapshot_rev", &s.next_snapshot_rev}, {"settled_height_m", &s.settled_height_m}, {"settled_solid_fraction", &s.settled_solid_fraction}})
+    *v = f.read_scalar<double>(std::string("run/") + name);
+  s.half_rev_torque.resize(f.rows("run/half_rev_torque"));
+  f.read("run/half_rev_torque", s.half_rev_torque.data(), s.half_rev_torque.size());
+  s.series.for_each([&](const char* name, std::vector<double>& v) {
+    const std::string path = std::string("run/series/") + name;
+    v.resize(f.rows(path));
+    f.read(path, v.data(), v.size());
+  });
+}
+}  // namespace detail
+
+}  // namespace mixstress
