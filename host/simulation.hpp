@@ -70,13 +70,14 @@ struct SimulationSettings {
 struct ContactTimeReport {
   double contact_time_s = 0;  // shortest contact of any pair present
   std::string pair;           // which pair it is
+  std::string law;            // which estimate (Model::contact_time_law)
 };
 
 template <class T, class Model>
 class Simulation {
  public:
   ParticleStore<T> particles;
-  PairTable<T> table;
+  PairTable<T, Model> table;
   std::vector<WallPiece<T>> walls;
   std::vector<RotatingBody> bodies;
   SimulationSettings settings;
@@ -153,27 +154,28 @@ class Simulation {
   }
 
   // Shortest contact duration among the pairs that can occur: lightest
-  // particle of each material against each other material and each wall.
+  // particle of each material (and its radius) against each other material
+  // and each wall, by the model's estimate (Model::contact_time_s).
   ContactTimeReport contact_time() const {
-    std::vector<double> m_min(table.materials, std::numeric_limits<double>::infinity());
+    std::vector<double> m_min(table.materials, std::numeric_limits<double>::infinity()), r_of(table.materials, 0.0);
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double m = 1.0 / double(particles.inv_mass[i]);
-      if (m < m_min[particles.material[i]]) m_min[particles.material[i]] = m;
+      if (m < m_min[particles.material[i]]) m_min[particles.material[i]] = m, r_of[particles.material[i]] = double(particles.radius[i]);
     }
     ContactTimeReport r;
     r.contact_time_s = std::numeric_limits<double>::infinity();
-    auto consider = [&](int a, int b, double m_eff, const std::string& what) {
-      const double tc = contact_time_s(table.pair(a, b), m_eff);
-      if (tc < r.contact_time_s) { r.contact_time_s = tc; r.pair = what; }
+    auto consider = [&](int a, int b, double m_eff, double r_eff, const std::string& what) {
+      const double tc = Model::contact_time_s(table.pair(a, b), m_eff, r_eff);
+      if (tc < r.contact_time_s) { r.contact_time_s = tc; r.pair = what; r.law = Model::contact_time_law(table.pair(a, b)); }
     };
     for (int a = 0; a < table.materials; ++a) {
       if (!std::isfinite(m_min[a])) continue;
       for (int b = a; b < table.materials; ++b)
         if (std::isfinite(m_min[b]))
-          consider(a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b]),
+          consider(a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b]), r_of[a] * r_of[b] / (r_of[a] + r_of[b]),
                    fmt::format("particle-particle ({}-{})", material_name(a), material_name(b)));
       for (const auto& w : walls)
-        consider(a, w.material, m_min[a], fmt::format("particle-wall ({}-{}, {})", material_name(a), material_name(w.material), w.name));
+        consider(a, w.material, m_min[a], r_of[a], fmt::format("particle-wall ({}-{}, {})", material_name(a), material_name(w.material), w.name));
     }
     return r;
   }
@@ -437,9 +439,9 @@ class Simulation {
     if (!(dt_ > 0) || !std::isfinite(dt_)) throw InputError(fmt::format("time step {} s must be positive", dt_));
     const double limit = settings.max_dt_fraction * tc.contact_time_s;
     if (dt_ > limit && !settings.force_dt)
-      throw InputError(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s of the "
+      throw InputError(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s ({}) of the "
                                    "{} pair (dt/t_c = {:.3f}); choose a smaller dt or force it",
-                                   dt_, limit, settings.max_dt_fraction, tc.contact_time_s, tc.pair, dt_ / tc.contact_time_s));
+                                   dt_, limit, settings.max_dt_fraction, tc.contact_time_s, tc.law, tc.pair, dt_ / tc.contact_time_s));
     T r_max = 0;
     for (T r : particles.radius) r_max = std::max(r_max, r);
     skin_ = settings.skin_m > 0 ? T(settings.skin_m) : T(0.2) * r_max;

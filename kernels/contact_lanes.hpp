@@ -89,7 +89,8 @@ struct LaneStorage : LaneArraysStorage<T, kLaneStride, 29, 4> {
 // oriented shape lists its own geometry (closest points of two segments)
 // into the same kind of lanes.
 template <class Model, class T>
-void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
+void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const typename Model::template Constants<T>* __restrict constants,
+                    T dt) {
   // A local copy: the compiler must see that no store in the loop can
   // change its pointers (every field is then one register plus an offset).
   const ContactLanes<T> l = in;

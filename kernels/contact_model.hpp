@@ -1,127 +1,88 @@
 #pragma once
-// Contact force models composed from fixed slots: normal spring, normal
+// Contact force models composed from fixed slots: normal force, normal
 // damping, tangential law, rolling resistance. A scene picks the slots once,
 // as template arguments, so the pair loop contains only the physics it uses.
-//
-// Sign conventions: `normal` points from the partner j to the particle i, the
-// overlap is positive, branch vectors run from each centre to the contact
-// point, v_rel is the velocity of i's material point at the contact minus
-// j's, and every result is what acts on i (j receives the opposite force).
+// Each slot brings its own parameters (`Params`, what the user gives, SI),
+// its derived constants (`Constants<T>`, computed once per material pair by
+// `derive`), its pointwise function over the full ContactState (overlap,
+// effective radius and mass, normal and tangential relative velocity, dt),
+// its history width (tangential slot: Vec3s kept per contact, 0 or 1), and
+// for the normal slot (reading the damping slot's parameters) the contact
+// time the time-step policy uses. Slots: linear_slots.hpp, hertz_slots.hpp.
+#include <string>
+
 #include "contact_params.hpp"
+#include "contact_types.hpp"
+#include "hertz_slots.hpp"
+#include "linear_slots.hpp"
 #include "vec3.hpp"
 
 namespace mixstress {
 
-template <class T>
-struct ContactGeometry {
-  Vec3<T> normal;    // unit, j -> i
-  T overlap;         // m, > 0
-  Vec3<T> branch_i;  // m, contact point - centre of i
-  Vec3<T> branch_j;  // m, contact point - centre of j (wall: unused)
-};
-
-template <class T>
-struct ContactKinematics {
-  Vec3<T> v_rel;        // m/s at the contact point
-  Vec3<T> w_rel;        // rad/s, w_i - w_j
-  T sqrt_m_eff;         // sqrt(kg): the dampers scale with sqrt(m_eff), so only the root is needed
-  T r_eff;              // m, rolling radius
-  T inv_inertia_sum;    // 1/(kg m^2), 1/I_i + 1/I_j (wall: 1/I_i)
-};
-
-template <class T>
-struct ContactResult {
-  Vec3<T> force_i;     // N
-  Vec3<T> torque_i;    // N m about the centre of i
-  Vec3<T> torque_j;    // N m about the centre of j
-};
-
-// ---- normal slot ---------------------------------------------------------
-struct LinearSpring {
-  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>& c, T overlap) { return c.k_n * overlap; }
-};
-
-// ---- damping slot --------------------------------------------------------
-// Not clipped: the force may turn tensile at the end of a contact, which is
-// what makes the restitution exactly exp(-pi zeta / sqrt(1 - zeta^2)).
-struct ViscousDamping {
-  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>& c, T sqrt_m_eff, T v_normal) {
-    return -c.damp_n * sqrt_m_eff * v_normal;
-  }
-};
-struct NoDamping {
-  template <class T> MIXSTRESS_INLINE static T force(const PairConstants<T>&, T, T) { return T(0); }
-};
-
-// ---- tangential slot -----------------------------------------------------
-// Linear spring on the accumulated tangential displacement xi (kept across
-// steps), turned onto the current tangent plane, capped by Coulomb friction
-// mu_s |F_n|; on slip the spring is reset to the limit.
-struct CoulombHistory {
-  static constexpr bool has_history = true;
-  template <class T>
-  MIXSTRESS_INLINE static Vec3<T> force(const PairConstants<T>& c, Vec3<T> n, Vec3<T> v_t, T sqrt_m_eff, T fn_abs, T dt, Vec3<T>& xi) {
-    // Onto the current tangent plane by projection: the length changes by a
-    // factor cos(theta) per step, theta = rotation of the normal in one step
-    // (~1e-5 rad here, so ~1e-11), which is below what a rescale (a square
-    // root and a division on the critical path) would be worth.
-    xi = xi - dot(xi, n) * n + dt * v_t;
-    const T damp = c.damp_t * sqrt_m_eff;
-    Vec3<T> ft = T(-1) * (c.k_t * xi + damp * v_t);
-    const T limit = c.mu_s * fn_abs;
-    const T ft2 = norm2(ft);
-    // Selects, not a branch (see `select`); the scale 1 of a sticking
-    // contact is exact.
-    const bool slip = ft2 > limit * limit;
-    ft = (slip ? limit / std::sqrt(ft2) : T(1)) * ft;
-    xi = select(slip, (-c.inv_k_t) * (ft + damp * v_t), xi);
-    return ft;
-  }
-};
-struct Frictionless {
-  static constexpr bool has_history = false;
-  template <class T>
-  static Vec3<T> force(const PairConstants<T>&, Vec3<T>, Vec3<T>, T, T, T, Vec3<T>&) { return {0, 0, 0}; }
-};
-
-// ---- rolling slot --------------------------------------------------------
-// Constant directional torque mu_r |F_n| R_eff against the relative rolling
-// angular velocity (its tangential part), limited so that within one step it
-// can at most stop the relative rolling, never reverse it.
-struct RollingConstantTorque {
-  template <class T>
-  MIXSTRESS_INLINE static Vec3<T> torque(const PairConstants<T>& c, Vec3<T> n, Vec3<T> w_rel, T fn_abs, T r_eff, T inv_i_sum, T dt) {
-    const Vec3<T> w_roll = w_rel - dot(w_rel, n) * n;
-    const T w2 = norm2(w_roll);
-    // The torque that stops the rolling in one step is |w| / (dt inv_i_sum);
-    // compare squares so the capped case needs no square root. Selects, not
-    // branches (see `select`).
-    const T m = c.mu_r * fn_abs * r_eff;
-    const T stop_factor = T(1) / (dt * inv_i_sum);
-    const T factor = m * m >= w2 * stop_factor * stop_factor ? -stop_factor : -m / std::sqrt(w2);
-    return select(w2 > T(0), factor * w_roll, Vec3<T>{0, 0, 0});
-  }
-};
-struct NoRolling {
-  template <class T>
-  static Vec3<T> torque(const PairConstants<T>&, Vec3<T>, Vec3<T>, T, T, T, T) { return {0, 0, 0}; }
-};
-
 template <class Normal, class Damping, class Tangential, class Rolling>
 struct ContactModel {
-  static constexpr bool has_history = Tangential::has_history;
+  using NormalSlot = Normal;
+  static constexpr int history_width = Tangential::history_width;
+  static_assert(history_width == 0 || history_width == 1, "the contact history holds one Vec3 per contact");
+  static constexpr bool has_history = history_width > 0;
+
+  // Per material pair, what the user gives: one struct per slot.
+  struct Params {
+    typename Normal::Params normal;
+    typename Damping::Params damping;
+    typename Tangential::Params tangential;
+    typename Rolling::Params rolling;
+  };
+  // Per material pair, derived once: one struct per slot.
+  template <class T>
+  struct Constants {
+    [[no_unique_address]] typename Normal::template Constants<T> normal;
+    [[no_unique_address]] typename Damping::template Constants<T> damping;
+    [[no_unique_address]] typename Tangential::template Constants<T> tangential;
+    [[no_unique_address]] typename Rolling::template Constants<T> rolling;
+  };
+
+  // This model's parameters from another model's with the same slot types
+  // (a slot without parameters takes none): the reference model's
+  // parameters serve its reductions (SpringDashpot, ...).
+  template <class P>
+  static Params take(const P& p) {
+    return {take_slot_params<typename Normal::Params>(p.normal), take_slot_params<typename Damping::Params>(p.damping),
+            take_slot_params<typename Tangential::Params>(p.tangential), take_slot_params<typename Rolling::Params>(p.rolling)};
+  }
+  template <class T>
+  static Constants<T> derive(const Params& p) {
+    Constants<T> c;
+    c.normal = Normal::template derive<T>(p);
+    c.damping = Damping::template derive<T>(p);
+    c.tangential = Tangential::template derive<T>(p);
+    c.rolling = Rolling::template derive<T>(p);
+    return c;
+  }
+  // Duration of a contact of effective mass m_eff and radius r_eff (the
+  // time-step policy takes the shortest of any pair present).
+  static double contact_time_s(const Params& p, double m_eff_kg, double r_eff_m) { return Normal::contact_time_s(p, m_eff_kg, r_eff_m); }
+  // What that estimate is, for messages ("linear spring-dashpot", "Hertz at 1 m/s impact").
+  static std::string contact_time_law(const Params& p) { return Normal::contact_time_law(p); }
 
   template <class T>
-  MIXSTRESS_INLINE static ContactResult<T> evaluate(const PairConstants<T>& c, const ContactGeometry<T>& g,
-                                   const ContactKinematics<T>& k, T dt, Vec3<T>& xi) {
-    const Vec3<T> n = g.normal;
-    const T vn = dot(k.v_rel, n);
-    const Vec3<T> v_t = k.v_rel - vn * n;
-    const T fn = Normal::force(c, g.overlap) + Damping::force(c, k.sqrt_m_eff, vn);
+  MIXSTRESS_INLINE static ContactResult<T> evaluate(const Constants<T>& c, const ContactGeometry<T>& g, const ContactKinematics<T>& k,
+                                                    T dt, Vec3<T>& xi) {
+    ContactState<T> s;
+    s.n = g.normal;
+    s.v_n = dot(k.v_rel, s.n);
+    s.v_t = k.v_rel - s.v_n * s.n;
+    s.overlap = g.overlap;
+    s.r_eff = k.r_eff;
+    s.sqrt_m_eff = k.sqrt_m_eff;
+    s.w_rel = k.w_rel;
+    s.inv_inertia_sum = k.inv_inertia_sum;
+    s.dt = dt;
+    const T fn = Normal::force(c.normal, s) + Damping::force(c.damping, s);
     const T fn_abs = std::abs(fn);
-    const Vec3<T> ft = Tangential::force(c, n, v_t, k.sqrt_m_eff, fn_abs, dt, xi);
-    const Vec3<T> f = fn * n + ft;
-    const Vec3<T> m_roll = Rolling::torque(c, n, k.w_rel, fn_abs, k.r_eff, k.inv_inertia_sum, dt);
+    const Vec3<T> ft = Tangential::force(c.tangential, s, fn_abs, xi);
+    const Vec3<T> f = fn * s.n + ft;
+    const Vec3<T> m_roll = Rolling::torque(c.rolling, s, fn_abs);
     ContactResult<T> r;
     r.force_i = f;
     r.torque_i = cross(g.branch_i, f) + m_roll;
@@ -135,5 +96,11 @@ using SpringDashpotFrictionRolling = ContactModel<LinearSpring, ViscousDamping, 
 using SpringDashpotFriction = ContactModel<LinearSpring, ViscousDamping, CoulombHistory, NoRolling>;
 using SpringDashpot = ContactModel<LinearSpring, ViscousDamping, Frictionless, NoRolling>;
 using ElasticSpring = ContactModel<LinearSpring, NoDamping, Frictionless, NoRolling>;
+using HertzMindlin = ContactModel<HertzNormal, HertzDamping, MindlinHistory, NoRolling>;
+// The agitated bed's `[contact] model = "hertz-mindlin"`: with the rolling torque of the linear model.
+using HertzMindlinRolling = ContactModel<HertzNormal, HertzDamping, MindlinHistory, RollingConstantTorque>;
+
+// The linear family's parameters (the reference model's; its reductions take them too).
+using MaterialPair = SpringDashpotFrictionRolling::Params;
 
 }  // namespace mixstress

@@ -33,14 +33,14 @@ inline constexpr std::int32_t kGatherRound = 512;
 enum class FinishEnd { forces, kick, kick_drift };
 
 // What every block of the finish pass reads.
-template <class T>
+template <class T, class Model>
 struct FinishPassArgs {
   ParticleView<T> p;
   PairView<T> buf;
   const std::int32_t* lower_offset;  // per particle + 1: its near partner slots
   const std::int32_t* lower_owner;   // per partner slot: the particle whose row holds it (the share's receiver)
   const WallPass<T>* walls;
-  const PairTable<T>* table;
+  const PairTable<T, Model>* table;
   WallLoad<T>* block_loads;          // blocks x pieces
   std::int64_t n;
   T dt;
@@ -57,7 +57,7 @@ struct FinishPassArgs {
 // in its pair pass reads (the caller waits for the pair pass within the
 // near list's reach of b, force_pass.hpp).
 template <class Model, FinishEnd End, class T>
-MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T>& a, std::int64_t b, int thread, DriftSums& drift) {
+MIXSTRESS_INLINE void finish_block(const FinishPassArgs<T, Model>& a, std::int64_t b, int thread, DriftSums& drift) {
   const ParticleView<T> p = a.p;
   const PairView<T> buf = a.buf;
   const std::int32_t* __restrict lower_offset = a.lower_offset;

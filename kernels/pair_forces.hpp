@@ -75,8 +75,8 @@ std::int64_t list_touching(const PairView<T>& buf, const std::int32_t* __restric
 }
 
 // What every block of the pair pass reads: views of the particle and pair
-// arrays and the near list.
-template <class T>
+// arrays and the near list, and the model's per-pair constants.
+template <class T, class Model>
 struct PairPassArgs {
   ParticleView<T> p;
   PairView<T> buf;
@@ -85,14 +85,14 @@ struct PairPassArgs {
   const std::int32_t* partner;
   const T* reach2;
   const std::int32_t* share;
-  const PairConstants<T>* constants;
+  const typename Model::template Constants<T>* constants;
   int materials;
   std::int64_t n;
   T dt;
 };
 
-template <class T>
-PairPassArgs<T> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T>& table,
+template <class T, class Model>
+PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table,
                                PairBuffers<T>& buffers, T dt) {
   return {view(store), view(buffers), near.upper_offset.data(), near.owner.data(), near.partner.data(),
           near.touch_reach2.data(), near.share.data(), table.constants.data(), table.materials,
@@ -108,7 +108,7 @@ PairPassArgs<T> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near,
 // each particle's own, in list order, so the sums do not depend on the
 // thread count. `largest_overlap` (m) is raised to the block's largest.
 template <class Model, class T>
-MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T>& a, std::int64_t b, const ContactLanes<T>& lanes, T& largest_overlap) {
+MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::int64_t b, const ContactLanes<T>& lanes, T& largest_overlap) {
   // Private copies of the views: the lanes' stores could otherwise alias
   // the shared ones, and every pointer would be reloaded per pair.
   const ParticleView<T> p = a.p;

@@ -147,10 +147,10 @@ MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, 
 // the pieces), evaluated whenever the lanes may not hold the next piece's
 // candidates, and at the end.
 template <class Model, class T>
-void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t last, const WallPass<T>& w, const PairTable<T>& table,
+void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t last, const WallPass<T>& w, const PairTable<T, Model>& table,
                     T dt, const WallLanes<T>& l, Vec3<T>* acc_f, Vec3<T>* acc_t, WallLoad<T>* load) {
   constexpr bool history = Model::has_history;
-  const PairConstants<T>* constants = table.constants.data();
+  const auto* constants = table.constants.data();
   // The particles with pieces near, listed branch-free; the others touch nothing.
   std::int32_t near_slots[kPairBlock];
   std::uint32_t mask[kPairBlock];

@@ -83,7 +83,8 @@ MIXSTRESS_INLINE Vec3<T> wall_branch(Vec3<T> normal, T overlap, T radius) {
 // particle's radius as rolling radius. torque_j is the torque on the piece
 // about the origin (branch_j = the contact point).
 template <class Model, class T>
-void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const PairConstants<T>* __restrict constants, T dt) {
+void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const typename Model::template Constants<T>* __restrict constants,
+                         T dt) {
   const WallLanes<T> l = in;  // a local copy (see evaluate_lanes)
   // Whole vectors, as in evaluate_lanes: a block lists ~3 wall contacts, so
   // the scalar remainder loop would do nearly all the work.

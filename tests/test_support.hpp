@@ -35,17 +35,18 @@ inline double sphere_mass(double r) { return kDensity * 4.0 / 3.0 * M_PI * r * r
 
 inline MaterialPair pair_params(double kn, double e, double mu = 0, double mu_r = 0, double kt_ratio = 0.825) {
   MaterialPair m;
-  m.normal_stiffness_N_m = kn;
-  m.tangential_stiffness_N_m = kn * kt_ratio;
-  m.restitution = e;
-  m.sliding_friction = mu;
-  m.rolling_friction = mu_r;
+  m.normal.stiffness_N_m = kn;
+  m.tangential.stiffness_N_m = kn * kt_ratio;
+  m.damping.restitution = e;
+  m.tangential.sliding_friction = mu;
+  m.rolling.rolling_friction = mu_r;
   return m;
 }
 
-// One particle material (0) and one wall material (1), same parameters.
-template <class T, class Model>
-Simulation<T, Model> make_sim(const MaterialPair& pp, const MaterialPair& pw, Vec3<double> lo, Vec3<double> hi) {
+// One particle material (0) and one wall material (1), same parameters
+// (any model's whose slots fit Model's: ContactModel::take).
+template <class T, class Model, class P>
+Simulation<T, Model> make_sim(const P& pp, const P& pw, Vec3<double> lo, Vec3<double> hi) {
   Simulation<T, Model> s(2);
   s.set_material_name(0, "particle");
   s.set_material_name(1, "wall");
