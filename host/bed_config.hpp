@@ -58,6 +58,7 @@ struct BedParam {
   std::function<double&(BedConfig&)> ref;
   bool integer = false;      // a count, seed or index
   bool lo_open = false;      // lo itself is not allowed
+  std::string model = "";    // the contact model it belongs to (contact.model), "" = every model
   NumberRule rule() const { return {lo, hi, integer, lo_open, unit}; }
   // How a message names it: "--rpm (impeller.rpm)" or "settle.max_time_s".
   std::string name() const { return flag.empty() ? section + "." + key : flag + " (" + section + "." + key + ")"; }
@@ -94,12 +95,27 @@ inline const std::vector<BedParam>& bed_params() {
       {"impeller", "shaft_bottom_mm", "", "mm", "shaft bottom height (the reference shaft starts on the hub)", 1e-3, 0, 500,
        [](BedConfig& c) -> double& { return c.geometry.shaft_bottom_m; }},
       {"vessel", "radius_mm", "", "mm", "vessel inner radius", 1e-3, 5, 2000, [](BedConfig& c) -> double& { return c.geometry.vessel_radius_m; }},
-      {"contact", "kn_particle_N_m", "", "N/m", "particle-particle normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pp; }},
-      {"contact", "kt_particle_N_m", "", "N/m", "particle-particle tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pp; }},
-      {"contact", "kn_impeller_N_m", "", "N/m", "particle-impeller normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pi; }},
-      {"contact", "kt_impeller_N_m", "", "N/m", "particle-impeller tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pi; }},
-      {"contact", "kn_vessel_N_m", "", "N/m", "particle-vessel normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pv; }},
-      {"contact", "kt_vessel_N_m", "", "N/m", "particle-vessel tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pv; }},
+      {"contact", "kn_particle_N_m", "", "N/m", "particle-particle normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pp; }, false, false, "linear"},
+      {"contact", "kt_particle_N_m", "", "N/m", "particle-particle tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pp; }, false, false, "linear"},
+      {"contact", "kn_impeller_N_m", "", "N/m", "particle-impeller normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pi; }, false, false, "linear"},
+      {"contact", "kt_impeller_N_m", "", "N/m", "particle-impeller tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pi; }, false, false, "linear"},
+      {"contact", "kn_vessel_N_m", "", "N/m", "particle-vessel normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pv; }, false, false, "linear"},
+      {"contact", "kt_vessel_N_m", "", "N/m", "particle-vessel tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pv; }, false, false, "linear"},
+      {"contact", "youngs_modulus_particle_Pa", "", "Pa", "particle Young's modulus (hertz-mindlin)", 1, 1e3, 1e13,
+       [](BedConfig& c) -> double& { return c.contacts.particle.youngs_modulus_Pa; }, false, false, "hertz-mindlin"},
+      {"contact", "poisson_ratio_particle", "", "-", "particle Poisson ratio (hertz-mindlin)", 1, 0, 0.5,
+       [](BedConfig& c) -> double& { return c.contacts.particle.poisson_ratio; }, false, false, "hertz-mindlin"},
+      {"contact", "youngs_modulus_impeller_Pa", "", "Pa", "impeller Young's modulus (hertz-mindlin)", 1, 1e3, 1e13,
+       [](BedConfig& c) -> double& { return c.contacts.impeller.youngs_modulus_Pa; }, false, false, "hertz-mindlin"},
+      {"contact", "poisson_ratio_impeller", "", "-", "impeller Poisson ratio (hertz-mindlin)", 1, 0, 0.5,
+       [](BedConfig& c) -> double& { return c.contacts.impeller.poisson_ratio; }, false, false, "hertz-mindlin"},
+      {"contact", "youngs_modulus_vessel_Pa", "", "Pa", "vessel Young's modulus (hertz-mindlin)", 1, 1e3, 1e13,
+       [](BedConfig& c) -> double& { return c.contacts.vessel.youngs_modulus_Pa; }, false, false, "hertz-mindlin"},
+      {"contact", "poisson_ratio_vessel", "", "-", "vessel Poisson ratio (hertz-mindlin)", 1, 0, 0.5,
+       [](BedConfig& c) -> double& { return c.contacts.vessel.poisson_ratio; }, false, false, "hertz-mindlin"},
+      {"contact", "impact_velocity_m_s", "", "m/s",
+       "impact speed of the Hertz contact time that sets the time step (hertz-mindlin; the fastest expected impact)", 1, 1e-3, 1e3,
+       [](BedConfig& c) -> double& { return c.contacts.impact_velocity_m_s; }, false, true, "hertz-mindlin"},
       {"contact", "restitution", "", "-", "coefficient of restitution (all pairs)", 1, 0.01, 1, [](BedConfig& c) -> double& { return c.contacts.restitution; }},
       {"contact", "sliding_friction", "", "-", "Coulomb friction coefficient (all pairs)", 1, 0, 10,
        [](BedConfig& c) -> double& { return c.contacts.sliding_friction; }},
@@ -158,14 +174,24 @@ inline void check_range(const BedParam& p, double v, const std::string& where) {
   if (const std::string why = p.rule().violation(v); !why.empty()) throw InputError(fmt::format("{}: {}.{} = {}", where, p.section, p.key, why));
 }
 
+// Does the parameter apply to the scene's contact model?
+inline bool applies(const BedParam& p, const BedConfig& c) { return p.model.empty() || p.model == c.contacts.model; }
+
+// The contact model in a key: nothing for the linear one (so its keys, and
+// the settled beds and runs cached under them, stay those of before the
+// choice existed), else " contact.model=<name>".
+inline std::string model_key(const BedConfig& c) { return c.contacts.model == "linear" ? "" : " contact.model=" + c.contacts.model; }
+
 // The settled bed depends on these inputs only (not on rpm, time step of the
 // measurement, output...): a changed value means a new settled bed.
 inline std::string settled_bed_key(BedConfig c) {
-  std::string key = "agitated-bed settled v1";
-  for (const auto& p : bed_params())
+  std::string key = "agitated-bed settled v1" + model_key(c);
+  for (const auto& p : bed_params()) {
+    if (!applies(p, c)) continue;
     if (p.section == "bed" || p.section == "contact" || p.section == "vessel" || p.section == "impeller" || p.key == "dt_s" ||
         p.key == "dt_over_tc" || p.section == "settle")
       if (p.key != "rpm" && p.key != "ramp_s") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(c));
+  }
   key += " blade=" + c.blade;
   return key;
 }

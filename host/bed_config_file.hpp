@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "bed_config.hpp"
 
@@ -24,11 +25,19 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}: {} (line {})", path, e.description(), e.source().begin.line));
   }
+  std::vector<const BedParam*> model_keys;  // given keys of one contact model only
   for (const auto& [section, node] : root) {
     const toml::table* t = node.as_table();
     if (!t) throw InputError(fmt::format("{}: top-level key '{}' must be a [section]", path, section.str()));
     for (const auto& [key, value] : *t) {
       const std::string name = std::string(section.str()) + "." + std::string(key.str());
+      if (name == "contact.model") {
+        const auto s = value.value<std::string>();
+        if (!s || (*s != "linear" && *s != kHertzMindlinModel))
+          throw InputError(fmt::format("{}: contact.model must be \"linear\" or \"{}\"", path, kHertzMindlinModel));
+        cfg.contacts.model = *s;
+        continue;
+      }
       if (name == "impeller.blade" || name == "output.path" || name == "output.settled_dir") {
         const auto s = value.value<std::string>();
         if (!s) throw InputError(fmt::format("{}: {} must be a string", path, name));
@@ -65,8 +74,15 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
       if (!v || value.is_boolean()) throw InputError(fmt::format("{}: {} must be a number in {}", path, name, param->unit));
       check_range(*param, *v, path);
       param->ref(cfg) = *v * param->scale;
+      if (!param->model.empty()) model_keys.push_back(param);
     }
   }
+  // A key of another contact model would do nothing (the model may be
+  // named after it, so checked at the end).
+  for (const BedParam* p : model_keys)
+    if (!applies(*p, cfg))
+      throw InputError(fmt::format("{}: {}.{} applies to contact.model = \"{}\" only (this scene's is \"{}\")", path, p->section, p->key,
+                                   p->model, cfg.contacts.model));
 }
 
 }  // namespace mixstress

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bed_config.hpp"
@@ -23,6 +24,8 @@
 
 namespace mixstress {
 
+// The default contact model (contact.model = "linear"); the run is a
+// template on the model (HertzMindlinRolling: "hertz-mindlin").
 using BedModel = SpringDashpotFrictionRolling;
 using BedSim = Simulation<double, BedModel>;
 
@@ -79,14 +82,15 @@ struct SettledBed {
 
 struct BedResult;
 
+template <class Model = BedModel>
 struct BedRunControl {
   std::string resume_path;                 // continue from this checkpoint
   std::string checkpoint_path;             // where checkpoints go
   std::int64_t checkpoint_every_steps = 0; // > 0: also checkpoint on this step schedule (tests)
   std::int64_t stop_at_step = -1;          // >= 0: checkpoint and stop at this step (tests of the restart)
   const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and return
-  std::function<void(const BedSim&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
-  std::function<void(const BedSim&, double ke_per_particle_J)> settle_progress;
+  std::function<void(const Simulation<double, Model>&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
+  std::function<void(const Simulation<double, Model>&, double ke_per_particle_J)> settle_progress;
   std::function<void(const std::string&)> warn;  // a warning, when it arises (also kept in BedResult::warnings)
   // Writes the results (the run file) while the simulation still exists: if
   // it fails, the end state is saved as a checkpoint, and --resume writes
@@ -216,7 +220,8 @@ inline std::vector<std::string> scene_warnings(const BedConfig& c) {
   return w;
 }
 
-inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
+template <class Model>
+void build_bed_scene(Simulation<double, Model>& sim, const BedConfig& c) {
   set_hare_contacts(sim, c.contacts);
   sim.settings.dt_s = c.dt_s;
   if (c.dt_s <= 0) {
@@ -236,7 +241,8 @@ inline void build_bed_scene(BedSim& sim, const BedConfig& c) {
 // highest centre; the height is where the slice value falls to half the bulk,
 // interpolated. The solid fraction is the solid volume over the annulus
 // volume up to that height.
-inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) {
+template <class Model>
+void measure_bed(const Simulation<double, Model>& sim, const BedConfig& c, SettledBed& out) {
   const double R = c.geometry.vessel_radius_m, ri = c.geometry.inner_radius_m(), dz = c.sizes.median_diameter_m;
   const double area = M_PI * (R * R - ri * ri);
   double zmax = 0, solid = 0;
@@ -267,7 +273,8 @@ inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) 
 // Why a bed is not a settled bed in this vessel ("" if it is): a particle
 // outside the vessel, or a solid fraction no packing of spheres has (a bed
 // still falling, a file that was tampered with).
-inline std::string settled_bed_problem(const BedSim& sim, const BedConfig& c, const SettledBed& b) {
+template <class Model>
+std::string settled_bed_problem(const Simulation<double, Model>& sim, const BedConfig& c, const SettledBed& b) {
   const double R = c.geometry.vessel_radius_m;
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
     const Vec3<double> x = sim.particles.position[i];
@@ -294,8 +301,10 @@ inline std::uint64_t position_digest(const std::vector<Vec3<double>>& x) {
 // same inputs (the file name carries a hash of them; the key inside is
 // compared in full). A settling stopped by stop() is saved beside it as
 // settled-<hash>.partial.h5 and continued by the next run with these inputs.
-inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::function<void(const BedSim&, double)>& progress = nullptr,
-                              const std::function<bool()>& stop = nullptr) {
+template <class Model>
+SettledBed settled_bed(Simulation<double, Model>& sim, const BedConfig& c,
+                       const std::type_identity_t<std::function<void(const Simulation<double, Model>&, double)>>& progress = nullptr,
+                       const std::function<bool()>& stop = nullptr) {
   SettledBed out;
   const std::string key = settled_bed_key(c), partial_key = key + " partial";
   std::filesystem::create_directories(c.settled_dir);
@@ -325,7 +334,7 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
       return out;
     }
     out.warnings.push_back(fmt::format("the saved bed {} is not a settled bed ({}): settling anew", out.file, why));
-    sim = BedSim(3);
+    sim = Simulation<double, Model>(3);
     build_bed_scene(sim, c);
   }
   {
@@ -337,7 +346,7 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
       place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed));
       sim.prepare();  // (a loaded state is ready as saved: preparing again would change the rebuild schedule)
     }
-    const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
+    const SettleReport st = settle<double, Model>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
     out.settle_time_s = st.time_s;
     out.ke_per_particle_J = st.ke_per_particle_J;
     out.converged = st.converged;
@@ -376,10 +385,11 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
 }
 
 inline std::string run_key(const BedConfig& c) {
-  std::string key = "agitated-bed run v1";
+  std::string key = "agitated-bed run v1" + model_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
-    if (p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+    if (applies(p, c) && p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard")
+      key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
   for (double v : c.measurement.sectors_deg) key += fmt::format(" sector={}", v);
   for (double v : c.measurement.divisions) key += fmt::format(" divisions={}", v);
   return key + " blade=" + c.blade;
@@ -457,7 +467,8 @@ inline void read_run_state(const h5::File& f, BedRunState& s) {
 }
 }  // namespace detail
 
-inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) {
+template <class Model = BedModel>
+BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model>& ctl) {
   validate_bed_config(c);
   const auto wall0 = std::chrono::steady_clock::now();
   BedResult res;
@@ -465,7 +476,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
     res.warnings.push_back(w);
     if (ctl.warn) ctl.warn(w);
   };
-  BedSim sim(3);
+  Simulation<double, Model> sim(3);
   build_bed_scene(sim, c);
   const std::string key = run_key(c);
   BedRunState& st = res.run;

@@ -65,15 +65,16 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
 
 // One run: progress on stderr, the run file, its pictures (unless
 // no_pictures; into pictures_dir, default beside the run file), the report on
-// stdout.
-CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {}) {
-  BedRunControl ctl;
+// stdout; with the scene's contact model.
+template <class Model>
+CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir) {
+  BedRunControl<Model> ctl;
   ctl.resume_path = resume;
   ctl.checkpoint_path = checkpoint_path_of(cfg);
   ctl.stop = &g_stop;
   const bool tty = isatty(STDERR_FILENO);
   const double rpm = cfg.geometry.rpm;
-  ctl.progress = [&](const BedSim& s, const BedRunState& st, double steps_per_s) {
+  ctl.progress = [&](const auto& s, const BedRunState& st, double steps_per_s) {
     const double rev = st.series.revolution.empty() ? 0 : st.series.revolution.back();
     double eta = -1;
     if (st.phase == BedPhase::measure && steps_per_s > 0 && rpm > 0) {
@@ -90,7 +91,7 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
     spdlog::warn("{}", w);
   };
   ctl.write_result = [&](const BedResult& res) { write_run_file(cfg.output, cfg, res); };
-  ctl.settle_progress = [&](const BedSim& s, double ke) {
+  ctl.settle_progress = [&](const auto& s, double ke) {
     const std::string line = fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke,
                                          cfg.settle_ke_J);
     if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
@@ -138,6 +139,11 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
   std::fflush(stdout);
   std::remove(ctl.checkpoint_path.c_str());
   return {0};
+}
+
+CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {}) {
+  if (cfg.contacts.model == kHertzMindlinModel) return run_case_as<HertzMindlinRolling>(cfg, resume, no_pictures, pictures_dir);
+  return run_case_as<BedModel>(cfg, resume, no_pictures, pictures_dir);
 }
 }  // namespace
 
@@ -190,7 +196,9 @@ int main(int argc, char** argv) {
     BedConfig d;
     for (const auto& p : bed_params())
       s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
-    return s + "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
+    return s + "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
+               "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
+               "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
                "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
                "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
   }());
