@@ -17,6 +17,7 @@ function(mixstress_render_test name)
 endfunction()
 
 mixstress_test(test_impact)
+mixstress_test(test_hertz)
 mixstress_test(test_friction)
 mixstress_test(test_conservation)
 mixstress_test(test_neighbors)
