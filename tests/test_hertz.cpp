@@ -198,6 +198,7 @@ TEST(Hertz, TimeStepLimitIsTheHertzContactTime) {
   EXPECT_NO_THROW(ok.prepare());
   auto refused = scene(0.3 * report.contact_time_s);
   const std::string msg = message_of<InputError>([&] { refused.prepare(); });
+  std::printf("dt = 0.3 t_c refused: %s\n", msg.c_str());
   EXPECT_NE(msg.find(fmt::format("exceeds the stability limit {:.4g} s", 0.2 * report.contact_time_s)), std::string::npos) << msg;
   EXPECT_NE(msg.find("Hertz, undamped, at the reference impact speed 2 m/s"), std::string::npos) << msg;
 }
