@@ -23,7 +23,9 @@ namespace mixstress {
 // The bed to stir: the settled bed (filled and settled, or reused) at t = 0,
 // or the state of a checkpoint. Returns the measurement sums to restore (a
 // checkpoint's), or nullopt if settling was interrupted.
-inline std::optional<std::vector<double>> bed_to_stir(BedSim& sim, const BedConfig& c, const BedRunControl& ctl, BedResult& res) {
+template <class Model>
+std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, const BedConfig& c, const BedRunControl<Model>& ctl,
+                                              BedResult& res) {
   BedRunState& st = res.run;
   std::vector<double> measurement_state;
   if (!ctl.resume_path.empty()) {
@@ -56,7 +58,8 @@ inline std::optional<std::vector<double>> bed_to_stir(BedSim& sim, const BedConf
 }
 
 // Checks that need the time step, known only once the bed is ready.
-inline void check_with_time_step(const BedConfig& c, const BedSim& sim) {
+template <class Model>
+void check_with_time_step(const BedConfig& c, const Simulation<double, Model>& sim) {
   check_run_length(c, sim.dt());  // (for time.dt_over_tc)
   // Every measurement interval must hold sampling instants.
   const double steps_per_interval = c.measurement.interval_deg / 360 * 60 / c.geometry.rpm / sim.dt();
@@ -67,11 +70,12 @@ inline void check_with_time_step(const BedConfig& c, const BedSim& sim) {
 }
 
 // The whole run: the bed, the stirring, the results.
-inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) {
+template <class Model = BedModel>
+BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model>& ctl) {
   validate_bed_config(c);
   const auto wall0 = std::chrono::steady_clock::now();
   BedResult res;
-  BedSim sim(3);
+  Simulation<double, Model> sim(3);
   build_bed_scene(sim, c);
   std::optional<std::vector<double>> measurement_state = bed_to_stir(sim, c, ctl, res);
   if (!measurement_state) {
@@ -84,7 +88,7 @@ inline BedResult run_agitated_bed(const BedConfig& c, const BedRunControl& ctl) 
   res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
   res.contact_time_pair = sim.contact_time_report().pair;
   check_with_time_step(c, sim);
-  BedStirring stirring(c, ctl, sim, res, std::move(*measurement_state), wall0);
+  BedStirring<Model> stirring(c, ctl, sim, res, std::move(*measurement_state), wall0);
   stirring.stir();
   stirring.finish();
   return res;

@@ -13,10 +13,11 @@
 namespace mixstress {
 
 inline std::string run_key(const BedConfig& c) {
-  std::string key = "agitated-bed run v1";
+  std::string key = "agitated-bed run v1" + model_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
-    if (p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+    if (applies(p, c) && p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard")
+      key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
   for (double v : c.measurement.sectors_deg) key += fmt::format(" sector={}", v);
   for (double v : c.measurement.divisions) key += fmt::format(" divisions={}", v);
   return key + " blade=" + c.blade;

@@ -15,6 +15,8 @@
 
 namespace mixstress {
 
+// The default contact model (contact.model = "linear"); the run is a
+// template on the model (HertzMindlinRolling: "hertz-mindlin").
 using BedModel = SpringDashpotFrictionRolling;
 using BedSim = Simulation<double, BedModel>;
 
@@ -62,14 +64,15 @@ struct SettledBed {
 
 struct BedResult;
 
+template <class Model = BedModel>
 struct BedRunControl {
   std::string resume_path;                 // continue from this checkpoint
   std::string checkpoint_path;             // where checkpoints go
   std::int64_t checkpoint_every_steps = 0; // > 0: also checkpoint on this step schedule (tests)
   std::int64_t stop_at_step = -1;          // >= 0: checkpoint and stop at this step (tests of the restart)
   const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and return
-  std::function<void(const BedSim&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
-  std::function<void(const BedSim&, double ke_per_particle_J)> settle_progress;
+  std::function<void(const Simulation<double, Model>&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
+  std::function<void(const Simulation<double, Model>&, double ke_per_particle_J)> settle_progress;
   std::function<void(const std::string&)> warn;  // a warning, when it arises (also kept in BedResult::warnings)
   // Writes the results (the run file) while the simulation still exists: if
   // it fails, the end state is saved as a checkpoint, and --resume writes

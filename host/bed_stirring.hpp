@@ -23,9 +23,12 @@ namespace mixstress {
 // The stirred run once the bed is ready: spin-up to a steady torque, the
 // measured revolutions, the results. Each phase is a member function; what
 // they share (the simulation, the run's state, the clocks) is kept here.
+template <class Model>
 class BedStirring {
+  using Sim = Simulation<double, Model>;
+
  public:
-  BedStirring(const BedConfig& c, const BedRunControl& ctl, BedSim& sim, BedResult& res, std::vector<double> measurement_state,
+  BedStirring(const BedConfig& c, const BedRunControl<Model>& ctl, Sim& sim, BedResult& res, std::vector<double> measurement_state,
               std::chrono::steady_clock::time_point wall0)
       : c_(c), ctl_(ctl), sim_(sim), res_(res), st_(res.run), key_(run_key(c)), omega_(c.geometry.omega_rad_s()), wall0_(wall0) {
     const double cell_height_m = c.measurement.height_m > 0 ? c.measurement.height_m : st_.settled_height_m;
@@ -306,8 +309,8 @@ class BedStirring {
   }
 
   const BedConfig& c_;
-  const BedRunControl& ctl_;
-  BedSim& sim_;
+  const BedRunControl<Model>& ctl_;
+  Sim& sim_;
   BedResult& res_;
   BedRunState& st_;
   const std::string key_;

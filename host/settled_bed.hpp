@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bed_checks.hpp"
@@ -37,7 +38,8 @@ inline MixerScene bed_scene(const BedConfig& c) {
   return s;
 }
 
-inline void build_bed_scene(BedSim& sim, const BedConfig& c) { build_mixer_scene(sim, bed_scene(c)); }
+template <class Model>
+void build_bed_scene(Simulation<double, Model>& sim, const BedConfig& c) { build_mixer_scene(sim, bed_scene(c)); }
 
 // Bed height: the solid fraction is measured in horizontal slices one median
 // diameter thick (particle volume by centre, annulus between impeller core and
@@ -45,7 +47,8 @@ inline void build_bed_scene(BedSim& sim, const BedConfig& c) { build_mixer_scene
 // highest centre; the height is where the slice value falls to half the bulk,
 // interpolated. The solid fraction is the solid volume over the annulus
 // volume up to that height.
-inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) {
+template <class Model>
+void measure_bed(const Simulation<double, Model>& sim, const BedConfig& c, SettledBed& out) {
   const double R = c.geometry.vessel_radius_m, ri = c.geometry.inner_radius_m(), dz = c.sizes.median_diameter_m;
   const double area = M_PI * (R * R - ri * ri);
   double zmax = 0, solid = 0;
@@ -76,7 +79,8 @@ inline void measure_bed(const BedSim& sim, const BedConfig& c, SettledBed& out) 
 // Why a bed is not a settled bed in this vessel ("" if it is): a particle
 // outside the vessel, or a solid fraction no packing of spheres has (a bed
 // still falling, a file that was tampered with).
-inline std::string settled_bed_problem(const BedSim& sim, const BedConfig& c, const SettledBed& b) {
+template <class Model>
+std::string settled_bed_problem(const Simulation<double, Model>& sim, const BedConfig& c, const SettledBed& b) {
   const double R = c.geometry.vessel_radius_m;
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
     const Vec3<double> x = sim.particles.position[i];
@@ -107,7 +111,8 @@ namespace detail {
 // Why the saved settled bed `out.file` (loaded into sim) cannot be reused
 // ("" if it can): not loadable, outside the vessel, an impossible solid
 // fraction, or positions changed since it was settled.
-inline std::string saved_bed_problem(BedSim& sim, const BedConfig& c, const std::string& key, SettledBed& out) {
+template <class Model>
+std::string saved_bed_problem(Simulation<double, Model>& sim, const BedConfig& c, const std::string& key, SettledBed& out) {
   // (The digest is of the positions as the file holds them: loading may
   // reorder the particles.)
   std::uint64_t stored_digest = 0, file_digest = 1;
@@ -130,7 +135,8 @@ inline std::string saved_bed_problem(BedSim& sim, const BedConfig& c, const std:
 // Settling at its time cap: a warning if the bed is nearly still, an error
 // if it still moves with more than the energy of a fall through one median
 // diameter.
-inline void check_settling_at_cap(const BedSim& sim, const BedConfig& c, const SettleReport& st, SettledBed& out) {
+template <class Model>
+void check_settling_at_cap(const Simulation<double, Model>& sim, const BedConfig& c, const SettleReport& st, SettledBed& out) {
   double mass = 0;
   for (std::size_t i = 0; i < sim.particles.size(); ++i) mass += 1 / sim.particles.inv_mass[i];
   const double fall_J = mass / double(sim.particles.size()) * 9.81 * c.sizes.median_diameter_m;
@@ -147,8 +153,9 @@ inline void check_settling_at_cap(const BedSim& sim, const BedConfig& c, const S
 
 // Fills (or continues a partial settling) and settles; saves the settled
 // bed, or the partial one if stop() interrupted it.
-inline void fill_and_settle(BedSim& sim, const BedConfig& c, const std::string& key, SettledBed& out,
-                            const std::function<void(const BedSim&, double)>& progress, const std::function<bool()>& stop) {
+template <class Model>
+void fill_and_settle(Simulation<double, Model>& sim, const BedConfig& c, const std::string& key, SettledBed& out,
+                     const std::function<void(const Simulation<double, Model>&, double)>& progress, const std::function<bool()>& stop) {
   const std::string partial_key = key + " partial";
   if (state_key(out.partial_file) == partial_key) {
     load_state(sim, out.partial_file, partial_key);
@@ -158,7 +165,7 @@ inline void fill_and_settle(BedSim& sim, const BedConfig& c, const std::string& 
     fill_mixer(sim, bed_scene(c), diameters, std::uint64_t(c.seed));
     sim.prepare();  // (a loaded state is ready as saved: preparing again would change the rebuild schedule)
   }
-  const SettleReport st = settle<double, BedModel>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
+  const SettleReport st = settle<double, Model>(sim, c.settle_ke_J, c.settle_max_s, 2000, progress, 0.0, stop);
   out.settle_time_s = st.time_s;
   out.ke_per_particle_J = st.ke_per_particle_J;
   out.converged = st.converged;
@@ -180,8 +187,10 @@ inline void fill_and_settle(BedSim& sim, const BedConfig& c, const std::string& 
 }
 }  // namespace detail
 
-inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::function<void(const BedSim&, double)>& progress = nullptr,
-                              const std::function<bool()>& stop = nullptr) {
+template <class Model>
+SettledBed settled_bed(Simulation<double, Model>& sim, const BedConfig& c,
+                       const std::type_identity_t<std::function<void(const Simulation<double, Model>&, double)>>& progress = nullptr,
+                       const std::function<bool()>& stop = nullptr) {
   SettledBed out;
   const std::string key = settled_bed_key(c);
   std::filesystem::create_directories(c.settled_dir);
@@ -195,7 +204,7 @@ inline SettledBed settled_bed(BedSim& sim, const BedConfig& c, const std::functi
       return out;
     }
     out.warnings.push_back(fmt::format("the saved bed {} is not a settled bed ({}): settling anew", out.file, why));
-    sim = BedSim(3);
+    sim = Simulation<double, Model>(3);
     build_bed_scene(sim, c);
   }
   detail::fill_and_settle(sim, c, key, out, progress, stop);

@@ -46,7 +46,7 @@ class Simulation {
  public:
   using Real = T;
   ParticleStore<T> particles;
-  PairTable<T> table;
+  PairTable<T, Model> table;
   KernelTimers timers;
 
   double time_s = 0;
@@ -127,15 +127,19 @@ class Simulation {
   const std::vector<RotatingBody>& bodies() const { return walls_.bodies; }
   RigidMotionZ<T> motion_of(const WallPiece<T>& w) const { return walls_.motion_of(w); }
 
-  // Shortest contact duration among the pairs that can occur.
+  // Shortest contact duration among the pairs that can occur, by the
+  // model's estimate (Model::contact_time_s).
   ContactTimeReport contact_time() const {
-    std::vector<double> lightest_kg(table.materials, std::numeric_limits<double>::infinity());
+    std::vector<LightestParticle> lightest(table.materials);
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const double m = 1.0 / double(particles.inv_mass[i]);
-      if (m < lightest_kg[particles.material[i]]) lightest_kg[particles.material[i]] = m;
+      LightestParticle& l = lightest[particles.material[i]];
+      if (m < l.mass_kg) l = {m, double(particles.radius[i])};
     }
     return shortest_contact_time(
-        lightest_kg, [&](int a, int b, double m_eff) { return contact_time_s(table.pair(a, b), m_eff); },
+        lightest,
+        [&](int a, int b, double m_eff, double r_eff) { return Model::contact_time_s(table.pair(a, b), m_eff, r_eff); },
+        [&](int a, int b) { return Model::contact_time_law(table.pair(a, b)); },
         [&](int m) -> const std::string& { return material_name(m); }, walls_.pieces);
   }
 

@@ -32,14 +32,14 @@ inline constexpr std::int32_t kGatherRound = 512;
 enum class FinishEnd { forces, kick, kick_drift };
 
 // What every block of the finish pass reads.
-template <class T>
+template <class T, class Model>
 struct FinishPassArgs {
   ParticleView<T> p;
   PairView<T> buf;
   const std::int32_t* lower_offset;  // per particle + 1: its near partner slots
   const std::int32_t* lower_owner;   // per partner slot: the particle whose row holds it (the share's receiver)
   const WallPass<T>* walls;
-  const PairTable<T>* table;
+  const PairTable<T, Model>* table;
   WallLoad<T>* block_loads;          // blocks x pieces
   std::int64_t n;
   T dt;
@@ -62,8 +62,8 @@ struct FinishPassArgs {
 // mispredict its exit at nearly every particle). Two thirds of the near
 // slots do not touch; their shares are not read. Added in place to the
 // block's force and torque (the pair pass's sums).
-template <class T>
-MIXSTRESS_INLINE void finish_gather(const FinishPassArgs<T>& a, std::int64_t b) {
+template <class T, class Model>
+MIXSTRESS_INLINE void finish_gather(const FinishPassArgs<T, Model>& a, std::int64_t b) {
   const ParticleView<T> p = a.p;
   const PairView<T> buf = a.buf;
   const std::int32_t* __restrict lower_offset = a.lower_offset;
@@ -89,7 +89,7 @@ MIXSTRESS_INLINE void finish_gather(const FinishPassArgs<T>& a, std::int64_t b) 
 // other thread's blocks cost a cross-core transfer per line, 6 us of a
 // 2-thread step on this VM, where a barrier takes 1.6 us).
 template <class Model, class T>
-MIXSTRESS_INLINE void finish_walls(const FinishPassArgs<T>& a, std::int64_t b, const WallLanes<T>& lanes) {
+MIXSTRESS_INLINE void finish_walls(const FinishPassArgs<T, Model>& a, std::int64_t b, const WallLanes<T>& lanes) {
   const int pieces = a.walls->pieces;
   WallLoad<T>* bl = a.block_loads + std::size_t(b) * pieces;
   std::fill(bl, bl + pieces, WallLoad<T>{});
@@ -98,8 +98,8 @@ MIXSTRESS_INLINE void finish_walls(const FinishPassArgs<T>& a, std::int64_t b, c
   walls_on_block<Model>(a.p, first, last, *a.walls, *a.table, a.dt, lanes, a.p.force + first, a.p.torque + first, bl);
 }
 
-template <FinishEnd End, class T>
-MIXSTRESS_INLINE void finish_end(const FinishPassArgs<T>& a, std::int64_t b, DriftSums& drift) {
+template <FinishEnd End, class T, class Model>
+MIXSTRESS_INLINE void finish_end(const FinishPassArgs<T, Model>& a, std::int64_t b, DriftSums& drift) {
   const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
   if constexpr (End == FinishEnd::kick) closing_kick(a.p, first, last, T(0.5) * a.dt, a.gravity);
   if constexpr (End == FinishEnd::kick_drift) {

@@ -23,18 +23,27 @@ TEST(SceneKeys, SettledBedKeyHasEveryInputOfTheSettledBed) {
                                             "time.max_spinup_revolutions", "time.steady_tolerance", "output.sample_interval_s",
                                             "output.snapshot_interval_rev", "output.checkpoint_minutes", "guard.overlap_warning",
                                             "guard.overlap_error", "run.threads"};
+  // Each contact model's key holds its own parameters, not the other's.
+  for (const std::string model : {"linear", "hertz-mindlin"}) {
+    BedConfig base;
+    base.contacts.model = model;
+    const std::string key = settled_bed_key(base);
+    int in_key = 0;
+    for (const auto& p : bed_params()) {
+      BedConfig c = base;
+      p.ref(c) = changed(p.ref(c), p.scale);
+      const std::string name = p.section + "." + p.key;
+      const bool expected = applies(p, base) && !not_in_key.count(name) && p.section != "measurement" && p.section != "attrition";
+      EXPECT_EQ(settled_bed_key(c) != key, expected) << name << " (" << model << ")";
+      in_key += expected;
+    }
+    EXPECT_GE(in_key, 25) << model;  // bed, contact, vessel, impeller shape, time step, settling
+  }
   const BedConfig base;
   const std::string key = settled_bed_key(base);
-  int in_key = 0;
-  for (const auto& p : bed_params()) {
-    BedConfig c = base;
-    p.ref(c) = changed(p.ref(c), p.scale);
-    const std::string name = p.section + "." + p.key;
-    const bool expected = !not_in_key.count(name) && p.section != "measurement" && p.section != "attrition";
-    EXPECT_EQ(settled_bed_key(c) != key, expected) << name;
-    in_key += expected;
-  }
-  EXPECT_GE(in_key, 25);  // bed, contact, vessel, impeller shape, time step, settling
+  BedConfig hertz = base;
+  hertz.contacts.model = "hertz-mindlin";
+  EXPECT_NE(settled_bed_key(hertz), key);
   BedConfig flat = base;
   flat.blade = "flat";
   EXPECT_NE(settled_bed_key(flat), key);
