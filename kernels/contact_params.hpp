@@ -17,6 +17,15 @@ namespace mixstress {
 struct NoParams {};
 template <class T>
 struct NoConstants {};
+// What a slot that does nothing (no damping, no friction, no rolling)
+// declares: no parameters, no constants.
+struct EmptySlot {
+  using Params = NoParams;
+  template <class T>
+  using Constants = NoConstants<T>;
+  template <class T, class P>
+  static Constants<T> derive(const P&) { return {}; }
+};
 
 // Damping ratio zeta of a linear spring-dashpot that gives restitution e:
 // e = exp(-pi zeta / sqrt(1 - zeta^2)). (The Hertz slots' beta is the same

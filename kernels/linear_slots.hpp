@@ -65,12 +65,7 @@ struct ViscousDamping {
   template <class T>
   MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) { return -c.damp_n * s.sqrt_m_eff * s.v_n; }
 };
-struct NoDamping {
-  using Params = NoParams;
-  template <class T>
-  using Constants = NoConstants<T>;
-  template <class T, class P>
-  static Constants<T> derive(const P&) { return {}; }
+struct NoDamping : EmptySlot {
   template <class T>
   MIXSTRESS_INLINE static T force(const Constants<T>&, const ContactState<T>&) { return T(0); }
 };
@@ -120,13 +115,8 @@ struct CoulombHistory {
     return ft;
   }
 };
-struct Frictionless {
-  using Params = NoParams;
-  template <class T>
-  using Constants = NoConstants<T>;
+struct Frictionless : EmptySlot {
   static constexpr int history_width = 0;
-  template <class T, class P>
-  static Constants<T> derive(const P&) { return {}; }
   template <class T>
   static Vec3<T> force(const Constants<T>&, const ContactState<T>&, T, Vec3<T>&) { return {0, 0, 0}; }
 };
@@ -159,12 +149,7 @@ struct RollingConstantTorque {
     return select(w2 > T(0), factor * w_roll, Vec3<T>{0, 0, 0});
   }
 };
-struct NoRolling {
-  using Params = NoParams;
-  template <class T>
-  using Constants = NoConstants<T>;
-  template <class T, class P>
-  static Constants<T> derive(const P&) { return {}; }
+struct NoRolling : EmptySlot {
   template <class T>
   static Vec3<T> torque(const Constants<T>&, const ContactState<T>&, T) { return {0, 0, 0}; }
 };

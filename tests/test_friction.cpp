@@ -27,18 +27,7 @@ TEST(Friction, SlidingSphereReachesRollingAtFiveSevenths) {
   omp_set_num_threads(1);
   const double v0 = 1.0, mu = 0.5;
   auto s = sphere_on_plane<SpringDashpotFriction>(mu, 0, {v0, 0, 0}, {0, 0, 0});
-  const double t_roll = 2 * v0 / (7 * mu * kG);
-  double t_found = -1;
-  while (s.time_s < 2 * t_roll) {
-    s.step();
-    const double slip = s.particles.velocity[0].x - s.particles.angular_velocity[0].y * kR;
-    if (t_found < 0 && slip < 1e-3 * v0) t_found = s.time_s;
-  }
-  std::printf("rolling from t = %.5f s (analytic %.5f s) at v = %.6f m/s (5/7 v0 = %.6f m/s)\n", t_found, t_roll,
-              s.particles.velocity[0].x, 5.0 / 7 * v0);
-  EXPECT_NEAR(t_found, t_roll, 0.01 * t_roll);
-  EXPECT_NEAR(s.particles.velocity[0].x, 5.0 / 7 * v0, 0.002 * v0);
-  EXPECT_NEAR(s.particles.angular_velocity[0].y * kR, 5.0 / 7 * v0, 0.002 * v0);
+  expect_rolling_at_five_sevenths(s, v0, mu, kR, kG, "linear");
 }
 
 TEST(Friction, RollingResistanceDeceleratesAtFiveSeventhsMuRGAndStops) {

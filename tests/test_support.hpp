@@ -57,6 +57,25 @@ Simulation<T, Model> make_sim(const P& pp, const P& pw, Vec3<double> lo, Vec3<do
   return s;
 }
 
+// A sphere (particle 0, radius r) sliding without spin on a plane under
+// gravity g with friction mu reaches rolling after 2 v0 / (7 mu g), at 5/7
+// v0 (to 1 % in time, 0.2 % of v0 in speed); `law` names it in the line.
+template <class Sim>
+void expect_rolling_at_five_sevenths(Sim& s, double v0, double mu, double r, double g, const char* law) {
+  const double t_roll = 2 * v0 / (7 * mu * g);
+  double t_found = -1;
+  while (s.time_s < 2 * t_roll) {
+    s.step();
+    const double slip = s.particles.velocity[0].x - s.particles.angular_velocity[0].y * r;
+    if (t_found < 0 && slip < 1e-3 * v0) t_found = s.time_s;
+  }
+  std::printf("%s: rolling from t = %.5f s (closed form %.5f s) at v = %.6f m/s (5/7 v0 = %.6f m/s)\n", law, t_found, t_roll,
+              s.particles.velocity[0].x, 5.0 / 7 * v0);
+  EXPECT_NEAR(t_found, t_roll, 0.01 * t_roll);
+  EXPECT_NEAR(s.particles.velocity[0].x, 5.0 / 7 * v0, 0.002 * v0);
+  EXPECT_NEAR(s.particles.angular_velocity[0].y * r, 5.0 / 7 * v0, 0.002 * v0);
+}
+
 // The six faces of the cube [0, box]^3 as plane walls of material 1.
 template <class Sim>
 void add_box_walls(Sim& s, double box) {
