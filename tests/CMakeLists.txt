@@ -3,16 +3,22 @@ find_package(tomlplusplus REQUIRED)
 
 # One helper registers every test: each test binary sets its own thread
 # count (tests/test_support.hpp), and ctest runs them one at a time per core.
+# `mixstress_test(name LABELS long)`: a test that runs whole binaries or
+# long scenes; the sanitizer build runs the others (ctest -LE long, .ci/run).
 function(mixstress_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE mixstress_host GTest::gtest GTest::gtest_main mixstress_warnings tomlplusplus::tomlplusplus)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
+  if(arg_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${arg_LABELS}")
+  endif()
 endfunction()
 
 # Render tests also link render/ (libOSMesa first, the GLX shims exported).
 function(mixstress_render_test name)
-  mixstress_test(${name})
+  mixstress_test(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE mixstress_render)
 endfunction()
 
@@ -28,14 +34,14 @@ mixstress_test(test_input_errors)
 mixstress_test(test_wall_geometry)
 mixstress_test(test_restart)
 mixstress_test(test_file_errors)
-mixstress_test(test_agitated_bed)
+mixstress_test(test_agitated_bed LABELS long)
 mixstress_test(test_measurement)
-mixstress_test(test_refusals)
+mixstress_test(test_refusals LABELS long)
 target_compile_definitions(test_refusals PRIVATE MIXSTRESS_AGITATED_BED="$<TARGET_FILE:agitated_bed>"
                            MIXSTRESS_BENCH_MIXER="$<TARGET_FILE:bench_mixer>" MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")
 add_dependencies(test_refusals agitated_bed bench_mixer render_run)
-mixstress_render_test(test_render_image)
-mixstress_render_test(test_render_file)
+mixstress_render_test(test_render_image LABELS long)
+mixstress_render_test(test_render_file LABELS long)
 target_compile_definitions(test_render_file PRIVATE MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")
 add_dependencies(test_render_file render_run)
 # The guard against the wrong link order: glvnd's libOpenGL and VTK first,
@@ -45,7 +51,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL)
 find_library(MIXSTRESS_OSMESA_LIBRARY OSMesa REQUIRED)
 add_executable(test_render_link_order test_render_link_order.cpp ${PROJECT_SOURCE_DIR}/render/offscreen_window.cpp)
 target_link_libraries(test_render_link_order PRIVATE mixstress_host OpenGL::OpenGL VTK::RenderingOpenGL2 VTK::IOImage ${MIXSTRESS_OSMESA_LIBRARY}
-                      ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main)
+                      ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main mixstress_warnings)
 target_link_options(test_render_link_order PRIVATE "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/render/glx_exports.list")
 add_test(NAME test_render_link_order COMMAND test_render_link_order)
 
