@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential clang cmake ninja-build pkg-config git
+  build-essential clang clang-format cmake ninja-build pkg-config git
   libeigen3-dev libomp-dev
   libhdf5-dev
   libvtk9-dev libosmesa6-dev libglew-dev
