@@ -29,7 +29,10 @@ if(MIXSTRESS_WERROR)
   target_compile_options(mixstress_warnings INTERFACE -Werror)
 endif()
 if(MIXSTRESS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # -O1 even in Debug: at -O0 Clang contracts no a*b+c into FMA, so the
+  # AVX-512 paths (explicit FMAs) no longer give the portable loops' bits
+  # (test_integrate); -O1 also keeps the sanitized tests a few minutes.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
