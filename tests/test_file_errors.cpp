@@ -225,7 +225,8 @@ TEST(FileErrors, FullDiskGivesOneIoErrorAndLeavesNothing) {
   const std::string late = (disk.dir / "late.h5").string();
   const Failure l = failure_of<IoError>([&] {
     h5::File f = h5::File::create(late);
-    for (int k = 0; k < 40; ++k) f.write_scalar<double>("x" + std::to_string(k), k);
+    // append, not "x" + ...: GCC 12's -Wrestrict misreads the latter (its bug 105329).
+    for (int k = 0; k < 40; ++k) f.write_scalar<double>(std::string("x").append(std::to_string(k)), k);
     {
       std::ofstream filler(disk.dir / "filler", std::ios::binary);
       const std::string block(4096, 'x');
