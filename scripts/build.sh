@@ -13,4 +13,5 @@ dir=${MIXSTRESS_BUILD_DIR:-build}
 # shellcheck disable=SC2086  # the extra options are split on purpose
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="${MIXSTRESS_BUILD_TYPE:-Release}" \
   -DCMAKE_C_COMPILER="${MIXSTRESS_CC:-clang}" -DCMAKE_CXX_COMPILER="${MIXSTRESS_CXX:-clang++}" ${MIXSTRESS_CMAKE_ARGS:-} >/dev/null
-cmake --build "$dir"
+# MIXSTRESS_BUILD_TARGET: one target instead of all (e.g. unit_tests).
+cmake --build "$dir" ${MIXSTRESS_BUILD_TARGET:+--target "$MIXSTRESS_BUILD_TARGET"}

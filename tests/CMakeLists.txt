@@ -3,8 +3,10 @@ find_package(tomlplusplus REQUIRED)
 
 # One helper registers every test: each test binary sets its own thread
 # count (tests/test_support.hpp), and ctest runs them one at a time per core.
-# `mixstress_test(name LABELS long)`: a test that runs whole binaries or
-# long scenes; the sanitizer build runs the others (ctest -LE long, .ci/run).
+# `mixstress_test(name LABELS long)`: a test that runs whole binaries, long
+# scenes or VTK; the sanitizer build builds (target unit_tests) and runs the
+# others (ctest -LE long, .ci/run).
+add_custom_target(unit_tests)
 function(mixstress_test name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
   add_executable(${name} ${name}.cpp)
@@ -13,6 +15,8 @@ function(mixstress_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
   if(arg_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${arg_LABELS}")
+  else()
+    add_dependencies(unit_tests ${name})
   endif()
 endfunction()
 
@@ -54,9 +58,11 @@ target_link_libraries(test_render_link_order PRIVATE mixstress_host OpenGL::Open
                       ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main mixstress_warnings)
 target_link_options(test_render_link_order PRIVATE "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/render/glx_exports.list")
 add_test(NAME test_render_link_order COMMAND test_render_link_order)
+set_tests_properties(test_render_link_order PROPERTIES LABELS long)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
 # output file behind.
 add_test(NAME agitated_bed_bad_flag
          COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:agitated_bed> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_flag_run.h5
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_flag.cmake)
+set_tests_properties(agitated_bed_bad_flag PROPERTIES LABELS long)
