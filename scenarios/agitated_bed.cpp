@@ -145,130 +145,145 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
   if (cfg.contacts.model == kHertzMindlinModel) return run_case_as<HertzMindlinRolling>(cfg, resume, no_pictures, pictures_dir);
   return run_case_as<BedModel>(cfg, resume, no_pictures, pictures_dir);
 }
+// Every flag's value; `given` holds the table's numbers (bed_params()).
+struct Flags {
+  std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures;
+  bool force_dt = false, overwrite = false, no_pictures = false;
+  std::vector<double> sectors, divisions, sweep_d_med_mm;
+  std::vector<double> given = std::vector<double>(bed_params().size(), 0);
+};
+
+void add_flags(CLI::App& app, Flags& f) {
+  app.set_help_flag("-h,--help", "print this help (every flag with its unit and default) and exit");
+  app.add_option("--scene", f.scene, "scene file (TOML)")->check(non_empty_path());
+  app.add_option("--resume", f.resume, "continue from this checkpoint (same inputs)")->check(non_empty_path());
+  app.add_option("--output", f.output, "run file (HDF5; an .xmf sidecar is written beside it) [default: agitated_bed.h5]")
+      ->check(non_empty_path());
+  app.add_option("--settled-dir", f.settled_dir, "folder of settled beds kept for reuse [default: .]")->check(non_empty_path());
+  app.add_option("--blade", f.blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
+  app.add_flag("--force-dt", f.force_dt, "accept a time step above the stability limit t_c/5");
+  app.add_flag("--overwrite", f.overwrite,
+               "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
+  app.add_option("--pictures", f.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]")
+      ->check(non_empty_path());
+  app.add_flag("--no-pictures", f.no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
+  app.add_option("--log-level", f.log_level, "trace, debug, info, warn, error [default: info]")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--sweep-d-med-mm", f.sweep_d_med_mm,
+                 "sweep: one run per median diameter [mm] (e.g. 2,3,4), files <output stem>_d<d>mm.h5 and <stem>_sweep.csv; "
+                 "finished cases are read back, interrupted ones resume")
+      ->delimiter(',')
+      ->check(number_validator({0.1, 20, false, false, "mm"}));
+  app.add_option("--sectors-deg", f.sectors, "measurement sector angles [deg] (default 10,25,40; file key measurement.sectors_deg)")
+      ->delimiter(',')
+      ->check(number_validator({0, 179.999, false, true, "deg"}));
+  app.add_option("--divisions", f.divisions, "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
+      ->delimiter(',')
+      ->check(number_validator({1, 20, true, false, ""}));
+  BedConfig defaults;  // (ref() gives a reference into it)
+  for (std::size_t k = 0; k < bed_params().size(); ++k) {
+    const BedParam& p = bed_params()[k];
+    if (p.flag.empty()) continue;
+    const double def = p.ref(defaults) / p.scale;
+    add_number(app, p.flag, f.given[k], fmt::format("{} [{}] (default {:g}; file key {}.{})", p.help, p.unit, def, p.section, p.key),
+               p.rule());
+  }
+}
+
+std::string scene_file_keys() {
+  std::string s = "Scene-file keys ([section] key, unit, range):\n";
+  BedConfig d;
+  for (const auto& p : bed_params())
+    s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
+  return s + "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
+             "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
+             "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
+             "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
+             "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
+}
+
+// The scene file, then the flags given on the command line over it.
+BedConfig config_of(const Flags& f, const CLI::App& app) {
+  BedConfig cfg;
+  if (!f.scene.empty()) apply_scene_file(f.scene, cfg);
+  for (std::size_t k = 0; k < bed_params().size(); ++k) {
+    const BedParam& p = bed_params()[k];
+    if (!p.flag.empty() && app.count(p.flag) > 0) p.ref(cfg) = f.given[k] * p.scale;
+  }
+  if (!f.output.empty()) cfg.output = f.output;
+  if (!f.settled_dir.empty()) cfg.settled_dir = f.settled_dir;
+  if (!f.blade.empty()) cfg.blade = f.blade;
+  if (f.force_dt) cfg.force_dt = 1;
+  if (!f.sectors.empty()) cfg.measurement.sectors_deg = f.sectors;
+  if (!f.divisions.empty()) cfg.measurement.divisions = f.divisions;
+  return cfg;
+}
+
+// The sweep: one run per median diameter (everything else as given), each
+// into its own file; a case whose file exists with the same inputs is read
+// back, one with a checkpoint continues from it.
+int run_sweep(const BedConfig& cfg, const Flags& f) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::filesystem::path out(cfg.output);
+  const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
+  check_output_path("--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); },
+                    f.overwrite);
+  std::vector<SweepCase> cases;
+  for (double d_mm : f.sweep_d_med_mm) {
+    BedConfig one = cfg;
+    one.sizes.median_diameter_m = d_mm * 1e-3;
+    validate_bed_config(one);
+    one.output = (out.parent_path() / fmt::format("{}_d{:g}mm.h5", out.stem().string(), d_mm)).string();
+    SweepCase sc{d_mm, one.output, {}, 0, 0};
+    if (read_sweep_case(one.output, run_key(one), sc)) {
+      spdlog::info("sweep: d_med {:g} mm already done ({}), read back", d_mm, one.output);
+    } else {
+      spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
+      for (const auto& w : scene_warnings(one)) spdlog::warn("{}", w);
+      const std::string ckpt = checkpoint_path_of(one);
+      const std::string resume_case = state_key(ckpt) == run_key(one) ? ckpt : std::string();
+      check_case_outputs(one, resume_case, f.overwrite, f.no_pictures, {});
+      const CaseOutcome o = run_case(one, resume_case, f.no_pictures);
+      if (o.exit_code != 0) return o.exit_code;
+      if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
+    }
+    cases.push_back(sc);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  write_sweep_csv(csv, cases);
+  std::printf("%s", sweep_tables(cases).c_str());
+  double runs_s = 0;
+  for (const auto& c : cases) runs_s += c.wall_s;
+  std::printf("sweep: %zu cases, %.0f s of run wall time in all (%.0f s in this invocation); table %s\n", cases.size(), runs_s, wall,
+              csv.c_str());
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"agitated_bed: DEM of the agitated bed (spheres stirred by a retreat-curve impeller).\n"
                "Defaults are the reference case (3 mm, 250 g, 78 rpm, dt = 7.5e-7 s). A scene file (TOML, units in the\n"
                "key names, e.g. [impeller] rpm = 78) sets any parameter; flags override the file."};
-  app.set_help_flag("-h,--help", "print this help (every flag with its unit and default) and exit");
-  BedConfig defaults;
-  std::string scene, resume, log_level = "info", output, settled_dir, blade;
-  bool force_dt = false, overwrite = false;
-  app.add_option("--scene", scene, "scene file (TOML)")->check(non_empty_path());
-  app.add_option("--resume", resume, "continue from this checkpoint (same inputs)")->check(non_empty_path());
-  app.add_option("--output", output, "run file (HDF5; an .xmf sidecar is written beside it) [default: agitated_bed.h5]")
-      ->check(non_empty_path());
-  app.add_option("--settled-dir", settled_dir, "folder of settled beds kept for reuse [default: .]")->check(non_empty_path());
-  app.add_option("--blade", blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
-  app.add_flag("--force-dt", force_dt, "accept a time step above the stability limit t_c/5");
-  app.add_flag("--overwrite", overwrite,
-               "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
-  std::string pictures;
-  bool no_pictures = false;
-  app.add_option("--pictures", pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]")
-      ->check(non_empty_path());
-  app.add_flag("--no-pictures", no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error [default: info]")
-      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
-  std::vector<double> sectors, divisions, sweep_d_med_mm;
-  app.add_option("--sweep-d-med-mm", sweep_d_med_mm,
-                 "sweep: one run per median diameter [mm] (e.g. 2,3,4), files <output stem>_d<d>mm.h5 and <stem>_sweep.csv; "
-                 "finished cases are read back, interrupted ones resume")
-      ->delimiter(',')
-      ->check(number_validator({0.1, 20, false, false, "mm"}));
-  app.add_option("--sectors-deg", sectors, "measurement sector angles [deg] (default 10,25,40; file key measurement.sectors_deg)")
-      ->delimiter(',')
-      ->check(number_validator({0, 179.999, false, true, "deg"}));
-  app.add_option("--divisions", divisions, "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
-      ->delimiter(',')
-      ->check(number_validator({1, 20, true, false, ""}));
-  std::vector<double> given(bed_params().size(), 0);
-  for (std::size_t k = 0; k < bed_params().size(); ++k) {
-    const BedParam& p = bed_params()[k];
-    if (p.flag.empty()) continue;
-    const double def = p.ref(defaults) / p.scale;
-    add_number(app, p.flag, given[k], fmt::format("{} [{}] (default {:g}; file key {}.{})", p.help, p.unit, def, p.section, p.key),
-               p.rule());
-  }
-  app.footer([] {
-    std::string s = "Scene-file keys ([section] key, unit, range):\n";
-    BedConfig d;
-    for (const auto& p : bed_params())
-      s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
-    return s + "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
-               "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
-               "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
-               "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
-               "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
-  }());
+  Flags f;
+  add_flags(app, f);
+  app.footer(scene_file_keys());
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   // Log lines, errors included, go to stderr; stdout has the results only.
   spdlog::set_default_logger(spdlog::stderr_color_mt("agitated_bed"));
-  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_level(spdlog::level::from_str(f.log_level));
   spdlog::set_pattern("[%H:%M:%S] [%^%l%$] %v");
   try {
-    BedConfig cfg;
-    if (!scene.empty()) apply_scene_file(scene, cfg);
-    for (std::size_t k = 0; k < bed_params().size(); ++k) {
-      const BedParam& p = bed_params()[k];
-      if (!p.flag.empty() && app.count(p.flag) > 0) p.ref(cfg) = given[k] * p.scale;
-    }
-    if (!output.empty()) cfg.output = output;
-    if (!settled_dir.empty()) cfg.settled_dir = settled_dir;
-    if (!blade.empty()) cfg.blade = blade;
-    if (force_dt) cfg.force_dt = 1;
-    if (!sectors.empty()) cfg.measurement.sectors_deg = sectors;
-    if (!divisions.empty()) cfg.measurement.divisions = divisions;
+    const BedConfig cfg = config_of(f, app);
     validate_bed_config(cfg);
     if (cfg.threads > 0) omp_set_num_threads(int(cfg.threads));
     for (const auto& w : scene_warnings(cfg)) spdlog::warn("{}", w);
-
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (sweep_d_med_mm.empty()) {
-      if (!resume.empty() && !std::filesystem::is_regular_file(resume))
-        throw InputError("--resume " + resume + (std::filesystem::exists(resume) ? ": not a file" : ": no such file"));
-      check_case_outputs(cfg, resume, overwrite, no_pictures, pictures);
-      return run_case(cfg, resume, no_pictures, pictures).exit_code;
-    }
-    // The sweep: one run per median diameter (everything else as given), each
-    // into its own file; a case whose file exists with the same inputs is read
-    // back, one with a checkpoint continues from it.
-    const auto wall0 = std::chrono::steady_clock::now();
-    const std::filesystem::path out(cfg.output);
-    const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
-    check_output_path("--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); },
-                      overwrite);
-    std::vector<SweepCase> cases;
-    for (double d_mm : sweep_d_med_mm) {
-      BedConfig one = cfg;
-      one.sizes.median_diameter_m = d_mm * 1e-3;
-      validate_bed_config(one);
-      one.output = (out.parent_path() / fmt::format("{}_d{:g}mm.h5", out.stem().string(), d_mm)).string();
-      SweepCase sc{d_mm, one.output, {}, 0, 0};
-      if (read_sweep_case(one.output, run_key(one), sc)) {
-        spdlog::info("sweep: d_med {:g} mm already done ({}), read back", d_mm, one.output);
-      } else {
-        spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
-        for (const auto& w : scene_warnings(one)) spdlog::warn("{}", w);
-        const std::string ckpt = checkpoint_path_of(one);
-        const std::string resume_case = state_key(ckpt) == run_key(one) ? ckpt : std::string();
-        check_case_outputs(one, resume_case, overwrite, no_pictures, {});
-        const CaseOutcome o = run_case(one, resume_case, no_pictures);
-        if (o.exit_code != 0) return o.exit_code;
-        if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
-      }
-      cases.push_back(sc);
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    write_sweep_csv(csv, cases);
-    std::printf("%s", sweep_tables(cases).c_str());
-    double runs_s = 0;
-    for (const auto& c : cases) runs_s += c.wall_s;
-    std::printf("sweep: %zu cases, %.0f s of run wall time in all (%.0f s in this invocation); table %s\n", cases.size(), runs_s, wall,
-                csv.c_str());
-    return 0;
+    if (!f.sweep_d_med_mm.empty()) return run_sweep(cfg, f);
+    if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
+      throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));
+    check_case_outputs(cfg, f.resume, f.overwrite, f.no_pictures, f.pictures);
+    return run_case(cfg, f.resume, f.no_pictures, f.pictures).exit_code;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return exit_code_of(e);

@@ -21,10 +21,12 @@
 #include "host/output_check.hpp"
 #include "host/state_file.hpp"
 #include "host/text_file.hpp"
+#include "bench_segment.hpp"
 
 using namespace mixstress;
 
 namespace {
+using namespace bench;
 
 struct Options {
   std::string preset = "reference";
@@ -56,118 +58,6 @@ constexpr const char* kCsvHeader =
     "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max,"
     "gather_s,walls_s,integrate_s\n";
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-// One timed segment: `steps` steps on `threads` threads from a copy of the
-// stirred state.
-struct Segment {
-  int threads = 0;
-  double seconds = 0, rate = 0;  // wall s; particle-steps/s
-  KernelTimers timers;  // s per pass
-  double torque_sum = 0;  // N m, the impeller's Tz summed over the steps (the same bits in every run)
-  double contacts_per_particle = 0, near_pairs_per_particle = 0, neighbours_per_particle = 0;
-  std::int64_t builds = 0, near_builds = 0;
-  double near_shell_m = 0;
-  double rate_min = 0, rate_max = 0;  // over the runs a median was taken of
-  double largest_overlap_m = 0, smallest_radius_m = 0;  // of any contact at any timed step; of the particles
-};
-
-template <class Sim>
-Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int impeller) {
-  Sim s = stirred;
-  s.reserve_buffers();  // as the run itself has them (a copy has no spare capacity)
-  omp_set_num_threads(threads);
-  s.timers.reset();
-  s.time_phases = true;     // the walls and the integration apart from the gather (no measurable cost)
-  s.largest_overlap_m = 0;  // the timed segment's deepest contact
-  const std::int64_t builds0 = s.neighbor_list().builds, near_builds0 = s.near_list().builds;
-  Segment seg;
-  seg.threads = threads;
-  double near_sum = 0, contacts_sum = 0;
-  const double t0 = now_s();
-  for (std::int64_t k = 0; k < steps; ++k) {
-    s.step({.read_particles = k + 1 == steps});  // only the impeller load and counts are read in between
-    seg.torque_sum += double(s.body_load(impeller).torque.z);
-    contacts_sum += double(s.pair_contacts + s.wall_contacts());
-    near_sum += double(s.near_list().size());
-  }
-  seg.seconds = now_s() - t0;
-  const double n = double(s.particles.size());
-  seg.rate = n * double(steps) / seg.seconds;
-  seg.timers = s.timers;
-  seg.contacts_per_particle = contacts_sum / double(steps) / n;
-  seg.near_pairs_per_particle = near_sum / double(steps) / n;
-  seg.neighbours_per_particle = double(s.neighbor_list().pair_count()) / n;
-  seg.builds = s.neighbor_list().builds - builds0;
-  seg.near_builds = s.near_list().builds - near_builds0;
-  seg.near_shell_m = double(s.near_shell());
-  seg.largest_overlap_m = s.largest_overlap_m;
-  seg.smallest_radius_m = s.smallest_radius_m();
-  return seg;
-}
-
-// `base_rate`: a 1-thread rate to compare with (0: none).
-void print_segment(const Segment& g, double base_rate, std::int64_t steps) {
-  std::printf("threads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step", g.threads, static_cast<long long>(steps),
-              g.seconds, g.rate, g.seconds / double(steps) * 1e6);
-  if (base_rate > 0) std::printf(", speed-up %.2f, efficiency %.2f\n", g.rate / base_rate, g.rate / base_rate / g.threads);
-  else std::printf(" (no 1-thread run to compare)\n");
-  const auto row = [&](const char* name, double s) {
-    std::printf("  %-26s %8.2f us/step  %5.1f %%\n", name, s / double(steps) * 1e6, 100 * s / g.seconds);
-  };
-  for (int k = 0; k < static_cast<int>(Kernel::count); ++k) {
-    row(std::string(kKernelNames[k]).c_str(), g.timers.seconds[k]);
-    if (k != static_cast<int>(Kernel::finish) || !g.timers.phases_timed()) continue;
-    // The finish pass's parts: each thread's busy time, averaged; the rest
-    // of the master's time is waiting, the join, the load sums and the
-    // threads' imbalance.
-    double busy = 0;
-    for (int f = 0; f < static_cast<int>(FinishPhase::count); ++f) {
-      row(("  " + std::string(kFinishPhaseNames[f])).c_str(), g.timers.finish_phase_s[f]);
-      busy += g.timers.finish_phase_s[f];
-    }
-    row("  rest (waits, join, sums)", g.timers.seconds[k] - busy);
-  }
-  const double timed = g.timers.total();
-  row("other", g.seconds - timed);
-  std::printf("  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
-              "neighbours/particle %.2f (half list)\n",
-              g.torque_sum / double(steps), g.contacts_per_particle, static_cast<long long>(g.builds), g.neighbours_per_particle);
-  std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", g.near_shell_m * 1e3, static_cast<long long>(g.near_builds),
-              g.near_pairs_per_particle);
-  std::printf("  largest overlap at any timed step: %.4g mm, %.4f of the smallest radius (particle-particle and wall)\n",
-              g.largest_overlap_m * 1e3, g.largest_overlap_m / g.smallest_radius_m);
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-// The median rate (and the range), and each pass's median time (the counts
-// and the torque are the same in every run).
-Segment median_segment(const std::vector<Segment>& runs) {
-  Segment m = runs.front();
-  std::vector<double> x;
-  for (const Segment& s : runs) x.push_back(s.rate);
-  m.rate = median(x);
-  m.rate_min = *std::min_element(x.begin(), x.end());
-  m.rate_max = *std::max_element(x.begin(), x.end());
-  m.seconds = m.rate > 0 ? runs.front().rate * runs.front().seconds / m.rate : 0;
-  // Each timer's median: the passes', then the finish pass's parts.
-  const auto medians = [&](auto member) {
-    auto& out = m.timers.*member;
-    for (std::size_t k = 0; k < out.size(); ++k) {
-      x.clear();
-      for (const Segment& s : runs) x.push_back((s.timers.*member)[k]);
-      out[k] = median(x);
-    }
-  };
-  medians(&KernelTimers::seconds);
-  medians(&KernelTimers::finish_phase_s);
-  return m;
-}
 
 // Settling ends below this kinetic energy per particle, checked every
 // kSettleCheckSteps steps; stirring runs in chunks of kStirChunkSteps.
@@ -199,65 +89,54 @@ std::string bench_state_key(const Options& o, const MixerScene& m) {
                      kSettleCheckSteps, o.stir_time_s, kStirChunkSteps, mixer_scene_key(m));
 }
 
-template <class T>
-int run(const Options& o, const MixerScene& scene) {
-  using Sim = Simulation<T, Model>;
-  const int nproc = omp_get_num_procs();
-  omp_set_num_threads(nproc);
-  Sim sim(3);
-  const int impeller = build_mixer_scene(sim, scene);
-  const MixerGeometry& geom = scene.geometry;
-  const double d = o.diameter_mm * 1e-3;
-  for (const auto& w : clearance_warnings(geom, 0.5 * d, d)) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  const std::string key = bench_state_key<T>(o, scene);
+// The stirred state: loaded from --state if it holds these inputs, else
+// settled and stirred (and saved there).
+template <class Sim>
+void stirred_state(Sim& sim, const Options& o, const MixerScene& scene, int impeller, const std::string& key) {
+  using T = typename Sim::Real;
   const bool tty = isatty(STDERR_FILENO);
   if (!o.state_path.empty() && state_key(o.state_path) == key) {
     load_state(sim, o.state_path, key);
     std::printf("stirred state loaded from %s (t = %.4f s)\n", o.state_path.c_str(), sim.time_s);
-  } else {
-    if (!o.state_path.empty() && !state_key(o.state_path).empty())
-      std::printf("the stirred state in %s is of other inputs: settling and stirring anew\n", o.state_path.c_str());
-    fill_mixer(sim, scene, std::vector<double>(o.particles, d), o.seed);
-    sim.prepare();
-    double t_wall = now_s();
-    const SettleReport st = settle<T, Model>(sim, kSettleKeJ, o.settle_max_s, kSettleCheckSteps, [&](const Sim& s, double ke) {
-      std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
-                   s.time_s, ke);
-    });
-    double zmax = 0;
-    for (std::size_t i = 0; i < sim.particles.size(); ++i)
-      zmax = std::max(zmax, double(sim.particles.position[i].z + sim.particles.radius[i]));
-    std::fprintf(stderr, "\n");
-    std::printf("settled: %.3f s simulated (%s), KE/particle %.3g J, top of bed %.1f mm, %.1f s wall\n", st.time_s,
-                st.converged ? "converged" : "time limit", st.ke_per_particle_J, zmax * 1e3, now_s() - t_wall);
-    t_wall = now_s();
-    const double t_stir0 = sim.time_s;
-    while (sim.time_s - t_stir0 < o.stir_time_s) {
-      sim.run(kStirChunkSteps);
-      const double rev = (sim.time_s - t_stir0) * geom.rpm / 60;
-      std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
-                   sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
-    }
-    std::fprintf(stderr, "\n");
-    std::printf("stirred: %.3f s (%.3f rev), %.1f s wall\n", sim.time_s - t_stir0, (sim.time_s - t_stir0) * geom.rpm / 60,
-                now_s() - t_wall);
-    if (!o.state_path.empty()) {
-      save_state(sim, o.state_path, key);
-      std::printf("stirred state saved to %s\n", o.state_path.c_str());
-    }
+    return;
   }
-  const auto tc = sim.contact_time_report();
-  std::printf("scene: %zu spheres of %.3g mm, %s blades, %.4g rpm, dt = %.3g s, dt/t_c = %.4f (t_c = %.4g s, %s), skin %.3g mm, %s\n",
-              sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm,
-              sim.dt(), sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3,
-              sizeof(T) == 8 ? "double" : "float");
-  std::printf("largest overlap / radius at the start of timing: %.4f\n", sim.deepest_contact().relative);
+  if (!o.state_path.empty() && !state_key(o.state_path).empty())
+    std::printf("the stirred state in %s is of other inputs: settling and stirring anew\n", o.state_path.c_str());
+  const double d = o.diameter_mm * 1e-3;
+  fill_mixer(sim, scene, std::vector<double>(o.particles, d), o.seed);
+  sim.prepare();
+  double t_wall = now_s();
+  const SettleReport st = settle<T, Model>(sim, kSettleKeJ, o.settle_max_s, kSettleCheckSteps, [&](const Sim& s, double ke) {
+    std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
+                 s.time_s, ke);
+  });
+  double zmax = 0;
+  for (std::size_t i = 0; i < sim.particles.size(); ++i)
+    zmax = std::max(zmax, double(sim.particles.position[i].z + sim.particles.radius[i]));
+  std::fprintf(stderr, "\n");
+  std::printf("settled: %.3f s simulated (%s), KE/particle %.3g J, top of bed %.1f mm, %.1f s wall\n", st.time_s,
+              st.converged ? "converged" : "time limit", st.ke_per_particle_J, zmax * 1e3, now_s() - t_wall);
+  t_wall = now_s();
+  const double t_stir0 = sim.time_s, rpm = scene.geometry.rpm;
+  while (sim.time_s - t_stir0 < o.stir_time_s) {
+    sim.run(kStirChunkSteps);
+    const double rev = (sim.time_s - t_stir0) * rpm / 60;
+    std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
+                 sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("stirred: %.3f s (%.3f rev), %.1f s wall\n", sim.time_s - t_stir0, (sim.time_s - t_stir0) * rpm / 60, now_s() - t_wall);
+  if (!o.state_path.empty()) {
+    save_state(sim, o.state_path, key);
+    std::printf("stirred state saved to %s\n", o.state_path.c_str());
+  }
+}
 
-  std::vector<int> counts;
-  if (o.threads > 0) counts.push_back(o.threads);
-  else for (int t = 1; t <= nproc; ++t) counts.push_back(t);
-  // Round r times every thread count once, so a drift of the machine's
-  // speed (this VM: +-15-25 % within minutes) spreads over all counts.
+// Round r times every thread count once, so a drift of the machine's speed
+// (this VM: +-15-25 % within minutes) spreads over all counts. Returns the
+// runs of each count.
+template <class Sim>
+std::vector<std::vector<Segment>> time_rounds(const Sim& sim, const Options& o, const std::vector<int>& counts, int impeller) {
   std::vector<std::vector<Segment>> runs(counts.size());
   for (int r = 0; r < o.repeats; ++r) {
     double round_base = 0;
@@ -273,6 +152,51 @@ int run(const Options& o, const MixerScene& scene) {
       runs[c].push_back(seg);
     }
   }
+  return runs;
+}
+
+// The scaling table (per thread count, the medians), as CSV.
+std::string scaling_csv(const Options& o, std::size_t particles, const std::vector<int>& counts, const std::vector<Segment>& med,
+                        const std::vector<std::vector<Segment>>& runs, double base_rate) {
+  std::ostringstream csv;
+  csv << kCsvHeader;
+  for (std::size_t c = 0; c < counts.size(); ++c) {
+    const Segment& m = med[c];
+    // No 1-thread run: no speed-up to give (empty fields, not NaN).
+    csv << counts[c] << ',' << o.steps << ',' << particles << ',' << m.seconds << ',' << m.rate << ',';
+    if (base_rate > 0) csv << m.rate / base_rate << ',' << m.rate / base_rate / counts[c];
+    else csv << ',';
+    for (double x : m.timers.seconds) csv << ',' << x;
+    // The torque to every digit: two builds or machines compare bit for bit.
+    csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6);
+    csv << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ',' << m.rate_min << ',' << m.rate_max;
+    for (double x : m.timers.finish_phase_s) csv << ',' << x;
+    csv << '\n';
+  }
+  return csv.str();
+}
+
+template <class T>
+int run(const Options& o, const MixerScene& scene) {
+  using Sim = Simulation<T, Model>;
+  const int nproc = omp_get_num_procs();
+  omp_set_num_threads(nproc);
+  Sim sim(3);
+  const int impeller = build_mixer_scene(sim, scene);
+  const MixerGeometry& geom = scene.geometry;
+  for (const auto& w : clearance_warnings(geom, 0.5 * o.diameter_mm * 1e-3, o.diameter_mm * 1e-3))
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  stirred_state(sim, o, scene, impeller, bench_state_key<T>(o, scene));
+  const auto tc = sim.contact_time_report();
+  std::printf("scene: %zu spheres of %.3g mm, %s blades, %.4g rpm, dt = %.3g s, dt/t_c = %.4f (t_c = %.4g s, %s), skin %.3g mm, %s\n",
+              sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm,
+              sim.dt(), sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3,
+              sizeof(T) == 8 ? "double" : "float");
+  std::printf("largest overlap / radius at the start of timing: %.4f\n", sim.deepest_contact().relative);
+  std::vector<int> counts;
+  if (o.threads > 0) counts.push_back(o.threads);
+  else for (int t = 1; t <= nproc; ++t) counts.push_back(t);
+  const std::vector<std::vector<Segment>> runs = time_rounds(sim, o, counts, impeller);
   // Per thread count, the median of the runs (the kernels' medians each).
   std::vector<Segment> med(counts.size());
   for (std::size_t c = 0; c < counts.size(); ++c) med[c] = median_segment(runs[c]);
@@ -287,23 +211,7 @@ int run(const Options& o, const MixerScene& scene) {
       std::printf("\n");
     }
   }
-  std::ostringstream csv;
-  csv << kCsvHeader;
-  for (std::size_t c = 0; c < counts.size(); ++c) {
-    const Segment& m = med[c];
-    // No 1-thread run: no speed-up to give (empty fields, not NaN).
-    csv << counts[c] << ',' << o.steps << ',' << sim.particles.size() << ',' << m.seconds << ',' << m.rate << ',';
-    if (base_rate > 0) csv << m.rate / base_rate << ',' << m.rate / base_rate / counts[c];
-    else csv << ',';
-    for (double x : m.timers.seconds) csv << ',' << x;
-    // The torque to every digit: two builds or machines compare bit for bit.
-    csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6);
-    csv << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ',' << m.rate_min << ','
-        << m.rate_max;
-    for (double x : m.timers.finish_phase_s) csv << ',' << x;
-    csv << '\n';
-  }
-  write_text_file(o.csv, csv.str());
+  write_text_file(o.csv, scaling_csv(o, sim.particles.size(), counts, med, runs, base_rate));
   std::printf("table written to %s\n", o.csv.c_str());
   std::printf("particle-steps/s: %.6g\n", med.back().rate);
   return 0;

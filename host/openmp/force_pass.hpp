@@ -70,6 +70,51 @@ void sum_chunk_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
     for (int k = 0; k < pieces; ++k) out[k] += block_loads[std::size_t(b) * pieces + k];
 }
 
+// The finish phases of block b, in order; with `ticks`, timed apart (a
+// clock read per phase).
+template <class Model, FinishEnd End, class T>
+MIXSTRESS_INLINE void finish_one_block(const FinishPassArgs<T, Model>& fa, std::int64_t b, const WallLanes<T>& lanes, FinishPhaseTicks* ticks,
+                                       DriftSums& drift) {
+  if (!ticks) {
+    finish_gather(fa, b);
+    finish_walls<Model>(fa, b, lanes);
+    finish_end<End>(fa, b, drift);
+    return;
+  }
+  const std::uint64_t c0 = clock_ticks();
+  finish_gather(fa, b);
+  const std::uint64_t c1 = clock_ticks();
+  finish_walls<Model>(fa, b, lanes);
+  const std::uint64_t c2 = clock_ticks();
+  finish_end<End>(fa, b, drift);
+  const std::uint64_t c3 = clock_ticks();
+  ticks->gather += c1 - c0;
+  ticks->walls += c2 - c1;
+  ticks->end += c3 - c2;
+}
+
+// Each piece's load: the chunks' sums in chunk order; a chunk that
+// straddles two threads' ranges (which no thread summed in the region) is
+// summed here.
+template <class T>
+void sum_piece_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, std::int64_t blocks, int pieces, const BlockSplit& split,
+                     int team, WallLoad<T>* load) {
+  const std::int64_t chunks = (blocks + kLoadChunk - 1) / kLoadChunk;
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const std::int64_t b0 = c * kLoadChunk, b1 = std::min(blocks, b0 + kLoadChunk) - 1;
+    bool whole = false;
+    for (int u = 0; u < team && !whole; ++u) {
+      std::int64_t first, last;
+      split.range(u, team, blocks, first, last);
+      whole = first <= b0 && b1 < last;
+    }
+    if (!whole) sum_chunk_loads(block_loads, chunk_loads, c, blocks, pieces);
+  }
+  for (int k = 0; k < pieces; ++k) load[k] = WallLoad<T>{};
+  for (std::int64_t c = 0; c < chunks; ++c)
+    for (int k = 0; k < pieces; ++k) load[k] += chunk_loads[std::size_t(c) * pieces + k];
+}
+
 // `End`: how each block ends (finish_pass.hpp); domain_lo, domain_hi bound
 // the domain for FinishEnd::kick_drift's check.
 template <class Model, FinishEnd End, class T>
@@ -120,26 +165,8 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
     DriftSums drift;  // an integer sum and a maximum: the same for any split
     const int slot = parallel ? t : 0;
     const WallLanes<T> wall_lanes = walls.lanes[slot].lanes();
-    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) {
-      if (!all_ticks) {
-        finish_gather(fa, b);
-        finish_walls<Model>(fa, b, wall_lanes);
-        finish_end<End>(fa, b, drift);
-        return;
-      }
-      // The phases timed apart, block by block (a clock read per phase).
-      FinishPhaseTicks& ticks = all_ticks[slot];
-      const std::uint64_t c0 = clock_ticks();
-      finish_gather(fa, b);
-      const std::uint64_t c1 = clock_ticks();
-      finish_walls<Model>(fa, b, wall_lanes);
-      const std::uint64_t c2 = clock_ticks();
-      finish_end<End>(fa, b, drift);
-      const std::uint64_t c3 = clock_ticks();
-      ticks.gather += c1 - c0;
-      ticks.walls += c2 - c1;
-      ticks.end += c3 - c2;
-    });
+    FinishPhaseTicks* const ticks = all_ticks ? all_ticks + slot : nullptr;
+    finish_split.run_down(t, team, blocks, ready, [&](std::int64_t b) { finish_one_block<Model, End>(fa, b, wall_lanes, ticks, drift); });
     outside += drift.outside;
     speed2 = std::max(speed2, drift.speed2);
     // The chunks wholly in this thread's range, summed while their block
@@ -163,21 +190,7 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   times.contacts = contacts;
   times.largest_pair_overlap_m = largest_overlap;
   times.drift = {outside, speed2};
-  // Each piece's load: the chunks' sums in chunk order; a chunk that
-  // straddles two threads' ranges is summed here.
-  for (std::int64_t c = 0; c < chunks; ++c) {
-    const std::int64_t b0 = c * kLoadChunk, b1 = std::min(blocks, b0 + kLoadChunk) - 1;
-    bool whole = false;
-    for (int u = 0; u < ran_team && !whole; ++u) {
-      std::int64_t first, last;
-      finish_split.range(u, ran_team, blocks, first, last);
-      whole = first <= b0 && b1 < last;
-    }
-    if (!whole) sum_chunk_loads(block_loads.data(), chunk_loads, c, blocks, pieces);
-  }
-  for (int k = 0; k < pieces; ++k) load[k] = WallLoad<T>{};
-  for (std::int64_t c = 0; c < chunks; ++c)
-    for (int k = 0; k < pieces; ++k) load[k] += chunk_loads[std::size_t(c) * pieces + k];
+  sum_piece_loads(block_loads.data(), chunk_loads, blocks, pieces, finish_split, ran_team, load);
   return times;
 }
 
