@@ -73,13 +73,8 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
-               "With no --picture, writes the standard set (mixer views, base layer, torque, cell maps, tau_D of the\n"
-               "hottest cell, W vs N_p,ave). PNG files are written as NAME.part and renamed when complete."};
-  app.set_help_flag("-h,--help", "print this help and exit");
+// The command line, as parsed (NaN and -1: the documented defaults).
+struct Options {
   std::string run_path, out, measure = "sqrt_j2", camera = "oblique", mapper = "sphere", size = "1600x1200", sweep_csv, bench_csv;
   std::vector<std::string> pictures;
   long snapshot = -1;
@@ -87,126 +82,159 @@ int main(int argc, char** argv) {
   double range_lo = std::nan(""), range_hi = std::nan(""), slice_z_mm = std::nan(""), slice_mm = std::nan(""), every_deg = 5;
   bool cutaway = false, bench = false, log_colour = false, no_cull = false;
   std::size_t bench_particles = 100000;
-  app.add_option("run", run_path, "run file (HDF5) written by agitated_bed");
-  app.add_option("--picture", pictures,
+};
+
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("run", o.run_path, "run file (HDF5) written by agitated_bed");
+  app.add_option("--picture", o.pictures,
                  "picture(s) to draw (repeatable): mixer, base, cells, torque, tau-angle, w-np, scaling, sequence, all [default: all = "
                  "the standard set]");
-  add_number(app, "--snapshot", snapshot, "snapshot index 0.. for mixer and base [default: the last]", NumberRule{0, 1e9, true, false, ""});
-  app.add_option("--measure", measure, "particle colour: sqrt_j2 [Pa], von_mises [Pa], pressure [Pa] or speed [m/s] [default: sqrt_j2]");
-  app.add_option("--camera", camera, "camera of the mixer view and sequence: oblique, top or side [default: oblique]");
-  app.add_flag("--cutaway", cutaway, "cut away the front half (y < 0) of the vessel and bed");
-  app.add_option("--size", size, "image size WIDTHxHEIGHT in pixels [default: 1600x1200]");
+  add_number(app, "--snapshot", o.snapshot, "snapshot index 0.. for mixer and base [default: the last]", NumberRule{0, 1e9, true, false, ""});
+  app.add_option("--measure", o.measure, "particle colour: sqrt_j2 [Pa], von_mises [Pa], pressure [Pa] or speed [m/s] [default: sqrt_j2]");
+  app.add_option("--camera", o.camera, "camera of the mixer view and sequence: oblique, top or side [default: oblique]");
+  app.add_flag("--cutaway", o.cutaway, "cut away the front half (y < 0) of the vessel and bed");
+  app.add_option("--size", o.size, "image size WIDTHxHEIGHT in pixels [default: 1600x1200]");
   const NumberRule finite{-HUGE_VAL, HUGE_VAL, false, false, ""};
-  add_number(app, "--range-lo", range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]", finite);
-  add_number(app, "--range-hi", range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]", finite);
-  app.add_flag("--log-colour", log_colour, "logarithmic colour scale for the particles (stresses are heavy-tailed)");
-  add_number(app, "--slice-z-mm", slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]",
+  add_number(app, "--range-lo", o.range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]", finite);
+  add_number(app, "--range-hi", o.range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]", finite);
+  app.add_flag("--log-colour", o.log_colour, "logarithmic colour scale for the particles (stresses are heavy-tailed)");
+  add_number(app, "--slice-z-mm", o.slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]",
              NumberRule{0, 1e4, false, false, "mm"});
-  add_number(app, "--slice-thickness-mm", slice_mm, "base map: slice thickness [mm] [default: d_med]", NumberRule{0, 1e4, false, true, "mm"});
-  add_number(app, "--system", system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)",
+  add_number(app, "--slice-thickness-mm", o.slice_mm, "base map: slice thickness [mm] [default: d_med]", NumberRule{0, 1e4, false, true, "mm"});
+  add_number(app, "--system", o.system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)",
              NumberRule{0, 1e4, true, false, ""});
-  add_number(app, "--cell", cell, "cell number 1..n_d^2 (as on the cell maps) for tau-angle [default: highest tau_D]",
+  add_number(app, "--cell", o.cell, "cell number 1..n_d^2 (as on the cell maps) for tau-angle [default: highest tau_D]",
              NumberRule{1, 400, true, false, ""});
-  app.add_option("--sweep-csv", sweep_csv, "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
-  app.add_option("--bench-csv", bench_csv, "scaling: thread-scaling CSV written by bench_mixer [default: bench_mixer.csv]");
-  add_number(app, "--every-deg", every_deg,
+  app.add_option("--sweep-csv", o.sweep_csv, "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
+  app.add_option("--bench-csv", o.bench_csv, "scaling: thread-scaling CSV written by bench_mixer [default: bench_mixer.csv]");
+  add_number(app, "--every-deg", o.every_deg,
              "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
              "frame per snapshot, in order [default: 5]",
              NumberRule{0, 360, false, false, "deg"});
-  app.add_option("--mapper", mapper, "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
-  app.add_flag("--no-cull", no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
-  app.add_flag("--benchmark", bench, "time a synthetic mixer view and sequence frames (no run file needed)");
-  add_number(app, "--particles", bench_particles, "benchmark: particle count [default: 100000]", NumberRule{1, 1e7, true, false, ""});
-  add_number(app, "--frames", frames, "benchmark: sequence frames timed after the first view [default: 10]", NumberRule{0, 1e4, true, false, ""});
-  app.add_option("--out", out, "folder of the pictures [default: <run file stem>_pictures]")->check(non_empty_path());
+  app.add_option("--mapper", o.mapper, "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
+  app.add_flag("--no-cull", o.no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
+  app.add_flag("--benchmark", o.bench, "time a synthetic mixer view and sequence frames (no run file needed)");
+  add_number(app, "--particles", o.bench_particles, "benchmark: particle count [default: 100000]", NumberRule{1, 1e7, true, false, ""});
+  add_number(app, "--frames", o.frames, "benchmark: sequence frames timed after the first view [default: 10]", NumberRule{0, 1e4, true, false, ""});
+  app.add_option("--out", o.out, "folder of the pictures [default: <run file stem>_pictures]")->check(non_empty_path());
+}
+
+// A flag's unknown word is a usage error, like a bad number.
+template <class Parse> auto as_usage_error(Parse&& parse) {
+  try {
+    return parse();
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+PictureSettings picture_settings(const Options& o) {
+  PictureSettings s;
+  s.measure = as_usage_error([&] { return parse_measure(o.measure); });
+  char tail = 0;
+  if (std::sscanf(o.size.c_str(), "%dx%d%c", &s.width_px, &s.height_px, &tail) != 2)  // (the window checks the range)
+    throw UsageError("--size '" + o.size + "' is not WIDTHxHEIGHT (e.g. 1600x1200)");
+  if (o.mapper != "sphere" && o.mapper != "gaussian") throw UsageError("--mapper '" + o.mapper + "' unknown (choose sphere or gaussian)");
+  s.point_gaussian = o.mapper == "gaussian";
+  s.range_lo = o.range_lo;
+  s.range_hi = o.range_hi;
+  s.log_colour = o.log_colour;
+  s.cull_hidden = !o.no_cull;
+  return s;
+}
+
+// Draws one picture p of the chosen list; returns the file(s) written.
+std::string draw_picture(const std::string& p, const Options& o, const RunData* run, std::size_t snap, CameraPreset cam,
+                         const PictureSettings& s) {
+  auto file = [&](const std::string& n) { return (fs::path(o.out) / n).string(); };
+  std::string what;
+  if (p == "mixer") {
+    what = file(fmt::format("mixer_{}{}_{:05d}.png", camera_name(cam), o.cutaway ? "_cutaway" : "", snap));
+    mixer_picture(*run, snap, cam, o.cutaway, s, what);
+  } else if (p == "base") {
+    what = file(fmt::format("base_layer_{:05d}.png", snap));
+    base_map_picture(*run, snap, o.slice_z_mm * 1e-3, o.slice_mm * 1e-3, s, what);
+  } else if (p == "cells") {
+    for (const auto& f : cell_map_pictures(*run, o.system, s, o.out)) what += (what.empty() ? "" : "\n") + f;
+  } else if (p == "torque") {
+    what = file("torque.png");
+    torque_plot(*run, s, what);
+  } else if (p == "tau-angle") {
+    const int sys = o.system < 0 ? 0 : o.system;
+    int c = o.cell;
+    if (c == 0) {
+      const auto ms = run->measurement();
+      c = std::size_t(sys) < ms.size() ? hottest_cell(ms[std::size_t(sys)]) : 1;  // else the plot names the problem
+    }
+    what = file(fmt::format("tau_D_vs_angle_system_{:02d}_cell_{}.png", sys, c));
+    tau_vs_angle_plot(*run, sys, c, s, what);
+  } else if (p == "w-np") {
+    what = file("W_vs_Np.png");
+    if (!o.sweep_csv.empty()) w_vs_np_plot_from_csv(o.sweep_csv, s, what);
+    else w_vs_np_plot_from_run(*run, s, what);
+  } else if (p == "scaling") {
+    what = file("thread_scaling.png");
+    thread_scaling_plot(o.bench_csv.empty() ? "bench_mixer.csv" : o.bench_csv, s, what);
+  } else if (p == "sequence") {
+    SequenceOptions so;
+    so.every_deg = o.every_deg;
+    so.camera = cam;
+    so.cutaway = o.cutaway;
+    const auto r = write_sequence(*run, so, s, (fs::path(o.out) / "frames").string());
+    what = fmt::format("{} ({} frames; first {:.2f} s, then {:.2f} s per frame)", r.pattern, r.frames, r.first_frame_s, r.mean_frame_s);
+  }
+  return what;
+}
+
+// Every check before the picture folder is made (a refused call leaves
+// nothing), then the pictures. Throws on a bad input.
+int render_pictures(Options& o) {
+  check_gl_binding();
+  const PictureSettings s = picture_settings(o);
+  const CameraPreset cam = as_usage_error([&] { return parse_camera(o.camera); });
+  if (o.bench) return benchmark(o.bench_particles, o.frames, s, o.out.empty() ? "render_benchmark" : o.out);
+  if (o.every_deg > 0 && o.every_deg < 0.1)
+    throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", o.every_deg,
+                                 360 / o.every_deg));
+  const auto& pictures = o.pictures;
+  const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
+  if (o.run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
+  const bool default_set = pictures.empty() || (pictures.size() == 1 && pictures[0] == "all");
+  if (!default_set)
+    for (const auto& p : pictures)
+      if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" && p != "sequence")
+        throw UsageError("--picture: unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
+  if (!o.run_path.empty() && !fs::is_regular_file(o.run_path)) throw InputError("file not found: " + o.run_path);
+  if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
+  check_output_folder("--out", o.out);
+  if (default_set) {
+    const auto files = write_default_pictures(o.run_path, o.out, s);
+    for (const auto& f : files) std::printf("%s\n", f.c_str());
+    return 0;
+  }
+  std::unique_ptr<RunData> run;
+  if (!o.run_path.empty()) run = std::make_unique<RunData>(o.run_path);
+  const std::size_t snap = o.snapshot >= 0 ? std::size_t(o.snapshot) : (run && run->snapshot_count() > 0 ? run->snapshot_count() - 1 : 0);
+  for (const auto& p : pictures) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string what = draw_picture(p, o, run.get(), snap, cam, s);
+    std::printf("%s  [%.2f s]\n", what.c_str(), seconds_since(t0));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
+               "With no --picture, writes the standard set (mixer views, base layer, torque, cell maps, tau_D of the\n"
+               "hottest cell, W vs N_p,ave). PNG files are written as NAME.part and renamed when complete."};
+  app.set_help_flag("-h,--help", "print this help and exit");
+  Options o;
+  add_options(app, o);
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
-    check_gl_binding();
-    PictureSettings s;
-    // A flag's unknown word is a usage error, like a bad number.
-    const auto usage = [](auto&& parse) {
-      try {
-        return parse();
-      } catch (const InputError& e) {
-        throw UsageError(e.what());
-      }
-    };
-    s.measure = usage([&] { return parse_measure(measure); });
-    char tail = 0;
-    if (std::sscanf(size.c_str(), "%dx%d%c", &s.width_px, &s.height_px, &tail) != 2)  // (the window checks the range)
-      throw UsageError("--size '" + size + "' is not WIDTHxHEIGHT (e.g. 1600x1200)");
-    if (mapper != "sphere" && mapper != "gaussian") throw UsageError("--mapper '" + mapper + "' unknown (choose sphere or gaussian)");
-    s.point_gaussian = mapper == "gaussian";
-    s.range_lo = range_lo;
-    s.range_hi = range_hi;
-    s.log_colour = log_colour;
-    s.cull_hidden = !no_cull;
-    const CameraPreset cam = usage([&] { return parse_camera(camera); });
-    if (bench) return benchmark(bench_particles, frames, s, out.empty() ? "render_benchmark" : out);
-    if (every_deg > 0 && every_deg < 0.1)
-      throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", every_deg,
-                                   360 / every_deg));
-    const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
-    if (run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
-    const bool default_set = pictures.empty() || (pictures.size() == 1 && pictures[0] == "all");
-    if (!default_set)
-      for (const auto& p : pictures)
-        if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" && p != "sequence")
-          throw UsageError("--picture: unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
-    // (Before the picture folder is made: a refused call leaves nothing.)
-    if (!run_path.empty() && !fs::is_regular_file(run_path)) throw InputError("file not found: " + run_path);
-    if (out.empty()) out = run_path.empty() ? "pictures" : default_picture_dir(run_path);
-    check_output_folder("--out", out);
-    auto file = [&](const std::string& n) { return (fs::path(out) / n).string(); };
-    if (default_set) {
-      const auto files = write_default_pictures(run_path, out, s);
-      for (const auto& f : files) std::printf("%s\n", f.c_str());
-      return 0;
-    }
-    std::unique_ptr<RunData> run;
-    if (!run_path.empty()) run = std::make_unique<RunData>(run_path);
-    const std::size_t snap = snapshot >= 0 ? std::size_t(snapshot) : (run && run->snapshot_count() > 0 ? run->snapshot_count() - 1 : 0);
-    for (const auto& p : pictures) {
-      const auto t0 = std::chrono::steady_clock::now();
-      std::string what;
-      if (p == "mixer") {
-        what = file(fmt::format("mixer_{}{}_{:05d}.png", camera_name(cam), cutaway ? "_cutaway" : "", snap));
-        mixer_picture(*run, snap, cam, cutaway, s, what);
-      } else if (p == "base") {
-        what = file(fmt::format("base_layer_{:05d}.png", snap));
-        base_map_picture(*run, snap, slice_z_mm * 1e-3, slice_mm * 1e-3, s, what);
-      } else if (p == "cells") {
-        for (const auto& f : cell_map_pictures(*run, system, s, out)) what += (what.empty() ? "" : "\n") + f;
-      } else if (p == "torque") {
-        what = file("torque.png");
-        torque_plot(*run, s, what);
-      } else if (p == "tau-angle") {
-        const int sys = system < 0 ? 0 : system;
-        int c = cell;
-        if (c == 0) {
-          const auto ms = run->measurement();
-          c = std::size_t(sys) < ms.size() ? hottest_cell(ms[std::size_t(sys)]) : 1;  // else the plot names the problem
-        }
-        what = file(fmt::format("tau_D_vs_angle_system_{:02d}_cell_{}.png", sys, c));
-        tau_vs_angle_plot(*run, sys, c, s, what);
-      } else if (p == "w-np") {
-        what = file("W_vs_Np.png");
-        if (!sweep_csv.empty()) w_vs_np_plot_from_csv(sweep_csv, s, what);
-        else w_vs_np_plot_from_run(*run, s, what);
-      } else if (p == "scaling") {
-        what = file("thread_scaling.png");
-        thread_scaling_plot(bench_csv.empty() ? "bench_mixer.csv" : bench_csv, s, what);
-      } else if (p == "sequence") {
-        SequenceOptions so;
-        so.every_deg = every_deg;
-        so.camera = cam;
-        so.cutaway = cutaway;
-        const auto r = write_sequence(*run, so, s, (fs::path(out) / "frames").string());
-        what = fmt::format("{} ({} frames; first {:.2f} s, then {:.2f} s per frame)", r.pattern, r.frames, r.first_frame_s, r.mean_frame_s);
-      }
-      std::printf("%s  [%.2f s]\n", what.c_str(), seconds_since(t0));
-    }
-    return 0;
+    return render_pictures(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "render_run: error: %s\n", e.what());
     return exit_code_of(e);
