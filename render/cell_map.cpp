@@ -19,6 +19,7 @@
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "host/errors.hpp"
@@ -35,25 +36,33 @@ CellQuantity parse_cell_quantity(const std::string& s) {
   throw InputError("unknown cell quantity '" + s + "' (choose tau_D, strain or sqrt_j2)");
 }
 
-void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path) {
-  const int nd = m.system.divisions;
-  const std::vector<double> r_edges_m = m.system.r_edges(), z_edges_m = m.system.z_edges();
-  const std::vector<double>& src = q == CellQuantity::tau_D ? m.cell_tau_D_Pa : q == CellQuantity::sqrt_J2 ? m.cell_sqrt_J2_Pa : m.cell_strain_per_rev;
-  const std::string what = q == CellQuantity::tau_D ? "time-averaged tau_D [Pa]" : q == CellQuantity::sqrt_J2 ? "time-averaged sqrt(J2) [Pa]"
-                                                                                                               : "strain per revolution [-]";
-  if (src.size() != m.cells())
-    throw InputError(fmt::format("measurement system {}: {} cells but {} values", system_index, m.cells(), src.size()));
-  OffscreenWindow win(width_px, height_px);
-  vtkNew<vtkRenderer> ren;
-  ren->SetBackground(1, 1, 1);
-  win.window()->AddRenderer(ren);
+namespace {
 
-  // Quads in (r, z) in mm, in the plane z = 0 of the scene.
+struct QuantityNames {
+  std::string what, bar_title;
+};
+
+QuantityNames names_of(CellQuantity q) {
+  if (q == CellQuantity::tau_D) return {"time-averaged tau_D [Pa]", "tau_D [Pa]"};
+  if (q == CellQuantity::sqrt_J2) return {"time-averaged sqrt(J2) [Pa]", "sqrt(J2) [Pa]"};
+  return {"strain per revolution [-]", "strain per rev [-]"};
+}
+
+// The quads of the grid in (r, z) in mm, in the plane z = 0 of the scene,
+// with their values (NaN: empty) and the colour range of the shown ones.
+struct CellGrid {
+  vtkNew<vtkPolyData> poly;
+  vtkNew<vtkDoubleArray> value;
+  double lo = 0, hi = 1;
+};
+
+void fill_grid(CellGrid& grid, const SystemResult& m, const std::vector<double>& src, const std::vector<double>& r_edges_m,
+               const std::vector<double>& z_edges_m) {
+  const int nd = m.system.divisions;
   vtkNew<vtkPoints> pts;
   for (int row = 0; row <= nd; ++row)
     for (int col = 0; col <= nd; ++col) pts->InsertNextPoint(r_edges_m[col] * 1e3, z_edges_m[row] * 1e3, 0);
   vtkNew<vtkCellArray> quads;
-  vtkNew<vtkDoubleArray> val;
   std::vector<double> shown;
   for (int row = 0; row < nd; ++row)
     for (int col = 0; col < nd; ++col) {
@@ -62,24 +71,22 @@ void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int
       quads->InsertNextCell(4, qd);
       const std::size_t k = std::size_t(row) * nd + col;
       const bool empty = !(m.cell_particles_mean[k] > 0) || !std::isfinite(src[k]);
-      val->InsertNextValue(empty ? std::nan("") : src[k]);
+      grid.value->InsertNextValue(empty ? std::nan("") : src[k]);
       if (!empty) shown.push_back(src[k]);
     }
-  vtkNew<vtkPolyData> grid;
-  grid->SetPoints(pts);
-  grid->SetPolys(quads);
-  grid->GetCellData()->SetScalars(val);
-  vtkNew<vtkLookupTable> lut;
-  style_lut(lut);
-  double lo = 0, hi = 1;
+  grid.poly->SetPoints(pts);
+  grid.poly->SetPolys(quads);
+  grid.poly->GetCellData()->SetScalars(grid.value);
   if (!shown.empty()) {
-    lo = std::min(0.0, *std::min_element(shown.begin(), shown.end()));
-    hi = *std::max_element(shown.begin(), shown.end());
-    if (!(hi > lo)) hi = lo + 1;
+    grid.lo = std::min(0.0, *std::min_element(shown.begin(), shown.end()));
+    grid.hi = *std::max_element(shown.begin(), shown.end());
+    if (!(grid.hi > grid.lo)) grid.hi = grid.lo + 1;
   }
-  lut->SetTableRange(lo, hi);
+}
+
+void add_grid_actor(vtkRenderer* ren, const CellGrid& grid, vtkLookupTable* lut, int height_px) {
   vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(grid);
+  mapper->SetInputData(grid.poly);
   mapper->SetLookupTable(lut);
   mapper->SetScalarModeToUseCellData();
   mapper->UseLookupTableScalarRangeOn();
@@ -90,55 +97,54 @@ void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int
   actor->GetProperty()->SetLineWidth(float(std::max(1.0, height_px / 600.0)));
   actor->GetProperty()->LightingOff();
   ren->AddActor(actor);
+}
 
+// Text at a point of the scene (mm), centred across, in grey level `grey`.
+void add_text(vtkRenderer* ren, const std::string& s, double x, double y, int size, bool centre_v, double grey) {
+  vtkNew<vtkTextActor> t;
+  t->SetInput(s.c_str());
+  t->GetTextProperty()->SetFontSize(size);
+  t->GetTextProperty()->SetColor(grey, grey, grey);
+  t->GetTextProperty()->SetJustificationToCentered();
+  if (centre_v) t->GetTextProperty()->SetVerticalJustificationToCentered();
+  else t->GetTextProperty()->SetVerticalJustificationToTop();
+  t->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+  t->GetPositionCoordinate()->SetValue(x, y, 0);
+  ren->AddViewProp(t);
+}
+
+// Each cell's number (k + 1) and value, or "empty".
+void add_cell_labels(vtkRenderer* ren, const CellGrid& grid, int nd, const std::vector<double>& r_edges_m, const std::vector<double>& z_edges_m,
+                     int height_px) {
   const int font = std::max(8, std::min(height_px / 45, int(0.55 * height_px / nd / 3)));
-  auto text_at = [&](const std::string& s, double x, double y, int size, bool centre_v, double r, double g, double b) {
-    vtkNew<vtkTextActor> t;
-    t->SetInput(s.c_str());
-    t->GetTextProperty()->SetFontSize(size);
-    t->GetTextProperty()->SetColor(r, g, b);
-    t->GetTextProperty()->SetJustificationToCentered();
-    if (centre_v) t->GetTextProperty()->SetVerticalJustificationToCentered();
-    else t->GetTextProperty()->SetVerticalJustificationToTop();
-    t->GetPositionCoordinate()->SetCoordinateSystemToWorld();
-    t->GetPositionCoordinate()->SetValue(x, y, 0);
-    ren->AddViewProp(t);
-  };
   for (int row = 0; row < nd; ++row)
     for (int col = 0; col < nd; ++col) {
       const std::size_t k = std::size_t(row) * nd + col;
       const double x = 0.5e3 * (r_edges_m[col] + r_edges_m[col + 1]), y = 0.5e3 * (z_edges_m[row] + z_edges_m[row + 1]);
-      const double v = val->GetValue(vtkIdType(k));
+      const double v = grid.value->GetValue(vtkIdType(k));
       std::string s = std::isnan(v) ? fmt::format("{}\nempty", k + 1) : fmt::format("{}\n{:.3g}", k + 1, v);
       // Dark text on the light middle of the map, white on the dark ends.
-      const double f = std::isnan(v) ? 0.5 : (v - lo) / (hi - lo);
+      const double f = std::isnan(v) ? 0.5 : (v - grid.lo) / (grid.hi - grid.lo);
       const bool light = f > 0.2 && f < 0.8;
-      text_at(s, x, y, font, true, light ? 0 : 1, light ? 0 : 1, light ? 0 : 1);
+      add_text(ren, s, x, y, font, true, light ? 0 : 1);
     }
-  // Edge values along the axes.
+}
+
+// Edge values along the axes, and the axis names.
+void add_axis_labels(vtkRenderer* ren, int nd, const std::vector<double>& r_edges_m, const std::vector<double>& z_edges_m, int height_px) {
   const double r0 = r_edges_m.front() * 1e3, r1 = r_edges_m.back() * 1e3, z0 = z_edges_m.front() * 1e3, z1 = z_edges_m.back() * 1e3;
   const double pad = 0.03 * std::max(r1 - r0, z1 - z0);
   const int small = std::max(8, height_px / 60);
   for (int i = 0; i <= nd; ++i) {
-    text_at(fmt::format("{:.3g}", r_edges_m[i] * 1e3), r_edges_m[i] * 1e3, z0 - pad * 0.4, small, false, 0, 0, 0);
-    text_at(fmt::format("{:.3g}", z_edges_m[i] * 1e3), r0 - 1.8 * pad, z_edges_m[i] * 1e3, small, true, 0, 0, 0);
+    add_text(ren, fmt::format("{:.3g}", r_edges_m[i] * 1e3), r_edges_m[i] * 1e3, z0 - pad * 0.4, small, false, 0);
+    add_text(ren, fmt::format("{:.3g}", z_edges_m[i] * 1e3), r0 - 1.8 * pad, z_edges_m[i] * 1e3, small, true, 0);
   }
-  text_at("r [mm]", 0.5 * (r0 + r1), z0 - 2.2 * pad, small, false, 0, 0, 0);
-  text_at("z [mm]", r0 - 1.8 * pad, z1 + 1.6 * pad, small, true, 0, 0, 0);
+  add_text(ren, "r [mm]", 0.5 * (r0 + r1), z0 - 2.2 * pad, small, false, 0);
+  add_text(ren, "z [mm]", r0 - 1.8 * pad, z1 + 1.6 * pad, small, true, 0);
+}
 
-  vtkNew<vtkTextActor> title;
-  style_title(title, height_px);
-  title->SetInput(fmt::format("measurement system {:02d}: {:.3g} deg sector centred at {:.3g} deg, {}x{} cells, {:.3g} deg intervals\n"
-                              "{}; W(I=1) = {:.3g} %, N_p,ave = {:.3g} particles per cell",
-                              system_index, m.system.sector_deg, m.system.centre_deg, nd, nd, 360.0 / m.intervals, what, m.W_one_revolution_percent,
-                              m.particles_per_cell_mean)
-                      .c_str());
-  ren->AddViewProp(title);
-  vtkNew<vtkScalarBarActor> bar;
-  const std::string bar_title = q == CellQuantity::tau_D ? "tau_D [Pa]" : q == CellQuantity::sqrt_J2 ? "sqrt(J2) [Pa]" : "strain per rev [-]";
-  style_scalar_bar(bar, lut, bar_title, auto_label_format(lo, hi), height_px);
-  ren->AddViewProp(bar);
-
+void place_camera(vtkRenderer* ren, const std::vector<double>& r_edges_m, const std::vector<double>& z_edges_m, int width_px, int height_px) {
+  const double r0 = r_edges_m.front() * 1e3, r1 = r_edges_m.back() * 1e3, z0 = z_edges_m.front() * 1e3, z1 = z_edges_m.back() * 1e3;
   vtkCamera* cam = ren->GetActiveCamera();
   cam->ParallelProjectionOn();
   const double cx = 0.5 * (r0 + r1), cy = 0.5 * (z0 + z1);
@@ -150,6 +156,43 @@ void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int
   cam->SetParallelScale(std::max(0.5 * (z1 - z0), 0.5 * (r1 - r0) / (0.7 * aspect)) / 0.72);
   cam->SetWindowCenter(0.12, 0.02);
   ren->ResetCameraClippingRange();
+}
+
+}  // namespace
+
+void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path) {
+  const int nd = m.system.divisions;
+  const std::vector<double> r_edges_m = m.system.r_edges(), z_edges_m = m.system.z_edges();
+  const std::vector<double>& src = q == CellQuantity::tau_D ? m.cell_tau_D_Pa : q == CellQuantity::sqrt_J2 ? m.cell_sqrt_J2_Pa : m.cell_strain_per_rev;
+  const QuantityNames names = names_of(q);
+  if (src.size() != m.cells())
+    throw InputError(fmt::format("measurement system {}: {} cells but {} values", system_index, m.cells(), src.size()));
+  OffscreenWindow win(width_px, height_px);
+  vtkNew<vtkRenderer> ren;
+  ren->SetBackground(1, 1, 1);
+  win.window()->AddRenderer(ren);
+
+  CellGrid grid;
+  fill_grid(grid, m, src, r_edges_m, z_edges_m);
+  vtkNew<vtkLookupTable> lut;
+  style_lut(lut);
+  lut->SetTableRange(grid.lo, grid.hi);
+  add_grid_actor(ren, grid, lut, height_px);
+  add_cell_labels(ren, grid, nd, r_edges_m, z_edges_m, height_px);
+  add_axis_labels(ren, nd, r_edges_m, z_edges_m, height_px);
+
+  vtkNew<vtkTextActor> title;
+  style_title(title, height_px);
+  title->SetInput(fmt::format("measurement system {:02d}: {:.3g} deg sector centred at {:.3g} deg, {}x{} cells, {:.3g} deg intervals\n"
+                              "{}; W(I=1) = {:.3g} %, N_p,ave = {:.3g} particles per cell",
+                              system_index, m.system.sector_deg, m.system.centre_deg, nd, nd, 360.0 / m.intervals, names.what,
+                              m.W_one_revolution_percent, m.particles_per_cell_mean)
+                      .c_str());
+  ren->AddViewProp(title);
+  vtkNew<vtkScalarBarActor> bar;
+  style_scalar_bar(bar, lut, names.bar_title, auto_label_format(grid.lo, grid.hi), height_px);
+  ren->AddViewProp(bar);
+  place_camera(ren, r_edges_m, z_edges_m, width_px, height_px);
   win.write_png(path);
 }
 
