@@ -15,6 +15,7 @@
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "host/errors.hpp"
@@ -22,12 +23,97 @@
 
 namespace mixstress::render {
 
-void write_plot(const PlotSpec& spec, const std::string& path) {
+namespace {
+
+void check_series(const PlotSpec& spec) {
   if (spec.series.empty()) throw InputError("plot '" + spec.title + "' has no series");
   for (const auto& s : spec.series)
     if (s.x.empty() || s.x.size() != s.y.size())
       throw InputError("plot '" + spec.title + "': series '" + s.name + "' has " + std::to_string(s.x.size()) + " x and " +
                        std::to_string(s.y.size()) + " y values");
+}
+
+// Adds one series as a line (or points); true if it is on the right axis.
+bool add_series(vtkChartXY* chart, const PlotSeries& s, int height_px) {
+  vtkNew<vtkTable> t;
+  vtkNew<vtkDoubleArray> x, y;
+  x->SetName("x");
+  y->SetName(s.name.c_str());
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    x->InsertNextValue(s.x[i]);
+    y->InsertNextValue(s.y[i]);
+  }
+  t->AddColumn(x);
+  t->AddColumn(y);
+  const bool points = s.points || s.x.size() < 2;  // a line needs two points
+  vtkPlot* p = chart->AddPlot(points ? vtkChart::POINTS : vtkChart::LINE);
+  p->SetInputData(t, 0, 1);
+  p->SetColor(static_cast<unsigned char>(255 * s.r), static_cast<unsigned char>(255 * s.g), static_cast<unsigned char>(255 * s.b), 255);
+  p->SetWidth(float(std::max(1.5, height_px / 400.0)));
+  if (points)
+    if (auto* pp = vtkPlotPoints::SafeDownCast(p)) {
+      pp->SetMarkerStyle(vtkPlotPoints::CIRCLE);
+      pp->SetMarkerSize(float(std::max(6.0, height_px / 100.0)));
+    }
+  if (!s.right_axis) return false;
+  chart->SetPlotCorner(p, 1);
+  return true;
+}
+
+void style_axis(vtkAxis* a, const std::string& title, int font) {
+  a->SetTitle(title);
+  a->GetTitleProperties()->SetFontSize(font);
+  a->GetTitleProperties()->BoldOff();
+  a->GetLabelProperties()->SetFontSize(font);
+}
+
+// Axis ranges padded around the data, so points at the extremes (or a
+// single point) are not drawn on the frame. Fixed ranges of the spec win.
+void pad_axis(vtkAxis* a, const PlotSpec& spec, bool use_right, bool x, bool log) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& s : spec.series) {
+    if (!x && s.right_axis != use_right) continue;
+    for (double v : x ? s.x : s.y)
+      if (std::isfinite(v) && (!log || v > 0)) { lo = std::min(lo, v); hi = std::max(hi, v); }
+  }
+  if (!(hi >= lo)) return;
+  if (log) {
+    const double f = hi > lo ? std::pow(hi / lo, 0.06) : 1.5;
+    lo /= f;
+    hi *= f;
+  } else {
+    const double d = hi > lo ? 0.06 * (hi - lo) : (lo != 0 ? 0.1 * std::abs(lo) : 1);
+    lo -= d;
+    hi += x ? d : 3 * d;  // room for the legend above the data
+  }
+  a->SetBehavior(vtkAxis::FIXED);
+  a->SetRange(lo, hi);
+}
+
+void set_axes(vtkChartXY* chart, const PlotSpec& spec, bool right, int font) {
+  pad_axis(chart->GetAxis(vtkAxis::BOTTOM), spec, false, true, spec.log_x);
+  pad_axis(chart->GetAxis(vtkAxis::LEFT), spec, false, false, false);
+  pad_axis(chart->GetAxis(vtkAxis::RIGHT), spec, true, false, false);
+  style_axis(chart->GetAxis(vtkAxis::BOTTOM), spec.x_title, font);
+  style_axis(chart->GetAxis(vtkAxis::LEFT), spec.y_title, font);
+  if (spec.log_x) chart->GetAxis(vtkAxis::BOTTOM)->SetLogScale(true);
+  if (std::isfinite(spec.y_min) && std::isfinite(spec.y_max)) {
+    chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
+    chart->GetAxis(vtkAxis::LEFT)->SetRange(spec.y_min, spec.y_max);
+  }
+  if (right) {
+    style_axis(chart->GetAxis(vtkAxis::RIGHT), spec.y_right_title, font);
+    if (std::isfinite(spec.y_right_min) && std::isfinite(spec.y_right_max)) {
+      chart->GetAxis(vtkAxis::RIGHT)->SetBehavior(vtkAxis::FIXED);
+      chart->GetAxis(vtkAxis::RIGHT)->SetRange(spec.y_right_min, spec.y_right_max);
+    }
+  }
+}
+
+}  // namespace
+
+void write_plot(const PlotSpec& spec, const std::string& path) {
+  check_series(spec);
   OffscreenWindow win(spec.width_px, spec.height_px);
   vtkNew<vtkContextView> view;
   view->SetRenderWindow(win.window());
@@ -38,77 +124,9 @@ void write_plot(const PlotSpec& spec, const std::string& path) {
   chart->SetTitle(spec.title);
   chart->GetTitleProperties()->SetFontSize(big);
   bool right = false;
-  for (const auto& s : spec.series) {
-    vtkNew<vtkTable> t;
-    vtkNew<vtkDoubleArray> x, y;
-    x->SetName("x");
-    y->SetName(s.name.c_str());
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      x->InsertNextValue(s.x[i]);
-      y->InsertNextValue(s.y[i]);
-    }
-    t->AddColumn(x);
-    t->AddColumn(y);
-    const bool points = s.points || s.x.size() < 2;  // a line needs two points
-    vtkPlot* p = chart->AddPlot(points ? vtkChart::POINTS : vtkChart::LINE);
-    p->SetInputData(t, 0, 1);
-    p->SetColor(static_cast<unsigned char>(255 * s.r), static_cast<unsigned char>(255 * s.g), static_cast<unsigned char>(255 * s.b), 255);
-    p->SetWidth(float(std::max(1.5, spec.height_px / 400.0)));
-    if (points)
-      if (auto* pp = vtkPlotPoints::SafeDownCast(p)) {
-        pp->SetMarkerStyle(vtkPlotPoints::CIRCLE);
-        pp->SetMarkerSize(float(std::max(6.0, spec.height_px / 100.0)));
-      }
-    if (s.right_axis) {
-      chart->SetPlotCorner(p, 1);
-      right = true;
-    }
-  }
-  auto style_axis = [&](vtkAxis* a, const std::string& title) {
-    a->SetTitle(title);
-    a->GetTitleProperties()->SetFontSize(small);
-    a->GetTitleProperties()->BoldOff();
-    a->GetLabelProperties()->SetFontSize(small);
-  };
-  // Axis ranges padded around the data, so points at the extremes (or a
-  // single point) are not drawn on the frame. Fixed ranges of the spec win.
-  auto padded = [&](vtkAxis* a, bool use_right, bool x, bool log) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (const auto& s : spec.series) {
-      if (!x && s.right_axis != use_right) continue;
-      for (double v : x ? s.x : s.y)
-        if (std::isfinite(v) && (!log || v > 0)) { lo = std::min(lo, v); hi = std::max(hi, v); }
-    }
-    if (!(hi >= lo)) return;
-    if (log) {
-      const double f = hi > lo ? std::pow(hi / lo, 0.06) : 1.5;
-      lo /= f;
-      hi *= f;
-    } else {
-      const double d = hi > lo ? 0.06 * (hi - lo) : (lo != 0 ? 0.1 * std::abs(lo) : 1);
-      lo -= d;
-      hi += x ? d : 3 * d;  // room for the legend above the data
-    }
-    a->SetBehavior(vtkAxis::FIXED);
-    a->SetRange(lo, hi);
-  };
-  padded(chart->GetAxis(vtkAxis::BOTTOM), false, true, spec.log_x);
-  padded(chart->GetAxis(vtkAxis::LEFT), false, false, false);
-  padded(chart->GetAxis(vtkAxis::RIGHT), true, false, false);
-  style_axis(chart->GetAxis(vtkAxis::BOTTOM), spec.x_title);
-  style_axis(chart->GetAxis(vtkAxis::LEFT), spec.y_title);
-  if (spec.log_x) chart->GetAxis(vtkAxis::BOTTOM)->SetLogScale(true);
-  if (std::isfinite(spec.y_min) && std::isfinite(spec.y_max)) {
-    chart->GetAxis(vtkAxis::LEFT)->SetBehavior(vtkAxis::FIXED);
-    chart->GetAxis(vtkAxis::LEFT)->SetRange(spec.y_min, spec.y_max);
-  }
-  if (right) {
-    style_axis(chart->GetAxis(vtkAxis::RIGHT), spec.y_right_title);
-    if (std::isfinite(spec.y_right_min) && std::isfinite(spec.y_right_max)) {
-      chart->GetAxis(vtkAxis::RIGHT)->SetBehavior(vtkAxis::FIXED);
-      chart->GetAxis(vtkAxis::RIGHT)->SetRange(spec.y_right_min, spec.y_right_max);
-    }
-  }
+  for (const auto& s : spec.series)
+    if (add_series(chart, s, spec.height_px)) right = true;
+  set_axes(chart, spec, right, small);
   chart->SetShowLegend(spec.series.size() > 1);
   chart->GetLegend()->GetLabelProperties()->SetFontSize(small);
   win.write_png(path);
