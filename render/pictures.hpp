@@ -3,6 +3,7 @@
 // base-layer map, measurement-cell maps, plots, and a frame sequence.
 // Every function writes PNGs via "<name>.part" renamed when complete, and
 // throws InputError naming the bad value (snapshot, system, cell, file).
+// Views, sequence and standard set: pictures.cpp; plots and cell maps: run_plots.cpp.
 #include <cmath>
 #include <string>
 #include <vector>
