@@ -27,14 +27,18 @@ namespace mixstress {
 
 inline constexpr const char* kVersion = "0.1.0";
 
-inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
-  h5::File f = h5::File::create(path);
+namespace run_file_detail {
+
+inline void write_config_group(h5::File& f, const BedConfig& cfg) {
   f.group("config");
   BedConfig c = cfg;
   for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
   f.write_string("config/impeller.blade", cfg.blade);
   f.write("config/measurement.sectors_deg", cfg.measurement.sectors_deg);
   f.write("config/measurement.divisions", cfg.measurement.divisions);
+}
+
+inline void write_provenance_group(h5::File& f, const BedConfig& cfg, const BedResult& r) {
   f.group("provenance");
   f.write_string("provenance/version", kVersion);
   f.write_string("provenance/git_revision", MIXSTRESS_GIT_REVISION);
@@ -42,6 +46,9 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.write_string("provenance/run_key", run_key(cfg));
   f.write_scalar<std::int32_t>("provenance/threads", omp_get_max_threads());
   f.write_scalar<double>("provenance/wall_time_s", r.wall_s);
+}
+
+inline void write_results_group(h5::File& f, const BedResult& r) {
   f.group("results");
   f.write_scalar<std::int64_t>("results/particle_count", static_cast<std::int64_t>(r.particles));
   f.write_scalar<double>("results/bed_mass_kg", r.bed_mass_kg);
@@ -64,42 +71,46 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   f.write_scalar<double>("results/measurement_cost_fraction_of_step", r.measurement_cost_fraction());
   f.write_scalar<double>("results/measurement_reduction_s_per_sample",
                          r.measurement.sample_count() > 0 ? r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
-  write_measurement(f, r.systems, cfg.measurement.law);
+}
+
+inline void write_series_group(h5::File& f, const TimeSeries& run_series) {
   f.group("timeseries");
-  TimeSeries series = r.run.series;
+  TimeSeries series = run_series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("timeseries/") + name, v); });
-  write_snapshots(f, "snapshots", r.snapshots);
-  // XDMF sidecar next to the file (written first, renamed with it).
-  const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
-  const std::string h5name = std::filesystem::path(path).filename().string();
-  {
-    std::ofstream x(xmf + ".part");
-    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n<Grid Name=\"particles\" GridType=\"Collection\" "
-         "CollectionType=\"Temporal\">\n";
-    for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
-      const auto n = r.snapshots[k].position.size();
-      const std::string g = snapshot_group("snapshots", k);
-      x << fmt::format("<Grid Name=\"t{}\"><Time Value=\"{}\"/>\n", k, r.snapshots[k].time_s);
-      x << fmt::format("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\"/>\n", n);
-      x << fmt::format("<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
-                       "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
-                       n, h5name, g);
-      for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}, {"contact_stress_Nm", 9}})
-        x << fmt::format("<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
-                         "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
-                         name, dims == 3 ? "Vector" : dims == 9 ? "Tensor" : "Scalar", n, dims == 1 ? "" : fmt::format(" {}", dims),
-                         h5name, g, name);
-      x << "</Grid>\n";
-    }
-    x << "</Grid>\n</Domain>\n</Xdmf>\n";
-    x.close();
-    if (!x) {
-      const std::string why = std::strerror(errno);
-      std::remove((xmf + ".part").c_str());
-      throw IoError("cannot write " + xmf + ".part: " + why);
-    }
+}
+
+// The XDMF sidecar at part_path, pointing into the run file h5name; removed
+// again if it cannot be written.
+inline void write_xdmf(const std::string& part_path, const std::string& h5name, const std::vector<Snapshot>& snapshots) {
+  std::ofstream x(part_path);
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n<Grid Name=\"particles\" GridType=\"Collection\" "
+       "CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < snapshots.size(); ++k) {
+    const auto n = snapshots[k].position.size();
+    const std::string g = snapshot_group("snapshots", k);
+    x << fmt::format("<Grid Name=\"t{}\"><Time Value=\"{}\"/>\n", k, snapshots[k].time_s);
+    x << fmt::format("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\"/>\n", n);
+    x << fmt::format("<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
+                     "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
+                     n, h5name, g);
+    for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}, {"contact_stress_Nm", 9}})
+      x << fmt::format("<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
+                       "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
+                       name, dims == 3 ? "Vector" : dims == 9 ? "Tensor" : "Scalar", n, dims == 1 ? "" : fmt::format(" {}", dims), h5name,
+                       g, name);
+    x << "</Grid>\n";
   }
-  // The sidecar goes with the run file: neither is left when either fails.
+  x << "</Grid>\n</Domain>\n</Xdmf>\n";
+  x.close();
+  if (!x) {
+    const std::string why = std::strerror(errno);
+    std::remove(part_path.c_str());
+    throw IoError("cannot write " + part_path + ": " + why);
+  }
+}
+
+// The sidecar goes with the run file: neither is left when either fails.
+inline void commit_with_sidecar(h5::File& f, const std::string& xmf) {
   try {
     f.commit();
   } catch (...) {
@@ -112,6 +123,23 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
     std::remove((xmf + ".part").c_str());
     throw IoError("cannot rename " + xmf + ".part to " + xmf + ": " + ec.message());
   }
+}
+
+}  // namespace run_file_detail
+
+inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
+  using namespace run_file_detail;
+  h5::File f = h5::File::create(path);
+  write_config_group(f, cfg);
+  write_provenance_group(f, cfg, r);
+  write_results_group(f, r);
+  write_measurement(f, r.systems, cfg.measurement.law);
+  write_series_group(f, r.run.series);
+  write_snapshots(f, "snapshots", r.snapshots);
+  // XDMF sidecar next to the file (written first, renamed with it).
+  const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
+  write_xdmf(xmf + ".part", std::filesystem::path(path).filename().string(), r.snapshots);
+  commit_with_sidecar(f, xmf);
 }
 
 }  // namespace mixstress
