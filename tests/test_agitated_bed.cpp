@@ -39,102 +39,86 @@ BedConfig small_bed(const fs::path& dir) {
   return c;
 }
 
-TEST(AgitatedBed, RunFileReusedBedAndRestart) {
-  omp_set_num_threads(1);  // one thread: robust when ctest runs other tests beside it (thread counts: test_determinism)
-  const fs::path dir = scratch_dir("bed");
-  const BedConfig c = small_bed(dir);
-  BedRunControl ctl;
-  const BedResult a = run_agitated_bed(c, ctl);
-  EXPECT_FALSE(a.settled.reused);
-  EXPECT_GT(a.particles, 1800u);
-  EXPECT_LT(a.particles, 2300u);
-  // The fill stops at the first particle that reaches the bed mass.
-  EXPECT_GE(a.bed_mass_kg, c.bed_mass_kg);
-  EXPECT_LT(a.bed_mass_kg, c.bed_mass_kg + 1300 * M_PI / 6 * std::pow(c.sizes.d_max(), 3));
-  EXPECT_GT(a.settled.height_m, 0.01);
-  EXPECT_LT(a.settled.height_m, 0.03);
-  EXPECT_GT(a.settled.solid_fraction, 0.4);
-  EXPECT_LT(a.settled.solid_fraction, 0.7);
-  ASSERT_GE(a.snapshots.size(), 2u);
-
+// The run file of run a: its results, configuration, snapshots (inside the
+// vessel, the bed's mass, compressive contact stresses) and the nine
+// measurement systems.
+void expect_run_file(const BedConfig& c, const BedResult& a, const fs::path& dir) {
   write_run_file(c.output, c, a);
   ASSERT_TRUE(fs::exists(c.output));
   EXPECT_FALSE(fs::exists(c.output + ".part"));
   EXPECT_TRUE(fs::exists(dir / "run.xmf"));
-  {
-    const h5::File f = h5::File::open(c.output);
-    EXPECT_EQ(f.read_scalar<std::int64_t>("results/particle_count"), static_cast<std::int64_t>(a.particles));
-    EXPECT_DOUBLE_EQ(f.read_scalar<double>("results/bed_mass_kg"), a.bed_mass_kg);
-    EXPECT_DOUBLE_EQ(f.read_scalar<double>("config/impeller.rpm"), 78);
-    EXPECT_EQ(f.read_string("config/impeller.blade"), "retreat");
-    EXPECT_GT(f.rows("timeseries/impeller_torque_z_Nm"), 10u);
-    // Every particle of every snapshot is inside the vessel.
-    const std::size_t n = f.rows("snapshots/00000/position_m");
-    EXPECT_EQ(n, a.particles);
-    std::vector<double> x(3 * n), r(n);
-    f.read("snapshots/00001/position_m", x.data(), n, 3);
-    f.read("snapshots/00001/radius_m", r.data(), n);
-    double mass = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      EXPECT_LE(std::hypot(x[3 * i], x[3 * i + 1]), c.geometry.vessel_radius_m);
-      EXPECT_GE(x[3 * i + 2], 0.0);
-      mass += 1300 * 4.0 / 3 * M_PI * r[i] * r[i] * r[i];
-    }
-    EXPECT_NEAR(mass, a.bed_mass_kg, 1e-12);
-    // Contact stresses were recorded: the bed's total compressive sigma_zz is
-    // of the order of its weight times its height.
-    std::vector<double> sigma(9 * n);
-    f.read("snapshots/00001/contact_stress_Nm", sigma.data(), n, 9);
-    double szz = 0;
-    for (std::size_t i = 0; i < n; ++i) szz += sigma[9 * i + 8];
-    const double weight_moment = a.bed_mass_kg * 9.81 * a.settled.height_m;
-    EXPECT_LT(szz, -0.1 * weight_moment);
-    EXPECT_GT(szz, -10 * weight_moment);
-    // The nine measurement systems are in the file, with the cells that were
-    // sampled holding particles and stresses.
-    ASSERT_EQ(f.read_scalar<std::int32_t>("measurement/count"), 9);
-    ASSERT_EQ(a.systems.size(), 9u);
-    for (int k = 0; k < 9; ++k) {
-      const std::string g = fmt::format("measurement/{:02d}", k);
-      const int nd = f.read_scalar<std::int32_t>(g + "/divisions");
-      EXPECT_EQ(nd, a.systems[k].system.divisions);
-      EXPECT_EQ(f.rows(g + "/cell_tau_D_Pa"), std::size_t(nd * nd));
-      EXPECT_EQ(f.rows(g + "/tau_D_Pa"), 72u);
-      EXPECT_DOUBLE_EQ(f.read_scalar<double>(g + "/W_I1_percent"), a.systems[k].W_one_revolution_percent);
-      EXPECT_GT(a.systems[k].W_one_revolution_percent, 0);
-      EXPECT_GT(a.systems[k].particles_per_cell_mean, 0.5);
-      EXPECT_GT(a.systems[k].cell_tau_D_Pa[0], 0);
-    }
+  const h5::File f = h5::File::open(c.output);
+  EXPECT_EQ(f.read_scalar<std::int64_t>("results/particle_count"), static_cast<std::int64_t>(a.particles));
+  EXPECT_DOUBLE_EQ(f.read_scalar<double>("results/bed_mass_kg"), a.bed_mass_kg);
+  EXPECT_DOUBLE_EQ(f.read_scalar<double>("config/impeller.rpm"), 78);
+  EXPECT_EQ(f.read_string("config/impeller.blade"), "retreat");
+  EXPECT_GT(f.rows("timeseries/impeller_torque_z_Nm"), 10u);
+  // Every particle of every snapshot is inside the vessel.
+  const std::size_t n = f.rows("snapshots/00000/position_m");
+  EXPECT_EQ(n, a.particles);
+  std::vector<double> x(3 * n), r(n);
+  f.read("snapshots/00001/position_m", x.data(), n, 3);
+  f.read("snapshots/00001/radius_m", r.data(), n);
+  double mass = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_LE(std::hypot(x[3 * i], x[3 * i + 1]), c.geometry.vessel_radius_m);
+    EXPECT_GE(x[3 * i + 2], 0.0);
+    mass += 1300 * 4.0 / 3 * M_PI * r[i] * r[i] * r[i];
   }
-  // The sweep reads a finished case back from its run file (and only with the
-  // same inputs), and tabulates it.
-  {
-    SweepCase sc{4, "", {}, 0, 0};
-    ASSERT_TRUE(read_sweep_case(c.output, run_key(c), sc));
-    ASSERT_EQ(sc.systems.size(), 9u);
-    for (int k = 0; k < 9; ++k) {
-      EXPECT_EQ(sc.systems[k].W_I1_percent, a.systems[k].W_one_revolution_percent);
-      EXPECT_EQ(sc.systems[k].Np_ave, a.systems[k].particles_per_cell_mean);
-      EXPECT_EQ(sc.systems[k].divisions, a.systems[k].system.divisions);
-    }
-    EXPECT_EQ(sc.particles, double(a.particles));
-    BedConfig other = c;
-    other.geometry.rpm = 60;
-    SweepCase none;
-    EXPECT_FALSE(read_sweep_case(c.output, run_key(other), none));
-    const std::string csv = (dir / "sweep.csv").string();
-    write_sweep_csv(csv, {sc, sc});
-    std::ifstream in(csv);
-    int lines = 0;
-    for (std::string line; std::getline(in, line);) ++lines;
-    EXPECT_EQ(lines, 1 + 18);
-    EXPECT_NE(sweep_tables({sc}).find(fmt::format("{:.4g}", sc.systems[4].W_I1_percent)), std::string::npos);
+  EXPECT_NEAR(mass, a.bed_mass_kg, 1e-12);
+  // Contact stresses were recorded: the bed's total compressive sigma_zz is
+  // of the order of its weight times its height.
+  std::vector<double> sigma(9 * n);
+  f.read("snapshots/00001/contact_stress_Nm", sigma.data(), n, 9);
+  double szz = 0;
+  for (std::size_t i = 0; i < n; ++i) szz += sigma[9 * i + 8];
+  const double weight_moment = a.bed_mass_kg * 9.81 * a.settled.height_m;
+  EXPECT_LT(szz, -0.1 * weight_moment);
+  EXPECT_GT(szz, -10 * weight_moment);
+  // The nine measurement systems are in the file, with the cells that were
+  // sampled holding particles and stresses.
+  ASSERT_EQ(f.read_scalar<std::int32_t>("measurement/count"), 9);
+  ASSERT_EQ(a.systems.size(), 9u);
+  for (int k = 0; k < 9; ++k) {
+    const std::string g = fmt::format("measurement/{:02d}", k);
+    const int nd = f.read_scalar<std::int32_t>(g + "/divisions");
+    EXPECT_EQ(nd, a.systems[k].system.divisions);
+    EXPECT_EQ(f.rows(g + "/cell_tau_D_Pa"), std::size_t(nd * nd));
+    EXPECT_EQ(f.rows(g + "/tau_D_Pa"), 72u);
+    EXPECT_DOUBLE_EQ(f.read_scalar<double>(g + "/W_I1_percent"), a.systems[k].W_one_revolution_percent);
+    EXPECT_GT(a.systems[k].W_one_revolution_percent, 0);
+    EXPECT_GT(a.systems[k].particles_per_cell_mean, 0.5);
+    EXPECT_GT(a.systems[k].cell_tau_D_Pa[0], 0);
   }
-  // The sampled intervals are those the impeller turned through while measuring.
-  EXPECT_GE(a.systems[0].sampled_intervals, 1);
-  EXPECT_LE(a.systems[0].sampled_intervals, int(c.revolutions * 72) + 2);
+}
 
-  // Same inputs, another speed: the settled bed is reused, not settled again.
+// The sweep reads a finished case back from its run file (and only with the
+// same inputs), and tabulates it.
+void expect_sweep_reads(const BedConfig& c, const BedResult& a, const fs::path& dir) {
+  SweepCase sc{4, "", {}, 0, 0};
+  ASSERT_TRUE(read_sweep_case(c.output, run_key(c), sc));
+  ASSERT_EQ(sc.systems.size(), 9u);
+  for (int k = 0; k < 9; ++k) {
+    EXPECT_EQ(sc.systems[k].W_I1_percent, a.systems[k].W_one_revolution_percent);
+    EXPECT_EQ(sc.systems[k].Np_ave, a.systems[k].particles_per_cell_mean);
+    EXPECT_EQ(sc.systems[k].divisions, a.systems[k].system.divisions);
+  }
+  EXPECT_EQ(sc.particles, double(a.particles));
+  BedConfig other = c;
+  other.geometry.rpm = 60;
+  SweepCase none;
+  EXPECT_FALSE(read_sweep_case(c.output, run_key(other), none));
+  const std::string csv = (dir / "sweep.csv").string();
+  write_sweep_csv(csv, {sc, sc});
+  std::ifstream in(csv);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 18);
+  EXPECT_NE(sweep_tables({sc}).find(fmt::format("{:.4g}", sc.systems[4].W_I1_percent)), std::string::npos);
+}
+
+// Same inputs, another speed: the settled bed is reused, not settled again.
+void expect_settled_bed_reused(const BedConfig& c, const BedResult& a, const BedRunControl& ctl) {
   BedConfig faster = c;
   faster.geometry.rpm = 100;
   const BedResult b = run_agitated_bed(faster, ctl);
@@ -148,34 +132,36 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   const BedResult d = run_agitated_bed(reseeded, ctl);
   EXPECT_FALSE(d.settled.reused);
   EXPECT_NE(d.settled.file, a.settled.file);
+}
 
-  // Settling stopped part way is saved and continued by the next run with the
-  // same inputs, ending bitwise on the bed of an uninterrupted settling.
-  {
-    BedConfig p = c;
-    p.settled_dir = (dir / "partial").string();
-    int checks = 0;
-    BedSim s1(3);
-    build_bed_scene(s1, p);
-    const SettledBed stopped = settled_bed(s1, p, nullptr, [&] { return ++checks == 3; });
-    EXPECT_TRUE(stopped.interrupted);
-    EXPECT_TRUE(fs::exists(stopped.partial_file));
-    EXPECT_FALSE(fs::exists(stopped.file));
-    BedSim s2(3);
-    build_bed_scene(s2, p);
-    const SettledBed continued = settled_bed(s2, p);
-    EXPECT_TRUE(continued.continued);
-    EXPECT_FALSE(continued.interrupted);
-    EXPECT_FALSE(fs::exists(continued.partial_file));
-    BedSim ref(3);
-    build_bed_scene(ref, c);
-    load_state(ref, a.settled.file, settled_bed_key(c));
-    EXPECT_TRUE(same_bits(s2.particles.position, ref.particles.position));
-    EXPECT_TRUE(same_bits(s2.particles.velocity, ref.particles.velocity));
-    EXPECT_EQ(continued.height_m, a.settled.height_m);
-  }
+// Settling stopped part way is saved and continued by the next run with the
+// same inputs, ending bitwise on the bed of an uninterrupted settling.
+void expect_partial_settling_continues(const BedConfig& c, const BedResult& a, const fs::path& dir) {
+  BedConfig p = c;
+  p.settled_dir = (dir / "partial").string();
+  int checks = 0;
+  BedSim s1(3);
+  build_bed_scene(s1, p);
+  const SettledBed stopped = settled_bed(s1, p, nullptr, [&] { return ++checks == 3; });
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_TRUE(fs::exists(stopped.partial_file));
+  EXPECT_FALSE(fs::exists(stopped.file));
+  BedSim s2(3);
+  build_bed_scene(s2, p);
+  const SettledBed continued = settled_bed(s2, p);
+  EXPECT_TRUE(continued.continued);
+  EXPECT_FALSE(continued.interrupted);
+  EXPECT_FALSE(fs::exists(continued.partial_file));
+  BedSim ref(3);
+  build_bed_scene(ref, c);
+  load_state(ref, a.settled.file, settled_bed_key(c));
+  EXPECT_TRUE(same_bits(s2.particles.position, ref.particles.position));
+  EXPECT_TRUE(same_bits(s2.particles.velocity, ref.particles.velocity));
+  EXPECT_EQ(continued.height_m, a.settled.height_m);
+}
 
-  // Stop at a step with a checkpoint, resume from it: bitwise the same end.
+// Stop at a step with a checkpoint, resume from it: bitwise the same end.
+void expect_bitwise_resume(const BedConfig& c, const BedResult& a, const fs::path& dir) {
   std::printf("uninterrupted run: %lld samples, %zu snapshots\n", static_cast<long long>(a.run.series.time_s.size()), a.snapshots.size());
   BedRunControl stop;
   stop.checkpoint_path = (dir / "checkpoint.h5").string();
@@ -216,6 +202,35 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
     EXPECT_EQ(std::memcmp(second.snapshots[k].contact_stress.data(), a.snapshots[k].contact_stress.data(),
                           a.snapshots[k].contact_stress.size() * sizeof(Mat3<double>)), 0);
   }
+}
+
+// One expensive run a, checked in parts (each helper's ASSERTs end the test
+// as they did inline: ASSERT_NO_FATAL_FAILURE).
+TEST(AgitatedBed, RunFileReusedBedAndRestart) {
+  omp_set_num_threads(1);  // one thread: robust when ctest runs other tests beside it (thread counts: test_determinism)
+  const fs::path dir = scratch_dir("bed");
+  const BedConfig c = small_bed(dir);
+  BedRunControl ctl;
+  const BedResult a = run_agitated_bed(c, ctl);
+  EXPECT_FALSE(a.settled.reused);
+  EXPECT_GT(a.particles, 1800u);
+  EXPECT_LT(a.particles, 2300u);
+  // The fill stops at the first particle that reaches the bed mass.
+  EXPECT_GE(a.bed_mass_kg, c.bed_mass_kg);
+  EXPECT_LT(a.bed_mass_kg, c.bed_mass_kg + 1300 * M_PI / 6 * std::pow(c.sizes.d_max(), 3));
+  EXPECT_GT(a.settled.height_m, 0.01);
+  EXPECT_LT(a.settled.height_m, 0.03);
+  EXPECT_GT(a.settled.solid_fraction, 0.4);
+  EXPECT_LT(a.settled.solid_fraction, 0.7);
+  ASSERT_GE(a.snapshots.size(), 2u);
+  ASSERT_NO_FATAL_FAILURE(expect_run_file(c, a, dir));
+  ASSERT_NO_FATAL_FAILURE(expect_sweep_reads(c, a, dir));
+  // The sampled intervals are those the impeller turned through while measuring.
+  EXPECT_GE(a.systems[0].sampled_intervals, 1);
+  EXPECT_LE(a.systems[0].sampled_intervals, int(c.revolutions * 72) + 2);
+  expect_settled_bed_reused(c, a, ctl);
+  expect_partial_settling_continues(c, a, dir);
+  ASSERT_NO_FATAL_FAILURE(expect_bitwise_resume(c, a, dir));
   fs::remove_all(dir);
 }
 
