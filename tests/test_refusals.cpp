@@ -19,43 +19,13 @@
 #include "host/errors.hpp"
 #include "host/hdf5_file.hpp"
 #include "flip_bytes.hpp"
+#include "run_binary.hpp"
 #include "scratch_dir.hpp"
 
 namespace mixstress::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Outcome {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-// Runs `binary args` in `dir` (one thread), stdout and stderr apart.
-Outcome run(const std::string& binary, const std::string& args, const fs::path& dir, const std::string& prefix = "") {
-  const std::string cmd = "cd " + dir.string() + " && " + prefix + "env -u DISPLAY OMP_NUM_THREADS=1 " + binary + " " + args + " > out.txt 2> err.txt";
-  const int status = std::system(cmd.c_str());
-  Outcome o;
-  o.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  o.out = slurp(dir / "out.txt");
-  o.err = slurp(dir / "err.txt");
-  return o;
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-// Files in dir other than the test's own out.txt / err.txt.
-int files_left(const fs::path& dir) {
-  int n = 0;
-  for (const auto& e : fs::directory_iterator(dir))
-    n += e.path().filename() != "out.txt" && e.path().filename() != "err.txt";
-  return n;
-}
 
 // A flag's bad value: refused with the usage code, named on stderr, stdout
 // empty, nothing written.
