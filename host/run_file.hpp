@@ -34,6 +34,7 @@ inline void write_config_group(h5::File& f, const BedConfig& cfg) {
   BedConfig c = cfg;
   for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
   f.write_string("config/impeller.blade", cfg.blade);
+  f.write_string("config/contact.model", cfg.contacts.model);
   f.write("config/measurement.sectors_deg", cfg.measurement.sectors_deg);
   f.write("config/measurement.divisions", cfg.measurement.divisions);
 }

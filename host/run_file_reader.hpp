@@ -44,6 +44,8 @@ class RunFileReader {
     if (file_.has("config/impeller.blade")) c.blade = file_.read_string("config/impeller.blade");
     if (c.blade != "retreat" && c.blade != "flat")
       throw InputError(path() + ": config/impeller.blade = '" + c.blade + "' (expected retreat or flat)");
+    // (Files of before the choice of law hold no model: the linear one.)
+    if (file_.has("config/contact.model")) c.contacts.model = file_.read_string("config/contact.model");
     return c;
   }
 

@@ -52,6 +52,7 @@ void expect_run_file(const BedConfig& c, const BedResult& a, const fs::path& dir
   EXPECT_DOUBLE_EQ(f.read_scalar<double>("results/bed_mass_kg"), a.bed_mass_kg);
   EXPECT_DOUBLE_EQ(f.read_scalar<double>("config/impeller.rpm"), 78);
   EXPECT_EQ(f.read_string("config/impeller.blade"), "retreat");
+  EXPECT_EQ(f.read_string("config/contact.model"), "linear");
   EXPECT_GT(f.rows("timeseries/impeller_torque_z_Nm"), 10u);
   // Every particle of every snapshot is inside the vessel.
   const std::size_t n = f.rows("snapshots/00000/position_m");
@@ -118,7 +119,7 @@ void expect_sweep_reads(const BedConfig& c, const BedResult& a, const fs::path& 
 }
 
 // Same inputs, another speed: the settled bed is reused, not settled again.
-void expect_settled_bed_reused(const BedConfig& c, const BedResult& a, const BedRunControl& ctl) {
+void expect_settled_bed_reused(const BedConfig& c, const BedResult& a, const BedRunControl<>& ctl) {
   BedConfig faster = c;
   faster.geometry.rpm = 100;
   const BedResult b = run_agitated_bed(faster, ctl);
