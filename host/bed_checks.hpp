@@ -29,9 +29,10 @@ inline constexpr double kSolidFractionMin = 0.2, kSolidFractionMax = 0.75;
 inline void check_run_length(const BedConfig& c, double dt_s) {
   const double longest_s = c.settle_max_s + c.ramp_s + (c.max_spinup_revolutions + c.revolutions) * 60 / c.geometry.rpm;
   if (longest_s / dt_s > kMaxRunSteps)
-    throw InputError(fmt::format("the run could take {:.3g} steps ({:.3g} s of settling, ramp, spin-up and measurement at dt = {:.3g} s), "
-                                 "more than {:g}: a longer time step, a higher speed or fewer revolutions",
-                                 longest_s / dt_s, longest_s, dt_s, kMaxRunSteps));
+    throw InputError(
+        fmt::format("the run could take {:.3g} steps ({:.3g} s of settling, ramp, spin-up and measurement at dt = {:.3g} s), "
+                    "more than {:g}: a longer time step, a higher speed or fewer revolutions",
+                    longest_s / dt_s, longest_s, dt_s, kMaxRunSteps));
 }
 
 // The checks that need more than one input, before any work: the sizes, the
@@ -43,25 +44,29 @@ inline void validate_bed_config(const BedConfig& c) {
   // need longer than the settling cap to fall from there cannot settle.
   const double top_m = bed_domain_top(c), fall_s = std::sqrt(2 * top_m / 9.81);
   if (fall_s > 0.8 * c.settle_max_s)
-    throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles: the loose fill reaches {:.3g} m, and a fall from there "
-                                 "takes {:.2g} s, too long for settle.max_time_s = {:g} s: a smaller bed, or a longer settling",
-                                 c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, top_m, fall_s, c.settle_max_s));
+    throw InputError(
+        fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles: the loose fill reaches {:.3g} m, and a fall from there "
+                    "takes {:.2g} s, too long for settle.max_time_s = {:g} s: a smaller bed, or a longer settling",
+                    c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, top_m, fall_s, c.settle_max_s));
   const double particles = expected_particle_count(c);
   if (particles > kMaxBedParticles)
-    throw InputError(fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles makes about {:.3g} particles, more than the {:g} this "
-                                 "program takes: larger particles or a smaller bed",
-                                 c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, particles, kMaxBedParticles));
+    throw InputError(
+        fmt::format("bed.mass_kg = {:g} kg of {:g} mm particles makes about {:.3g} particles, more than the {:g} this "
+                    "program takes: larger particles or a smaller bed",
+                    c.bed_mass_kg, c.sizes.median_diameter_m * 1e3, particles, kMaxBedParticles));
   if (c.geometry.blade_top_m >= top_m)
     throw InputError(fmt::format("impeller.blade_top_mm = {:g} mm lies above the simulated space, which ends at {:.4g} mm above the base",
                                  c.geometry.blade_top_m * 1e3, top_m * 1e3));
   const double measured_s = c.revolutions * 60 / c.geometry.rpm;
   if (c.sample_interval_s > measured_s / 10)
-    throw InputError(fmt::format("output.sample_interval_s = {:g} s leaves fewer than 10 samples of the torque in the {:.3g} s of the "
-                                 "measured revolutions (time.revolutions = {:g} at {:g} rpm)",
-                                 c.sample_interval_s, measured_s, c.revolutions, c.geometry.rpm));
+    throw InputError(
+        fmt::format("output.sample_interval_s = {:g} s leaves fewer than 10 samples of the torque in the {:.3g} s of the "
+                    "measured revolutions (time.revolutions = {:g} at {:g} rpm)",
+                    c.sample_interval_s, measured_s, c.revolutions, c.geometry.rpm));
   if (c.dt_s > 0) check_run_length(c, c.dt_s);
   if (!(c.overlap_warning < c.overlap_error))
-    throw InputError(fmt::format("guard.overlap_warning = {:g} must be below guard.overlap_error = {:g}", c.overlap_warning, c.overlap_error));
+    throw InputError(
+        fmt::format("guard.overlap_warning = {:g} must be below guard.overlap_error = {:g}", c.overlap_warning, c.overlap_error));
 }
 
 // What the scene's inputs let happen that a user should know before the run:
@@ -74,9 +79,10 @@ inline void validate_bed_config(const BedConfig& c) {
 inline std::vector<std::string> scene_warnings(const BedConfig& c) {
   auto w = clearance_warnings(bed_geometry(c), 0.5 * c.sizes.d_min(), c.sizes.d_max());
   if (c.contacts.sliding_friction >= 0.8)
-    w.push_back(fmt::format("contact.sliding_friction = {:g}: from about 0.8 (and always from 1) a sphere pushed by a blade along the "
-                            "base locks, and the blade, turning at its set speed, crushes it; expect the overlap guard to stop the run",
-                            c.contacts.sliding_friction));
+    w.push_back(
+        fmt::format("contact.sliding_friction = {:g}: from about 0.8 (and always from 1) a sphere pushed by a blade along the "
+                    "base locks, and the blade, turning at its set speed, crushes it; expect the overlap guard to stop the run",
+                    c.contacts.sliding_friction));
   return w;
 }
 

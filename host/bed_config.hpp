@@ -23,42 +23,42 @@ namespace mixstress {
 struct BedConfig {
   MixerGeometry geometry = MixerGeometry::reference();
   HareContacts contacts;
-  SizeDistribution sizes;          // median 3 mm, span 0.18, +-3 sigma
+  SizeDistribution sizes;  // median 3 mm, span 0.18, +-3 sigma
   double bed_mass_kg = 0.25;
-  double seed = 1;                 // integer-valued (kept as double for the table)
-  double ramp_s = 0;               // impeller speed ramp from 0 to rpm
-  double dt_s = 7.5e-7;            // 0: use dt_over_tc
-  double dt_over_tc = 0;           // > 0: dt = this x shortest contact time
-  double force_dt = 0;             // 1: accept dt above the stability limit
-  double revolutions = 1;          // measured after the steady state
+  double seed = 1;         // integer-valued (kept as double for the table)
+  double ramp_s = 0;       // impeller speed ramp from 0 to rpm
+  double dt_s = 7.5e-7;    // 0: use dt_over_tc
+  double dt_over_tc = 0;   // > 0: dt = this x shortest contact time
+  double force_dt = 0;     // 1: accept dt above the stability limit
+  double revolutions = 1;  // measured after the steady state
   double max_spinup_revolutions = 8;
   double steady_tolerance = 0.05;  // half-revolution mean torques agreeing within this fraction
   double settle_ke_J = 1e-9;       // kinetic energy per particle that ends settling
   double settle_max_s = 0.6;
-  double sample_interval_s = 1e-3; // time series
+  double sample_interval_s = 1e-3;  // time series
   double snapshot_interval_rev = 0.25;
   double checkpoint_minutes = 30;
-  double threads = 0;              // 0: all cores
+  double threads = 0;  // 0: all cores
   // The overlap guard, as fractions of the smallest radius: a contact deeper
   // than the first is a warning (with time and place), deeper than the
   // second an error that writes a checkpoint first.
   double overlap_warning = 0.05, overlap_error = 0.25;
-  MeasurementConfig measurement;   // cells, sampling, attrition law
+  MeasurementConfig measurement;  // cells, sampling, attrition law
   std::string output = "agitated_bed.h5";
-  std::string settled_dir = ".";   // where settled beds are kept for reuse
-  std::string blade = "retreat";   // or "flat"
+  std::string settled_dir = ".";  // where settled beds are kept for reuse
+  std::string blade = "retreat";  // or "flat"
 };
 
 struct BedParam {
   std::string section, key;  // TOML [section] key
   std::string flag;          // command line, "" = file only
   std::string unit, help;
-  double scale;              // stored value = given value x scale (e.g. mm -> m)
-  double lo, hi;             // allowed range of the given value
+  double scale;   // stored value = given value x scale (e.g. mm -> m)
+  double lo, hi;  // allowed range of the given value
   std::function<double&(BedConfig&)> ref;
-  bool integer = false;      // a count, seed or index
-  bool lo_open = false;      // lo itself is not allowed
-  std::string model = "";    // the contact model it belongs to (contact.model), "" = every model
+  bool integer = false;    // a count, seed or index
+  bool lo_open = false;    // lo itself is not allowed
+  std::string model = "";  // the contact model it belongs to (contact.model), "" = every model
   NumberRule rule() const { return {lo, hi, integer, lo_open, unit}; }
   // How a message names it: "--rpm (impeller.rpm)" or "settle.max_time_s".
   std::string name() const { return flag.empty() ? section + "." + key : flag + " (" + section + "." + key + ")"; }
@@ -69,7 +69,8 @@ inline const std::vector<BedParam>& bed_params() {
       {"bed", "mass_kg", "--bed-mass-kg", "kg", "bed mass", 1, 1e-4, 100, [](BedConfig& c) -> double& { return c.bed_mass_kg; }},
       {"bed", "median_diameter_mm", "--d-med-mm", "mm", "median particle diameter", 1e-3, 0.1, 20,
        [](BedConfig& c) -> double& { return c.sizes.median_diameter_m; }},
-      {"bed", "span", "--span", "-", "(d90 - d10) / d50 of the size distribution (below 0.854 at 3 sigma: the smallest diameter stays positive)", 1, 0, 0.85,
+      {"bed", "span", "--span", "-",
+       "(d90 - d10) / d50 of the size distribution (below 0.854 at 3 sigma: the smallest diameter stays positive)", 1, 0, 0.85,
        [](BedConfig& c) -> double& { return c.sizes.span; }},
       {"bed", "truncation_sigma", "", "-", "normal distribution truncated at +- this many sigma", 1, 0.5, 6,
        [](BedConfig& c) -> double& { return c.sizes.truncation_sigma; }},
@@ -85,22 +86,31 @@ inline const std::vector<BedParam>& bed_params() {
       {"impeller", "hub_radius_mm", "", "mm", "hub radius", 1e-3, 0, 40, [](BedConfig& c) -> double& { return c.geometry.hub_radius_m; }},
       {"impeller", "root_radius_mm", "", "mm", "blade root radius", 1e-3, 0, 40,
        [](BedConfig& c) -> double& { return c.geometry.blade_root_radius_m; }},
-      {"impeller", "tip_radius_mm", "", "mm", "blade tip radius", 1e-3, 1, 500, [](BedConfig& c) -> double& { return c.geometry.tip_radius_m; }},
+      {"impeller", "tip_radius_mm", "", "mm", "blade tip radius", 1e-3, 1, 500,
+       [](BedConfig& c) -> double& { return c.geometry.tip_radius_m; }},
       {"impeller", "blade_bottom_mm", "", "mm", "blade bottom (base clearance)", 1e-3, 0, 500,
        [](BedConfig& c) -> double& { return c.geometry.blade_bottom_m; }},
       {"impeller", "blade_top_mm", "", "mm", "blade top", 1e-3, 0.1, 500, [](BedConfig& c) -> double& { return c.geometry.blade_top_m; }},
       {"impeller", "blade_thickness_mm", "", "mm", "blade thickness", 1e-3, 0.1, 50,
        [](BedConfig& c) -> double& { return c.geometry.blade_thickness_m; }},
-      {"impeller", "shaft_radius_mm", "", "mm", "shaft radius", 1e-3, 0.1, 100, [](BedConfig& c) -> double& { return c.geometry.shaft_radius_m; }},
+      {"impeller", "shaft_radius_mm", "", "mm", "shaft radius", 1e-3, 0.1, 100,
+       [](BedConfig& c) -> double& { return c.geometry.shaft_radius_m; }},
       {"impeller", "shaft_bottom_mm", "", "mm", "shaft bottom height (the reference shaft starts on the hub)", 1e-3, 0, 500,
        [](BedConfig& c) -> double& { return c.geometry.shaft_bottom_m; }},
-      {"vessel", "radius_mm", "", "mm", "vessel inner radius", 1e-3, 5, 2000, [](BedConfig& c) -> double& { return c.geometry.vessel_radius_m; }},
-      {"contact", "kn_particle_N_m", "", "N/m", "particle-particle normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pp; }, false, false, "linear"},
-      {"contact", "kt_particle_N_m", "", "N/m", "particle-particle tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pp; }, false, false, "linear"},
-      {"contact", "kn_impeller_N_m", "", "N/m", "particle-impeller normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pi; }, false, false, "linear"},
-      {"contact", "kt_impeller_N_m", "", "N/m", "particle-impeller tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pi; }, false, false, "linear"},
-      {"contact", "kn_vessel_N_m", "", "N/m", "particle-vessel normal stiffness", 1, 1, 1e12, [](BedConfig& c) -> double& { return c.contacts.kn_pv; }, false, false, "linear"},
-      {"contact", "kt_vessel_N_m", "", "N/m", "particle-vessel tangential stiffness", 1, 0, 1e12, [](BedConfig& c) -> double& { return c.contacts.kt_pv; }, false, false, "linear"},
+      {"vessel", "radius_mm", "", "mm", "vessel inner radius", 1e-3, 5, 2000,
+       [](BedConfig& c) -> double& { return c.geometry.vessel_radius_m; }},
+      {"contact", "kn_particle_N_m", "", "N/m", "particle-particle normal stiffness", 1, 1, 1e12,
+       [](BedConfig& c) -> double& { return c.contacts.kn_pp; }, false, false, "linear"},
+      {"contact", "kt_particle_N_m", "", "N/m", "particle-particle tangential stiffness", 1, 0, 1e12,
+       [](BedConfig& c) -> double& { return c.contacts.kt_pp; }, false, false, "linear"},
+      {"contact", "kn_impeller_N_m", "", "N/m", "particle-impeller normal stiffness", 1, 1, 1e12,
+       [](BedConfig& c) -> double& { return c.contacts.kn_pi; }, false, false, "linear"},
+      {"contact", "kt_impeller_N_m", "", "N/m", "particle-impeller tangential stiffness", 1, 0, 1e12,
+       [](BedConfig& c) -> double& { return c.contacts.kt_pi; }, false, false, "linear"},
+      {"contact", "kn_vessel_N_m", "", "N/m", "particle-vessel normal stiffness", 1, 1, 1e12,
+       [](BedConfig& c) -> double& { return c.contacts.kn_pv; }, false, false, "linear"},
+      {"contact", "kt_vessel_N_m", "", "N/m", "particle-vessel tangential stiffness", 1, 0, 1e12,
+       [](BedConfig& c) -> double& { return c.contacts.kt_pv; }, false, false, "linear"},
       {"contact", "youngs_modulus_particle_Pa", "", "Pa", "particle Young's modulus (hertz-mindlin)", 1, 1e3, 1e13,
        [](BedConfig& c) -> double& { return c.contacts.particle.youngs_modulus_Pa; }, false, false, "hertz-mindlin"},
       {"contact", "poisson_ratio_particle", "", "-", "particle Poisson ratio (hertz-mindlin)", 1, 0, 0.5,
@@ -116,7 +126,8 @@ inline const std::vector<BedParam>& bed_params() {
       {"contact", "impact_velocity_m_s", "", "m/s",
        "impact speed of the Hertz contact time that sets the time step (hertz-mindlin; the fastest expected impact)", 1, 1e-3, 1e3,
        [](BedConfig& c) -> double& { return c.contacts.impact_velocity_m_s; }, false, true, "hertz-mindlin"},
-      {"contact", "restitution", "", "-", "coefficient of restitution (all pairs)", 1, 0.01, 1, [](BedConfig& c) -> double& { return c.contacts.restitution; }},
+      {"contact", "restitution", "", "-", "coefficient of restitution (all pairs)", 1, 0.01, 1,
+       [](BedConfig& c) -> double& { return c.contacts.restitution; }},
       {"contact", "sliding_friction", "", "-", "Coulomb friction coefficient (all pairs)", 1, 0, 10,
        [](BedConfig& c) -> double& { return c.contacts.sliding_friction; }},
       {"contact", "rolling_friction", "", "-", "rolling friction coefficient (all pairs)", 1, 0, 10,
@@ -135,7 +146,8 @@ inline const std::vector<BedParam>& bed_params() {
       {"settle", "ke_per_particle_J", "", "J", "settling ends below this kinetic energy per particle", 1, 0, 1,
        [](BedConfig& c) -> double& { return c.settle_ke_J; }},
       {"settle", "max_time_s", "", "s", "longest settling", 1, 0.01, 100, [](BedConfig& c) -> double& { return c.settle_max_s; }},
-      {"output", "sample_interval_s", "", "s", "time-series interval", 1, 1e-6, 10, [](BedConfig& c) -> double& { return c.sample_interval_s; }},
+      {"output", "sample_interval_s", "", "s", "time-series interval", 1, 1e-6, 10,
+       [](BedConfig& c) -> double& { return c.sample_interval_s; }},
       {"output", "snapshot_interval_rev", "--snapshot-interval-rev", "rev", "particle snapshot interval (0: none)", 1, 0, 1e4,
        [](BedConfig& c) -> double& { return c.snapshot_interval_rev; }},
       {"output", "checkpoint_minutes", "--checkpoint-minutes", "min", "wall time between checkpoints", 1, 0.01, 1e5,
@@ -164,14 +176,16 @@ inline const std::vector<BedParam>& bed_params() {
       {"guard", "overlap_error", "--overlap-error", "-",
        "stop with an error (a checkpoint written first) when a contact's overlap exceeds this fraction of the smallest radius", 1, 1e-4, 2,
        [](BedConfig& c) -> double& { return c.overlap_error; }},
-      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 256, [](BedConfig& c) -> double& { return c.threads; }, true},
+      {"run", "threads", "--threads", "-", "OpenMP threads (0: all cores)", 1, 0, 256, [](BedConfig& c) -> double& { return c.threads; },
+       true},
   };
   return params;
 }
 
 // Checks a given (unscaled) value against its parameter's range.
 inline void check_range(const BedParam& p, double v, const std::string& where) {
-  if (const std::string why = p.rule().violation(v); !why.empty()) throw InputError(fmt::format("{}: {}.{} = {}", where, p.section, p.key, why));
+  if (const std::string why = p.rule().violation(v); !why.empty())
+    throw InputError(fmt::format("{}: {}.{} = {}", where, p.section, p.key, why));
 }
 
 // Does the parameter apply to the scene's contact model?
@@ -198,7 +212,10 @@ inline std::string settled_bed_key(BedConfig c) {
 
 inline std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char ch : s) { h ^= ch; h *= 1099511628211ULL; }
+  for (unsigned char ch : s) {
+    h ^= ch;
+    h *= 1099511628211ULL;
+  }
   return h;
 }
 

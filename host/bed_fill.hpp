@@ -18,8 +18,8 @@ namespace mixstress {
 
 struct SizeDistribution {
   double median_diameter_m = 0.003;
-  double span = 0.18;              // (d90 - d10) / d50; 0 = monodisperse
-  double truncation_sigma = 3;     // normal in diameter, truncated at +- this many sigma
+  double span = 0.18;           // (d90 - d10) / d50; 0 = monodisperse
+  double truncation_sigma = 3;  // normal in diameter, truncated at +- this many sigma
 
   double sigma_m() const { return span * median_diameter_m / 2.563; }
   double d_min() const { return median_diameter_m - truncation_sigma * sigma_m(); }
@@ -28,8 +28,8 @@ struct SizeDistribution {
     if (!(median_diameter_m > 0)) throw InputError(fmt::format("median diameter {} m must be positive", median_diameter_m));
     if (!(span >= 0) || span > 1) throw InputError(fmt::format("span {} out of range [0, 1]", span));
     if (!(d_min() > 0))
-      throw InputError(fmt::format("span {} with truncation {} sigma gives a non-positive smallest diameter {} m", span,
-                                   truncation_sigma, d_min()));
+      throw InputError(
+          fmt::format("span {} with truncation {} sigma gives a non-positive smallest diameter {} m", span, truncation_sigma, d_min()));
   }
   double sample(SplitMix64& rng) const {
     if (span == 0) return median_diameter_m;
@@ -41,8 +41,8 @@ struct SizeDistribution {
 };
 
 // Diameters until the bed mass is reached (or a fixed count when count > 0).
-inline std::vector<double> draw_diameters(const SizeDistribution& dist, double density_kg_m3, double bed_mass_kg,
-                                          std::size_t count, std::uint64_t seed) {
+inline std::vector<double> draw_diameters(const SizeDistribution& dist, double density_kg_m3, double bed_mass_kg, std::size_t count,
+                                          std::uint64_t seed) {
   dist.validate();
   SplitMix64 rng(seed);
   std::vector<double> d;
@@ -70,8 +70,8 @@ inline double lattice_domain_top(const MixerGeometry& g, double d_max, double co
 // the base up, each with a random offset that keeps the lattice gaps open.
 // Lattice points that touch any wall piece (blades included) are skipped.
 template <class T, class Model>
-void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const std::vector<double>& diameters,
-                      double density_kg_m3, int material, std::uint64_t seed) {
+void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const std::vector<double>& diameters, double density_kg_m3,
+                      int material, std::uint64_t seed) {
   if (diameters.empty()) return;
   const double d_max = *std::max_element(diameters.begin(), diameters.end());
   const double s = lattice_spacing(d_max);
@@ -83,10 +83,13 @@ void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const s
     for (const auto& w : sim.walls()) {
       const RigidMotionZ<T> m = sim.motion_of(w);
       bool hit = false;
-      std::visit([&](const auto& geo) {
-        Vec3<T> n; T ov;
-        hit = geo.contact(rotate_z(cast<T>(x), m.cos_theta, -m.sin_theta), rmax, n, ov);
-      }, w.geometry);
+      std::visit(
+          [&](const auto& geo) {
+            Vec3<T> n;
+            T ov;
+            hit = geo.contact(rotate_z(cast<T>(x), m.cos_theta, -m.sin_theta), rmax, n, ov);
+          },
+          w.geometry);
       if (hit) return true;
     }
     return false;
@@ -96,8 +99,8 @@ void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const s
   for (int layer = 0; next < diameters.size(); ++layer) {
     const double z = 0.5 * s + layer * s;
     if (z > zmax)
-      throw InputError(fmt::format("the domain top {:.4g} m is too low to place {} particles (placed {})",
-                                   double(sim.domain_hi().z), diameters.size(), next));
+      throw InputError(fmt::format("the domain top {:.4g} m is too low to place {} particles (placed {})", double(sim.domain_hi().z),
+                                   diameters.size(), next));
     for (int iy = 0; iy <= nxy && next < diameters.size(); ++iy)
       for (int ix = 0; ix <= nxy && next < diameters.size(); ++ix) {
         Vec3<double> x{-g.vessel_radius_m + 0.5 * s + ix * s + rng.uniform(-jitter, jitter),
@@ -130,7 +133,10 @@ SettleReport settle(Simulation<T, Model>& sim, double ke_threshold_J, double max
                     const std::function<void(const Simulation<T, Model>&, double)>& progress = nullptr, double fill_time_s = 0,
                     const std::function<bool()>& stop = nullptr) {
   std::vector<double> omega;
-  for (auto& b : sim.bodies()) { omega.push_back(b.omega_rad_s); b.omega_rad_s = 0; }
+  for (auto& b : sim.bodies()) {
+    omega.push_back(b.omega_rad_s);
+    b.omega_rad_s = 0;
+  }
   SettleReport r;
   const double t0 = fill_time_s;
   const double n = double(sim.particles.size());
@@ -140,9 +146,15 @@ SettleReport settle(Simulation<T, Model>& sim, double ke_threshold_J, double max
     r.ke_per_particle_J = sim.kinetic_energy() / n;
     if (progress) progress(sim, r.ke_per_particle_J);
     // Do not stop while particles are still falling from the lattice.
-    if (sim.time_s - t0 > 0.02 && r.ke_per_particle_J < ke_threshold_J) { r.converged = true; break; }
+    if (sim.time_s - t0 > 0.02 && r.ke_per_particle_J < ke_threshold_J) {
+      r.converged = true;
+      break;
+    }
     if (sim.time_s - t0 >= max_time_s) break;
-    if (stop && stop()) { r.interrupted = true; break; }
+    if (stop && stop()) {
+      r.interrupted = true;
+      break;
+    }
   }
   r.time_s = sim.time_s - t0;
   for (std::size_t k = 0; k < sim.bodies().size(); ++k) sim.bodies()[k].omega_rad_s = omega[k];

@@ -18,9 +18,7 @@ inline double expected_particle_count(const BedConfig& c) {
 }
 
 // Room for the loose lattice the fill starts from.
-inline double bed_domain_top(const BedConfig& c) {
-  return lattice_domain_top(c.geometry, c.sizes.d_max(), expected_particle_count(c) + 1);
-}
+inline double bed_domain_top(const BedConfig& c) { return lattice_domain_top(c.geometry, c.sizes.d_max(), expected_particle_count(c) + 1); }
 
 inline MixerGeometry bed_geometry(const BedConfig& c) {
   MixerGeometry g = c.geometry;

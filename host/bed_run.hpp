@@ -25,7 +25,7 @@ namespace mixstress {
 // checkpoint's), or nullopt if settling was interrupted.
 template <class Model>
 std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, const BedConfig& c, const BedRunControl<Model>& ctl,
-                                              BedResult& res) {
+                                               BedResult& res) {
   BedRunState& st = res.run;
   std::vector<double> measurement_state;
   if (!ctl.resume_path.empty()) {
@@ -64,9 +64,10 @@ void check_with_time_step(const BedConfig& c, const Simulation<double, Model>& s
   // Every measurement interval must hold sampling instants.
   const double steps_per_interval = c.measurement.interval_deg / 360 * 60 / c.geometry.rpm / sim.dt();
   if (c.measurement.sample_steps > steps_per_interval)
-    throw InputError(fmt::format("measurement.sample_steps = {:g} steps is more than the {:.0f} steps of one measurement interval "
-                                 "({:g} deg at {:g} rpm, dt = {:.3g} s): the intervals would hold no sampling instant",
-                                 c.measurement.sample_steps, steps_per_interval, c.measurement.interval_deg, c.geometry.rpm, sim.dt()));
+    throw InputError(
+        fmt::format("measurement.sample_steps = {:g} steps is more than the {:.0f} steps of one measurement interval "
+                    "({:g} deg at {:g} rpm, dt = {:.3g} s): the intervals would hold no sampling instant",
+                    c.measurement.sample_steps, steps_per_interval, c.measurement.interval_deg, c.geometry.rpm, sim.dt()));
 }
 
 // The whole run: the bed, the stirring, the results.

@@ -27,10 +27,16 @@ namespace detail {
 inline void write_run_state(h5::File& f, const BedRunState& s) {
   f.group("run");
   f.write_scalar<std::int32_t>("run/phase", static_cast<std::int32_t>(s.phase));
-  for (auto [name, v] : {std::pair{"start_time_s", s.start_time_s}, {"start_angle_rad", s.start_angle_rad},
-                         {"steady_revolution", s.steady_revolution}, {"measure_start_rev", s.measure_start_rev},
-                         {"torque_sum", s.torque_sum}, {"torque_steps", s.torque_steps}, {"next_sample_s", s.next_sample_s},
-                         {"next_snapshot_rev", s.next_snapshot_rev}, {"settled_height_m", s.settled_height_m}, {"settled_solid_fraction", s.settled_solid_fraction}})
+  for (auto [name, v] : {std::pair{"start_time_s", s.start_time_s},
+                         {"start_angle_rad", s.start_angle_rad},
+                         {"steady_revolution", s.steady_revolution},
+                         {"measure_start_rev", s.measure_start_rev},
+                         {"torque_sum", s.torque_sum},
+                         {"torque_steps", s.torque_steps},
+                         {"next_sample_s", s.next_sample_s},
+                         {"next_snapshot_rev", s.next_snapshot_rev},
+                         {"settled_height_m", s.settled_height_m},
+                         {"settled_solid_fraction", s.settled_solid_fraction}})
     f.write_scalar<double>(std::string("run/") + name, v);
   f.write("run/half_rev_torque", s.half_rev_torque);
   f.group("run/series");
@@ -39,10 +45,16 @@ inline void write_run_state(h5::File& f, const BedRunState& s) {
 }
 inline void read_run_state(const h5::File& f, BedRunState& s) {
   s.phase = static_cast<BedPhase>(f.read_scalar<std::int32_t>("run/phase"));
-  for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s}, {"start_angle_rad", &s.start_angle_rad},
-                         {"steady_revolution", &s.steady_revolution}, {"measure_start_rev", &s.measure_start_rev},
-                         {"torque_sum", &s.torque_sum}, {"torque_steps", &s.torque_steps}, {"next_sample_s", &s.next_sample_s},
-                         {"next_snapshot_rev", &s.next_snapshot_rev}, {"settled_height_m", &s.settled_height_m}, {"settled_solid_fraction", &s.settled_solid_fraction}})
+  for (auto [name, v] : {std::pair{"start_time_s", &s.start_time_s},
+                         {"start_angle_rad", &s.start_angle_rad},
+                         {"steady_revolution", &s.steady_revolution},
+                         {"measure_start_rev", &s.measure_start_rev},
+                         {"torque_sum", &s.torque_sum},
+                         {"torque_steps", &s.torque_steps},
+                         {"next_sample_s", &s.next_sample_s},
+                         {"next_snapshot_rev", &s.next_snapshot_rev},
+                         {"settled_height_m", &s.settled_height_m},
+                         {"settled_solid_fraction", &s.settled_solid_fraction}})
     *v = f.read_scalar<double>(std::string("run/") + name);
   s.half_rev_torque.resize(f.rows("run/half_rev_torque"));
   f.read("run/half_rev_torque", s.half_rev_torque.data(), s.half_rev_torque.size());

@@ -27,8 +27,12 @@ struct TimeSeries {
   std::vector<double> time_s, revolution, torque_z_Nm, power_W, kinetic_energy_J, contacts, particles_lost, phase;
   template <class F>
   void for_each(F&& f) {
-    f("time_s", time_s); f("revolution", revolution); f("impeller_torque_z_Nm", torque_z_Nm); f("impeller_power_W", power_W);
-    f("kinetic_energy_J", kinetic_energy_J); f("contacts", contacts);
+    f("time_s", time_s);
+    f("revolution", revolution);
+    f("impeller_torque_z_Nm", torque_z_Nm);
+    f("impeller_power_W", power_W);
+    f("kinetic_energy_J", kinetic_energy_J);
+    f("contacts", contacts);
     // Always 0: a particle leaving the vessel stops the run with an error
     // naming it (Simulation::step); kept so the series says so explicitly.
     f("particles_lost", particles_lost);
@@ -39,7 +43,7 @@ struct TimeSeries {
 // Everything of the run beyond the simulation that a checkpoint must keep.
 struct BedRunState {
   BedPhase phase = BedPhase::spin_up;
-  double start_time_s = 0;        // simulated time when the impeller started
+  double start_time_s = 0;  // simulated time when the impeller started
   double start_angle_rad = 0;
   double steady_revolution = -1;  // revolution at which the steady state was found
   double measure_start_rev = 0;
@@ -47,7 +51,7 @@ struct BedRunState {
   double torque_sum = 0, torque_steps = 0;
   double next_sample_s = 0, next_snapshot_rev = 0;
   double settled_height_m = 0, settled_solid_fraction = 0;  // of the bed this run started from
-  double earlier_wall_s = 0;      // wall time of the invocations before a resume (0 in checkpoints of older versions)
+  double earlier_wall_s = 0;  // wall time of the invocations before a resume (0 in checkpoints of older versions)
   TimeSeries series;
 };
 
@@ -66,11 +70,11 @@ struct BedResult;
 
 template <class Model = BedModel>
 struct BedRunControl {
-  std::string resume_path;                 // continue from this checkpoint
-  std::string checkpoint_path;             // where checkpoints go
-  std::int64_t checkpoint_every_steps = 0; // > 0: also checkpoint on this step schedule (tests)
-  std::int64_t stop_at_step = -1;          // >= 0: checkpoint and stop at this step (tests of the restart)
-  const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and return
+  std::string resume_path;                  // continue from this checkpoint
+  std::string checkpoint_path;              // where checkpoints go
+  std::int64_t checkpoint_every_steps = 0;  // > 0: also checkpoint on this step schedule (tests)
+  std::int64_t stop_at_step = -1;           // >= 0: checkpoint and stop at this step (tests of the restart)
+  const std::atomic<int>* stop = nullptr;   // set by a signal: checkpoint and return
   std::function<void(const Simulation<double, Model>&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
   std::function<void(const Simulation<double, Model>&, double ke_per_particle_J)> settle_progress;
   std::function<void(const std::string&)> warn;  // a warning, when it arises (also kept in BedResult::warnings)
@@ -101,8 +105,8 @@ struct BedResult {
   std::int64_t particles_lost = 0;  // a particle leaving the vessel is an error, so 0 on success
   std::vector<Vec3<double>> final_position, final_velocity;
   std::vector<std::int32_t> final_id;
-  MeasurementRecorder measurement;       // sums of every measurement system
-  std::vector<SystemResult> systems;     // their reports
+  MeasurementRecorder measurement;    // sums of every measurement system
+  std::vector<SystemResult> systems;  // their reports
   // Wall time of the measured steps, with and without a sampling instant
   // (stress recording + cell sums), to report what the measurement costs.
   double plain_step_s = 0, sampled_step_s = 0;

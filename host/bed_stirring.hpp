@@ -214,7 +214,8 @@ class BedStirring {
       detail::write_run_state(f, st_);
       write_snapshots(f, "run/snapshots", res_.snapshots);
       f.write("run/measurement_state", res_.measurement.state());
-      f.write_scalar<double>("run/wall_s", st_.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count());
+      f.write_scalar<double>("run/wall_s",
+                             st_.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count());
     });
   }
 
@@ -231,7 +232,8 @@ class BedStirring {
     // once; then tried on schedule, and its return is named too.
     try {
       checkpoint();
-      if (checkpoints_failed_ > 0) warn(fmt::format("the periodic checkpoint is written again, after {} that could not be", checkpoints_failed_));
+      if (checkpoints_failed_ > 0)
+        warn(fmt::format("the periodic checkpoint is written again, after {} that could not be", checkpoints_failed_));
       checkpoints_failed_ = 0;
     } catch (const std::exception& e) {
       if (checkpoints_failed_++ == 0)
@@ -263,9 +265,10 @@ class BedStirring {
         checkpoint();
         saved = "; checkpoint written to " + ctl_.checkpoint_path;
       }
-      throw RunError(fmt::format("{}, beyond guard.overlap_error = {:g}: the contacts are too soft or the time step too long for this "
-                                 "scene, or particles are wedged (see the clearance warnings){}",
-                                 where, c_.overlap_error, saved));
+      throw RunError(
+          fmt::format("{}, beyond guard.overlap_error = {:g}: the contacts are too soft or the time step too long for this "
+                      "scene, or particles are wedged (see the clearance warnings){}",
+                      where, c_.overlap_error, saved));
     }
     warn(fmt::format("{}, beyond guard.overlap_warning = {:g}: check the stiffness, the time step and the clearances", where,
                      c_.overlap_warning));
@@ -277,9 +280,10 @@ class BedStirring {
       res_.systems.push_back(analyse(res_.measurement, s, omega_, c_.measurement.law));
       const SystemResult& r = res_.systems.back();
       if (std::all_of(r.cell_particles_mean.begin(), r.cell_particles_mean.end(), [](double particles) { return particles == 0; }))
-        warn(fmt::format("measurement system {} ({:g} deg, {} divisions) held no particle in any cell: its W is 0 (cells {:.3g} mm "
-                         "high; measurement.height_mm)",
-                         s, r.system.sector_deg, r.system.divisions, r.system.height_m * 1e3));
+        warn(
+            fmt::format("measurement system {} ({:g} deg, {} divisions) held no particle in any cell: its W is 0 (cells {:.3g} mm "
+                        "high; measurement.height_mm)",
+                        s, r.system.sector_deg, r.system.divisions, r.system.height_m * 1e3));
     }
   }
 
@@ -298,9 +302,10 @@ class BedStirring {
                              ctl_.checkpoint_path, ctl_.checkpoint_path);
         } catch (const std::exception& e2) {
           kept = std::filesystem::exists(ctl_.checkpoint_path)
-                     ? fmt::format("the end state could not be saved either ({}); the last checkpoint {} is kept: make room, then "
-                                   "--resume {} continues from it",
-                                   e2.what(), ctl_.checkpoint_path, ctl_.checkpoint_path)
+                     ? fmt::format(
+                           "the end state could not be saved either ({}); the last checkpoint {} is kept: make room, then "
+                           "--resume {} continues from it",
+                           e2.what(), ctl_.checkpoint_path, ctl_.checkpoint_path)
                      : fmt::format("the end state could not be saved either ({})", e2.what());
         }
       }
@@ -319,7 +324,7 @@ class BedStirring {
   const std::chrono::steady_clock::time_point wall0_;  // when this invocation began
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   std::int64_t steps_at_progress_ = 0;
-  bool snapshot_now_ = false;       // the step just taken ends in a snapshot
+  bool snapshot_now_ = false;  // the step just taken ends in a snapshot
   bool overlap_warned_ = false, overlap_stop_due_ = false;
   bool checkpoint_waiting_ = false;  // a timed checkpoint fell due half a step ahead: after the next step
   int checkpoints_failed_ = 0;       // periodic checkpoints in a row that could not be written

@@ -25,8 +25,7 @@ CLI::Option* add_number(CLI::App& app, const std::string& flag, X& value, const 
 
 // A path option that must not be empty when given ("--csv ''").
 inline CLI::Validator non_empty_path() {
-  return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path is not a file name") : std::string(); },
-                        "PATH");
+  return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path is not a file name") : std::string(); }, "PATH");
 }
 
 // Parses the command line: -1 to go on, else the code to exit with (0 after

@@ -75,9 +75,10 @@ class ContactLists {
       if (nlist_.upper_offset.empty()) return;
       const std::int64_t bad = stash_history(nlist_, buffers_.tangential, p.id, history_);
       if (bad >= 0)
-        throw RunError(fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
-                                   "(raise the history slots)",
-                                   p.id[bad], history_.slots));
+        throw RunError(
+            fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
+                        "(raise the history slots)",
+                        p.id[bad], history_.slots));
     }
   }
 
@@ -195,7 +196,7 @@ class ContactLists {
     near_travel_m_ = 0;
   }
 
-  T skin_ = 0, shell_ = 0;       // m
+  T skin_ = 0, shell_ = 0;         // m
   double near_travel_m_ = 0;       // bound on any particle's displacement since the near build
   double neighbour_travel_m_ = 0;  // the same since the neighbour build
   CellGrid<T> grid_;

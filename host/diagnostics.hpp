@@ -54,12 +54,14 @@ DeepestContact deepest_contact(const Sim& sim) {
     }
     for (const auto& w : sim.walls()) {
       const auto m = sim.motion_of(w);
-      std::visit([&](const auto& geo) {
-        Vec3<T> nb;
-        T ov;
-        if (geo.contact(rotate_z(p.position[i], m.cos_theta, -m.sin_theta), p.radius[i], nb, ov))
-          keep(i, double(ov), double(p.radius[i]), [&] { return w.name; });
-      }, w.geometry);
+      std::visit(
+          [&](const auto& geo) {
+            Vec3<T> nb;
+            T ov;
+            if (geo.contact(rotate_z(p.position[i], m.cos_theta, -m.sin_theta), p.radius[i], nb, ov))
+              keep(i, double(ov), double(p.radius[i]), [&] { return w.name; });
+          },
+          w.geometry);
     }
   }
   return d;

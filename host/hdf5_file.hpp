@@ -32,7 +32,8 @@
 
 namespace mixstress::h5 {
 
-template <class X> hid_t native_type() {
+template <class X>
+hid_t native_type() {
   if constexpr (std::is_same_v<X, double>) return H5T_NATIVE_DOUBLE;
   else if constexpr (std::is_same_v<X, float>) return H5T_NATIVE_FLOAT;
   else if constexpr (std::is_same_v<X, std::int32_t>) return H5T_NATIVE_INT32;
@@ -55,7 +56,13 @@ class Handle {
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
-  Handle& operator=(Handle&& o) noexcept { reset(); id_ = o.id_; close_ = o.close_; o.id_ = -1; return *this; }
+  Handle& operator=(Handle&& o) noexcept {
+    reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = -1;
+    return *this;
+  }
   ~Handle() { reset(); }
   void reset() { close(); }
   // Closes now and returns HDF5's result. The id is given up before the
@@ -68,6 +75,7 @@ class Handle {
     return id >= 0 && close_ ? close_(id) : 0;
   }
   hid_t get() const { return id_; }
+
  private:
   hid_t id_ = -1;
   herr_t (*close_)(hid_t) = nullptr;
@@ -84,7 +92,10 @@ inline void init() {
   // operating system reclaims the memory at exit. Effective only before the
   // library's first use: this is it, in every process that goes through
   // this layer.
-  static const bool no_termination = [] { H5dont_atexit(); return true; }();
+  static const bool no_termination = [] {
+    H5dont_atexit();
+    return true;
+  }();
   // The thread-safe library keeps the error stack, and whether it is
   // printed, per thread.
   thread_local const bool quiet = [] { return H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0; }();
@@ -125,7 +136,8 @@ inline Failure last_failure() {
   };
   // Upward: from the innermost function, where the error was detected.
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, visit, &w);
-  if (w.f.reason.empty()) w.f.reason = !w.innermost.empty() ? w.innermost : saved_errno != 0 ? std::strerror(saved_errno) : "unknown HDF5 error";
+  if (w.f.reason.empty())
+    w.f.reason = !w.innermost.empty() ? w.innermost : saved_errno != 0 ? std::strerror(saved_errno) : "unknown HDF5 error";
   return w.f;
 }
 
@@ -171,8 +183,8 @@ class File {
   File() = default;
   // A moved-from File owns nothing: its destructor must not remove the
   // .part the new owner writes.
-  File(File&& o) noexcept : file_(std::move(o.file_)), final_path_(std::move(o.final_path_)), part_path_(std::move(o.part_path_)),
-                            committed_(o.committed_) {
+  File(File&& o) noexcept
+      : file_(std::move(o.file_)), final_path_(std::move(o.final_path_)), part_path_(std::move(o.part_path_)), committed_(o.committed_) {
     o.part_path_.clear();
   }
   File& operator=(File&& o) noexcept {
@@ -244,9 +256,13 @@ class File {
     if (ds.close() < 0) write_failed("write dataset " + name + " to");
   }
   template <class X>
-  void write(const std::string& name, const std::vector<X>& v) { write(name, v.data(), v.size()); }
+  void write(const std::string& name, const std::vector<X>& v) {
+    write(name, v.data(), v.size());
+  }
   template <class X>
-  void write_scalar(const std::string& name, X v) { write(name, &v, 1); }
+  void write_scalar(const std::string& name, X v) {
+    write(name, &v, 1);
+  }
 
   // Reads a dataset of exactly rows x cols elements.
   template <class X>

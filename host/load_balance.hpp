@@ -28,9 +28,8 @@ struct BlockCostWeights {
 
 // Seeds the two splits once (again only if the thread count changed).
 template <class T>
-void seed_block_ranges(std::int64_t n, const NearList<T>& near, const PairBuffers<T>& buffers,
-                       const std::vector<std::uint32_t>& wall_close, int threads, BlockSplit& pair_split, BlockSplit& finish_split,
-                       const BlockCostWeights& w = {}) {
+void seed_block_ranges(std::int64_t n, const NearList<T>& near, const PairBuffers<T>& buffers, const std::vector<std::uint32_t>& wall_close,
+                       int threads, BlockSplit& pair_split, BlockSplit& finish_split, const BlockCostWeights& w = {}) {
   const std::int64_t blocks = pair_block_count(n);
   if (pair_split.fits(blocks, threads) && finish_split.fits(blocks, threads)) return;
   std::vector<double> pair_cost(blocks, w.per_block), finish_cost(blocks, w.per_block);  // per block, estimated cycles

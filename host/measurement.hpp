@@ -24,11 +24,11 @@ namespace mixstress {
 struct MeasurementConfig {
   std::vector<double> sectors_deg{10, 25, 40};
   std::vector<double> divisions{2, 3, 4};  // integers (doubles for the parameter table)
-  double centre_deg = 0;       // lab angle of the sectors' centre line
-  double height_m = 0;         // cell grid height; 0: the settled bed height
-  double interval_deg = 5;     // of impeller rotation; must divide 360
-  double sample_steps = 100;   // sampling instants every this many steps
-  double report_cell = 1;      // cell (1-based) whose tau_D against angle is printed
+  double centre_deg = 0;                   // lab angle of the sectors' centre line
+  double height_m = 0;                     // cell grid height; 0: the settled bed height
+  double interval_deg = 5;                 // of impeller rotation; must divide 360
+  double sample_steps = 100;               // sampling instants every this many steps
+  double report_cell = 1;                  // cell (1-based) whose tau_D against angle is printed
   AttritionLaw law;
 };
 
@@ -76,7 +76,8 @@ inline void validate(const MeasurementConfig& m) {
   int most = 0;
   for (double d : m.divisions) most = std::max(most, int(d * d));
   if (m.report_cell > most)
-    throw InputError(fmt::format("measurement.report_cell (--report-cell) = {} is beyond the largest grid's {} cells", m.report_cell, most));
+    throw InputError(
+        fmt::format("measurement.report_cell (--report-cell) = {} is beyond the largest grid's {} cells", m.report_cell, most));
 }
 
 // Sums over the sampling instants, per interval of the revolution and cell.
@@ -117,7 +118,9 @@ class MeasurementRecorder {
     reduction_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++sample_count_;
   }
-  const CellSums& sums(int interval, int system, int cell) const { return sums_[std::size_t(interval) * total_cells_ + offset_[system] + cell]; }
+  const CellSums& sums(int interval, int system, int cell) const {
+    return sums_[std::size_t(interval) * total_cells_ + offset_[system] + cell];
+  }
   double samples(int interval) const { return samples_[interval]; }
   double reduction_seconds() const { return reduction_s_; }
   std::int64_t sample_count() const { return sample_count_; }
@@ -140,7 +143,11 @@ class MeasurementRecorder {
     for (auto& s : samples_) s = v[p++];
     for (auto& c : sums_) {
       for (double& x : c.stress_Nm) x = v[p++];
-      c.count = v[p++]; c.mass_kg = v[p++]; c.mass_v_theta = v[p++]; c.mass_r = v[p++]; c.mass_z = v[p++];
+      c.count = v[p++];
+      c.mass_kg = v[p++];
+      c.mass_v_theta = v[p++];
+      c.mass_r = v[p++];
+      c.mass_z = v[p++];
     }
   }
 
@@ -152,7 +159,7 @@ class MeasurementRecorder {
   double interval_rad_ = 0, start_angle_rad_ = 0;
   std::vector<CellSums> sums_, instant_, scratch_;
   std::vector<double> samples_;
-  double reduction_s_ = 0;            // wall time of the reductions (not checkpointed)
+  double reduction_s_ = 0;  // wall time of the reductions (not checkpointed)
   std::int64_t sample_count_ = 0;
 };
 
@@ -163,7 +170,7 @@ struct SystemResult {
   int intervals = 0;
   std::vector<double> theta_imp_deg;  // impeller angle (blade 1 tip from the sector centre line) mid-interval
   std::vector<double> tau_D_Pa, sqrt_J2_Pa, v_theta_m_s, strain_rate_1_s, strain, mass_fraction, particles;
-  std::vector<std::int32_t> empty;    // 1: no particle in the cell during the interval
+  std::vector<std::int32_t> empty;  // 1: no particle in the cell during the interval
   // Per cell, over the revolution: means over the intervals, strain summed.
   std::vector<double> cell_tau_D_Pa, cell_sqrt_J2_Pa, cell_strain_per_rev, cell_particles_mean;
   double particles_per_cell_mean = 0;  // N_p,ave

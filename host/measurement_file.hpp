@@ -23,9 +23,14 @@ inline void write_measurement(h5::File& f, const std::vector<SystemResult>& syst
     const std::string g = fmt::format("measurement/{:02d}", k);
     f.group(g);
     const MeasurementSystem& s = r.system;
-    for (auto [name, v] : {std::pair{"sector_deg", s.sector_deg}, {"centre_deg", s.centre_deg}, {"height_m", s.height_m},
-                           {"radius_m", s.radius_m}, {"interval_deg", 360.0 / r.intervals}, {"W_I1_percent", r.W_one_revolution_percent},
-                           {"Np_ave", r.particles_per_cell_mean}, {"cell_volume_m3", s.cell_volume_m3()}})
+    for (auto [name, v] : {std::pair{"sector_deg", s.sector_deg},
+                           {"centre_deg", s.centre_deg},
+                           {"height_m", s.height_m},
+                           {"radius_m", s.radius_m},
+                           {"interval_deg", 360.0 / r.intervals},
+                           {"W_I1_percent", r.W_one_revolution_percent},
+                           {"Np_ave", r.particles_per_cell_mean},
+                           {"cell_volume_m3", s.cell_volume_m3()}})
       f.write_scalar<double>(g + "/" + name, v);
     f.write_scalar<std::int32_t>(g + "/divisions", s.divisions);
     f.write_scalar<std::int32_t>(g + "/empty_cell_intervals", r.empty_cell_intervals);
@@ -37,8 +42,12 @@ inline void write_measurement(h5::File& f, const std::vector<SystemResult>& syst
     f.write(g + "/cell_particles_mean", r.cell_particles_mean);
     f.write(g + "/theta_imp_deg", r.theta_imp_deg);
     const std::size_t rows = r.intervals, cols = std::size_t(s.divisions) * s.divisions;
-    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa}, {"sqrt_J2_Pa", &r.sqrt_J2_Pa}, {"v_theta_m_s", &r.v_theta_m_s},
-                           {"strain_rate_1_s", &r.strain_rate_1_s}, {"strain", &r.strain}, {"mass_fraction", &r.mass_fraction},
+    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa},
+                           {"sqrt_J2_Pa", &r.sqrt_J2_Pa},
+                           {"v_theta_m_s", &r.v_theta_m_s},
+                           {"strain_rate_1_s", &r.strain_rate_1_s},
+                           {"strain", &r.strain},
+                           {"mass_fraction", &r.mass_fraction},
                            {"particles", &r.particles}})
       f.write(g + "/" + name, v->data(), rows, cols);
     f.write(g + "/empty", r.empty.data(), rows, cols);
@@ -77,8 +86,12 @@ inline std::vector<SystemResult> read_measurement(const h5::File& f) {
     const std::size_t ni = f.rows(g + "theta_imp_deg");
     r.intervals = static_cast<int>(ni);
     read("theta_imp_deg", r.theta_imp_deg, ni, 1);
-    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa}, {"sqrt_J2_Pa", &r.sqrt_J2_Pa}, {"v_theta_m_s", &r.v_theta_m_s},
-                           {"strain_rate_1_s", &r.strain_rate_1_s}, {"strain", &r.strain}, {"mass_fraction", &r.mass_fraction},
+    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa},
+                           {"sqrt_J2_Pa", &r.sqrt_J2_Pa},
+                           {"v_theta_m_s", &r.v_theta_m_s},
+                           {"strain_rate_1_s", &r.strain_rate_1_s},
+                           {"strain", &r.strain},
+                           {"mass_fraction", &r.mass_fraction},
                            {"particles", &r.particles}})
       read(name, *v, ni, nc);
     r.empty.resize(ni * nc);

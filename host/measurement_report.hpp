@@ -41,7 +41,8 @@ inline std::string measurement_tables(const std::vector<SystemResult>& systems, 
     s += fmt::format("  {:8d}", k + 1);
     for (const auto& r : systems) {
       const int cells = r.system.divisions * r.system.divisions;
-      s += report_cell <= cells ? fmt::format("  {:6.2f}", r.tau_D_Pa[std::size_t(k) * cells + report_cell - 1] / 1e3) : std::string("       -");
+      s += report_cell <= cells ? fmt::format("  {:6.2f}", r.tau_D_Pa[std::size_t(k) * cells + report_cell - 1] / 1e3)
+                                : std::string("       -");
     }
     s += fmt::format("  {:6.1f}\n", first.theta_imp_deg[k]);
   }

@@ -20,17 +20,17 @@ struct MixerGeometry {
   double vessel_radius_m = 0.047;
   BladeShape blade = BladeShape::retreat_curve;
   int blade_count = 2;
-  double hub_radius_m = 0.007;       // blade root radius; the hub is a solid cylinder (0: no hub)
+  double hub_radius_m = 0.007;  // blade root radius; the hub is a solid cylinder (0: no hub)
   double blade_root_radius_m = 0.007;
   double tip_radius_m = 0.042;
-  double blade_bottom_m = 0.0005;    // base clearance
+  double blade_bottom_m = 0.0005;  // base clearance
   double blade_top_m = 0.0165;
   double blade_thickness_m = 0.003;
-  double tip_angle_deg = 30;         // psi: angle of the blade to the radius at the tip
+  double tip_angle_deg = 30;  // psi: angle of the blade to the radius at the tip
   double shaft_radius_m = 0.005;
-  double shaft_bottom_m = 0.0165;    // the shaft starts on top of the hub
+  double shaft_bottom_m = 0.0165;  // the shaft starts on top of the hub
   double shaft_top_m = 0.25;
-  double rpm = 78;                   // anticlockwise seen from +z
+  double rpm = 78;  // anticlockwise seen from +z
 
   static MixerGeometry reference() { return {}; }
   // The LIGGGHTS model of ../shared/anchors/liggghts: flat blades r = 4..46 mm,
@@ -58,7 +58,7 @@ struct MixerGeometry {
 // points are C + rho (sin a, cos a), a from 0 (root) to a_tip.
 struct RetreatArc {
   double arc_radius_m;
-  double a_tip;          // rad
+  double a_tip;            // rad
   double tip_polar_angle;  // rad, polar angle of the tip point (negative: it trails)
 
   static RetreatArc make(double r_root, double r_tip, double psi_rad) {
@@ -120,8 +120,8 @@ inline std::vector<std::string> clearance_warnings(const MixerGeometry& g, doubl
   std::vector<std::string> w;
   auto check = [&](double gap, const char* what) {
     if (gap >= r_min && gap <= d_max)
-      w.push_back(fmt::format("{} clearance {:.3g} mm lies in [r_min, d_max] = [{:.3g}, {:.3g}] mm: particles can be pinched",
-                              what, gap * 1e3, r_min * 1e3, d_max * 1e3));
+      w.push_back(fmt::format("{} clearance {:.3g} mm lies in [r_min, d_max] = [{:.3g}, {:.3g}] mm: particles can be pinched", what,
+                              gap * 1e3, r_min * 1e3, d_max * 1e3));
   };
   check(g.blade_bottom_m, "blade-base");
   const double tip_gap = g.vessel_radius_m - blade_reach_m(g);
@@ -131,9 +131,10 @@ inline std::vector<std::string> clearance_warnings(const MixerGeometry& g, doubl
   // smallest and two of the largest diameters (a retreat blade's swept-back
   // tip lets them slide past).
   if (g.blade == BladeShape::flat && tip_gap >= 4 * r_min && tip_gap <= 2 * d_max)
-    w.push_back(fmt::format("flat-blade tip-vessel wall clearance {:.3g} mm lies in [2 d_min, 2 d_max] = [{:.3g}, {:.3g}] mm: two "
-                            "particles side by side can wedge between the blade tip and the wall",
-                            tip_gap * 1e3, 4 * r_min * 1e3, 2 * d_max * 1e3));
+    w.push_back(
+        fmt::format("flat-blade tip-vessel wall clearance {:.3g} mm lies in [2 d_min, 2 d_max] = [{:.3g}, {:.3g}] mm: two "
+                    "particles side by side can wedge between the blade tip and the wall",
+                    tip_gap * 1e3, 4 * r_min * 1e3, 2 * d_max * 1e3));
   if (g.hub_radius_m > 0) check(g.blade_bottom_m, "hub-base");
   if (g.shaft_bottom_m < g.blade_top_m) check(g.shaft_bottom_m, "shaft-base");
   return w;

@@ -27,8 +27,7 @@ int add_mixer(Simulation<T, Model>& sim, const MixerGeometry& g, int vessel_mate
   sim.add_wall("vessel wall", CylinderInsideWall<T>{T(g.vessel_radius_m)}, vessel_material);
   const int body = sim.add_body("impeller", g.omega_rad_s());
   const T z0 = T(g.blade_bottom_m), z1 = T(g.blade_top_m), h = T(0.5 * g.blade_thickness_m);
-  if (g.hub_radius_m > 0)
-    sim.add_wall("hub", DiscPrism<T>::make(DiscShape<T>{0, 0, T(g.hub_radius_m)}, z0, z1), impeller_material, body);
+  if (g.hub_radius_m > 0) sim.add_wall("hub", DiscPrism<T>::make(DiscShape<T>{0, 0, T(g.hub_radius_m)}, z0, z1), impeller_material, body);
   sim.add_wall("shaft", DiscPrism<T>::make(DiscShape<T>{0, 0, T(g.shaft_radius_m)}, T(g.shaft_bottom_m), T(g.shaft_top_m)),
                impeller_material, body);
   for (int b = 0; b < g.blade_count; ++b) {
@@ -84,10 +83,10 @@ void fill_mixer(Simulation<T, Model>& sim, const MixerScene& s, const std::vecto
 // shell: the forces do not depend on it (docs/ARCHITECTURE.md, near list).
 inline std::string mixer_scene_key(const MixerScene& s) {
   const MixerGeometry& g = s.geometry;
-  std::string key = fmt::format(
-      "vessel={} blade={} blades={} hub={} root={} tip={} z={}..{} t={} psi={} shaft={} shaft_z={}..{} rpm={}", g.vessel_radius_m,
-      int(g.blade), g.blade_count, g.hub_radius_m, g.blade_root_radius_m, g.tip_radius_m, g.blade_bottom_m, g.blade_top_m,
-      g.blade_thickness_m, g.tip_angle_deg, g.shaft_radius_m, g.shaft_bottom_m, g.shaft_top_m, g.rpm);
+  std::string key =
+      fmt::format("vessel={} blade={} blades={} hub={} root={} tip={} z={}..{} t={} psi={} shaft={} shaft_z={}..{} rpm={}",
+                  g.vessel_radius_m, int(g.blade), g.blade_count, g.hub_radius_m, g.blade_root_radius_m, g.tip_radius_m, g.blade_bottom_m,
+                  g.blade_top_m, g.blade_thickness_m, g.tip_angle_deg, g.shaft_radius_m, g.shaft_bottom_m, g.shaft_top_m, g.rpm);
   BedConfig c;
   c.contacts = s.contacts;
   for (const auto& p : bed_params())

@@ -39,8 +39,10 @@ struct NumberRule {
     if (std::isnan(v)) return fmt::format("{} is not a number; allowed: {}", shown, describe());
     if (std::isinf(v)) return fmt::format("{} is not finite; allowed: {}", shown, describe());
     if (v < lo || v > hi || (lo_open && v == lo))
-      return fmt::format("{}{} is out of range {}{}", text.empty() ? fmt::format("{:g}", v) : text, u, interval(), integer ? " (an integer)" : "");
-    if (integer && v != std::floor(v)) return fmt::format("{} is not an integer; allowed: {}", text.empty() ? fmt::format("{:g}", v) : text, describe());
+      return fmt::format("{}{} is out of range {}{}", text.empty() ? fmt::format("{:g}", v) : text, u, interval(),
+                         integer ? " (an integer)" : "");
+    if (integer && v != std::floor(v))
+      return fmt::format("{} is not an integer; allowed: {}", text.empty() ? fmt::format("{:g}", v) : text, describe());
     return {};
   }
 };

@@ -62,13 +62,14 @@ inline void check_output_path(const std::string& what, const std::string& path, 
   const fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
-    throw IoError(fmt::format("{} {}: the folder {} {}", what, path, folder.string(),
-                              fs::exists(folder, ec) ? "is not a folder" : "does not exist"));
+    throw IoError(
+        fmt::format("{} {}: the folder {} {}", what, path, folder.string(), fs::exists(folder, ec) ? "is not a folder" : "does not exist"));
   if (fs::is_directory(p, ec)) throw IoError(fmt::format("{} {}: is a folder, not a file name", what, path));
   if (fs::exists(p, ec) && !overwrite && !(ours && ours(path)))
-    throw IoError(fmt::format("{} {}: the file exists and was not written by this program for this purpose; it is not overwritten "
-                              "(move it, choose another path, or pass --overwrite)",
-                              what, path));
+    throw IoError(
+        fmt::format("{} {}: the file exists and was not written by this program for this purpose; it is not overwritten "
+                    "(move it, choose another path, or pass --overwrite)",
+                    what, path));
   const std::string part = path + ".part";
   if (fs::exists(part, ec)) {
     if (fs::is_directory(part, ec)) throw IoError(fmt::format("{} {}: {} is a folder in the way of the temporary file", what, path, part));
@@ -89,7 +90,8 @@ inline void check_output_folder(const std::string& what, const std::string& dir)
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir, ec))
-    throw IoError(fmt::format("{} {}: cannot create the folder{}", what, dir, ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
+    throw IoError(
+        fmt::format("{} {}: cannot create the folder{}", what, dir, ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
   const std::string probe = (fs::path(dir) / ".mixstress-write-probe").string();
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(errno)));

@@ -91,14 +91,19 @@ inline void write_xdmf(const std::string& part_path, const std::string& h5name, 
     const std::string g = snapshot_group("snapshots", k);
     x << fmt::format("<Grid Name=\"t{}\"><Time Value=\"{}\"/>\n", k, snapshots[k].time_s);
     x << fmt::format("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\"/>\n", n);
-    x << fmt::format("<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
-                     "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
-                     n, h5name, g);
+    x << fmt::format(
+        "<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
+        "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
+        n, h5name, g);
     for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}, {"contact_stress_Nm", 9}})
-      x << fmt::format("<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
-                       "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
-                       name, dims == 3 ? "Vector" : dims == 9 ? "Tensor" : "Scalar", n, dims == 1 ? "" : fmt::format(" {}", dims), h5name,
-                       g, name);
+      x << fmt::format(
+          "<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
+          "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
+          name,
+          dims == 3   ? "Vector"
+          : dims == 9 ? "Tensor"
+                      : "Scalar",
+          n, dims == 1 ? "" : fmt::format(" {}", dims), h5name, g, name);
     x << "</Grid>\n";
   }
   x << "</Grid>\n</Domain>\n</Xdmf>\n";

@@ -39,7 +39,9 @@ inline MixerScene bed_scene(const BedConfig& c) {
 }
 
 template <class Model>
-void build_bed_scene(Simulation<double, Model>& sim, const BedConfig& c) { build_mixer_scene(sim, bed_scene(c)); }
+void build_bed_scene(Simulation<double, Model>& sim, const BedConfig& c) {
+  build_mixer_scene(sim, bed_scene(c));
+}
 
 // Bed height: the solid fraction is measured in horizontal slices one median
 // diameter thick (particle volume by centre, annulus between impeller core and
@@ -62,7 +64,10 @@ void measure_bed(const Simulation<double, Model>& sim, const BedConfig& c, Settl
   }
   double bulk = 0;
   int nb = 0;
-  for (int k = 2; (k + 1) * dz <= 0.5 * zmax; ++k) { bulk += vol[k] / (area * dz); ++nb; }
+  for (int k = 2; (k + 1) * dz <= 0.5 * zmax; ++k) {
+    bulk += vol[k] / (area * dz);
+    ++nb;
+  }
   bulk = nb > 0 ? bulk / nb : solid / (area * zmax);
   out.height_m = zmax;
   for (int k = 2; k < slices; ++k) {
@@ -145,9 +150,10 @@ void check_settling_at_cap(const Simulation<double, Model>& sim, const BedConfig
       "target settle.ke_per_particle_J = {:.3g} J",
       c.settle_max_s, st.ke_per_particle_J, c.settle_ke_J);
   if (st.ke_per_particle_J > fall_J)
-    throw RunError(fmt::format("the bed did not settle: {} and above a fall through one diameter ({:.3g} J): raise "
-                               "settle.max_time_s",
-                               what, fall_J));
+    throw RunError(
+        fmt::format("the bed did not settle: {} and above a fall through one diameter ({:.3g} J): raise "
+                    "settle.max_time_s",
+                    what, fall_J));
   out.warnings.push_back(what + "; the bed is taken as settled");
 }
 

@@ -80,8 +80,8 @@ class Simulation {
   // The box no particle may leave (the cell grid spans it).
   void set_domain(Vec3<double> lo, Vec3<double> hi) {
     if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
-      throw InputError(fmt::format("domain: upper corner ({}, {}, {}) m must exceed lower corner ({}, {}, {}) m", hi.x, hi.y,
-                                   hi.z, lo.x, lo.y, lo.z));
+      throw InputError(
+          fmt::format("domain: upper corner ({}, {}, {}) m must exceed lower corner ({}, {}, {}) m", hi.x, hi.y, hi.z, lo.x, lo.y, lo.z));
     lo_ = cast<T>(lo);
     hi_ = cast<T>(hi);
     has_domain_ = true;
@@ -115,8 +115,7 @@ class Simulation {
 
   void add_wall(std::string name, WallGeometry<T> geometry, int material, int body = -1) {
     if (material < 0 || material >= table.materials)
-      throw InputError(fmt::format("wall '{}': unknown material {} (the scene has materials 0..{})", name, material,
-                                   table.materials - 1));
+      throw InputError(fmt::format("wall '{}': unknown material {} (the scene has materials 0..{})", name, material, table.materials - 1));
     walls_.add(std::move(name), geometry, material, body);
     prepared_ = false;
   }
@@ -137,8 +136,7 @@ class Simulation {
       if (m < l.mass_kg) l = {m, double(particles.radius[i])};
     }
     return shortest_contact_time(
-        lightest,
-        [&](int a, int b, double m_eff, double r_eff) { return Model::contact_time_s(table.pair(a, b), m_eff, r_eff); },
+        lightest, [&](int a, int b, double m_eff, double r_eff) { return Model::contact_time_s(table.pair(a, b), m_eff, r_eff); },
         [&](int a, int b) { return Model::contact_time_law(table.pair(a, b)); },
         [&](int m) -> const std::string& { return material_name(m); }, walls_.pieces);
   }
@@ -202,7 +200,8 @@ class Simulation {
   bool drift_ahead() const { return drift_ahead_; }
   // Refuses a state half a step ahead (before it is saved or read as a whole).
   void require_step_end() const {
-    if (drift_ahead_) throw std::logic_error("the state is read half a step ahead (a step said nothing reads it must be followed by another)");
+    if (drift_ahead_)
+      throw std::logic_error("the state is read half a step ahead (a step said nothing reads it must be followed by another)");
   }
 
   // Total load of the walls of a body (-1: the fixed walls).
@@ -288,18 +287,17 @@ class Simulation {
     if (!(radius_m > 0) || !std::isfinite(radius_m))
       throw InputError(fmt::format("particle {}: radius {} m must be positive and finite", id, radius_m));
     if (!(mass > 0) || !std::isfinite(mass))
-      throw InputError(fmt::format("particle {}: mass {} kg (density {} kg/m^3) must be positive and finite", id, mass,
-                                   density_kg_m3));
+      throw InputError(fmt::format("particle {}: mass {} kg (density {} kg/m^3) must be positive and finite", id, mass, density_kg_m3));
     if (material < 0 || material >= table.materials)
-      throw InputError(fmt::format("particle {}: unknown material {} (the scene has materials 0..{})", id, material,
-                                   table.materials - 1));
+      throw InputError(fmt::format("particle {}: unknown material {} (the scene has materials 0..{})", id, material, table.materials - 1));
     if (!is_finite(x) || !is_finite(v) || !is_finite(w))
-      throw InputError(fmt::format("particle {}: non-finite state: position ({}, {}, {}) m, velocity ({}, {}, {}) m/s, "
-                                   "angular velocity ({}, {}, {}) rad/s",
-                                   id, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z));
+      throw InputError(
+          fmt::format("particle {}: non-finite state: position ({}, {}, {}) m, velocity ({}, {}, {}) m/s, "
+                      "angular velocity ({}, {}, {}) rad/s",
+                      id, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z));
     if (!inside_domain(cast<T>(x)))
-      throw InputError(fmt::format("particle {}: position ({}, {}, {}) m is outside the domain [{}, {}] x [{}, {}] x [{}, {}] m",
-                                   id, x.x, x.y, x.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
+      throw InputError(fmt::format("particle {}: position ({}, {}, {}) m is outside the domain [{}, {}] x [{}, {}] x [{}, {}] m", id, x.x,
+                                   x.y, x.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
   }
 
   // What prepare() and resume_loaded_state() share: input checks, contact
@@ -321,8 +319,8 @@ class Simulation {
 
   void seed_blocks() {
     const auto& walls_close = walls_.close();
-    seed_block_ranges(static_cast<std::int64_t>(particles.size()), lists_.near_list(), lists_.buffers(), walls_close,
-                      omp_get_max_threads(), pair_split_, finish_split_);
+    seed_block_ranges(static_cast<std::int64_t>(particles.size()), lists_.near_list(), lists_.buffers(), walls_close, omp_get_max_threads(),
+                      pair_split_, finish_split_);
   }
 
   bool inside_domain(Vec3<T> x) const {
@@ -331,11 +329,11 @@ class Simulation {
 
   [[noreturn]] void report_escape(std::int64_t slot) const {
     const Vec3<T> x = particles.position[slot], v = particles.velocity[slot];
-    throw RunError(fmt::format("particle {} left the domain at t = {:.6g} s (step {}): position ({:.6g}, {:.6g}, {:.6g}) m, "
-                               "velocity ({:.6g}, {:.6g}, {:.6g}) m/s; domain [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] x [{:.6g}, "
-                               "{:.6g}] m",
-                               particles.id[slot], time_s + dt_, step_count + 1, x.x, x.y, x.z, v.x, v.y, v.z, lo_.x, hi_.x,
-                               lo_.y, hi_.y, lo_.z, hi_.z));
+    throw RunError(fmt::format(
+        "particle {} left the domain at t = {:.6g} s (step {}): position ({:.6g}, {:.6g}, {:.6g}) m, "
+        "velocity ({:.6g}, {:.6g}, {:.6g}) m/s; domain [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] x [{:.6g}, "
+        "{:.6g}] m",
+        particles.id[slot], time_s + dt_, step_count + 1, x.x, x.y, x.z, v.x, v.y, v.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
   }
 
   // Pair pass, then the fused gather + walls (+ closing kick) pass, in one
@@ -352,8 +350,8 @@ class Simulation {
       pass.stress = contact_stress.data();
     }
     const ForcePassTimes ft =
-        force_pass<Model, End>(particles, lists_.near_list(), table, lists_.buffers(), pass, dt, cast<T>(settings_.gravity_m_s2), lo_,
-                               hi_, walls_.block_loads(), load, pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
+        force_pass<Model, End>(particles, lists_.near_list(), table, lists_.buffers(), pass, dt, cast<T>(settings_.gravity_m_s2), lo_, hi_,
+                               walls_.block_loads(), load, pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
     pair_contacts = ft.contacts;
     timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
     timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;

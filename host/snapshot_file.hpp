@@ -60,8 +60,7 @@ inline std::size_t snapshot_count(const h5::File& f, const std::string& prefix) 
 
 inline SnapshotTime read_snapshot_time(const h5::File& f, const std::string& prefix, std::size_t k) {
   const std::string g = snapshot_group(prefix, k);
-  return {f.read_scalar<double>(g + "/time_s"), f.read_scalar<double>(g + "/revolution"),
-          f.read_scalar<double>(g + "/impeller_angle_rad")};
+  return {f.read_scalar<double>(g + "/time_s"), f.read_scalar<double>(g + "/revolution"), f.read_scalar<double>(g + "/impeller_angle_rad")};
 }
 
 // Snapshot k under `prefix`; the caller checks k against snapshot_count.
@@ -73,7 +72,11 @@ inline Snapshot read_snapshot(const h5::File& f, const std::string& prefix, std:
   s.revolution = t.revolution;
   s.impeller_angle_rad = t.impeller_angle_rad;
   const std::size_t n = f.rows(g + "/radius_m");
-  s.position.resize(n); s.velocity.resize(n); s.angular_velocity.resize(n); s.radius.resize(n); s.id.resize(n);
+  s.position.resize(n);
+  s.velocity.resize(n);
+  s.angular_velocity.resize(n);
+  s.radius.resize(n);
+  s.id.resize(n);
   s.contact_stress.resize(n);
   f.read(g + "/position_m", reinterpret_cast<double*>(s.position.data()), n, 3);
   f.read(g + "/velocity_m_s", reinterpret_cast<double*>(s.velocity.data()), n, 3);

@@ -25,11 +25,20 @@ inline constexpr const char* kStateIntegrity = "fletcher32 v1";
 namespace detail {
 
 template <class T>
-struct ElementOf { using type = T; static constexpr int width = 1; };
+struct ElementOf {
+  using type = T;
+  static constexpr int width = 1;
+};
 template <class T>
-struct ElementOf<Vec3<T>> { using type = T; static constexpr int width = 3; };
+struct ElementOf<Vec3<T>> {
+  using type = T;
+  static constexpr int width = 3;
+};
 template <class T>
-struct ElementOf<Quat<T>> { using type = T; static constexpr int width = 4; };
+struct ElementOf<Quat<T>> {
+  using type = T;
+  static constexpr int width = 4;
+};
 
 struct StateWriter {
   h5::File& f;
@@ -69,7 +78,9 @@ struct StateReader {
     f.read(name, reinterpret_cast<E*>(v.data()), v.size() * ElementOf<X>::width);
   }
   template <class X>
-  void scalar(const std::string& name, X& x) { x = f.read_scalar<X>(name); }
+  void scalar(const std::string& name, X& x) {
+    x = f.read_scalar<X>(name);
+  }
   // A field that older files lack: false (and x untouched) if absent.
   template <class X>
   bool optional_scalar(const std::string& name, X& x) {
@@ -157,9 +168,9 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
     throw InputError(path + ": its particles are sorted in cell order " + order + " (an older version); this version sorts " +
                      kCellKeyOrder + " and cannot continue it exactly: start the run again");
   if (const std::string integrity = detail::integrity(f); integrity != kStateIntegrity)
-    throw InputError(integrity.empty() ? path + ": written by an older version without checksums: its data cannot be verified; start the run again"
-                                       : path + ": integrity scheme '" + integrity + "' (another version); this version reads '" +
-                                             kStateIntegrity + "'");
+    throw InputError(integrity.empty()
+                         ? path + ": written by an older version without checksums: its data cannot be verified; start the run again"
+                         : path + ": integrity scheme '" + integrity + "' (another version); this version reads '" + kStateIntegrity + "'");
   if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(T)))
     throw InputError(path + ": saved with another floating-point precision");
   sim.set_history_slots_of_saved_state(f.read_scalar<std::int32_t>("history_slots"));
@@ -169,7 +180,7 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   // Checksums catch a damaged file; this catches a state that was wrong when
   // it was written (a run saves no NaN: it stops with an error instead).
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
-    const Vec3<T> &p = sim.particles.position[i], &v = sim.particles.velocity[i];
+    const Vec3<T>&p = sim.particles.position[i], &v = sim.particles.velocity[i];
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)))
       throw InputError(path + ": particle " + std::to_string(sim.particles.id[i]) + " has a position or velocity that is not finite");
   }

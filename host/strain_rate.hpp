@@ -48,7 +48,10 @@ inline void line_slopes(int n, const double* x, const double* f, const unsigned 
     }
     const int first = std::min(std::max(p - 1, 0), m - 3);
     double xs[3], fs[3];
-    for (int q = 0; q < 3; ++q) { xs[q] = x[idx[first + q] * stride]; fs[q] = f[idx[first + q] * stride]; }
+    for (int q = 0; q < 3; ++q) {
+      xs[q] = x[idx[first + q] * stride];
+      fs[q] = f[idx[first + q] * stride];
+    }
     out[k * stride] = parabola_slope(xs, fs, x[k * stride]);
   }
 }

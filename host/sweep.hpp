@@ -25,7 +25,7 @@ struct SweepCase {
   double d_med_mm = 0;
   std::string file;
   std::vector<SweepSystem> systems;
-  double wall_s = 0;      // wall time of the run that made the file
+  double wall_s = 0;  // wall time of the run that made the file
   double particles = 0;
 };
 
@@ -49,7 +49,8 @@ inline constexpr const char* kSweepCsvHeader = "d_med_mm,sector_deg,divisions,W_
 inline void write_sweep_csv(const std::string& path, const std::vector<SweepCase>& cases) {
   std::string o = kSweepCsvHeader;
   for (const auto& c : cases)
-    for (const auto& s : c.systems) o += fmt::format("{:g},{:g},{},{:.8g},{:.8g}\n", c.d_med_mm, s.sector_deg, s.divisions, s.W_I1_percent, s.Np_ave);
+    for (const auto& s : c.systems)
+      o += fmt::format("{:g},{:g},{},{:.8g},{:.8g}\n", c.d_med_mm, s.sector_deg, s.divisions, s.W_I1_percent, s.Np_ave);
   write_text_file(path, o);
 }
 
@@ -62,8 +63,8 @@ inline std::string sweep_tables(const std::vector<SweepCase>& cases, double tabl
       if (std::find(sectors.begin(), sectors.end(), x.sector_deg) == sectors.end()) sectors.push_back(x.sector_deg);
       if (std::find(divs.begin(), divs.end(), x.divisions) == divs.end()) divs.push_back(x.divisions);
     }
-    s += fmt::format("W_I=1 (%) for d_med = {:g} mm ({:.0f} particles, run {:.0f} s): rows theta_sec (deg), columns n_d\n      ", c.d_med_mm,
-                     c.particles, c.wall_s);
+    s += fmt::format("W_I=1 (%) for d_med = {:g} mm ({:.0f} particles, run {:.0f} s): rows theta_sec (deg), columns n_d\n      ",
+                     c.d_med_mm, c.particles, c.wall_s);
     for (int d : divs) s += fmt::format("  n_d={:<6d}", d);
     s += "\n";
     for (double sec : sectors) {

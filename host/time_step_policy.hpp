@@ -19,9 +19,9 @@ namespace mixstress {
 struct SimulationSettings {
   double dt_s = 0;  // > 0: given; else dt_fraction_of_contact_time * t_c
   double dt_fraction_of_contact_time = 0.05;
-  double max_dt_fraction = 0.2;  // dt above max_dt_fraction * t_c is refused ...
-  bool force_dt = false;         // ... unless forced
-  double skin_m = 0;             // > 0: given; else 0.1 x largest diameter
+  double max_dt_fraction = 0.2;      // dt above max_dt_fraction * t_c is refused ...
+  bool force_dt = false;             // ... unless forced
+  double skin_m = 0;                 // > 0: given; else 0.1 x largest diameter
   double near_shell_fraction = 0.1;  // near-list shell / skin, in (0, 1] (kernels/near_list.hpp)
   Vec3<double> gravity_m_s2{0, 0, -9.81};
   int history_slots = 16;  // contact history slots per particle (used across rebuilds)
@@ -81,9 +81,10 @@ inline double choose_time_step(const SimulationSettings& s, const ContactTimeRep
   if (!(dt > 0) || !std::isfinite(dt)) throw InputError(fmt::format("time step {} s must be positive", dt));
   const double limit = s.max_dt_fraction * tc.contact_time_s;
   if (dt > limit && !s.force_dt)
-    throw InputError(fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s ({}) of the "
-                                 "{} pair (dt/t_c = {:.3f}); choose a smaller dt or force it",
-                                 dt, limit, s.max_dt_fraction, tc.contact_time_s, tc.law, tc.pair, dt / tc.contact_time_s));
+    throw InputError(
+        fmt::format("time step {:.4g} s exceeds the stability limit {:.4g} s = {} x contact time {:.4g} s ({}) of the "
+                    "{} pair (dt/t_c = {:.3f}); choose a smaller dt or force it",
+                    dt, limit, s.max_dt_fraction, tc.contact_time_s, tc.law, tc.pair, dt / tc.contact_time_s));
   return dt;
 }
 

@@ -41,9 +41,8 @@ struct KernelTimers {
 class ScopedTimer {
  public:
   ScopedTimer(KernelTimers& t, Kernel k) : t_(t), k_(k), start_(std::chrono::steady_clock::now()) {}
-  ~ScopedTimer() {
-    t_.seconds[static_cast<int>(k_)] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
+  ~ScopedTimer() { t_.seconds[static_cast<int>(k_)] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
  private:
   KernelTimers& t_;
   Kernel k_;

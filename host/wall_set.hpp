@@ -53,8 +53,8 @@ class WallSet {
 
   void add(std::string name, WallGeometry<T> geometry, int material, int body) {
     if (pieces.size() >= std::size_t(kMaxWallPieces))
-      throw InputError(fmt::format("wall '{}': the scene has {} wall pieces already; at most {} are supported", name, pieces.size(),
-                                   kMaxWallPieces));
+      throw InputError(
+          fmt::format("wall '{}': the scene has {} wall pieces already; at most {} are supported", name, pieces.size(), kMaxWallPieces));
     if (body < -1 || body >= static_cast<int>(bodies.size()))
       throw InputError(fmt::format("wall '{}': unknown body {} (the scene has bodies 0..{})", name, body, int(bodies.size()) - 1));
     WallPiece<T> w;
@@ -88,10 +88,12 @@ class WallSet {
     }
     std::apply([](auto&... g) { (g.clear(), ...); }, groups_);
     for (std::size_t k = 0; k < pieces.size(); ++k) {
-      std::visit([&](const auto& geo) {
-        using G = std::decay_t<decltype(geo)>;
-        std::get<std::vector<PlacedWall<T, G>>>(groups_).push_back({geo, static_cast<int>(k), pieces[k].material});
-      }, pieces[k].geometry);
+      std::visit(
+          [&](const auto& geo) {
+            using G = std::decay_t<decltype(geo)>;
+            std::get<std::vector<PlacedWall<T, G>>>(groups_).push_back({geo, static_cast<int>(k), pieces[k].material});
+          },
+          pieces[k].geometry);
     }
     history_.resize(n * pieces.size(), Vec3<T>{0, 0, 0});
     touching_.resize(n, 0);
@@ -149,8 +151,7 @@ class WallSet {
   WallPass<T> pass(RigidMotionZ<T>* motion) {
     motions(motion);
     lanes_.resize(std::size_t(omp_get_max_threads()));
-    return WallPass<T>{&groups_, static_cast<int>(pieces.size()), motion, history_.data(), touching_.data(), close_.data(),
-                       lanes_.data()};
+    return WallPass<T>{&groups_, static_cast<int>(pieces.size()), motion, history_.data(), touching_.data(), close_.data(), lanes_.data()};
   }
   std::vector<WallLoad<T>>& block_loads() { return block_loads_; }
 
@@ -207,11 +208,11 @@ class WallSet {
   }
 
   WallGroups<T> groups_;
-  std::vector<Vec3<T>> history_;            // n x pieces, m
-  std::vector<std::uint32_t> touching_;     // n, bit k: touching piece k
-  std::vector<std::uint32_t> near_;         // n, bit k: piece k within reach since the last build
-  std::vector<std::uint32_t> close_;        // n, bit k: piece k within the near shell since the near build
-  std::vector<WallLaneStorage<T>> lanes_;   // per thread
+  std::vector<Vec3<T>> history_;           // n x pieces, m
+  std::vector<std::uint32_t> touching_;    // n, bit k: touching piece k
+  std::vector<std::uint32_t> near_;        // n, bit k: piece k within reach since the last build
+  std::vector<std::uint32_t> close_;       // n, bit k: piece k within the near shell since the near build
+  std::vector<WallLaneStorage<T>> lanes_;  // per thread
   std::vector<WallLoad<T>> block_loads_;
   std::vector<Vec3<T>> scratch_history_;
   std::vector<std::uint32_t> scratch_touching_;

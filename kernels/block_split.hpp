@@ -65,9 +65,7 @@ struct BlockSplit {
   }
 
   // The ranges are made for `blocks` blocks and a team of `team`.
-  bool fits(std::int64_t blocks, int team) const {
-    return team + 1 == static_cast<int>(begin.size()) && begin.back() == blocks;
-  }
+  bool fits(std::int64_t blocks, int team) const { return team + 1 == static_cast<int>(begin.size()) && begin.back() == blocks; }
 
   // Another split's ranges, as they are now (this one does not adapt).
   void follow(const BlockSplit& o) {
@@ -175,8 +173,8 @@ struct BlockSplit {
   }
 
  private:
-  static constexpr double kSmoothing = 0.1;  // weight of the last pass in the smoothed imbalance
-  static constexpr double kDeadBand = 1.5;   // blocks of smoothed imbalance before a boundary moves
+  static constexpr double kSmoothing = 0.1;    // weight of the last pass in the smoothed imbalance
+  static constexpr double kDeadBand = 1.5;     // blocks of smoothed imbalance before a boundary moves
   static constexpr std::int64_t kMaxMove = 2;  // blocks per boundary per pass
 
   void reset_timing() {

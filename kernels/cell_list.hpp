@@ -26,9 +26,12 @@ struct CellGrid {
 
   static CellGrid make(Vec3<T> lo, Vec3<T> hi, T min_cell_size) {
     CellGrid g;
-    g.lo = lo; g.hi = hi;
+    g.lo = lo;
+    g.hi = hi;
     auto count = [&](T extent) { return std::max(1, static_cast<int>(std::floor(extent / min_cell_size))); };
-    g.nx = count(hi.x - lo.x); g.ny = count(hi.y - lo.y); g.nz = count(hi.z - lo.z);
+    g.nx = count(hi.x - lo.x);
+    g.ny = count(hi.y - lo.y);
+    g.nz = count(hi.z - lo.z);
     // Each axis gets the most cells that are still at least min_cell_size wide.
     return g;
   }
@@ -60,16 +63,17 @@ struct CellGrid {
 // Output of the sort: order[k] = old index of the particle now in slot k;
 // cell_start[c] .. cell_start[c+1] are the slots of cell c.
 struct CellSort {
-  std::vector<std::int32_t> key;         // per particle (old order)
-  std::vector<std::int32_t> order;       // new slot -> old index
-  std::vector<std::int32_t> cell_start;  // cell_count + 1
-  std::vector<std::int32_t> chunk_count; // chunks x cells, scratch
+  std::vector<std::int32_t> key;          // per particle (old order)
+  std::vector<std::int32_t> order;        // new slot -> old index
+  std::vector<std::int32_t> cell_start;   // cell_count + 1
+  std::vector<std::int32_t> chunk_count;  // chunks x cells, scratch
 
   template <class T>
   void sort(const CellGrid<T>& grid, const std::vector<Vec3<T>>& position) {
     const std::int64_t n = static_cast<std::int64_t>(position.size());
     const std::int64_t cells = grid.cell_count();
-    key.resize(n); order.resize(n);
+    key.resize(n);
+    order.resize(n);
     cell_start.assign(cells + 1, 0);
     const int chunks = std::max(1, omp_get_max_threads());
     chunk_count.assign(std::size_t(chunks) * cells, 0);

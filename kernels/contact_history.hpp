@@ -36,8 +36,8 @@ struct ContactHistory {
 // Pair entries -> per-particle slots. Returns the smallest slot index of a
 // particle whose entries did not fit, or -1.
 template <class T>
-std::int64_t stash_history(const NeighborList& nl, const std::vector<Vec3<T>>& pair_tangential,
-                           const std::vector<std::int32_t>& id, ContactHistory<T>& h) {
+std::int64_t stash_history(const NeighborList& nl, const std::vector<Vec3<T>>& pair_tangential, const std::vector<std::int32_t>& id,
+                           ContactHistory<T>& h) {
   const std::int64_t n = static_cast<std::int64_t>(h.count.size());
   const int S = h.slots;
   std::int64_t overflow = n;
@@ -47,7 +47,10 @@ std::int64_t stash_history(const NeighborList& nl, const std::vector<Vec3<T>>& p
     for (std::int32_t e = nl.upper_offset[i]; e < nl.upper_offset[i + 1]; ++e) {
       const Vec3<T> xi = pair_tangential[e];
       if (xi.x == T(0) && xi.y == T(0) && xi.z == T(0)) continue;
-      if (c == S) { overflow = std::min(overflow, i); break; }
+      if (c == S) {
+        overflow = std::min(overflow, i);
+        break;
+      }
       h.partner[std::size_t(i) * S + c] = id[nl.upper[e]];
       h.tangential[std::size_t(i) * S + c] = xi;
       ++c;
@@ -75,7 +78,10 @@ void restore_history(const NeighborList& nl, const std::vector<std::int32_t>& id
       const std::int32_t idj = id[nl.upper[e]];
       Vec3<T> xi{0, 0, 0};
       for (int s = 0; s < h.count[i]; ++s)
-        if (partner[s] == idj) { xi = h.tangential[std::size_t(i) * S + s]; break; }
+        if (partner[s] == idj) {
+          xi = h.tangential[std::size_t(i) * S + s];
+          break;
+        }
       pair_tangential[e] = xi;
       touching[e] = !(xi.x == T(0) && xi.y == T(0) && xi.z == T(0));
     }

@@ -40,7 +40,7 @@ struct ContactLanes : LaneArrays<T, kLaneStride> {
   T* r_j() const { return B::template field<4>(); }
   T* inv_mass_sum() const { return B::template field<5>(); }     // 1/kg, 1/m_i + 1/m_j
   T* inv_inertia_sum() const { return B::template field<6>(); }  // 1/(kg m^2)
-  T* vx() const { return B::template field<7>(); }  // m/s, v_i - v_j (centres)
+  T* vx() const { return B::template field<7>(); }               // m/s, v_i - v_j (centres)
   T* vy() const { return B::template field<8>(); }
   T* vz() const { return B::template field<9>(); }
   T* wix() const { return B::template field<10>(); }  // rad/s
@@ -131,8 +131,7 @@ MIXSTRESS_INLINE T lanes_max(const T* __restrict v, std::int64_t count, T start)
     __m512d m = _mm512_set1_pd(start);
     // The masked form with every lane set: GCC 12's _mm512_max_pd (and
     // _mm512_reduce_max_pd) pass an uninitialised vector it then warns about.
-    for (std::int64_t k = 0; k < whole_vectors<T>(count); k += 8)
-      m = _mm512_mask_max_pd(m, __mmask8(0xFF), m, _mm512_loadu_pd(v + k));
+    for (std::int64_t k = 0; k < whole_vectors<T>(count); k += 8) m = _mm512_mask_max_pd(m, __mmask8(0xFF), m, _mm512_loadu_pd(v + k));
     // The eight lanes by hand, for the same reason.
     alignas(64) double lane[8];
     _mm512_store_pd(lane, m);

@@ -66,8 +66,8 @@ struct ContactModel {
   static std::string contact_time_law(const Params& p) { return Normal::contact_time_law(p); }
 
   template <class T>
-  MIXSTRESS_INLINE static ContactResult<T> evaluate(const Constants<T>& c, const ContactGeometry<T>& g, const ContactKinematics<T>& k,
-                                                    T dt, Vec3<T>& xi) {
+  MIXSTRESS_INLINE static ContactResult<T> evaluate(const Constants<T>& c, const ContactGeometry<T>& g, const ContactKinematics<T>& k, T dt,
+                                                    Vec3<T>& xi) {
     ContactState<T> s;
     s.n = g.normal;
     s.v_n = dot(k.v_rel, s.n);

@@ -24,7 +24,9 @@ struct EmptySlot {
   template <class T>
   using Constants = NoConstants<T>;
   template <class T, class P>
-  static Constants<T> derive(const P&) { return {}; }
+  static Constants<T> derive(const P&) {
+    return {};
+  }
 };
 
 // Damping ratio zeta of a linear spring-dashpot that gives restitution e:

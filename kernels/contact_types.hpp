@@ -18,11 +18,11 @@ struct ContactGeometry {
 
 template <class T>
 struct ContactKinematics {
-  Vec3<T> v_rel;        // m/s at the contact point
-  Vec3<T> w_rel;        // rad/s, w_i - w_j
-  T sqrt_m_eff;         // sqrt(kg): the dampers scale with sqrt(m_eff), so only the root is needed
-  T r_eff;              // m, effective radius R* = r_i r_j / (r_i + r_j) (wall: r_i); also the rolling radius
-  T inv_inertia_sum;    // 1/(kg m^2), 1/I_i + 1/I_j (wall: 1/I_i)
+  Vec3<T> v_rel;      // m/s at the contact point
+  Vec3<T> w_rel;      // rad/s, w_i - w_j
+  T sqrt_m_eff;       // sqrt(kg): the dampers scale with sqrt(m_eff), so only the root is needed
+  T r_eff;            // m, effective radius R* = r_i r_j / (r_i + r_j) (wall: r_i); also the rolling radius
+  T inv_inertia_sum;  // 1/(kg m^2), 1/I_i + 1/I_j (wall: 1/I_i)
 };
 
 // Everything every slot of a model receives for one contact (pair or wall):
@@ -42,9 +42,9 @@ struct ContactState {
 
 template <class T>
 struct ContactResult {
-  Vec3<T> force_i;     // N
-  Vec3<T> torque_i;    // N m about the centre of i
-  Vec3<T> torque_j;    // N m about the centre of j
+  Vec3<T> force_i;   // N
+  Vec3<T> torque_i;  // N m about the centre of i
+  Vec3<T> torque_j;  // N m about the centre of j
 };
 
 }  // namespace mixstress

@@ -40,11 +40,11 @@ struct FinishPassArgs {
   const std::int32_t* lower_owner;   // per partner slot: the particle whose row holds it (the share's receiver)
   const WallPass<T>* walls;
   const PairTable<T, Model>* table;
-  WallLoad<T>* block_loads;          // blocks x pieces
+  WallLoad<T>* block_loads;  // blocks x pieces
   std::int64_t n;
   T dt;
   Vec3<T> gravity;
-  Vec3<T> lo, hi;                    // m, the domain (FinishEnd::kick_drift's check)
+  Vec3<T> lo, hi;  // m, the domain (FinishEnd::kick_drift's check)
 };
 
 // The finish pass on block b, once the pair pass has run every block that

@@ -33,7 +33,8 @@ struct ElasticMaterial {
 };
 
 inline double effective_youngs_modulus_Pa(const ElasticMaterial& i, const ElasticMaterial& j) {
-  return 1 / ((1 - i.poisson_ratio * i.poisson_ratio) / i.youngs_modulus_Pa + (1 - j.poisson_ratio * j.poisson_ratio) / j.youngs_modulus_Pa);
+  return 1 /
+         ((1 - i.poisson_ratio * i.poisson_ratio) / i.youngs_modulus_Pa + (1 - j.poisson_ratio * j.poisson_ratio) / j.youngs_modulus_Pa);
 }
 inline double effective_shear_modulus_Pa(const ElasticMaterial& i, const ElasticMaterial& j) {
   return 1 / (2 * (2 - i.poisson_ratio) * (1 + i.poisson_ratio) / i.youngs_modulus_Pa +
@@ -46,7 +47,9 @@ inline double hertz_damping_factor(double e) { return 2 * std::sqrt(5.0 / 6.0) *
 // compiler computes it once). Not below 0: lanes past a round's contacts
 // hold stale data.
 template <class T>
-MIXSTRESS_INLINE T hertz_radius(const ContactState<T>& s) { return std::sqrt(std::max(s.r_eff * s.overlap, T(0))); }
+MIXSTRESS_INLINE T hertz_radius(const ContactState<T>& s) {
+  return std::sqrt(std::max(s.r_eff * s.overlap, T(0)));
+}
 
 // ---- normal slot ---------------------------------------------------------
 struct HertzNormal {
@@ -59,9 +62,13 @@ struct HertzNormal {
     T four_thirds_e_star;  // Pa
   };
   template <class T, class P>
-  static Constants<T> derive(const P& p) { return {T(4.0 / 3.0 * effective_youngs_modulus_Pa(p.normal.i, p.normal.j))}; }
+  static Constants<T> derive(const P& p) {
+    return {T(4.0 / 3.0 * effective_youngs_modulus_Pa(p.normal.i, p.normal.j))};
+  }
   template <class T>
-  MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) { return c.four_thirds_e_star * hertz_radius(s) * s.overlap; }
+  MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) {
+    return c.four_thirds_e_star * hertz_radius(s) * s.overlap;
+  }
   // Undamped Hertz contact time at the reference impact speed v0:
   // t_c = 2.94328 delta_max / v0, delta_max = (15 m* v0^2 / (16 E* sqrt(R*)))^(2/5),
   // i.e. 2.868 (m*^2 / (R* E*^2 v0))^(1/5). It falls as v0^(-1/5): a faster

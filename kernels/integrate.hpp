@@ -16,14 +16,12 @@
 #include "particle_store.hpp"
 #include "simd.hpp"
 
-
 namespace mixstress {
 
 // Half kick of particle i with the force and torque given (the finish pass
 // passes the sums it holds in registers).
 template <class T>
-MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity, Vec3<T> force,
-                               Vec3<T> torque) {
+MIXSTRESS_INLINE void kick_one(const ParticleView<T>& p, std::int64_t i, T half_dt, Vec3<T> gravity, Vec3<T> force, Vec3<T> torque) {
   store_vec(p.velocity, i, load_vec(p.velocity, i) + half_dt * (p.inv_mass[i] * force + gravity));
   store_vec(p.angular_velocity, i, load_vec(p.angular_velocity, i) + (half_dt * p.inv_inertia[i]) * torque);
 }
@@ -47,8 +45,7 @@ struct DriftSums {
 };
 
 template <class T>
-DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity, Vec3<T> lo,
-                           Vec3<T> hi) {
+DriftSums kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity, Vec3<T> lo, Vec3<T> hi) {
   const T h = T(0.5) * dt;
   std::int64_t outside = 0;
   T speed2 = 0;
@@ -101,8 +98,7 @@ inline GroupMasks group_masks(std::int64_t m) {
 inline __m512d vec3_pattern(Vec3<double> a, int r) {
   const double c[3] = {a.x, a.y, a.z};
   const int o = (8 * r) % 3;
-  return _mm512_setr_pd(c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3],
-                        c[(o + 1) % 3]);
+  return _mm512_setr_pd(c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3], c[(o + 1) % 3], c[(o + 2) % 3], c[o % 3], c[(o + 1) % 3]);
 }
 
 // kick_one for a group: V, W, F, Tq point at the group's first Vec3, IM, II
@@ -179,19 +175,18 @@ DriftSums kick_drift_groups(const ParticleView<double>& p, std::int64_t first, s
       const __mmask8 ok = _mm512_cmp_pd_mask(x[r], L[r], _CMP_GE_OQ) & _mm512_cmp_pd_mask(x[r], U[r], _CMP_LE_OQ);
       outside += __builtin_popcount(static_cast<unsigned>(k.reg[r] & ~ok));
     }
-    const __m512d vx = pick(v[0], v[1], v[2], ix01, ix2), vy = pick(v[0], v[1], v[2], iy01, iy2),
-                  vz = pick(v[0], v[1], v[2], iz01, iz2);
+    const __m512d vx = pick(v[0], v[1], v[2], ix01, ix2), vy = pick(v[0], v[1], v[2], iy01, iy2), vz = pick(v[0], v[1], v[2], iz01, iz2);
     speed_max = _mm512_max_pd(speed_max, _mm512_fmadd_pd(vz, vz, _mm512_fmadd_pd(vy, vy, _mm512_mul_pd(vx, vx))));
   }
   return {outside, _mm512_reduce_max_pd(speed_max)};
 }
 
-inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt,
-                                  Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+inline DriftSums kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt, Vec3<double> g,
+                                  Vec3<double> lo, Vec3<double> hi) {
   return kick_drift_groups<1>(p, first, last, dt, g, lo, hi);
 }
-inline DriftSums closing_kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt,
-                                          Vec3<double> g, Vec3<double> lo, Vec3<double> hi) {
+inline DriftSums closing_kick_drift_range(const ParticleView<double>& p, std::int64_t first, std::int64_t last, double dt, Vec3<double> g,
+                                          Vec3<double> lo, Vec3<double> hi) {
   return kick_drift_groups<2>(p, first, last, dt, g, lo, hi);
 }
 #pragma GCC diagnostic pop
@@ -220,8 +215,8 @@ MIXSTRESS_INLINE void closing_kick(const ParticleView<T>& p, std::int64_t first,
 // one pass over the groups, the velocities kicked twice in registers
 // (the overload above).
 template <class T>
-DriftSums closing_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity,
-                                   Vec3<T> lo, Vec3<T> hi) {
+DriftSums closing_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity, Vec3<T> lo,
+                                   Vec3<T> hi) {
   closing_kick(p, first, last, T(0.5) * dt, gravity);
   return kick_drift_range(p, first, last, dt, gravity, lo, hi);
 }

@@ -22,9 +22,13 @@ struct LaneArrays {
   std::int32_t* __restrict index;
 
   template <int F>
-  MIXSTRESS_INLINE T* field() const { return real + F * Stride; }
+  MIXSTRESS_INLINE T* field() const {
+    return real + F * Stride;
+  }
   template <int F>
-  MIXSTRESS_INLINE std::int32_t* int_field() const { return index + F * Stride; }
+  MIXSTRESS_INLINE std::int32_t* int_field() const {
+    return index + F * Stride;
+  }
 };
 
 // Every kind of lanes names the tangential spring (hx, hy, hz: in, last
@@ -36,10 +40,18 @@ MIXSTRESS_INLINE Vec3<T> lane_spring(const Lanes& l, std::int64_t k) {
 }
 template <class Lanes, class T>
 MIXSTRESS_INLINE void store_lane_result(const Lanes& l, std::int64_t k, Vec3<T> spring, const ContactResult<T>& r) {
-  l.hx()[k] = spring.x; l.hy()[k] = spring.y; l.hz()[k] = spring.z;
-  l.fx()[k] = r.force_i.x; l.fy()[k] = r.force_i.y; l.fz()[k] = r.force_i.z;
-  l.tix()[k] = r.torque_i.x; l.tiy()[k] = r.torque_i.y; l.tiz()[k] = r.torque_i.z;
-  l.tjx()[k] = r.torque_j.x; l.tjy()[k] = r.torque_j.y; l.tjz()[k] = r.torque_j.z;
+  l.hx()[k] = spring.x;
+  l.hy()[k] = spring.y;
+  l.hz()[k] = spring.z;
+  l.fx()[k] = r.force_i.x;
+  l.fy()[k] = r.force_i.y;
+  l.fz()[k] = r.force_i.z;
+  l.tix()[k] = r.torque_i.x;
+  l.tiy()[k] = r.torque_i.y;
+  l.tiz()[k] = r.torque_i.z;
+  l.tjx()[k] = r.torque_j.x;
+  l.tjy()[k] = r.torque_j.y;
+  l.tjz()[k] = r.torque_j.z;
 }
 
 // Storage for one thread's lanes (fixed size, allocated once). Reals start

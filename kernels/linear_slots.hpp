@@ -31,9 +31,13 @@ struct LinearSpring {
     T k_n;  // N/m
   };
   template <class T, class P>
-  static Constants<T> derive(const P& p) { return {T(p.normal.stiffness_N_m)}; }
+  static Constants<T> derive(const P& p) {
+    return {T(p.normal.stiffness_N_m)};
+  }
   template <class T>
-  MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) { return c.k_n * s.overlap; }
+  MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) {
+    return c.k_n * s.overlap;
+  }
   // Duration of a linear spring-dashpot contact, pi / omega_d, for effective
   // mass m_eff (the radius does not enter).
   template <class P>
@@ -43,7 +47,9 @@ struct LinearSpring {
     return M_PI / (w0 * std::sqrt(1 - zeta * zeta));
   }
   template <class P>
-  static std::string contact_time_law(const P&) { return "linear spring-dashpot"; }
+  static std::string contact_time_law(const P&) {
+    return "linear spring-dashpot";
+  }
 };
 
 // ---- damping slot --------------------------------------------------------
@@ -63,11 +69,15 @@ struct ViscousDamping {
     return {T(2 * zeta * std::sqrt(p.normal.stiffness_N_m))};
   }
   template <class T>
-  MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) { return -c.damp_n * s.sqrt_m_eff * s.v_n; }
+  MIXSTRESS_INLINE static T force(const Constants<T>& c, const ContactState<T>& s) {
+    return -c.damp_n * s.sqrt_m_eff * s.v_n;
+  }
 };
 struct NoDamping : EmptySlot {
   template <class T>
-  MIXSTRESS_INLINE static T force(const Constants<T>&, const ContactState<T>&) { return T(0); }
+  MIXSTRESS_INLINE static T force(const Constants<T>&, const ContactState<T>&) {
+    return T(0);
+  }
 };
 
 // ---- tangential slot -----------------------------------------------------
@@ -92,8 +102,7 @@ struct CoulombHistory {
   template <class T, class P>
   static Constants<T> derive(const P& p) {
     const double kt = p.tangential.stiffness_N_m, zeta = damping_ratio_of(p.damping);
-    return {T(kt), kt > 0 ? T(1 / kt) : T(0), p.tangential.damping ? T(2 * zeta * std::sqrt(kt)) : T(0),
-            T(p.tangential.sliding_friction)};
+    return {T(kt), kt > 0 ? T(1 / kt) : T(0), p.tangential.damping ? T(2 * zeta * std::sqrt(kt)) : T(0), T(p.tangential.sliding_friction)};
   }
   template <class T>
   MIXSTRESS_INLINE static Vec3<T> force(const Constants<T>& c, const ContactState<T>& s, T fn_abs, Vec3<T>& xi) {
@@ -118,7 +127,9 @@ struct CoulombHistory {
 struct Frictionless : EmptySlot {
   static constexpr int history_width = 0;
   template <class T>
-  static Vec3<T> force(const Constants<T>&, const ContactState<T>&, T, Vec3<T>&) { return {0, 0, 0}; }
+  static Vec3<T> force(const Constants<T>&, const ContactState<T>&, T, Vec3<T>&) {
+    return {0, 0, 0};
+  }
 };
 
 // ---- rolling slot --------------------------------------------------------
@@ -134,7 +145,9 @@ struct RollingConstantTorque {
     T mu_r;
   };
   template <class T, class P>
-  static Constants<T> derive(const P& p) { return {T(p.rolling.rolling_friction)}; }
+  static Constants<T> derive(const P& p) {
+    return {T(p.rolling.rolling_friction)};
+  }
   template <class T>
   MIXSTRESS_INLINE static Vec3<T> torque(const Constants<T>& c, const ContactState<T>& s, T fn_abs) {
     const Vec3<T> n = s.n;
@@ -151,7 +164,9 @@ struct RollingConstantTorque {
 };
 struct NoRolling : EmptySlot {
   template <class T>
-  static Vec3<T> torque(const Constants<T>&, const ContactState<T>&, T) { return {0, 0, 0}; }
+  static Vec3<T> torque(const Constants<T>&, const ContactState<T>&, T) {
+    return {0, 0, 0};
+  }
 };
 
 }  // namespace mixstress

@@ -51,12 +51,16 @@ struct SectorCells {
 struct CellSums {
   double stress_Nm[9] = {};  // sum over particles in the cell of sum_contacts f_i l_j (lab x, y, z)
   double count = 0, mass_kg = 0;
-  double mass_v_theta = 0;     // kg m/s: sum m v_theta
+  double mass_v_theta = 0;        // kg m/s: sum m v_theta
   double mass_r = 0, mass_z = 0;  // kg m: where the cell's mass sits (abscissae of the strain-rate stencil)
   static constexpr int kValues = 14;
   CellSums& operator+=(const CellSums& o) {
     for (int k = 0; k < 9; ++k) stress_Nm[k] += o.stress_Nm[k];
-    count += o.count; mass_kg += o.mass_kg; mass_v_theta += o.mass_v_theta; mass_r += o.mass_r; mass_z += o.mass_z;
+    count += o.count;
+    mass_kg += o.mass_kg;
+    mass_v_theta += o.mass_v_theta;
+    mass_r += o.mass_r;
+    mass_z += o.mass_z;
     return *this;
   }
 };

@@ -46,8 +46,8 @@ struct NearList {
   std::vector<std::int32_t> lower_offset, lower, lower_owner;
   // Per near entry: its partner slot (the index of its share).
   std::vector<std::int32_t> share;
-  std::vector<std::uint8_t> keep;   // per neighbour-list entry, scratch
-  std::vector<std::int32_t> slot;   // per neighbour-list entry: its place in the owner rows, scratch
+  std::vector<std::uint8_t> keep;  // per neighbour-list entry, scratch
+  std::vector<std::int32_t> slot;  // per neighbour-list entry: its place in the owner rows, scratch
   std::int64_t builds = 0;
   bool current = false;  // built from the neighbour list as it is now
   // The largest distance, in blocks of kPairBlock, between a near entry's
@@ -83,8 +83,7 @@ struct NearList {
   // and touching flags of its entries. The lists are the same for any thread
   // count (a kept entry's place is the count of kept ones before it), and
   // each thread writes the rows its own pair pass reads next.
-  void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
-             const BlockSplit* split = nullptr) {
+  void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers, const BlockSplit* split = nullptr) {
     const std::int64_t n = static_cast<std::int64_t>(store.size());
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
     const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
@@ -112,7 +111,10 @@ struct NearList {
 #pragma omp single
       size_arrays(buffers);
       std::int64_t qu = 0, ql = 0;  // this thread's first places
-      for (std::int64_t u = 0; u <= t; ++u) { qu += kept_upper[u]; ql += kept_lower[u]; }
+      for (std::int64_t u = 0; u <= t; ++u) {
+        qu += kept_upper[u];
+        ql += kept_lower[u];
+      }
       place_upper(nl, store, i0, i1, qu);
       place_lower(nl, i0, i1, ql);
       reach = std::max(reach, block_reach_of(qu, qu + kept_upper[t + 1]));
@@ -229,16 +231,16 @@ struct NearList {
     }
   }
 
-  std::vector<std::int32_t> lower_slot_place;          // per neighbour-list lower slot: its place in the partner rows, scratch
-  std::vector<std::int64_t> kept_upper, kept_lower;   // per thread (from 1): kept owner and partner slots
+  std::vector<std::int32_t> lower_slot_place;        // per neighbour-list lower slot: its place in the partner rows, scratch
+  std::vector<std::int64_t> kept_upper, kept_lower;  // per thread (from 1): kept owner and partner slots
 
   // keep[e] for the entries [e0, e1): near or not (a flat loop, vectorised
   // with gathers). Returns how many are kept.
-  std::int64_t mark_kept(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
-                         std::int64_t e0, std::int64_t e1) {
+  std::int64_t mark_kept(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers, std::int64_t e0,
+                         std::int64_t e1) {
     const Vec3<T>* __restrict x = store.position.data();
     const T* __restrict r = store.radius.data();
-    const std::int32_t *__restrict ow = nl.owner.data(), *__restrict pa = nl.upper.data();
+    const std::int32_t* __restrict ow = nl.owner.data(), * __restrict pa = nl.upper.data();
     std::uint8_t* __restrict out = keep.data();
 #pragma GCC ivdep
     for (std::int64_t e = e0; e < e1; ++e) {
@@ -265,8 +267,8 @@ struct NearList {
   // range's trailing dropped items are left out (their place is the next
   // thread's first).
   template <class Kept>
-  static std::int64_t place_rows(const std::int32_t* __restrict in_offset, std::int64_t i0, std::int64_t i1, std::int64_t q,
-                                 Kept kept, std::int32_t* __restrict place, std::int32_t* __restrict out_offset) {
+  static std::int64_t place_rows(const std::int32_t* __restrict in_offset, std::int64_t i0, std::int64_t i1, std::int64_t q, Kept kept,
+                                 std::int32_t* __restrict place, std::int32_t* __restrict out_offset) {
     const std::int64_t k0 = in_offset[i0], k1 = in_offset[i1];
     std::int32_t p = static_cast<std::int32_t>(q);
     for (std::int64_t k = k0; k < k1; ++k) {
@@ -286,11 +288,11 @@ struct NearList {
     const std::uint8_t* __restrict kp = keep.data();
     std::int32_t* __restrict sl = slot.data();
     const std::int64_t e0 = nl.upper_offset[i0];
-    const std::int64_t e1 =
-        place_rows(nl.upper_offset.data(), i0, i1, q, [kp](std::int64_t e) { return kp[e]; }, sl, upper_offset.data());
-    const std::int32_t *__restrict ow = nl.owner.data(), *__restrict pa = nl.upper.data();
+    const std::int64_t e1 = place_rows(
+        nl.upper_offset.data(), i0, i1, q, [kp](std::int64_t e) { return kp[e]; }, sl, upper_offset.data());
+    const std::int32_t* __restrict ow = nl.owner.data(), * __restrict pa = nl.upper.data();
     const T* __restrict r = store.radius.data();
-    std::int32_t *__restrict ent = entry.data(), *__restrict own = owner.data(), *__restrict par = partner.data();
+    std::int32_t* __restrict ent = entry.data(), * __restrict own = owner.data(), * __restrict par = partner.data();
     T* __restrict reach2 = touch_reach2.data();
     for (std::int64_t e = e0; e < e1; ++e) {
       const std::int32_t k = sl[e];
@@ -309,10 +311,10 @@ struct NearList {
     const std::int32_t* __restrict low = nl.lower.data();
     std::int32_t* __restrict sl = lower_slot_place.data();
     const std::int64_t s0 = nl.lower_offset[i0];
-    const std::int64_t s1 = place_rows(nl.lower_offset.data(), i0, i1, q, [kp, low](std::int64_t s) { return kp[low[s]]; }, sl,
-                                       lower_offset.data());
+    const std::int64_t s1 = place_rows(
+        nl.lower_offset.data(), i0, i1, q, [kp, low](std::int64_t s) { return kp[low[s]]; }, sl, lower_offset.data());
     const std::int32_t* __restrict low_owner = nl.lower_owner.data();
-    std::int32_t *__restrict lo = lower.data(), *__restrict lo_owner = lower_owner.data();
+    std::int32_t* __restrict lo = lower.data(), * __restrict lo_owner = lower_owner.data();
     for (std::int64_t s = s0; s < s1; ++s) {
       const std::int32_t k = sl[s];
       lo[k] = static_cast<std::int32_t>(s);

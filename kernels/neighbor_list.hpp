@@ -90,8 +90,8 @@ struct NeighborList {
   // Candidates: centre distance < r_i + r_j + skin. `position` etc. must be in
   // the order of `cells` (freshly sorted).
   template <class T>
-  void build(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position,
-             const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin) {
+  void build(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position, const std::vector<T>& radius,
+             const std::vector<std::int32_t>& id, T skin) {
     const std::int64_t n = static_cast<std::int64_t>(position.size());
     ++builds;
     count_upper.resize(n);
@@ -139,7 +139,7 @@ struct NeighborList {
         upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
         owner[upper_offset[i] + k] = static_cast<std::int32_t>(i);
       }
-    // Reverse index: where does i stand in each lower partner's upper row?
+      // Reverse index: where does i stand in each lower partner's upper row?
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
     for (std::int64_t i = 0; i < n; ++i) {
       for (int k = 0; k < count_lower[i]; ++k) {

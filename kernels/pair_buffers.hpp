@@ -18,14 +18,14 @@ namespace mixstress {
 
 template <class T>
 struct PairBuffers {
-  std::vector<Vec3<T>> force_j;     // per near partner slot, N on the partner (valid where share_touching)
-  std::vector<Vec3<T>> torque_j;    // per near partner slot, N m on the partner (sized by NearList::build)
+  std::vector<Vec3<T>> force_j;              // per near partner slot, N on the partner (valid where share_touching)
+  std::vector<Vec3<T>> torque_j;             // per near partner slot, N m on the partner (sized by NearList::build)
   std::vector<std::uint8_t> share_touching;  // per near partner slot: its pair touched at the last evaluation
-  std::vector<Vec3<T>> tangential;  // per upper entry, m, contact history (see contact_history.hpp)
-  std::vector<std::uint8_t> touching;  // per upper entry: in contact at the last evaluation
-  std::vector<Vec3<T>> near_tangential;    // per near entry, the same while the near list lasts
-  std::vector<std::uint8_t> near_touching;  // per near entry
-  std::vector<LaneStorage<T>> lanes;   // per thread, the listed contacts of a block
+  std::vector<Vec3<T>> tangential;           // per upper entry, m, contact history (see contact_history.hpp)
+  std::vector<std::uint8_t> touching;        // per upper entry: in contact at the last evaluation
+  std::vector<Vec3<T>> near_tangential;      // per near entry, the same while the near list lasts
+  std::vector<std::uint8_t> near_touching;   // per near entry
+  std::vector<LaneStorage<T>> lanes;         // per thread, the listed contacts of a block
 
   // Sizes the per-entry buffers for a freshly built list (new entries: no
   // history, not touching). Called once after each neighbour build, before
@@ -41,8 +41,8 @@ template <class T>
 struct PairView {
   Vec3<T>* __restrict force_j;
   Vec3<T>* __restrict torque_j;
-  Vec3<T>* __restrict tangential;   // per near entry
-  std::uint8_t* __restrict touching;  // per near entry
+  Vec3<T>* __restrict tangential;           // per near entry
+  std::uint8_t* __restrict touching;        // per near entry
   std::uint8_t* __restrict share_touching;  // per near partner slot
 };
 template <class T>

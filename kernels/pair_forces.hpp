@@ -6,7 +6,6 @@
 // entries of the near list (near_list.hpp) are tested.
 #include <omp.h>
 
-
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -23,7 +22,6 @@
 #include "sphere_contact.hpp"
 
 namespace mixstress {
-
 
 // A contact that just ended (rare): its history cleared, its share no
 // longer gathered.
@@ -93,10 +91,18 @@ struct PairPassArgs {
 
 template <class T, class Model>
 PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table,
-                               PairBuffers<T>& buffers, T dt) {
-  return {view(store), view(buffers), near.upper_offset.data(), near.owner.data(), near.partner.data(),
-          near.touch_reach2.data(), near.share.data(), table.constants.data(), table.materials,
-          static_cast<std::int64_t>(store.size()), dt};
+                                      PairBuffers<T>& buffers, T dt) {
+  return {view(store),
+          view(buffers),
+          near.upper_offset.data(),
+          near.owner.data(),
+          near.partner.data(),
+          near.touch_reach2.data(),
+          near.share.data(),
+          table.constants.data(),
+          table.materials,
+          static_cast<std::int64_t>(store.size()),
+          dt};
 }
 
 // The pair pass on block b: writes the force and torque of its particles
@@ -108,7 +114,8 @@ PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>
 // each particle's own, in list order, so the sums do not depend on the
 // thread count. `largest_overlap` (m) is raised to the block's largest.
 template <class Model, class T>
-MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::int64_t b, const ContactLanes<T>& lanes, T& largest_overlap) {
+MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::int64_t b, const ContactLanes<T>& lanes,
+                                         T& largest_overlap) {
   // Private copies of the views: the lanes' stores could otherwise alias
   // the shared ones, and every pointer would be reloaded per pair.
   const ParticleView<T> p = a.p;

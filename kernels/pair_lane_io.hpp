@@ -46,27 +46,42 @@ MIXSTRESS_INLINE void copy_to_lanes(const ParticleView<T>& p, const PairView<T>&
         const std::int64_t k = k0 + c;
         const std::int32_t q = r.listed[std::min(k, r.count - 1)];
         const std::int32_t i = r.owner[q], j = r.partner[q];
-        qs[c] = q; is[c] = i; js[c] = j;
+        qs[c] = q;
+        is[c] = i;
+        js[c] = j;
         l.owner()[k] = i;
         l.share()[k] = r.share[q];
-        l.r_i()[k] = p.radius[i]; l.r_j()[k] = p.radius[j];
+        l.r_i()[k] = p.radius[i];
+        l.r_j()[k] = p.radius[j];
         l.inv_mass_sum()[k] = p.inv_mass[i] + p.inv_mass[j];
         l.inv_inertia_sum()[k] = p.inv_inertia[i] + p.inv_inertia[j];
         l.pair_constants()[k] = p.material[i] * materials + p.material[j];
       }
       const Vec3x8 d = transpose_to_lanes([&](int c) { return _mm256_sub_pd(load_xyz(p.position + is[c]), load_xyz(p.position + js[c])); });
-      const Vec3x8 dv = transpose_to_lanes([&](int c) { return _mm256_sub_pd(load_xyz(p.velocity + is[c]), load_xyz(p.velocity + js[c])); });
+      const Vec3x8 dv =
+          transpose_to_lanes([&](int c) { return _mm256_sub_pd(load_xyz(p.velocity + is[c]), load_xyz(p.velocity + js[c])); });
       const Vec3x8 wi = transpose_to_lanes([&](int c) { return load_xyz(p.angular_velocity + is[c]); });
       const Vec3x8 wj = transpose_to_lanes([&](int c) { return load_xyz(p.angular_velocity + js[c]); });
-      _mm512_storeu_pd(l.dx() + k0, d.x); _mm512_storeu_pd(l.dy() + k0, d.y); _mm512_storeu_pd(l.dz() + k0, d.z);
-      _mm512_storeu_pd(l.vx() + k0, dv.x); _mm512_storeu_pd(l.vy() + k0, dv.y); _mm512_storeu_pd(l.vz() + k0, dv.z);
-      _mm512_storeu_pd(l.wix() + k0, wi.x); _mm512_storeu_pd(l.wiy() + k0, wi.y); _mm512_storeu_pd(l.wiz() + k0, wi.z);
-      _mm512_storeu_pd(l.wjx() + k0, wj.x); _mm512_storeu_pd(l.wjy() + k0, wj.y); _mm512_storeu_pd(l.wjz() + k0, wj.z);
+      _mm512_storeu_pd(l.dx() + k0, d.x);
+      _mm512_storeu_pd(l.dy() + k0, d.y);
+      _mm512_storeu_pd(l.dz() + k0, d.z);
+      _mm512_storeu_pd(l.vx() + k0, dv.x);
+      _mm512_storeu_pd(l.vy() + k0, dv.y);
+      _mm512_storeu_pd(l.vz() + k0, dv.z);
+      _mm512_storeu_pd(l.wix() + k0, wi.x);
+      _mm512_storeu_pd(l.wiy() + k0, wi.y);
+      _mm512_storeu_pd(l.wiz() + k0, wi.z);
+      _mm512_storeu_pd(l.wjx() + k0, wj.x);
+      _mm512_storeu_pd(l.wjy() + k0, wj.y);
+      _mm512_storeu_pd(l.wjz() + k0, wj.z);
       if constexpr (History) {
         const Vec3x8 h = transpose_to_lanes([&](int c) { return load_xyz(buf.tangential + qs[c]); });
-        _mm512_storeu_pd(l.hx() + k0, h.x); _mm512_storeu_pd(l.hy() + k0, h.y); _mm512_storeu_pd(l.hz() + k0, h.z);
+        _mm512_storeu_pd(l.hx() + k0, h.x);
+        _mm512_storeu_pd(l.hy() + k0, h.y);
+        _mm512_storeu_pd(l.hz() + k0, h.z);
       } else {
-        _mm512_storeu_pd(l.hx() + k0, _mm512_setzero_pd()); _mm512_storeu_pd(l.hy() + k0, _mm512_setzero_pd());
+        _mm512_storeu_pd(l.hx() + k0, _mm512_setzero_pd());
+        _mm512_storeu_pd(l.hy() + k0, _mm512_setzero_pd());
         _mm512_storeu_pd(l.hz() + k0, _mm512_setzero_pd());
       }
     }
@@ -82,14 +97,25 @@ MIXSTRESS_INLINE void copy_to_lanes(const ParticleView<T>& p, const PairView<T>&
     const Vec3<T> dv = p.velocity[i] - p.velocity[j], wi = p.angular_velocity[i], wj = p.angular_velocity[j];
     Vec3<T> h{0, 0, 0};
     if constexpr (History) h = buf.tangential[q];
-    l.dx()[k] = d.x; l.dy()[k] = d.y; l.dz()[k] = d.z;
-    l.r_i()[k] = p.radius[i]; l.r_j()[k] = p.radius[j];
+    l.dx()[k] = d.x;
+    l.dy()[k] = d.y;
+    l.dz()[k] = d.z;
+    l.r_i()[k] = p.radius[i];
+    l.r_j()[k] = p.radius[j];
     l.inv_mass_sum()[k] = p.inv_mass[i] + p.inv_mass[j];
     l.inv_inertia_sum()[k] = p.inv_inertia[i] + p.inv_inertia[j];
-    l.vx()[k] = dv.x; l.vy()[k] = dv.y; l.vz()[k] = dv.z;
-    l.wix()[k] = wi.x; l.wiy()[k] = wi.y; l.wiz()[k] = wi.z;
-    l.wjx()[k] = wj.x; l.wjy()[k] = wj.y; l.wjz()[k] = wj.z;
-    l.hx()[k] = h.x; l.hy()[k] = h.y; l.hz()[k] = h.z;
+    l.vx()[k] = dv.x;
+    l.vy()[k] = dv.y;
+    l.vz()[k] = dv.z;
+    l.wix()[k] = wi.x;
+    l.wiy()[k] = wi.y;
+    l.wiz()[k] = wi.z;
+    l.wjx()[k] = wj.x;
+    l.wjy()[k] = wj.y;
+    l.wjz()[k] = wj.z;
+    l.hx()[k] = h.x;
+    l.hy()[k] = h.y;
+    l.hz()[k] = h.z;
     l.pair_constants()[k] = p.material[i] * materials + p.material[j];
   }
 }

@@ -11,4 +11,4 @@ inline constexpr std::int64_t kParallelMinParticles = 1024;
 // touching pairs into the lanes at a time).
 inline constexpr std::int64_t kPairBlock = 64;
 inline std::int64_t pair_block_count(std::int64_t n) { return (n + kPairBlock - 1) / kPairBlock; }
-}
+}  // namespace mixstress

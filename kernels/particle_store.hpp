@@ -99,8 +99,7 @@ struct ParticleStore {
 // a group the store does not hold are null.
 template <class T>
 struct ParticleView {
-#define MIXSTRESS_VIEW_MEMBER(type, name, access, group) \
-  detail::ViewPointer<type, detail::kViewWritable_##access> __restrict name;
+#define MIXSTRESS_VIEW_MEMBER(type, name, access, group) detail::ViewPointer<type, detail::kViewWritable_##access> __restrict name;
   MIXSTRESS_PARTICLE_FIELDS(MIXSTRESS_VIEW_MEMBER)
 #undef MIXSTRESS_VIEW_MEMBER
 };
@@ -132,8 +131,7 @@ void permute_gather(std::vector<X>& v, const std::vector<std::int32_t>& order, s
 // particle touches a piece), and moving whole rows made the permutation
 // the largest part of a rebuild (4 of 15 M cycles, docs/performance.md).
 template <class X, class Used>
-void permute_gather_rows(std::vector<X>& v, std::size_t width, const std::vector<std::int32_t>& order, std::vector<X>& scratch,
-                         Used used) {
+void permute_gather_rows(std::vector<X>& v, std::size_t width, const std::vector<std::int32_t>& order, std::vector<X>& scratch, Used used) {
   const std::int64_t n = static_cast<std::int64_t>(order.size());
   if (scratch.size() != v.size()) scratch.resize(v.size());
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)

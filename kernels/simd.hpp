@@ -20,7 +20,9 @@ inline constexpr std::int64_t kLaneWidth = 64 / sizeof(T);
 // vectoriser the trip count is a multiple of the width, so it emits no
 // remainder loop.
 template <class T>
-inline std::int64_t whole_vectors(std::int64_t count) { return (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1); }
+inline std::int64_t whole_vectors(std::int64_t count) {
+  return (count + kLaneWidth<T> - 1) & ~(kLaneWidth<T> - 1);
+}
 
 // The indices k in [first, last) with flag[k] != 0, in order, into `out`
 // (room for last - first + 16); returns how many. Whether a flag is set is

@@ -54,10 +54,14 @@ MIXSTRESS_INLINE void transpose_from_lanes(const Vec3x8& v, Put&& put) {
   const __m512d p23 = _mm512_permutex2var_pd(xy03, _mm512_setr_epi64(2, 6, 10, 10, 3, 7, 11, 11), v.z);
   const __m512d p45 = _mm512_permutex2var_pd(xy47, _mm512_setr_epi64(0, 4, 12, 12, 1, 5, 13, 13), v.z);
   const __m512d p67 = _mm512_permutex2var_pd(xy47, _mm512_setr_epi64(2, 6, 14, 14, 3, 7, 15, 15), v.z);
-  put(0, p01, __mmask8(0x07)); put(1, p01, __mmask8(0x70));
-  put(2, p23, __mmask8(0x07)); put(3, p23, __mmask8(0x70));
-  put(4, p45, __mmask8(0x07)); put(5, p45, __mmask8(0x70));
-  put(6, p67, __mmask8(0x07)); put(7, p67, __mmask8(0x70));
+  put(0, p01, __mmask8(0x07));
+  put(1, p01, __mmask8(0x70));
+  put(2, p23, __mmask8(0x07));
+  put(3, p23, __mmask8(0x70));
+  put(4, p45, __mmask8(0x07));
+  put(5, p45, __mmask8(0x70));
+  put(6, p67, __mmask8(0x07));
+  put(7, p67, __mmask8(0x70));
 }
 
 // Stores the x y z selected by `mask` (as passed to a put above) at a.

@@ -34,7 +34,9 @@ struct WallLoad {
   std::int64_t contacts = 0;
   T largest_overlap_m = 0;  // of its contacts (a maximum, not a sum)
   WallLoad& operator+=(const WallLoad& o) {
-    force += o.force; torque += o.torque; contacts += o.contacts;
+    force += o.force;
+    torque += o.torque;
+    contacts += o.contacts;
     largest_overlap_m = std::max(largest_overlap_m, o.largest_overlap_m);
     return *this;
   }
@@ -43,7 +45,7 @@ struct WallLoad {
 template <class T, class Geometry>
 struct PlacedWall {
   Geometry geometry;
-  int piece;     // index into the scene's list of pieces (history column, load slot)
+  int piece;  // index into the scene's list of pieces (history column, load slot)
   int material;
 };
 
@@ -60,11 +62,11 @@ struct WallPass {
   const WallGroups<T>* groups;
   int pieces;
   const RigidMotionZ<T>* motion;  // per piece
-  Vec3<T>* history;                // n x pieces, m
-  std::uint32_t* touching;         // n, bit k: touched piece k last step
-  const std::uint32_t* near;       // n, bit k: piece k within the near shell since the last near build
-  WallLaneStorage<T>* lanes;       // per thread
-  Mat3<T>* stress = nullptr;       // n, if set: add f (x) l of every wall contact (sampling steps)
+  Vec3<T>* history;               // n x pieces, m
+  std::uint32_t* touching;        // n, bit k: touched piece k last step
+  const std::uint32_t* near;      // n, bit k: piece k within the near shell since the last near build
+  WallLaneStorage<T>* lanes;      // per thread
+  Mat3<T>* stress = nullptr;      // n, if set: add f (x) l of every wall contact (sampling steps)
 };
 
 // Lists the contacts of one piece with the block's particles that have it
@@ -78,8 +80,8 @@ struct WallPass {
 // where it is simple (plane, cylinder).
 template <bool History, class T, class Geometry>
 MIXSTRESS_INLINE std::int64_t list_wall_contacts(const ParticleView<T>& p, std::int64_t first, const std::int32_t* near_slots,
-                                                 std::int64_t m, const PlacedWall<T, Geometry>& piece, const WallPass<T>& w,
-                                                 int materials, std::uint32_t* mask, const WallLanes<T>& l, std::int64_t count) {
+                                                 std::int64_t m, const PlacedWall<T, Geometry>& piece, const WallPass<T>& w, int materials,
+                                                 std::uint32_t* mask, const WallLanes<T>& l, std::int64_t count) {
   const std::uint32_t bit = std::uint32_t(1) << piece.piece;
   const RigidMotionZ<T> mo = w.motion[piece.piece];
   const Vec3<T>* hcol = w.history + piece.piece;
@@ -105,14 +107,26 @@ MIXSTRESS_INLINE std::int64_t list_wall_contacts(const ParticleView<T>& p, std::
       h = Vec3<T>{lasts ? last.x : T(0), lasts ? last.y : T(0), lasts ? last.z : T(0)};
     }
     mask[slot] = touch ? mask[slot] | bit : mask[slot] & ~bit;
-    l.nx()[count] = n.x; l.ny()[count] = n.y; l.nz()[count] = n.z;
-    l.overlap()[count] = overlap; l.radius()[count] = r;
-    l.px()[count] = x.x; l.py()[count] = x.y; l.pz()[count] = x.z;
-    l.vx()[count] = v.x; l.vy()[count] = v.y; l.vz()[count] = v.z;
-    l.wx()[count] = om.x; l.wy()[count] = om.y; l.wz()[count] = om.z;
+    l.nx()[count] = n.x;
+    l.ny()[count] = n.y;
+    l.nz()[count] = n.z;
+    l.overlap()[count] = overlap;
+    l.radius()[count] = r;
+    l.px()[count] = x.x;
+    l.py()[count] = x.y;
+    l.pz()[count] = x.z;
+    l.vx()[count] = v.x;
+    l.vy()[count] = v.y;
+    l.vz()[count] = v.z;
+    l.wx()[count] = om.x;
+    l.wy()[count] = om.y;
+    l.wz()[count] = om.z;
     l.omega()[count] = mo.omega_rad_s;
-    l.inv_mass()[count] = p.inv_mass[i]; l.inv_inertia()[count] = p.inv_inertia[i];
-    l.hx()[count] = h.x; l.hy()[count] = h.y; l.hz()[count] = h.z;
+    l.inv_mass()[count] = p.inv_mass[i];
+    l.inv_inertia()[count] = p.inv_inertia[i];
+    l.hx()[count] = h.x;
+    l.hy()[count] = h.y;
+    l.hz()[count] = h.z;
     l.pair_constants()[count] = p.material[i] * materials + piece.material;
     l.slot()[count] = slot;
     l.piece()[count] = piece.piece;
@@ -136,8 +150,7 @@ MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, 
     load[piece].contacts += 1;
     load[piece].largest_overlap_m = std::max(load[piece].largest_overlap_m, l.overlap()[k]);
     if constexpr (History) w.history[std::size_t(first + o) * w.pieces + piece] = {l.hx()[k], l.hy()[k], l.hz()[k]};
-    if (w.stress)
-      add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]}, l.overlap()[k], l.radius()[k]));
+    if (w.stress) add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]}, l.overlap()[k], l.radius()[k]));
   }
 }
 
@@ -162,18 +175,22 @@ void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t l
   }
   std::int64_t count = 0;
   if (m > 0)
-    std::apply([&](const auto&... group) {
-      ([&] {
-        for (const auto& piece : group) {
-          if (count + m > kWallLaneCapacity) {
-            evaluate_wall_lanes<Model>(l, count, constants, dt);
-            add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
-            count = 0;
-          }
-          count = list_wall_contacts<history>(p, first, near_slots, m, piece, w, table.materials, mask, l, count);
-        }
-      }(), ...);
-    }, *w.groups);
+    std::apply(
+        [&](const auto&... group) {
+          (
+              [&] {
+                for (const auto& piece : group) {
+                  if (count + m > kWallLaneCapacity) {
+                    evaluate_wall_lanes<Model>(l, count, constants, dt);
+                    add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
+                    count = 0;
+                  }
+                  count = list_wall_contacts<history>(p, first, near_slots, m, piece, w, table.materials, mask, l, count);
+                }
+              }(),
+              ...);
+        },
+        *w.groups);
   for (std::int64_t i = first; i < last; ++i) w.touching[i] = mask[i - first];
   if (count == 0) return;
   evaluate_wall_lanes<Model>(l, count, constants, dt);
@@ -194,18 +211,22 @@ void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, con
     std::uint32_t m = 0;
     const std::uint32_t candidates = among ? among[i] : ~std::uint32_t(0);
     if (candidates != 0)
-      std::apply([&](const auto&... group) {
-        ([&] {
-          for (const auto& piece : group) {
-            if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
-            const RigidMotionZ<T>& mo = motion[piece.piece];
-            Vec3<T> nb;
-            T ov;
-            if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
-              m |= std::uint32_t(1) << piece.piece;
-          }
-        }(), ...);
-      }, groups);
+      std::apply(
+          [&](const auto&... group) {
+            (
+                [&] {
+                  for (const auto& piece : group) {
+                    if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
+                    const RigidMotionZ<T>& mo = motion[piece.piece];
+                    Vec3<T> nb;
+                    T ov;
+                    if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
+                      m |= std::uint32_t(1) << piece.piece;
+                  }
+                }(),
+                ...);
+          },
+          groups);
     near[i] = m;
   }
 }

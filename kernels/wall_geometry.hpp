@@ -56,10 +56,19 @@ struct DiscShape {
     const T rho = std::sqrt(dx * dx + dy * dy);
     Closest2D<T> c{};
     if (rho > radius) {
-      c.cx = cx + radius * dx / rho; c.cy = cy + radius * dy / rho; c.inside = false;
+      c.cx = cx + radius * dx / rho;
+      c.cy = cy + radius * dy / rho;
+      c.inside = false;
     } else {
-      c.inside = true; c.depth = radius - rho;
-      if (rho > T(0)) { c.nx = dx / rho; c.ny = dy / rho; } else { c.nx = 1; c.ny = 0; }
+      c.inside = true;
+      c.depth = radius - rho;
+      if (rho > T(0)) {
+        c.nx = dx / rho;
+        c.ny = dy / rho;
+      } else {
+        c.nx = 1;
+        c.ny = 0;
+      }
     }
     return c;
   }
@@ -71,25 +80,39 @@ template <class T>
 struct RectangleShape {
   T ux, uy;  // unit direction of the long axis
   T u0, u1, half_thickness;
-  static RectangleShape make(T angle, T u0, T u1, T half_thickness) {
-    return {std::cos(angle), std::sin(angle), u0, u1, half_thickness};
-  }
+  static RectangleShape make(T angle, T u0, T u1, T half_thickness) { return {std::cos(angle), std::sin(angle), u0, u1, half_thickness}; }
   T bound() const { return std::sqrt(u1 * u1 + half_thickness * half_thickness); }
   MIXSTRESS_INLINE Closest2D<T> closest(T qx, T qy) const {
     const T u = qx * ux + qy * uy, v = -qx * uy + qy * ux;
     const T cu = std::clamp(u, u0, u1), cv = std::clamp(v, -half_thickness, half_thickness);
     Closest2D<T> c{};
     if (cu != u || cv != v) {
-      c.inside = false; c.cx = cu * ux - cv * uy; c.cy = cu * uy + cv * ux;
+      c.inside = false;
+      c.cx = cu * ux - cv * uy;
+      c.cy = cu * uy + cv * ux;
       return c;
     }
     c.inside = true;
     // Nearest edge: (depth, normal in (u, v)).
     T d = u - u0, nu = -1, nv = 0;
-    if (u1 - u < d) { d = u1 - u; nu = 1; nv = 0; }
-    if (half_thickness - v < d) { d = half_thickness - v; nu = 0; nv = 1; }
-    if (v + half_thickness < d) { d = v + half_thickness; nu = 0; nv = -1; }
-    c.depth = d; c.nx = nu * ux - nv * uy; c.ny = nu * uy + nv * ux;
+    if (u1 - u < d) {
+      d = u1 - u;
+      nu = 1;
+      nv = 0;
+    }
+    if (half_thickness - v < d) {
+      d = half_thickness - v;
+      nu = 0;
+      nv = 1;
+    }
+    if (v + half_thickness < d) {
+      d = v + half_thickness;
+      nu = 0;
+      nv = -1;
+    }
+    c.depth = d;
+    c.nx = nu * ux - nv * uy;
+    c.ny = nu * uy + nv * ux;
     return c;
   }
 };
@@ -106,7 +129,8 @@ struct ArcBandShape {
   void end_point(T a, T qx, T qy, T& px, T& py) const {
     const T sx = std::sin(a), sy = std::cos(a);
     const T t = std::clamp((qx - cx) * sx + (qy - cy) * sy, arc_radius - half_thickness, arc_radius + half_thickness);
-    px = cx + t * sx; py = cy + t * sy;
+    px = cx + t * sx;
+    py = cy + t * sy;
   }
   MIXSTRESS_INLINE Closest2D<T> closest(T qx, T qy) const {
     const T wx = qx - cx, wy = qy - cy;
@@ -119,17 +143,33 @@ struct ArcBandShape {
       const T ux = wx / rho, uy = wy / rho;
       if (rho < rin || rho > rout) {
         const T rc = rho < rin ? rin : rout;
-        c.inside = false; c.cx = cx + rc * ux; c.cy = cy + rc * uy;
+        c.inside = false;
+        c.cx = cx + rc * ux;
+        c.cy = cy + rc * uy;
         return c;
       }
       c.inside = true;
       T d = rho - rin, nx = -ux, ny = -uy;
-      if (rout - rho < d) { d = rout - rho; nx = ux; ny = uy; }
+      if (rout - rho < d) {
+        d = rout - rho;
+        nx = ux;
+        ny = uy;
+      }
       const T d0 = rho * std::sin(rel + half_span), d1 = rho * std::sin(half_span - rel);
       // Tangent of increasing angle at a: (cos a, -sin a).
-      if (d0 < d) { d = d0; nx = -std::cos(a0); ny = std::sin(a0); }
-      if (d1 < d) { d = d1; nx = std::cos(a1); ny = -std::sin(a1); }
-      c.depth = d; c.nx = nx; c.ny = ny;
+      if (d0 < d) {
+        d = d0;
+        nx = -std::cos(a0);
+        ny = std::sin(a0);
+      }
+      if (d1 < d) {
+        d = d1;
+        nx = std::cos(a1);
+        ny = -std::sin(a1);
+      }
+      c.depth = d;
+      c.nx = nx;
+      c.ny = ny;
       return c;
     }
     T p0x, p0y, p1x, p1y;
@@ -138,7 +178,13 @@ struct ArcBandShape {
     const T d0 = (qx - p0x) * (qx - p0x) + (qy - p0y) * (qy - p0y);
     const T d1 = (qx - p1x) * (qx - p1x) + (qy - p1y) * (qy - p1y);
     c.inside = false;
-    if (d0 <= d1) { c.cx = p0x; c.cy = p0y; } else { c.cx = p1x; c.cy = p1y; }
+    if (d0 <= d1) {
+      c.cx = p0x;
+      c.cy = p0y;
+    } else {
+      c.cx = p1x;
+      c.cy = p1y;
+    }
     return c;
   }
 };
@@ -147,7 +193,7 @@ struct ArcBandShape {
 template <class T, class Shape>
 struct Prism {
   Shape shape;
-  T z0, z1;  // m
+  T z0, z1;        // m
   T bound_radius;  // m, no point of the piece is farther from the z axis
 
   static Prism make(const Shape& s, T z0, T z1) { return {s, z0, z1, s.bound()}; }
@@ -158,8 +204,7 @@ struct Prism {
     if (p.x * p.x + p.y * p.y >= reach * reach) return false;
     const Closest2D<T> c = shape.closest(p.x, p.y);
     if (!c.inside || p.z > z1 || p.z < z0) {
-      const Vec3<T> q = c.inside ? Vec3<T>{p.x, p.y, std::clamp(p.z, z0, z1)}
-                                 : Vec3<T>{c.cx, c.cy, std::clamp(p.z, z0, z1)};
+      const Vec3<T> q = c.inside ? Vec3<T>{p.x, p.y, std::clamp(p.z, z0, z1)} : Vec3<T>{c.cx, c.cy, std::clamp(p.z, z0, z1)};
       const Vec3<T> d = p - q;
       const T dist2 = norm2(d);
       if (dist2 >= r * r) return false;
@@ -171,15 +216,24 @@ struct Prism {
     // Centre inside the solid: push out through the nearest face.
     T depth = c.depth;
     n = Vec3<T>{c.nx, c.ny, T(0)};
-    if (z1 - p.z < depth) { depth = z1 - p.z; n = Vec3<T>{0, 0, 1}; }
-    if (p.z - z0 < depth) { depth = p.z - z0; n = Vec3<T>{0, 0, -1}; }
+    if (z1 - p.z < depth) {
+      depth = z1 - p.z;
+      n = Vec3<T>{0, 0, 1};
+    }
+    if (p.z - z0 < depth) {
+      depth = p.z - z0;
+      n = Vec3<T>{0, 0, -1};
+    }
     overlap = r + depth;
     return true;
   }
 };
 
-template <class T> using DiscPrism = Prism<T, DiscShape<T>>;
-template <class T> using RectanglePrism = Prism<T, RectangleShape<T>>;
-template <class T> using ArcBandPrism = Prism<T, ArcBandShape<T>>;
+template <class T>
+using DiscPrism = Prism<T, DiscShape<T>>;
+template <class T>
+using RectanglePrism = Prism<T, RectangleShape<T>>;
+template <class T>
+using ArcBandPrism = Prism<T, ArcBandShape<T>>;
 
 }  // namespace mixstress

@@ -42,7 +42,7 @@ struct WallLanes : LaneArrays<T, kWallLaneStride> {
   T* omega() const { return B::template field<14>(); }        // rad/s, the piece's rate about z (0: fixed)
   T* inv_mass() const { return B::template field<15>(); }     // 1/kg
   T* inv_inertia() const { return B::template field<16>(); }  // 1/(kg m^2)
-  T* hx() const { return B::template field<17>(); }  // m, tangential spring (in: last step's, out: new)
+  T* hx() const { return B::template field<17>(); }           // m, tangential spring (in: last step's, out: new)
   T* hy() const { return B::template field<18>(); }
   T* hz() const { return B::template field<19>(); }
   // Outputs.

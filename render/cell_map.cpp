@@ -114,8 +114,8 @@ void add_text(vtkRenderer* ren, const std::string& s, double x, double y, int si
 }
 
 // Each cell's number (k + 1) and value, or "empty".
-void add_cell_labels(vtkRenderer* ren, const CellGrid& grid, int nd, const std::vector<double>& r_edges_m, const std::vector<double>& z_edges_m,
-                     int height_px) {
+void add_cell_labels(vtkRenderer* ren, const CellGrid& grid, int nd, const std::vector<double>& r_edges_m,
+                     const std::vector<double>& z_edges_m, int height_px) {
   const int font = std::max(8, std::min(height_px / 45, int(0.55 * height_px / nd / 3)));
   for (int row = 0; row < nd; ++row)
     for (int col = 0; col < nd; ++col) {
@@ -143,7 +143,8 @@ void add_axis_labels(vtkRenderer* ren, int nd, const std::vector<double>& r_edge
   add_text(ren, "z [mm]", r0 - 1.8 * pad, z1 + 1.6 * pad, small, true, 0);
 }
 
-void place_camera(vtkRenderer* ren, const std::vector<double>& r_edges_m, const std::vector<double>& z_edges_m, int width_px, int height_px) {
+void place_camera(vtkRenderer* ren, const std::vector<double>& r_edges_m, const std::vector<double>& z_edges_m, int width_px,
+                  int height_px) {
   const double r0 = r_edges_m.front() * 1e3, r1 = r_edges_m.back() * 1e3, z0 = z_edges_m.front() * 1e3, z1 = z_edges_m.back() * 1e3;
   vtkCamera* cam = ren->GetActiveCamera();
   cam->ParallelProjectionOn();
@@ -163,7 +164,9 @@ void place_camera(vtkRenderer* ren, const std::vector<double>& r_edges_m, const 
 void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int width_px, int height_px, const std::string& path) {
   const int nd = m.system.divisions;
   const std::vector<double> r_edges_m = m.system.r_edges(), z_edges_m = m.system.z_edges();
-  const std::vector<double>& src = q == CellQuantity::tau_D ? m.cell_tau_D_Pa : q == CellQuantity::sqrt_J2 ? m.cell_sqrt_J2_Pa : m.cell_strain_per_rev;
+  const std::vector<double>& src = q == CellQuantity::tau_D     ? m.cell_tau_D_Pa
+                                   : q == CellQuantity::sqrt_J2 ? m.cell_sqrt_J2_Pa
+                                                                : m.cell_strain_per_rev;
   const QuantityNames names = names_of(q);
   if (src.size() != m.cells())
     throw InputError(fmt::format("measurement system {}: {} cells but {} values", system_index, m.cells(), src.size()));

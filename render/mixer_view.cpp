@@ -50,7 +50,10 @@ std::pair<double, double> robust_range(std::vector<double> v) {
     return v[k];
   };
   double lo = at(0.01), hi = at(0.99);
-  if (!(hi > lo)) { lo = *std::min_element(v.begin(), v.end()); hi = *std::max_element(v.begin(), v.end()); }
+  if (!(hi > lo)) {
+    lo = *std::min_element(v.begin(), v.end());
+    hi = *std::max_element(v.begin(), v.end());
+  }
   if (!(hi > lo)) hi = lo + (lo == 0 ? 1 : std::abs(lo) * 0.01);
   return {lo, hi};
 }
@@ -200,7 +203,8 @@ void MixerView::set_view_height_m(double h) {
   impl_->build_walls();
 }
 
-void MixerView::set_particles(const std::vector<double>& position_m, const std::vector<double>& radius_m, const std::vector<double>& value) {
+void MixerView::set_particles(const std::vector<double>& position_m, const std::vector<double>& radius_m,
+                              const std::vector<double>& value) {
   Impl& m = *impl_;
   const std::size_t n = radius_m.size();
   if (position_m.size() != 3 * n || value.size() != n)

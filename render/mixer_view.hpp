@@ -20,14 +20,14 @@ std::string camera_name(CameraPreset c);
 struct MixerViewOptions {
   int width_px = 1600, height_px = 1200;
   CameraPreset camera = CameraPreset::oblique;
-  bool cutaway = false;        // drop the particles and vessel half with y < 0 (towards the oblique/side camera)
-  bool base_map = false;       // top view, parallel projection, vessel drawn as its outline
-  bool point_gaussian = false; // vtkPointGaussianMapper instead of vtkOpenGLSphereMapper
+  bool cutaway = false;         // drop the particles and vessel half with y < 0 (towards the oblique/side camera)
+  bool base_map = false;        // top view, parallel projection, vessel drawn as its outline
+  bool point_gaussian = false;  // vtkPointGaussianMapper instead of vtkOpenGLSphereMapper
   std::string scalar_title = "sqrt(J2) [Pa]";
   std::string label_format = "%.3g";
   bool log_colour = false;
-  bool cull_hidden = true;     // send only the spheres that may show (render/occlusion.hpp); same picture, less fill
-     // logarithmic colour scale (heavy-tailed stresses); the range must be positive
+  bool cull_hidden = true;  // send only the spheres that may show (render/occlusion.hpp); same picture, less fill
+                            // logarithmic colour scale (heavy-tailed stresses); the range must be positive
 };
 
 class OffscreenWindow;

@@ -90,8 +90,19 @@ OffscreenWindow::OffscreenWindow(int width_px, int height_px) : impl_(std::make_
   m.w = width_px;
   m.h = height_px;
   m.buffer.assign(std::size_t(width_px) * height_px * 4, 0);
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 8, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 2, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         8,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         2,
+                         0};
   m.ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!m.ctx) throw RunError("off-screen rendering: OSMesa could not create an OpenGL 3.2 core context");
   if (!OSMesaMakeCurrent(m.ctx, m.buffer.data(), GL_UNSIGNED_BYTE, m.w, m.h))

@@ -44,7 +44,8 @@ std::pair<double, double> colour_range(const PictureSettings& s, const std::vect
   return r;
 }
 
-MixerViewOptions view_options(const PictureSettings& s, CameraPreset c, bool cutaway, bool base_map, const std::pair<double, double>& range) {
+MixerViewOptions view_options(const PictureSettings& s, CameraPreset c, bool cutaway, bool base_map,
+                              const std::pair<double, double>& range) {
   MixerViewOptions o;
   o.width_px = s.width_px;
   o.height_px = s.height_px;
@@ -99,15 +100,17 @@ void base_map_picture(const RunData& run, std::size_t snapshot, double slice_z_m
     rad.push_back(f.radius_m[i]);
     val.push_back(all[i]);
   }
-  if (val.empty()) throw InputError(fmt::format("no particle centre in the slice z = {:.4g} .. {:.4g} mm of snapshot {}", z0 * 1e3, z1 * 1e3, snapshot));
+  if (val.empty())
+    throw InputError(fmt::format("no particle centre in the slice z = {:.4g} .. {:.4g} mm of snapshot {}", z0 * 1e3, z1 * 1e3, snapshot));
   const auto range = colour_range(s, val);
   MixerView view(run.geometry(), view_options(s, CameraPreset::top, false, true, range));
   view.set_particles(pos, rad, val);
   view.set_range(range.first, range.second);
   view.set_impeller_angle_rad(f.impeller_angle_rad);
-  view.set_title(frame_title(f, snapshot) + fmt::format("\nbase layer: {} particles with centres at z = {:.3g} .. {:.3g} mm, seen from above; "
-                                                        "the impeller turns anticlockwise",
-                                                        val.size(), z0 * 1e3, z1 * 1e3));
+  view.set_title(frame_title(f, snapshot) +
+                 fmt::format("\nbase layer: {} particles with centres at z = {:.3g} .. {:.3g} mm, seen from above; "
+                             "the impeller turns anticlockwise",
+                             val.size(), z0 * 1e3, z1 * 1e3));
   view.write_png(path);
 }
 
@@ -163,10 +166,11 @@ SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, cons
     }
     const double a = std::isnan(angle) ? f.impeller_angle_rad : angle;
     view.set_impeller_angle_rad(a);
-    view.set_title(std::isnan(angle) ? frame_title(f, k)
-                                     : fmt::format("impeller (blade 1) at {:.1f} deg; particles of snapshot {} (t = {:.4f} s, revolution {:.3f}, "
-                                                   "impeller at {:.1f} deg)",
-                                                   wrap_deg(a), k, f.time_s, f.revolution, wrap_deg(f.impeller_angle_rad)));
+    view.set_title(std::isnan(angle)
+                       ? frame_title(f, k)
+                       : fmt::format("impeller (blade 1) at {:.1f} deg; particles of snapshot {} (t = {:.4f} s, revolution {:.3f}, "
+                                     "impeller at {:.1f} deg)",
+                                     wrap_deg(a), k, f.time_s, f.revolution, wrap_deg(f.impeller_angle_rad)));
     view.write_png((fs::path(dir) / fmt::format("frame_{:04d}.png", j)).string());
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (j == 0) res.first_frame_s = dt;

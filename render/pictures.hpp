@@ -53,7 +53,7 @@ struct SequenceOptions {
 struct SequenceResult {
   std::size_t frames = 0;
   double first_frame_s = 0, mean_frame_s = 0;  // wall time per frame (read, draw, write) after the first
-  std::string pattern;                          // e.g. DIR/frame_%04d.png
+  std::string pattern;                         // e.g. DIR/frame_%04d.png
 };
 SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, const PictureSettings& s, const std::string& dir);
 

@@ -74,7 +74,10 @@ void pad_axis(vtkAxis* a, const PlotSpec& spec, bool use_right, bool x, bool log
   for (const auto& s : spec.series) {
     if (!x && s.right_axis != use_right) continue;
     for (double v : x ? s.x : s.y)
-      if (std::isfinite(v) && (!log || v > 0)) { lo = std::min(lo, v); hi = std::max(hi, v); }
+      if (std::isfinite(v) && (!log || v > 0)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
   }
   if (!(hi >= lo)) return;
   if (log) {

@@ -19,7 +19,7 @@ struct PlotSpec {
   std::vector<PlotSeries> series;
   bool log_x = false;
   int width_px = 1600, height_px = 1200;
-  double y_min = std::nan(""), y_max = std::nan("");              // fixed left axis range when both set
+  double y_min = std::nan(""), y_max = std::nan("");  // fixed left axis range when both set
   double y_right_min = std::nan(""), y_right_max = std::nan("");
 };
 

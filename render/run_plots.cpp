@@ -132,7 +132,10 @@ void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSe
     std::vector<std::pair<double, double>> xy;
     for (std::size_t i = 0; i < p.x.size(); ++i) xy.emplace_back(p.x[i], p.y[i]);
     std::sort(xy.begin(), xy.end());
-    for (std::size_t i = 0; i < xy.size(); ++i) { line.x[i] = xy[i].first; line.y[i] = xy[i].second; }
+    for (std::size_t i = 0; i < xy.size(); ++i) {
+      line.x[i] = xy[i].first;
+      line.y[i] = xy[i].second;
+    }
   }
   PlotSpec spec;
   spec.title = fmt::format("tau_D in cell {} of system {:02d} ({:.3g} deg sector, {}x{} cells) against the impeller angle", cell, system,
@@ -158,7 +161,9 @@ static void w_vs_np(std::map<std::string, PlotSeries> groups, const std::string&
   for (auto& [name, p] : groups) {
     p.name = name;
     p.points = true;
-    p.r = colours[c % 5][0]; p.g = colours[c % 5][1]; p.b = colours[c % 5][2];
+    p.r = colours[c % 5][0];
+    p.g = colours[c % 5][1];
+    p.b = colours[c % 5][2];
     ++c;
     spec.series.push_back(p);
   }
@@ -177,8 +182,9 @@ void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const s
     p.x.push_back(m.particles_per_cell_mean);
     p.y.push_back(m.W_one_revolution_percent);
   }
-  w_vs_np(g, fmt::format("W(I=1) against particles per cell: {} measurement systems of one run (d_med {:.3g} mm)", ms.size(),
-                         run.config().sizes.median_diameter_m * 1e3),
+  w_vs_np(g,
+          fmt::format("W(I=1) against particles per cell: {} measurement systems of one run (d_med {:.3g} mm)", ms.size(),
+                      run.config().sizes.median_diameter_m * 1e3),
           s, path);
 }
 

@@ -27,16 +27,20 @@ CentreLine blade_centre_line(const MixerGeometry& g, int b, int samples = 48) {
   if (l.shape == BladeShape::flat) {
     for (int k = 0; k <= 1; ++k) {
       const double u = k == 0 ? l.u_start_m : l.u_end_m;
-      c.x.push_back(u * std::cos(l.turn_rad)); c.y.push_back(u * std::sin(l.turn_rad));
-      c.nx.push_back(-std::sin(l.turn_rad)); c.ny.push_back(std::cos(l.turn_rad));
+      c.x.push_back(u * std::cos(l.turn_rad));
+      c.y.push_back(u * std::sin(l.turn_rad));
+      c.nx.push_back(-std::sin(l.turn_rad));
+      c.ny.push_back(std::cos(l.turn_rad));
     }
     return c;
   }
   const double a0 = l.a_start_rad, a1 = l.a_end_rad;
   for (int k = 0; k <= samples; ++k) {
     const double a = a0 + (a1 - a0) * k / samples;
-    c.nx.push_back(std::sin(a)); c.ny.push_back(std::cos(a));
-    c.x.push_back(l.centre_x_m + l.arc_radius_m * std::sin(a)); c.y.push_back(l.centre_y_m + l.arc_radius_m * std::cos(a));
+    c.nx.push_back(std::sin(a));
+    c.ny.push_back(std::cos(a));
+    c.x.push_back(l.centre_x_m + l.arc_radius_m * std::sin(a));
+    c.y.push_back(l.centre_y_m + l.arc_radius_m * std::cos(a));
   }
   return c;
 }

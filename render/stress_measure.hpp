@@ -20,25 +20,34 @@ inline Measure parse_measure(const std::string& s) {
 }
 inline std::string measure_name(Measure m) {
   switch (m) {
-    case Measure::sqrt_j2: return "sqrt_j2";
-    case Measure::von_mises: return "von_mises";
-    case Measure::pressure: return "pressure";
-    default: return "speed";
+    case Measure::sqrt_j2:
+      return "sqrt_j2";
+    case Measure::von_mises:
+      return "von_mises";
+    case Measure::pressure:
+      return "pressure";
+    default:
+      return "speed";
   }
 }
 // Scalar-bar title, with the unit.
 inline std::string measure_label(Measure m) {
   switch (m) {
-    case Measure::sqrt_j2: return "sqrt(J2) [Pa]";
-    case Measure::von_mises: return "von Mises [Pa]";
-    case Measure::pressure: return "pressure [Pa]";
-    default: return "speed [m/s]";
+    case Measure::sqrt_j2:
+      return "sqrt(J2) [Pa]";
+    case Measure::von_mises:
+      return "von Mises [Pa]";
+    case Measure::pressure:
+      return "pressure [Pa]";
+    default:
+      return "speed [m/s]";
   }
 }
 
 // stress_Nm: 9 entries; velocity_m_s: 3 entries (used by speed only).
 inline double particle_measure(Measure m, const double* stress_Nm, double radius_m, const double* velocity_m_s) {
-  if (m == Measure::speed) return std::sqrt(velocity_m_s[0] * velocity_m_s[0] + velocity_m_s[1] * velocity_m_s[1] + velocity_m_s[2] * velocity_m_s[2]);
+  if (m == Measure::speed)
+    return std::sqrt(velocity_m_s[0] * velocity_m_s[0] + velocity_m_s[1] * velocity_m_s[1] + velocity_m_s[2] * velocity_m_s[2]);
   const double volume_m3 = 4.0 / 3.0 * M_PI * radius_m * radius_m * radius_m;
   double s[9];
   for (int i = 0; i < 3; ++i)

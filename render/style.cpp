@@ -38,7 +38,8 @@ std::string auto_label_format(double lo, double hi) {
   return "%.3g";
 }
 
-void style_scalar_bar(vtkScalarBarActor* bar, vtkLookupTable* lut, const std::string& title, const std::string& label_format, int height_px) {
+void style_scalar_bar(vtkScalarBarActor* bar, vtkLookupTable* lut, const std::string& title, const std::string& label_format,
+                      int height_px) {
   bar->SetLookupTable(lut);
   bar->SetTitle(title.c_str());
   bar->SetLabelFormat(label_format.c_str());

@@ -40,24 +40,29 @@ struct CaseOutcome {
 // run file and its XDMF sidecar are ours if an earlier run wrote them; an
 // existing checkpoint is never replaced by a new run unless --overwrite
 // (--resume continues it).
-void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool overwrite, bool no_pictures, const std::string& pictures_dir) {
+void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool overwrite, bool no_pictures,
+                        const std::string& pictures_dir) {
   std::vector<std::string> notes;
   check_output_path("--output", cfg.output, is_run_file, overwrite, &notes);
   const std::string xmf = std::filesystem::path(cfg.output).replace_extension(".xmf").string();
-  check_output_path("--output (its XDMF sidecar)", xmf, [](const std::string& p) { return text_starts_with(p, "<?xml version=\"1.0\" ?>\n<Xdmf"); },
-                    overwrite, &notes);
+  check_output_path(
+      "--output (its XDMF sidecar)", xmf, [](const std::string& p) { return text_starts_with(p, "<?xml version=\"1.0\" ?>\n<Xdmf"); },
+      overwrite, &notes);
   const std::string ckpt = checkpoint_path_of(cfg);
   if (resume != ckpt && std::filesystem::exists(ckpt) && !overwrite) {
     const std::string key = stored_scene_key(ckpt);
     if (key == run_key(cfg))
-      throw IoError(fmt::format("{} is a checkpoint of this very run: continue it with --resume {}, or pass --overwrite to start "
-                                "again and replace it",
-                                ckpt, ckpt));
-    throw IoError(fmt::format("{} exists and is not a checkpoint of this run ({}); a new run would replace it: move it, choose "
-                              "another --output, or pass --overwrite",
-                              ckpt, key.empty() ? "not a state file of this program" : "saved for other inputs"));
+      throw IoError(
+          fmt::format("{} is a checkpoint of this very run: continue it with --resume {}, or pass --overwrite to start "
+                      "again and replace it",
+                      ckpt, ckpt));
+    throw IoError(
+        fmt::format("{} exists and is not a checkpoint of this run ({}); a new run would replace it: move it, choose "
+                    "another --output, or pass --overwrite",
+                    ckpt, key.empty() ? "not a state file of this program" : "saved for other inputs"));
   }
-  check_output_path("--output (its checkpoint)", ckpt, [](const std::string&) { return true; }, true, &notes);
+  check_output_path(
+      "--output (its checkpoint)", ckpt, [](const std::string&) { return true; }, true, &notes);
   check_output_folder("--settled-dir", cfg.settled_dir);
   if (!no_pictures) check_output_folder("--pictures", pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
   for (const auto& n : notes) spdlog::info("{}", n);
@@ -81,8 +86,9 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
       const double left_rev = st.measure_start_rev + cfg.revolutions - rev;
       eta = left_rev * 60 / rpm / s.dt() / steps_per_s;
     }
-    const std::string line = fmt::format("{}: t = {:.4f} s, revolution {:.3f}, {:.0f} steps/s{}", phase_name(st.phase), s.time_s, rev,
-                                         steps_per_s, eta >= 0 ? fmt::format(", ETA {:.0f} s", eta) : std::string(", ETA after steady state"));
+    const std::string line =
+        fmt::format("{}: t = {:.4f} s, revolution {:.3f}, {:.0f} steps/s{}", phase_name(st.phase), s.time_s, rev, steps_per_s,
+                    eta >= 0 ? fmt::format(", ETA {:.0f} s", eta) : std::string(", ETA after steady state"));
     if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
     else spdlog::info("{}", line);
   };
@@ -92,8 +98,8 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
   };
   ctl.write_result = [&](const BedResult& res) { write_run_file(cfg.output, cfg, res); };
   ctl.settle_progress = [&](const auto& s, double ke) {
-    const std::string line = fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke,
-                                         cfg.settle_ke_J);
+    const std::string line =
+        fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke, cfg.settle_ke_J);
     if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
     else spdlog::info("{}", line);
   };
@@ -120,12 +126,15 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
   std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
               r.contact_time_pair.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
-              r.settled.reused ? "reused" : r.settled.continued ? "settled now, continuing an interrupted settling" : "settled now");
+              r.settled.reused      ? "reused"
+              : r.settled.continued ? "settled now, continuing an interrupted settling"
+                                    : "settled now");
   if (r.run.steady_revolution >= 0)
     std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
                 100 * cfg.steady_tolerance);
   else
-    std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n", -r.run.steady_revolution);
+    std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n",
+                -r.run.steady_revolution);
   std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
   std::printf("largest overlap while stirred: %.4g mm, %.4f of the smallest radius\n", r.largest_overlap_m * 1e3,
               r.largest_overlap_m / r.smallest_radius_m);
@@ -177,7 +186,8 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--sectors-deg", f.sectors, "measurement sector angles [deg] (default 10,25,40; file key measurement.sectors_deg)")
       ->delimiter(',')
       ->check(number_validator({0, 179.999, false, true, "deg"}));
-  app.add_option("--divisions", f.divisions, "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
+  app.add_option("--divisions", f.divisions,
+                 "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
       ->delimiter(',')
       ->check(number_validator({1, 20, true, false, ""}));
   BedConfig defaults;  // (ref() gives a reference into it)
@@ -195,11 +205,12 @@ std::string scene_file_keys() {
   BedConfig d;
   for (const auto& p : bed_params())
     s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
-  return s + "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
-             "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
-             "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
-             "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
-             "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
+  return s +
+         "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
+         "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
+         "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
+         "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
+         "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
 }
 
 // The scene file, then the flags given on the command line over it.
@@ -226,8 +237,8 @@ int run_sweep(const BedConfig& cfg, const Flags& f) {
   const auto wall0 = std::chrono::steady_clock::now();
   const std::filesystem::path out(cfg.output);
   const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
-  check_output_path("--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); },
-                    f.overwrite);
+  check_output_path(
+      "--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); }, f.overwrite);
   std::vector<SweepCase> cases;
   for (double d_mm : f.sweep_d_med_mm) {
     BedConfig one = cfg;
@@ -261,9 +272,10 @@ int run_sweep(const BedConfig& cfg, const Flags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"agitated_bed: DEM of the agitated bed (spheres stirred by a retreat-curve impeller).\n"
-               "Defaults are the reference case (3 mm, 250 g, 78 rpm, dt = 7.5e-7 s). A scene file (TOML, units in the\n"
-               "key names, e.g. [impeller] rpm = 78) sets any parameter; flags override the file."};
+  CLI::App app{
+      "agitated_bed: DEM of the agitated bed (spheres stirred by a retreat-curve impeller).\n"
+      "Defaults are the reference case (3 mm, 250 g, 78 rpm, dt = 7.5e-7 s). A scene file (TOML, units in the\n"
+      "key names, e.g. [impeller] rpm = 78) sets any parameter; flags override the file."};
   Flags f;
   add_flags(app, f);
   app.footer(scene_file_keys());

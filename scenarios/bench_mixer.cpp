@@ -47,7 +47,7 @@ struct Options {
   std::string precision = "double";
   std::string csv = "bench_mixer.csv";
   std::uint64_t seed = 1;
-  std::string state_path;  // stirred state cache
+  std::string state_path;            // stirred state cache
   std::vector<std::string> contact;  // KEY=VALUE, keys of the agitated bed's [contact] section
 };
 
@@ -57,7 +57,6 @@ constexpr const char* kCsvHeader =
     "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
     "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max,"
     "gather_s,walls_s,integrate_s\n";
-
 
 // Settling ends below this kinetic energy per particle, checked every
 // kSettleCheckSteps steps; stirring runs in chunks of kStirChunkSteps.
@@ -107,8 +106,8 @@ void stirred_state(Sim& sim, const Options& o, const MixerScene& scene, int impe
   sim.prepare();
   double t_wall = now_s();
   const SettleReport st = settle<T, Model>(sim, kSettleKeJ, o.settle_max_s, kSettleCheckSteps, [&](const Sim& s, double ke) {
-    std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n",
-                 s.time_s, ke);
+    std::fprintf(stderr, tty ? "\rsettle: t = %.3f s, KE/particle = %.3g J   " : "settle: t = %.3f s, KE/particle = %.3g J\n", s.time_s,
+                 ke);
   });
   double zmax = 0;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
@@ -121,7 +120,8 @@ void stirred_state(Sim& sim, const Options& o, const MixerScene& scene, int impe
   while (sim.time_s - t_stir0 < o.stir_time_s) {
     sim.run(kStirChunkSteps);
     const double rev = (sim.time_s - t_stir0) * rpm / 60;
-    std::fprintf(stderr, tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
+    std::fprintf(stderr,
+                 tty ? "\rstir: t = %.3f s, revolution %.3f, Tz = %.4f N m   " : "stir: t = %.3f s, revolution %.3f, Tz = %.4f N m\n",
                  sim.time_s - t_stir0, rev, double(sim.body_load(impeller).torque.z));
   }
   std::fprintf(stderr, "\n");
@@ -189,13 +189,13 @@ int run(const Options& o, const MixerScene& scene) {
   stirred_state(sim, o, scene, impeller, bench_state_key<T>(o, scene));
   const auto tc = sim.contact_time_report();
   std::printf("scene: %zu spheres of %.3g mm, %s blades, %.4g rpm, dt = %.3g s, dt/t_c = %.4f (t_c = %.4g s, %s), skin %.3g mm, %s\n",
-              sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm,
-              sim.dt(), sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3,
-              sizeof(T) == 8 ? "double" : "float");
+              sim.particles.size(), o.diameter_mm, geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm, sim.dt(),
+              sim.dt() / tc.contact_time_s, tc.contact_time_s, tc.pair.c_str(), sim.skin() * 1e3, sizeof(T) == 8 ? "double" : "float");
   std::printf("largest overlap / radius at the start of timing: %.4f\n", sim.deepest_contact().relative);
   std::vector<int> counts;
   if (o.threads > 0) counts.push_back(o.threads);
-  else for (int t = 1; t <= nproc; ++t) counts.push_back(t);
+  else
+    for (int t = 1; t <= nproc; ++t) counts.push_back(t);
   const std::vector<std::vector<Segment>> runs = time_rounds(sim, o, counts, impeller);
   // Per thread count, the median of the runs (the kernels' medians each).
   std::vector<Segment> med(counts.size());
@@ -253,13 +253,10 @@ HareContacts bench_contacts(const std::vector<std::string>& given) {
   return c.contacts;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"bench_mixer: engine speed on the stirred agitated bed (settle, stir, time)"};
-  Options o;
+void add_flags(CLI::App& app, Options& o) {
   app.add_option("--preset", o.preset, "scene: reference (spec, retreat-curve) or liggghts-anchor (flat blades, 13,500 spheres)")
-      ->check(CLI::IsMember({"reference", "liggghts-anchor"}))->capture_default_str();
+      ->check(CLI::IsMember({"reference", "liggghts-anchor"}))
+      ->capture_default_str();
   app.add_option("--blade", o.blade, "blade shape: retreat or flat (default: the preset's)")->check(CLI::IsMember({"retreat", "flat"}));
   // Geometry flags override the preset's value only when given.
   const NumberRule length_mm{0, 500, false, false, "mm"}, positive_mm{0, 500, false, true, "mm"};
@@ -269,7 +266,8 @@ int main(int argc, char** argv) {
   add_number(app, "--blade-bottom-mm", o.bottom_mm, "blade bottom height = base clearance [mm]", length_mm);
   add_number(app, "--blade-top-mm", o.top_mm, "blade top height [mm]", positive_mm);
   add_number(app, "--blade-thickness-mm", o.thickness_mm, "blade thickness [mm]", NumberRule{0, 50, false, true, "mm"});
-  add_number(app, "--tip-angle-deg", o.sweep_deg, "retreat-curve angle to the radius at the tip [deg]", NumberRule{0, 79, false, false, "deg"});
+  add_number(app, "--tip-angle-deg", o.sweep_deg, "retreat-curve angle to the radius at the tip [deg]",
+             NumberRule{0, 79, false, false, "deg"});
   add_number(app, "--shaft-radius-mm", o.shaft_mm, "shaft radius [mm]", NumberRule{0, 100, false, true, "mm"});
   add_number(app, "--shaft-bottom-mm", o.shaft_bottom_mm, "shaft bottom height [mm]", length_mm);
   add_number(app, "--particles", o.particles, "number of spheres (13600; e.g. 100000)", NumberRule{1, 5e6, true, false, ""});
@@ -278,7 +276,8 @@ int main(int argc, char** argv) {
   add_number(app, "--rpm", o.rpm, "impeller speed [rev/min]", NumberRule{0, 2000, false, true, "rev/min"})->capture_default_str();
   add_number(app, "--dt", o.dt_s, "time step [s]", NumberRule{0, 1e-2, false, true, "s"})->capture_default_str();
   add_number(app, "--skin-mm", o.skin_mm, "neighbour-list skin [mm] (default 0.1 d)", NumberRule{0, 100, false, true, "mm"});
-  add_number(app, "--near-shell", o.near_shell, "near-list shell as a fraction of the skin [-] (default 0.1)", NumberRule{1e-6, 1, false, false, ""});
+  add_number(app, "--near-shell", o.near_shell, "near-list shell as a fraction of the skin [-] (default 0.1)",
+             NumberRule{1e-6, 1, false, false, ""});
   add_number(app, "--threads", o.threads, "run only this thread count (default: 1..nproc)", NumberRule{1, 256, true, false, ""});
   add_number(app, "--repeats", o.repeats,
              "timed runs per thread count, the counts interleaved run by run; figures, CSV and the last line are their medians",
@@ -287,7 +286,9 @@ int main(int argc, char** argv) {
   add_number(app, "--steps", o.steps, "timed steps per thread count", NumberRule{1, 1e8, true, false, ""})->capture_default_str();
   add_number(app, "--stir-time", o.stir_time_s, "stirring before timing [s]", NumberRule{0, 100, false, false, "s"})->capture_default_str();
   add_number(app, "--settle-max", o.settle_max_s, "longest settling [s]", NumberRule{0, 100, false, true, "s"})->capture_default_str();
-  app.add_option("--precision", o.precision, "floating point: double or float")->check(CLI::IsMember({"double", "float"}))->capture_default_str();
+  app.add_option("--precision", o.precision, "floating point: double or float")
+      ->check(CLI::IsMember({"double", "float"}))
+      ->capture_default_str();
   app.add_option("--csv", o.csv, "thread-scaling table (CSV) path")->check(non_empty_path())->capture_default_str();
   add_number(app, "--seed", o.seed, "lattice jitter seed", NumberRule{0, 4e9, true, false, ""})->capture_default_str();
   app.add_option("--state", o.state_path, "HDF5 cache of the stirred state: loaded if it matches the inputs, else written")
@@ -296,30 +297,52 @@ int main(int argc, char** argv) {
                  "contact parameter KEY=VALUE as in the agitated bed's [contact] section, e.g. sliding_friction=0.4 (repeatable; "
                  "default: the spec's)")
       ->check(contact_validator());
+}
+
+// The preset's geometry with the flags given over it.
+MixerGeometry geometry_of(const Options& o) {
+  MixerGeometry g = o.preset == "liggghts-anchor" ? MixerGeometry::liggghts_anchor() : MixerGeometry::reference();
+  if (!o.blade.empty()) {
+    g.blade = o.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
+    if (g.blade == BladeShape::flat) g.tip_angle_deg = 0;
+    else if (g.tip_angle_deg == 0) g.tip_angle_deg = 30;
+  }
+  auto mm = [](double v, double& dst) {
+    if (v >= 0) dst = v * 1e-3;
+  };
+  mm(o.hub_mm, g.hub_radius_m);
+  mm(o.root_mm, g.blade_root_radius_m);
+  mm(o.tip_mm, g.tip_radius_m);
+  mm(o.bottom_mm, g.blade_bottom_m);
+  mm(o.top_mm, g.blade_top_m);
+  mm(o.thickness_mm, g.blade_thickness_m);
+  mm(o.shaft_mm, g.shaft_radius_m);
+  mm(o.shaft_bottom_mm, g.shaft_bottom_m);
+  if (o.sweep_deg >= 0) g.tip_angle_deg = o.sweep_deg;
+  g.rpm = o.rpm;
+  return g;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_mixer: engine speed on the stirred agitated bed (settle, stir, time)"};
+  Options o;
+  add_flags(app, o);
   bool overwrite = false;
   app.add_flag("--overwrite", overwrite, "replace an existing --csv or --state file that this program did not write");
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
     // Both outputs are checked before the minutes of settling and stirring.
-    check_output_path("--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "threads,steps,particles,"); }, overwrite);
+    check_output_path(
+        "--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "threads,steps,particles,"); }, overwrite);
     if (!o.state_path.empty() && std::filesystem::absolute(o.state_path) == std::filesystem::absolute(o.csv))
       throw UsageError("--state and --csv name the same file, " + o.csv);
     if (!o.state_path.empty())
-      check_output_path("--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("bench_mixer ", 0) == 0; },
-                        overwrite);
-    MixerGeometry g = o.preset == "liggghts-anchor" ? MixerGeometry::liggghts_anchor() : MixerGeometry::reference();
+      check_output_path(
+          "--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("bench_mixer ", 0) == 0; }, overwrite);
     if (o.preset == "liggghts-anchor" && app.count("--particles") == 0) o.particles = 13500;
-    if (!o.blade.empty()) {
-      g.blade = o.blade == "flat" ? BladeShape::flat : BladeShape::retreat_curve;
-      if (g.blade == BladeShape::flat) g.tip_angle_deg = 0;
-      else if (g.tip_angle_deg == 0) g.tip_angle_deg = 30;
-    }
-    auto mm = [](double v, double& dst) { if (v >= 0) dst = v * 1e-3; };
-    mm(o.hub_mm, g.hub_radius_m); mm(o.root_mm, g.blade_root_radius_m); mm(o.tip_mm, g.tip_radius_m);
-    mm(o.bottom_mm, g.blade_bottom_m); mm(o.top_mm, g.blade_top_m); mm(o.thickness_mm, g.blade_thickness_m);
-    mm(o.shaft_mm, g.shaft_radius_m); mm(o.shaft_bottom_mm, g.shaft_bottom_m);
-    if (o.sweep_deg >= 0) g.tip_angle_deg = o.sweep_deg;
-    g.rpm = o.rpm;
+    const MixerGeometry g = geometry_of(o);
     const MixerScene scene = bench_scene(o, g, bench_contacts(o.contact));
     return o.precision == "float" ? run<float>(o, scene) : run<double>(o, scene);
   } catch (const std::exception& e) {

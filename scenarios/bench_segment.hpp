@@ -21,12 +21,12 @@ inline double now_s() { return std::chrono::duration<double>(std::chrono::steady
 struct Segment {
   int threads = 0;
   double seconds = 0, rate = 0;  // wall s; particle-steps/s
-  KernelTimers timers;  // s per pass
-  double torque_sum = 0;  // N m, the impeller's Tz summed over the steps (the same bits in every run)
+  KernelTimers timers;           // s per pass
+  double torque_sum = 0;         // N m, the impeller's Tz summed over the steps (the same bits in every run)
   double contacts_per_particle = 0, near_pairs_per_particle = 0, neighbours_per_particle = 0;
   std::int64_t builds = 0, near_builds = 0;
   double near_shell_m = 0;
-  double rate_min = 0, rate_max = 0;  // over the runs a median was taken of
+  double rate_min = 0, rate_max = 0;                    // over the runs a median was taken of
   double largest_overlap_m = 0, smallest_radius_m = 0;  // of any contact at any timed step; of the particles
 };
 
@@ -66,8 +66,8 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
 
 // `base_rate`: a 1-thread rate to compare with (0: none).
 inline void print_segment(const Segment& g, double base_rate, std::int64_t steps) {
-  std::printf("threads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step", g.threads, static_cast<long long>(steps),
-              g.seconds, g.rate, g.seconds / double(steps) * 1e6);
+  std::printf("threads %d: %lld steps in %.3f s, %.4g particle-steps/s, %.2f us/step", g.threads, static_cast<long long>(steps), g.seconds,
+              g.rate, g.seconds / double(steps) * 1e6);
   if (base_rate > 0) std::printf(", speed-up %.2f, efficiency %.2f\n", g.rate / base_rate, g.rate / base_rate / g.threads);
   else std::printf(" (no 1-thread run to compare)\n");
   const auto row = [&](const char* name, double s) {
@@ -88,11 +88,12 @@ inline void print_segment(const Segment& g, double base_rate, std::int64_t steps
   }
   const double timed = g.timers.total();
   row("other", g.seconds - timed);
-  std::printf("  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
-              "neighbours/particle %.2f (half list)\n",
-              g.torque_sum / double(steps), g.contacts_per_particle, static_cast<long long>(g.builds), g.neighbours_per_particle);
-  std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", g.near_shell_m * 1e3, static_cast<long long>(g.near_builds),
-              g.near_pairs_per_particle);
+  std::printf(
+      "  mean impeller torque Tz = %.4f N m, contacts/particle %.3f (particle and wall), neighbour builds %lld, "
+      "neighbours/particle %.2f (half list)\n",
+      g.torque_sum / double(steps), g.contacts_per_particle, static_cast<long long>(g.builds), g.neighbours_per_particle);
+  std::printf("  near list (shell %.3g mm): builds %lld, pairs/particle %.3f\n", g.near_shell_m * 1e3,
+              static_cast<long long>(g.near_builds), g.near_pairs_per_particle);
   std::printf("  largest overlap at any timed step: %.4g mm, %.4f of the smallest radius (particle-particle and wall)\n",
               g.largest_overlap_m * 1e3, g.largest_overlap_m / g.smallest_radius_m);
 }

@@ -34,7 +34,8 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
   const SyntheticBed bed = synthetic_bed(g, n, r);
   std::vector<double> v(bed.radius_m.size());
   for (std::size_t i = 0; i < v.size(); ++i)
-    v[i] = 1000 * bed.position_m[3 * i + 2] / g.vessel_radius_m * (1.5 + std::sin(std::atan2(bed.position_m[3 * i + 1], bed.position_m[3 * i])));
+    v[i] = 1000 * bed.position_m[3 * i + 2] / g.vessel_radius_m *
+           (1.5 + std::sin(std::atan2(bed.position_m[3 * i + 1], bed.position_m[3 * i])));
   fs::create_directories(dir);
   MixerViewOptions o;
   o.width_px = s.width_px;
@@ -50,8 +51,8 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
   view.write_png((fs::path(dir) / "bench_view.png").string());
   const double first_s = seconds_since(t0);
   const OffscreenWindow& w = view.window();
-  std::printf("mapper: %s; image %d x %d px; particles %zu (radius %.2f mm)\n", s.point_gaussian ? "vtkPointGaussianMapper" : "vtkOpenGLSphereMapper",
-              s.width_px, s.height_px, v.size(), r * 1e3);
+  std::printf("mapper: %s; image %d x %d px; particles %zu (radius %.2f mm)\n",
+              s.point_gaussian ? "vtkPointGaussianMapper" : "vtkOpenGLSphereMapper", s.width_px, s.height_px, v.size(), r * 1e3);
   std::printf("spheres drawn after occlusion culling: %zu of %zu\n", view.particles_drawn(), v.size());
   std::printf("first view: %.3f s (draw %.3f s, read-back %.3f s, PNG %.3f s; rest: context, scene, upload)\n", first_s, w.last_render_s,
               w.last_readback_s, w.last_png_s);
@@ -89,7 +90,8 @@ void add_options(CLI::App& app, Options& o) {
   app.add_option("--picture", o.pictures,
                  "picture(s) to draw (repeatable): mixer, base, cells, torque, tau-angle, w-np, scaling, sequence, all [default: all = "
                  "the standard set]");
-  add_number(app, "--snapshot", o.snapshot, "snapshot index 0.. for mixer and base [default: the last]", NumberRule{0, 1e9, true, false, ""});
+  add_number(app, "--snapshot", o.snapshot, "snapshot index 0.. for mixer and base [default: the last]",
+             NumberRule{0, 1e9, true, false, ""});
   app.add_option("--measure", o.measure, "particle colour: sqrt_j2 [Pa], von_mises [Pa], pressure [Pa] or speed [m/s] [default: sqrt_j2]");
   app.add_option("--camera", o.camera, "camera of the mixer view and sequence: oblique, top or side [default: oblique]");
   app.add_flag("--cutaway", o.cutaway, "cut away the front half (y < 0) of the vessel and bed");
@@ -98,29 +100,35 @@ void add_options(CLI::App& app, Options& o) {
   add_number(app, "--range-lo", o.range_lo, "colour range low end, in the unit of --measure [default: 1st percentile]", finite);
   add_number(app, "--range-hi", o.range_hi, "colour range high end, in the unit of --measure [default: 99th percentile]", finite);
   app.add_flag("--log-colour", o.log_colour, "logarithmic colour scale for the particles (stresses are heavy-tailed)");
-  add_number(app, "--slice-z-mm", o.slice_z_mm, "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]",
+  add_number(app, "--slice-z-mm", o.slice_z_mm,
+             "base map: height of the slice centre [mm] [default: the lowest layer, centres below d_med]",
              NumberRule{0, 1e4, false, false, "mm"});
-  add_number(app, "--slice-thickness-mm", o.slice_mm, "base map: slice thickness [mm] [default: d_med]", NumberRule{0, 1e4, false, true, "mm"});
+  add_number(app, "--slice-thickness-mm", o.slice_mm, "base map: slice thickness [mm] [default: d_med]",
+             NumberRule{0, 1e4, false, true, "mm"});
   add_number(app, "--system", o.system, "measurement system 0.. for cells (default: all) and tau-angle (default: 0)",
              NumberRule{0, 1e4, true, false, ""});
   add_number(app, "--cell", o.cell, "cell number 1..n_d^2 (as on the cell maps) for tau-angle [default: highest tau_D]",
              NumberRule{1, 400, true, false, ""});
-  app.add_option("--sweep-csv", o.sweep_csv, "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
+  app.add_option("--sweep-csv", o.sweep_csv,
+                 "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
   app.add_option("--bench-csv", o.bench_csv, "scaling: thread-scaling CSV written by bench_mixer [default: bench_mixer.csv]");
   add_number(app, "--every-deg", o.every_deg,
              "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
              "frame per snapshot, in order [default: 5]",
              NumberRule{0, 360, false, false, "deg"});
-  app.add_option("--mapper", o.mapper, "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
+  app.add_option("--mapper", o.mapper,
+                 "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
   app.add_flag("--no-cull", o.no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
   app.add_flag("--benchmark", o.bench, "time a synthetic mixer view and sequence frames (no run file needed)");
   add_number(app, "--particles", o.bench_particles, "benchmark: particle count [default: 100000]", NumberRule{1, 1e7, true, false, ""});
-  add_number(app, "--frames", o.frames, "benchmark: sequence frames timed after the first view [default: 10]", NumberRule{0, 1e4, true, false, ""});
+  add_number(app, "--frames", o.frames, "benchmark: sequence frames timed after the first view [default: 10]",
+             NumberRule{0, 1e4, true, false, ""});
   app.add_option("--out", o.out, "folder of the pictures [default: <run file stem>_pictures]")->check(non_empty_path());
 }
 
 // A flag's unknown word is a usage error, like a bad number.
-template <class Parse> auto as_usage_error(Parse&& parse) {
+template <class Parse>
+auto as_usage_error(Parse&& parse) {
   try {
     return parse();
   } catch (const InputError& e) {
@@ -202,8 +210,10 @@ int render_pictures(Options& o) {
   const bool default_set = pictures.empty() || (pictures.size() == 1 && pictures[0] == "all");
   if (!default_set)
     for (const auto& p : pictures)
-      if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" && p != "sequence")
-        throw UsageError("--picture: unknown picture '" + p + "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
+      if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" &&
+          p != "sequence")
+        throw UsageError("--picture: unknown picture '" + p +
+                         "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
   if (!o.run_path.empty() && !fs::is_regular_file(o.run_path)) throw InputError("file not found: " + o.run_path);
   if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
   check_output_folder("--out", o.out);
@@ -226,9 +236,10 @@ int render_pictures(Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
-               "With no --picture, writes the standard set (mixer views, base layer, torque, cell maps, tau_D of the\n"
-               "hottest cell, W vs N_p,ave). PNG files are written as NAME.part and renamed when complete."};
+  CLI::App app{
+      "render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
+      "With no --picture, writes the standard set (mixer views, base layer, torque, cell maps, tau_D of the\n"
+      "hottest cell, W vs N_p,ave). PNG files are written as NAME.part and renamed when complete."};
   app.set_help_flag("-h,--help", "print this help and exit");
   Options o;
   add_options(app, o);

@@ -23,7 +23,8 @@ inline std::string slurp(const std::filesystem::path& p) {
 
 // Runs `binary args` in `dir` (one thread), stdout and stderr apart.
 inline Outcome run(const std::string& binary, const std::string& args, const std::filesystem::path& dir, const std::string& prefix = "") {
-  const std::string cmd = "cd " + dir.string() + " && " + prefix + "env -u DISPLAY OMP_NUM_THREADS=1 " + binary + " " + args + " > out.txt 2> err.txt";
+  const std::string cmd =
+      "cd " + dir.string() + " && " + prefix + "env -u DISPLAY OMP_NUM_THREADS=1 " + binary + " " + args + " > out.txt 2> err.txt";
   const int status = std::system(cmd.c_str());
   Outcome o;
   o.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -37,8 +38,7 @@ inline bool contains(const std::string& s, const std::string& part) { return s.f
 // Files in dir other than the test's own out.txt / err.txt.
 inline int files_left(const std::filesystem::path& dir) {
   int n = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    n += e.path().filename() != "out.txt" && e.path().filename() != "err.txt";
+  for (const auto& e : std::filesystem::directory_iterator(dir)) n += e.path().filename() != "out.txt" && e.path().filename() != "err.txt";
   return n;
 }
 

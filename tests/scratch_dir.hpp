@@ -27,8 +27,7 @@ struct ScratchDirs {
 
 inline std::filesystem::path scratch_dir(const std::string& name) {
   static ScratchDirs dirs;
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / ("mixstress_" + name + "_" + std::to_string(::getpid()));
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("mixstress_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   dirs.made.push_back(d);

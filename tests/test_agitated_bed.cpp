@@ -187,8 +187,8 @@ void expect_bitwise_resume(const BedConfig& c, const BedResult& a, const fs::pat
   EXPECT_EQ(second.settled.height_m, a.settled.height_m);
   // The deepest contact of the stirred run travels with the checkpoint too
   // (it is of the whole run, the part before the checkpoint included).
-  std::printf("largest overlap: %.4g of the smallest radius (%.4g before the checkpoint)\n",
-              a.largest_overlap_m / a.smallest_radius_m, first.largest_overlap_m / a.smallest_radius_m);
+  std::printf("largest overlap: %.4g of the smallest radius (%.4g before the checkpoint)\n", a.largest_overlap_m / a.smallest_radius_m,
+              first.largest_overlap_m / a.smallest_radius_m);
   EXPECT_EQ(second.largest_overlap_m, a.largest_overlap_m);
   EXPECT_GT(a.largest_overlap_m, 0.0);
   // The measurement sums travel with the checkpoint.
@@ -201,7 +201,8 @@ void expect_bitwise_resume(const BedConfig& c, const BedResult& a, const fs::pat
   for (std::size_t k = 0; k < a.snapshots.size(); ++k) {
     EXPECT_TRUE(same_bits(second.snapshots[k].position, a.snapshots[k].position));
     EXPECT_EQ(std::memcmp(second.snapshots[k].contact_stress.data(), a.snapshots[k].contact_stress.data(),
-                          a.snapshots[k].contact_stress.size() * sizeof(Mat3<double>)), 0);
+                          a.snapshots[k].contact_stress.size() * sizeof(Mat3<double>)),
+              0);
   }
 }
 
@@ -253,7 +254,8 @@ TEST(AgitatedBed, TamperedSettledBedIsSettledAnew) {
     BedSim sim(3);
     build_bed_scene(sim, c);
     std::uint64_t digest = 0;
-    load_state(sim, a.settled.file, settled_bed_key(c), [&](const h5::File& f) { digest = f.read_scalar<std::uint64_t>("settled/position_digest"); });
+    load_state(sim, a.settled.file, settled_bed_key(c),
+               [&](const h5::File& f) { digest = f.read_scalar<std::uint64_t>("settled/position_digest"); });
     sim.particles.position[0].z += 0.05;
     save_state(sim, a.settled.file, settled_bed_key(c), [&](h5::File& f) {
       f.group("settled");
@@ -311,8 +313,7 @@ std::string scene_error(const std::string& text) {
 
 TEST(AgitatedBed, BadSceneFilesAreRefusedByName) {
   EXPECT_NE(scene_error("[impeller]\nrpmm = 78\n").find("unknown key impeller.rpmm"), std::string::npos);
-  EXPECT_NE(scene_error("[impeller]\nrpm = -3\n").find("impeller.rpm = -3 rev/min is out of range (0, 2000] rev/min"),
-            std::string::npos);
+  EXPECT_NE(scene_error("[impeller]\nrpm = -3\n").find("impeller.rpm = -3 rev/min is out of range (0, 2000] rev/min"), std::string::npos);
   EXPECT_NE(scene_error("[bed]\nmass_kg = \"heavy\"\n").find("bed.mass_kg must be a number in kg"), std::string::npos);
   EXPECT_NE(scene_error("[impeller]\nblade = \"curly\"\n").find("must be \"retreat\" or \"flat\""), std::string::npos);
   EXPECT_NE(scene_error("[bed\nmass_kg = 1\n").find("scene.toml"), std::string::npos);

@@ -25,8 +25,8 @@ void fill_gas(Sim& s, int n, double box, double v, std::uint64_t seed, bool spin
     xs.push_back(x);
     rs.push_back(r);
     const Vec3<double> u{rng.uniform(-v, v), rng.uniform(-v, v), rng.uniform(-v, v)};
-    const Vec3<double> w = spin ? Vec3<double>{rng.uniform(-300, 300), rng.uniform(-300, 300), rng.uniform(-300, 300)}
-                                : Vec3<double>{0, 0, 0};
+    const Vec3<double> w =
+        spin ? Vec3<double>{rng.uniform(-300, 300), rng.uniform(-300, 300), rng.uniform(-300, 300)} : Vec3<double>{0, 0, 0};
     s.add_sphere(x, u, w, r, kDensity, 0);
   }
 }
@@ -57,7 +57,10 @@ TEST(Conservation, MomentumInParticleCollisionsWithFrictionAndRolling) {
   const Vec3<double> p0 = momentum(s), l0 = angular_momentum(s);
   double p_scale = 0, contacts = 0;
   for (std::size_t i = 0; i < s.particles.size(); ++i) p_scale += norm(s.particles.velocity[i]) / s.particles.inv_mass[i];
-  for (int k = 0; k < 20000; ++k) { s.step(); contacts += double(s.pair_contacts); }
+  for (int k = 0; k < 20000; ++k) {
+    s.step();
+    contacts += double(s.pair_contacts);
+  }
   const Vec3<double> dp = momentum(s) - p0, dl = angular_momentum(s) - l0;
   std::printf("contact-steps %.0f; |dp| / sum|p| = %.3g, |dL| / |L0| = %.3g\n", contacts, norm(dp) / p_scale, norm(dl) / norm(l0));
   EXPECT_GT(contacts, 1000);  // the cloud did collide

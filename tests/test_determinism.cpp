@@ -33,8 +33,8 @@ Final run_on(int threads, double near_shell_fraction = 0.1, bool fused = true) {
     }
   }
   EXPECT_FALSE(s.drift_ahead());
-  return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id,
-          double(s.body_load(0).torque.z), s.near_list().builds};
+  return {s.particles.position, s.particles.velocity, s.particles.angular_velocity, s.particles.id, double(s.body_load(0).torque.z),
+          s.near_list().builds};
 }
 
 TEST(Determinism, BitwiseIdenticalForOneTwoAndFourThreads) {
@@ -91,7 +91,10 @@ TEST(Determinism, BlockSplitBalancesContiguousRanges) {
   std::vector<double> cost;
   for (int b = 0; b < 211; ++b) cost.push_back(b < 100 ? 3.0 + (b % 7) : 1.0 + (b % 3));  // heavier bottom half
   double total = 0, heaviest = 0;
-  for (double c : cost) { total += c; heaviest = std::max(heaviest, c); }
+  for (double c : cost) {
+    total += c;
+    heaviest = std::max(heaviest, c);
+  }
   for (int threads : {1, 2, 3, 4}) {
     BlockSplit split;
     split.balance(cost, threads);
@@ -199,15 +202,18 @@ TEST(Determinism, BlockSplitDoneWaitsForTheBlocksOfOtherThreads) {
       });
       const auto lo = [&](std::int64_t b) { return std::max<std::int64_t>(0, b - reach); };
       const auto hi = [&](std::int64_t b) { return std::min(blocks - 1, b + reach); };
-      second.run_down(t, team, blocks, [&](std::int64_t b) {
-        if (!first.done(lo(b), hi(b), team, blocks)) ++waits;
-        while (!first.done(lo(b), hi(b), team, blocks)) std::this_thread::yield();
-        return 0.0;
-      }, [&](std::int64_t b) {
-        int missing = 0;
-        for (std::int64_t c = lo(b); c <= hi(b); ++c) missing += written[c].load(std::memory_order_relaxed) == 0;
-        seen_missing[b] = missing;
-      });
+      second.run_down(
+          t, team, blocks,
+          [&](std::int64_t b) {
+            if (!first.done(lo(b), hi(b), team, blocks)) ++waits;
+            while (!first.done(lo(b), hi(b), team, blocks)) std::this_thread::yield();
+            return 0.0;
+          },
+          [&](std::int64_t b) {
+            int missing = 0;
+            for (std::int64_t c = lo(b); c <= hi(b); ++c) missing += written[c].load(std::memory_order_relaxed) == 0;
+            seen_missing[b] = missing;
+          });
     }
     for (std::int64_t b = 0; b < blocks; ++b) EXPECT_EQ(seen_missing[b], 0) << threads << " threads, block " << b;
     EXPECT_GT(waits, 0) << threads << " threads: thread 0 never had to wait, the test shows nothing";

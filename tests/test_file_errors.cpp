@@ -52,11 +52,15 @@ void flipped_copy(const fs::path& from, const fs::path& to, std::size_t at, std:
 struct ArrayNames {
   std::vector<std::string> names;
   template <class X>
-  void array(const std::string& name, std::vector<X>&, std::size_t) { names.push_back(name); }
+  void array(const std::string& name, std::vector<X>&, std::size_t) {
+    names.push_back(name);
+  }
   template <class X>
   void scalar(const std::string&, X&) {}
   template <class X>
-  bool optional_scalar(const std::string&, X&) { return true; }
+  bool optional_scalar(const std::string&, X&) {
+    return true;
+  }
 };
 
 // The dataset among `names` one of whose chunks holds file offset `at`, or "".
@@ -230,7 +234,8 @@ TEST(FileErrors, FullDiskGivesOneIoErrorAndLeavesNothing) {
     {
       std::ofstream filler(disk.dir / "filler", std::ios::binary);
       const std::string block(4096, 'x');
-      while (filler.write(block.data(), block.size())) {}
+      while (filler.write(block.data(), block.size())) {
+      }
     }
     f.commit();
   });
@@ -258,7 +263,8 @@ TEST(FileErrors, FolderThatCannotHoldTheFileIsNamedWithTheReason) {
     fs::path path;
     std::string reason;
   };
-  std::vector<Case> cases = {{dir / "missing" / "state.h5", "No such file or directory"}, {dir / "plain_file" / "state.h5", "Not a directory"}};
+  std::vector<Case> cases = {{dir / "missing" / "state.h5", "No such file or directory"},
+                             {dir / "plain_file" / "state.h5", "Not a directory"}};
   if (::geteuid() != 0) {  // (root writes whatever the permissions)
     fs::create_directories(dir / "locked");
     fs::permissions(dir / "locked", fs::perms::owner_read | fs::perms::owner_exec);

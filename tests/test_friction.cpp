@@ -13,8 +13,8 @@ constexpr double kG = 9.81, kR = 1.5e-3, kKn = 4.5e5;
 // A sphere resting on the plane z = 0 at its static overlap.
 template <class Model>
 Simulation<double, Model> sphere_on_plane(double mu, double mu_r, Vec3<double> v, Vec3<double> w, double dt_fraction = 0.02) {
-  auto s = make_sim<double, Model>(pair_params(1.2e5, 0.42, mu, mu_r), pair_params(kKn, 0.42, mu, mu_r), {-1, -0.01, -0.001},
-                                   {1, 0.01, 0.01});
+  auto s =
+      make_sim<double, Model>(pair_params(1.2e5, 0.42, mu, mu_r), pair_params(kKn, 0.42, mu, mu_r), {-1, -0.01, -0.001}, {1, 0.01, 0.01});
   s.edit_settings().dt_fraction_of_contact_time = dt_fraction;
   s.add_wall("base", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
   const double m = sphere_mass(kR);
@@ -42,16 +42,26 @@ TEST(Friction, RollingResistanceDeceleratesAtFiveSeventhsMuRGAndStops) {
   while (s.time_s < 1.5 * t_stop) {
     s.step();
     const double t = s.time_s, v = s.particles.velocity[0].x;
-    if (t > 0.1 * t_stop && t < 0.8 * t_stop) { st += t; sv += v; stt += t * t; stv += t * v; ++k; }
-    if (t > t_stop) { v_min = std::min(v_min, v); w_min = std::min(w_min, s.particles.angular_velocity[0].y); }
+    if (t > 0.1 * t_stop && t < 0.8 * t_stop) {
+      st += t;
+      sv += v;
+      stt += t * t;
+      stv += t * v;
+      ++k;
+    }
+    if (t > t_stop) {
+      v_min = std::min(v_min, v);
+      w_min = std::min(w_min, s.particles.angular_velocity[0].y);
+    }
     if (t > 1.2 * t_stop) w_late = std::max(w_late, std::abs(s.particles.angular_velocity[0].y));
   }
   const double slope = (k * stv - st * sv) / (k * stt - st * st);
   // Without the limit the torque would flip the spin by mu_r m g r dt / I per step.
   const double chatter = mu_r * kG * s.dt() / (0.4 * kR);
-  std::printf("deceleration %.5f m/s^2 (analytic %.5f); after the stop: min v = %.3g m/s, min w = %.3g rad/s, late max |w| = "
-              "%.3g rad/s (one-step reversal %.3g rad/s)\n",
-              -slope, a, v_min, w_min, w_late, chatter);
+  std::printf(
+      "deceleration %.5f m/s^2 (analytic %.5f); after the stop: min v = %.3g m/s, min w = %.3g rad/s, late max |w| = "
+      "%.3g rad/s (one-step reversal %.3g rad/s)\n",
+      -slope, a, v_min, w_min, w_late, chatter);
   EXPECT_NEAR(-slope, a, 0.01 * a);
   // Stopped and not rolling back: velocities stay at zero to within a tiny
   // elastic jitter of the tangential spring.
@@ -61,7 +71,6 @@ TEST(Friction, RollingResistanceDeceleratesAtFiveSeventhsMuRGAndStops) {
   EXPECT_LT(w_late, 0.1 * chatter);
   EXPECT_LT(std::abs(s.particles.angular_velocity[0].y) * kR, 1e-4 * v0);
 }
-
 
 // ---- high friction (issue 21) ------------------------------------------
 // The bed's time step is ~0.05 of the shortest contact time; the tests below
@@ -102,7 +111,7 @@ TEST(HighFriction, PileInABoxNeverGainsEnergyAndComesToRest) {
     s.edit_settings().dt_fraction_of_contact_time = 0.05;
     add_box_walls(s, box);
     SplitMix64 rng(7);
-    const double spacing = 3.4e-3;  // clear of each other and the walls
+    const double spacing = 3.4e-3;           // clear of each other and the walls
     for (int layer = 0; layer < 3; ++layer)  // the lid (z+) at `box` is clear of the top layer
       for (double x = spacing / 2; x < box - 1e-3; x += spacing)
         for (double y = spacing / 2; y < box - 1e-3; y += spacing)
@@ -134,7 +143,6 @@ TEST(HighFriction, PileInABoxNeverGainsEnergyAndComesToRest) {
     EXPECT_LT(ke, 1e-9) << "mu_s " << mu;
   }
 }
-
 
 // The mechanism of issue 21 in one sphere: a blade of the impeller (78 rpm,
 // 0.5 mm above the base, prescribed rotation) drags a sphere over the base.
@@ -171,8 +179,8 @@ TEST(HighFriction, BladeDragsSphereOverBaseBelowMuOneAndWedgesItAbove) {
       }
     }
     const double weight = m * kG;
-    std::printf("mu_s %.1f: mean blade force %.3g m g, largest %.3g N = %.3g m g, sphere at (%.4f %.4f %.4f) m\n", mu, f_sum / n / weight, f_max, f_max / weight,
-                s.particles.position[0].x, s.particles.position[0].y, s.particles.position[0].z);
+    std::printf("mu_s %.1f: mean blade force %.3g m g, largest %.3g N = %.3g m g, sphere at (%.4f %.4f %.4f) m\n", mu, f_sum / n / weight,
+                f_max, f_max / weight, s.particles.position[0].x, s.particles.position[0].y, s.particles.position[0].z);
     // Below mu_s = 1 the sphere runs ahead and bounces back (restitution
     // 0.42): a mean push of the order of the friction on the base. Above,
     // the push reaches ~10^6 m g and drives the sphere into the base.

@@ -202,7 +202,8 @@ TEST(Hertz, SceneFileSelectsTheModel) {
     apply_scene_file((dir / "scene.toml").string(), c);
   };
   BedConfig linear, hertz;
-  apply("[contact]\nyoungs_modulus_particle_Pa = 2e9\npoisson_ratio_vessel = 0.25\nimpact_velocity_m_s = 3\nmodel = \"hertz-mindlin\"\n", hertz);
+  apply("[contact]\nyoungs_modulus_particle_Pa = 2e9\npoisson_ratio_vessel = 0.25\nimpact_velocity_m_s = 3\nmodel = \"hertz-mindlin\"\n",
+        hertz);
   EXPECT_EQ(hertz.contacts.model, "hertz-mindlin");
   EXPECT_EQ(hertz.contacts.particle.youngs_modulus_Pa, 2e9);
   EXPECT_EQ(hertz.contacts.vessel.poisson_ratio, 0.25);

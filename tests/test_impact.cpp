@@ -80,8 +80,8 @@ TEST_P(Impact, TwoSpheresHeadOn) {
   };
   const ImpactResult res = run_impact<double>(s, overlap, 2 * v, v_rel);
   const double m = sphere_mass(r);
-  std::printf("two spheres: e = %.5f (target %.2f), t_c = %.5g s (analytic %.5g s)\n", res.restitution, e,
-              res.contact_time_s, M_PI / omega_d(kn, m / 2, e));
+  std::printf("two spheres: e = %.5f (target %.2f), t_c = %.5g s (analytic %.5g s)\n", res.restitution, e, res.contact_time_s,
+              M_PI / omega_d(kn, m / 2, e));
   EXPECT_NEAR(res.restitution, e, 0.01 * e);
   EXPECT_NEAR(res.contact_time_s, M_PI / omega_d(kn, m / 2, e), 0.02 * M_PI / omega_d(kn, m / 2, e));
   expect_deepest(s.largest_overlap_m, res, deepest_overlap(kn, m / 2, e, 2 * v));
@@ -98,11 +98,9 @@ TEST_P(Impact, SphereOnPlane) {
   s.add_wall("base", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
   s.add_sphere({0, 0, r + 1e-4}, {0, 0, -v}, {0, 0, 0}, r, kDensity, 0);
   const ImpactResult res = run_impact<double>(
-      s, [&](const auto& sim) { return r - sim.particles.position[0].z; }, v,
-      [](const auto& sim) { return sim.particles.velocity[0].z; });
+      s, [&](const auto& sim) { return r - sim.particles.position[0].z; }, v, [](const auto& sim) { return sim.particles.velocity[0].z; });
   const double m = sphere_mass(r), tc = M_PI / omega_d(kn, m, e);
-  std::printf("sphere-plane: e = %.5f (target %.2f), t_c = %.5g s (analytic %.5g s)\n", res.restitution, e,
-              res.contact_time_s, tc);
+  std::printf("sphere-plane: e = %.5f (target %.2f), t_c = %.5g s (analytic %.5g s)\n", res.restitution, e, res.contact_time_s, tc);
   EXPECT_NEAR(res.restitution, e, 0.01 * e);
   EXPECT_NEAR(res.contact_time_s, tc, 0.02 * tc);
   expect_deepest(s.largest_overlap_m, res, deepest_overlap(kn, m, e, v));

@@ -19,7 +19,10 @@ struct Cloud {
   std::vector<double> inv_mass;
   std::vector<Mat3<double>> stress;
   void add(Vec3<double> p, Vec3<double> vel, Mat3<double> s = {}, double mass = 1) {
-    x.push_back(p); v.push_back(vel); inv_mass.push_back(1 / mass); stress.push_back(s);
+    x.push_back(p);
+    v.push_back(vel);
+    inv_mass.push_back(1 / mass);
+    stress.push_back(s);
   }
   void sample_into(MeasurementRecorder& rec, double angle) const {
     rec.sample(angle, std::int64_t(x.size()), x.data(), v.data(), inv_mass.data(), stress.data());
@@ -136,21 +139,24 @@ TEST(MeasurementCells, StrainRateOfKnownFlows) {
   // Rigid rotation: zero (to round-off against omega), with the cells' mass
   // centres scattered.
   for (int n : {2, 3, 4})
-    for (double g : gamma_dot_of(n, [](double r, double) { return 8.17 * r; }, nullptr, nullptr, true)) EXPECT_LT(g, 1e-12 * 8.17);
+    for (double g : gamma_dot_of(
+             n, [](double r, double) { return 8.17 * r; }, nullptr, nullptr, true))
+      EXPECT_LT(g, 1e-12 * 8.17);
   // v = b r^2 on a grid whose columns share a radius: with three or more
   // divisions the parabola is exact, gamma_dot = 1/2 |2 b r - b r| = b r / 2;
   // with two, the slope b (r0 + r1) replaces 2 b r.
   const double b = 50.0;
   for (int n : {3, 4}) {
     std::vector<double> r;
-    const auto g = gamma_dot_of(n, [b](double rr, double) { return b * rr * rr; }, &r);
+    const auto g = gamma_dot_of(
+        n, [b](double rr, double) { return b * rr * rr; }, &r);
     for (int k = 0; k < n * n; ++k) EXPECT_NEAR(g[k], 0.5 * b * r[k], 1e-12 * b * 0.047);
   }
   {
     std::vector<double> r;
-    const auto g = gamma_dot_of(2, [b](double rr, double) { return b * rr * rr; }, &r);
-    for (int k = 0; k < 4; ++k)
-      EXPECT_NEAR(g[k], 0.5 * std::abs(b * (r[(k / 2) * 2] + r[(k / 2) * 2 + 1]) - b * r[k]), 1e-12 * b * 0.047);
+    const auto g = gamma_dot_of(
+        2, [b](double rr, double) { return b * rr * rr; }, &r);
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(g[k], 0.5 * std::abs(b * (r[(k / 2) * 2] + r[(k / 2) * 2 + 1]) - b * r[k]), 1e-12 * b * 0.047);
   }
   // v = a z on a grid whose rows share a height and columns a radius:
   // dv/dz = a and dv/dr - v/r = -a z / r exactly, so
@@ -201,8 +207,8 @@ TEST(Attrition, ConstantStressAndStrainGiveTheShearCellLaw) {
   }
   // Another material's fit: the law follows its parameters.
   const AttritionLaw other{0.5e6, 1.3, 1.1, 0.6};
-  EXPECT_NEAR(attrition_one_revolution(other, cells, intervals, chi, t, s),
-              1.3 * std::pow(tau / 0.5e6 * std::pow(intervals * g, 1.1), 0.6), 1e-12);
+  EXPECT_NEAR(attrition_one_revolution(other, cells, intervals, chi, t, s), 1.3 * std::pow(tau / 0.5e6 * std::pow(intervals * g, 1.1), 0.6),
+              1e-12);
 }
 
 TEST(MeasurementCells, EmptyCellsAreFlaggedAndNeverNaN) {
@@ -227,11 +233,15 @@ TEST(MeasurementCells, EmptyCellsAreFlaggedAndNeverNaN) {
     for (int k = 0; k < r.intervals; ++k)
       for (int c = 0; c < cells; ++c) {
         const std::size_t e = std::size_t(k) * cells + c;
-        if (r.empty[e]) { EXPECT_EQ(r.mass_fraction[e], 0); EXPECT_EQ(r.tau_D_Pa[e], 0); EXPECT_EQ(r.strain[e], 0); }
+        if (r.empty[e]) {
+          EXPECT_EQ(r.mass_fraction[e], 0);
+          EXPECT_EQ(r.tau_D_Pa[e], 0);
+          EXPECT_EQ(r.strain[e], 0);
+        }
       }
-    EXPECT_EQ(r.empty[0], 0);                 // interval 0, cell 1 held both particles
+    EXPECT_EQ(r.empty[0], 0);  // interval 0, cell 1 held both particles
     EXPECT_EQ(r.mass_fraction[0], 1.0);
-    EXPECT_EQ(r.empty[cells - 1], 1);         // the top-outer cell never did
+    EXPECT_EQ(r.empty[cells - 1], 1);  // the top-outer cell never did
     EXPECT_EQ(r.empty_cell_intervals, 2 * (cells - 1));
   }
 }

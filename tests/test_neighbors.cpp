@@ -34,8 +34,7 @@ std::set<Pair> brute_force_pairs(const Sim& s, double extra) {
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = i + 1; j < p.size(); ++j) {
       const double reach = p.radius[i] + p.radius[j] + extra;
-      if (norm2(p.position[i] - p.position[j]) < reach * reach)
-        out.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
+      if (norm2(p.position[i] - p.position[j]) < reach * reach) out.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
     }
   return out;
 }
@@ -68,9 +67,9 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
     if (kind == 5) x.y = on_face(x.y, cell.y);
     if (kind == 6) x.z = on_face(x.z, cell.z);
     if (kind == 7) x = {on_face(x.x, cell.x), on_face(x.y, cell.y), on_face(x.z, cell.z)};  // a cell corner
-    if (kind == 2) x.y = 0;                     // on the domain boundary
+    if (kind == 2) x.y = 0;                                                                 // on the domain boundary
     if (kind == 3) x.z = 0.6 * L;
-    if (kind == 4) x = {L, L, 0};               // a corner
+    if (kind == 4) x = {L, L, 0};  // a corner
     s.add_sphere(x, {0, 0, 0}, {0, 0, 0}, r, kDensity, 0);
   }
   s.prepare();
@@ -131,8 +130,7 @@ TEST(NeighborSearch, ListStaysValidWithinHalfSkin) {
                                            {L + 0.001, L + 0.001, L + 0.001});
   s.edit_settings().skin_m = 0.2e-3;
   for (int k = 0; k < 1000; ++k)
-    s.add_sphere({rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L)}, {0, 0, 0}, {0, 0, 0}, rng.uniform(0.4e-3, 0.8e-3),
-                 kDensity, 0);
+    s.add_sphere({rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L)}, {0, 0, 0}, {0, 0, 0}, rng.uniform(0.4e-3, 0.8e-3), kDensity, 0);
   s.prepare();
   const auto listed = listed_pairs(s);
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
@@ -179,8 +177,8 @@ void crowded_block_matches_brute_force(double tolerance) {
   omp_set_num_threads(2);
   SplitMix64 rng(7);
   const double kn = 1.2e5;
-  auto s = make_sim<T, SpringDashpotFrictionRolling>(pair_params(kn, 0.5, 0.5, 0.1), pair_params(kn, 0.5, 0.5, 0.1),
-                                                    {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  auto s = make_sim<T, SpringDashpotFrictionRolling>(pair_params(kn, 0.5, 0.5, 0.1), pair_params(kn, 0.5, 0.5, 0.1), {-0.01, -0.01, -0.01},
+                                                     {0.01, 0.01, 0.01});
   s.edit_settings().gravity_m_s2 = {0, 0, 0};
   for (int k = 0; k < 160; ++k) {
     Vec3<double> x;
@@ -210,8 +208,8 @@ void crowded_block_matches_brute_force(double tolerance) {
     const Vec3<double> torque{p.torque[i].x, p.torque[i].y, p.torque[i].z};
     EXPECT_LT(std::sqrt(norm2(torque)), tolerance * std::sqrt(norm2(f)) * p.radius[i]) << "at rest: no tangential or rolling torque";
   }
-  std::printf("%s: %lld contacts, largest force %.4g N, largest difference from brute force %.3g N\n",
-              sizeof(T) == 8 ? "double" : "float", static_cast<long long>(s.pair_contacts), largest, worst);
+  std::printf("%s: %lld contacts, largest force %.4g N, largest difference from brute force %.3g N\n", sizeof(T) == 8 ? "double" : "float",
+              static_cast<long long>(s.pair_contacts), largest, worst);
   EXPECT_LT(worst, tolerance * largest);
 }
 

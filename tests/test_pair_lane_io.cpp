@@ -72,10 +72,18 @@ template <bool Simd>
   // The law's outputs: a fixed function of the lane, so both runs write the same.
   for (std::int64_t k = 0; k < count; ++k) {
     const double x = double(k) * 1e-3 + 0.25;
-    l.fx()[k] = x; l.fy()[k] = -x; l.fz()[k] = 2 * x;
-    l.tix()[k] = 3 * x; l.tiy()[k] = x * x; l.tiz()[k] = -0.5 * x;
-    l.tjx()[k] = -3 * x; l.tjy()[k] = 7 * x; l.tjz()[k] = x / 3;
-    l.hx()[k] = 1e-6 * x; l.hy()[k] = -2e-6 * x; l.hz()[k] = 4e-6 * x;
+    l.fx()[k] = x;
+    l.fy()[k] = -x;
+    l.fz()[k] = 2 * x;
+    l.tix()[k] = 3 * x;
+    l.tiy()[k] = x * x;
+    l.tiz()[k] = -0.5 * x;
+    l.tjx()[k] = -3 * x;
+    l.tjy()[k] = 7 * x;
+    l.tjz()[k] = x / 3;
+    l.hx()[k] = 1e-6 * x;
+    l.hy()[k] = -2e-6 * x;
+    l.hz()[k] = 4e-6 * x;
   }
   write_shares<true, Simd>(buf, round, l, 0, acc_f.data(), acc_t.data());
 }

@@ -63,12 +63,12 @@ TEST(StaticPile, BaseForceEqualsWeight) {
   fz /= samples;
   szz /= samples / stress_every;
   moment /= samples / stress_every;
-  std::printf("%zu particles, weight %.6g N, base force %.6g N, side wall z-force %.3g N, KE %.3g J\n", s.particles.size(), weight,
-              -fz, s.walls()[1].load.force.z, s.kinetic_energy());
+  std::printf("%zu particles, weight %.6g N, base force %.6g N, side wall z-force %.3g N, KE %.3g J\n", s.particles.size(), weight, -fz,
+              s.walls()[1].load.force.z, s.kinetic_energy());
   // The load on the base points down (the particles push on it).
   EXPECT_NEAR(-fz, weight, 0.01 * weight);
-  std::printf("sum of sigma_zz %.6g N m, -sum m g z %.6g N m, antisymmetric/diagonal %.2g (means over %d sampling steps)\n", szz,
-              -moment, antisym / scale, samples / stress_every);
+  std::printf("sum of sigma_zz %.6g N m, -sum m g z %.6g N m, antisymmetric/diagonal %.2g (means over %d sampling steps)\n", szz, -moment,
+              antisym / scale, samples / stress_every);
   EXPECT_NEAR(szz, -moment, 0.01 * moment);
   // (The antisymmetric part is not zero: rolling resistance torques balance
   // part of sum l x f; printed for the record.)

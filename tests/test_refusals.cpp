@@ -68,10 +68,27 @@ TEST(Refusals, AgitatedBedEveryNumericFlag) {
 
 TEST(Refusals, BenchMixerEveryNumericFlag) {
   const fs::path dir = scratch_dir("refuse_bench");
-  for (const char* flag : {"--hub-radius-mm", "--root-radius-mm", "--tip-radius-mm", "--blade-bottom-mm", "--blade-top-mm",
-                           "--blade-thickness-mm", "--tip-angle-deg", "--shaft-radius-mm", "--shaft-bottom-mm", "--particles",
-                           "--diameter-mm", "--rpm", "--dt", "--skin-mm", "--near-shell", "--threads", "--repeats", "--steps",
-                           "--stir-time", "--settle-max", "--seed"}) {
+  for (const char* flag : {"--hub-radius-mm",
+                           "--root-radius-mm",
+                           "--tip-radius-mm",
+                           "--blade-bottom-mm",
+                           "--blade-top-mm",
+                           "--blade-thickness-mm",
+                           "--tip-angle-deg",
+                           "--shaft-radius-mm",
+                           "--shaft-bottom-mm",
+                           "--particles",
+                           "--diameter-mm",
+                           "--rpm",
+                           "--dt",
+                           "--skin-mm",
+                           "--near-shell",
+                           "--threads",
+                           "--repeats",
+                           "--steps",
+                           "--stir-time",
+                           "--settle-max",
+                           "--seed"}) {
     expect_usage_error(MIXSTRESS_BENCH_MIXER, flag, "nan", "not a number", dir);
     expect_usage_error(MIXSTRESS_BENCH_MIXER, flag, "inf", "not finite", dir);
   }
@@ -271,7 +288,8 @@ TEST_F(SmallBed, HighFrictionIsStoppedByTheOverlapGuard) {
 // compare with, so the speed-up fields are empty, never NaN.
 TEST(Refusals, BenchMixerWritesNoNaN) {
   const fs::path dir = scratch_dir("bench_nan");
-  const Outcome o = run(MIXSTRESS_BENCH_MIXER, "--particles 300 --steps 50 --stir-time 0.001 --settle-max 0.01 --threads 2 --csv b.csv", dir);
+  const Outcome o =
+      run(MIXSTRESS_BENCH_MIXER, "--particles 300 --steps 50 --stir-time 0.001 --settle-max 0.01 --threads 2 --csv b.csv", dir);
   ASSERT_EQ(o.rc, 0) << o.err;
   const std::string csv = slurp(dir / "b.csv");
   EXPECT_FALSE(contains(csv, "nan")) << csv;
@@ -321,7 +339,8 @@ TEST_F(SmallBed, SettlingAtItsCapIsAWarning) {
   // A smaller bed and the shortest cap its fill allows: the energy target
   // cannot be reached in it.
   std::string scene = kSmallBed;
-  for (auto [from, to] : {std::pair{"ke_per_particle_J = 1e-7", "ke_per_particle_J = 1e-15"}, {"max_time_s = 0.3", "max_time_s = 0.2"},
+  for (auto [from, to] : {std::pair{"ke_per_particle_J = 1e-7", "ke_per_particle_J = 1e-15"},
+                          {"max_time_s = 0.3", "max_time_s = 0.2"},
                           {"mass_kg = 0.087", "mass_kg = 0.03"}})
     scene.replace(scene.find(from), std::string(from).size(), to);
   std::ofstream(dir / "cap.toml") << scene;

@@ -70,8 +70,13 @@ void write_run(const std::string& path) {
     con.push_back(5000);
     ph.push_back(i < 120 ? 0 : 1);
   }
-  for (auto [name, v] : {std::pair{"time_s", &t}, {"revolution", &rev}, {"impeller_torque_z_Nm", &tz}, {"impeller_power_W", &pw},
-                         {"kinetic_energy_J", &ke}, {"contacts", &con}, {"phase", &ph}})
+  for (auto [name, v] : {std::pair{"time_s", &t},
+                         {"revolution", &rev},
+                         {"impeller_torque_z_Nm", &tz},
+                         {"impeller_power_W", &pw},
+                         {"kinetic_energy_J", &ke},
+                         {"contacts", &con},
+                         {"phase", &ph}})
     f.write(std::string("timeseries/") + name, *v);
   const int nd = kDivisions, nc = nd * nd;
   std::vector<SystemResult> systems(kSystems);
@@ -271,8 +276,9 @@ TEST_F(RenderFile, DefaultSet) {
 TEST_F(RenderFile, BadInputsNameTheValueAndLeaveNoPicture) {
   const RunData r(run.string());
   const fs::path p = dir / "bad.png";
-  EXPECT_NE(expect_input_error([&] { mixer_picture(r, 7, CameraPreset::oblique, false, s, p.string()); }).find("snapshot 7 out of range [0, 2]"),
-            std::string::npos);
+  EXPECT_NE(
+      expect_input_error([&] { mixer_picture(r, 7, CameraPreset::oblique, false, s, p.string()); }).find("snapshot 7 out of range [0, 2]"),
+      std::string::npos);
   EXPECT_NE(expect_input_error([&] { RunData((dir / "nope.h5").string()); }).find("nope.h5"), std::string::npos);
   EXPECT_NE(expect_input_error([&] { parse_measure("stress"); }).find("'stress'"), std::string::npos);
   EXPECT_NE(expect_input_error([&] { parse_camera("front"); }).find("'front'"), std::string::npos);
@@ -282,7 +288,8 @@ TEST_F(RenderFile, BadInputsNameTheValueAndLeaveNoPicture) {
             std::string::npos);
   EXPECT_NE(expect_input_error([&] { base_map_picture(r, 0, 0.5, 0.001, s, p.string()); }).find("no particle centre in the slice"),
             std::string::npos);
-  EXPECT_NE(expect_input_error([&] { thread_scaling_plot((dir / "none.csv").string(), s, p.string()); }).find("none.csv"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { thread_scaling_plot((dir / "none.csv").string(), s, p.string()); }).find("none.csv"),
+            std::string::npos);
   EXPECT_FALSE(fs::exists(p));
   EXPECT_FALSE(fs::exists(p.string() + ".part"));
 }
@@ -294,8 +301,8 @@ TEST_F(RenderFile, RenderRunBinary) {
   const fs::path out = dir / "cli", err = dir / "err.txt";
   auto run_cli = [&](const std::string& args) {
     const std::string cmd = std::string("env -u DISPLAY ") + MIXSTRESS_RENDER_RUN + " " + args + " --out " + out.string() +
-                            (args.find("--size") == std::string::npos ? " --size 320x240" : "") + " > " +
-                            (dir / "out.txt").string() + " 2> " + err.string();
+                            (args.find("--size") == std::string::npos ? " --size 320x240" : "") + " > " + (dir / "out.txt").string() +
+                            " 2> " + err.string();
     const int rc = std::system(cmd.c_str());
     std::ifstream in(err);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

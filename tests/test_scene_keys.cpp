@@ -19,10 +19,18 @@ double changed(double v, double scale) { return v * 1.5 + scale; }
 TEST(SceneKeys, SettledBedKeyHasEveryInputOfTheSettledBed) {
   // What does not change a settled bed: the impeller rests while the bed
   // settles; the rest is about the run after it, or only allows a time step.
-  const std::set<std::string> not_in_key = {"impeller.rpm", "impeller.ramp_s", "time.force_dt", "time.revolutions",
-                                            "time.max_spinup_revolutions", "time.steady_tolerance", "output.sample_interval_s",
-                                            "output.snapshot_interval_rev", "output.checkpoint_minutes", "guard.overlap_warning",
-                                            "guard.overlap_error", "run.threads"};
+  const std::set<std::string> not_in_key = {"impeller.rpm",
+                                            "impeller.ramp_s",
+                                            "time.force_dt",
+                                            "time.revolutions",
+                                            "time.max_spinup_revolutions",
+                                            "time.steady_tolerance",
+                                            "output.sample_interval_s",
+                                            "output.snapshot_interval_rev",
+                                            "output.checkpoint_minutes",
+                                            "guard.overlap_warning",
+                                            "guard.overlap_error",
+                                            "run.threads"};
   // Each contact model's key holds its own parameters, not the other's.
   for (const std::string model : {"linear", "hertz-mindlin"}) {
     BedConfig base;

@@ -71,8 +71,8 @@ TEST(WallGeometry, RotatedRectangleMatchesBruteForce) {
   const auto s = RectangleShape<double>::make(2.0, 0.004, 0.042, 0.0015);
   std::vector<std::pair<double, double>> b;
   auto corner = [&](double u, double v) { return std::pair{u * s.ux - v * s.uy, u * s.uy + v * s.ux}; };
-  const std::pair<double, double> c[4] = {corner(s.u0, -s.half_thickness), corner(s.u1, -s.half_thickness),
-                                          corner(s.u1, s.half_thickness), corner(s.u0, s.half_thickness)};
+  const std::pair<double, double> c[4] = {corner(s.u0, -s.half_thickness), corner(s.u1, -s.half_thickness), corner(s.u1, s.half_thickness),
+                                          corner(s.u0, s.half_thickness)};
   for (int k = 0; k < 4; ++k) add_segment(b, c[k].first, c[k].second, c[(k + 1) % 4].first, c[(k + 1) % 4].second, 20000);
   auto inside = [&](double x, double y) {
     const double u = x * s.ux + y * s.uy, v = -x * s.uy + y * s.ux;

@@ -30,11 +30,11 @@
 namespace mixstress {
 
 struct ForcePassTimes {
-  std::int64_t contacts = 0;  // touching particle pairs
+  std::int64_t contacts = 0;          // touching particle pairs
   double largest_pair_overlap_m = 0;  // of those (the walls': WallLoad)
-  DriftSums drift;            // FinishEnd::kick_drift: the next step's drift checks
-  double pair_s = 0;          // the master thread's pair phase
-  double finish_s = 0;        // the rest of the region (its finish phase, waits, the join)
+  DriftSums drift;                    // FinishEnd::kick_drift: the next step's drift checks
+  double pair_s = 0;                  // the master thread's pair phase
+  double finish_s = 0;                // the rest of the region (its finish phase, waits, the join)
   // With phase_ticks: the region's length in clock ticks (clock_ticks), and
   // the finish phases' ticks summed over the threads and the team's size.
   std::uint64_t region_ticks = 0;
@@ -73,8 +73,8 @@ void sum_chunk_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
 // The finish phases of block b, in order; with `ticks`, timed apart (a
 // clock read per phase).
 template <class Model, FinishEnd End, class T>
-MIXSTRESS_INLINE void finish_one_block(const FinishPassArgs<T, Model>& fa, std::int64_t b, const WallLanes<T>& lanes, FinishPhaseTicks* ticks,
-                                       DriftSums& drift) {
+MIXSTRESS_INLINE void finish_one_block(const FinishPassArgs<T, Model>& fa, std::int64_t b, const WallLanes<T>& lanes,
+                                       FinishPhaseTicks* ticks, DriftSums& drift) {
   if (!ticks) {
     finish_gather(fa, b);
     finish_walls<Model>(fa, b, lanes);
@@ -120,8 +120,8 @@ void sum_piece_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
 template <class Model, FinishEnd End, class T>
 ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table, PairBuffers<T>& buffers,
                           const WallPass<T>& walls, T dt, Vec3<T> gravity, Vec3<T> domain_lo, Vec3<T> domain_hi,
-                          std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split,
-                          BlockSplit& finish_split, std::vector<FinishPhaseTicks>* phase_ticks = nullptr) {
+                          std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split, BlockSplit& finish_split,
+                          std::vector<FinishPhaseTicks>* phase_ticks = nullptr) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const std::int64_t blocks = pair_block_count(n);
   const bool parallel = n >= kParallelMinParticles;
@@ -133,8 +133,9 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   WallLoad<T>* chunk_loads = block_loads.data() + std::size_t(blocks) * pieces;
   const PairPassArgs<T, Model> pa = pair_pass_args(store, near, table, buffers, dt);
   if (phase_ticks) phase_ticks->assign(buffers.lanes.size(), FinishPhaseTicks{});
-  const FinishPassArgs<T, Model> fa{view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table,
-                             block_loads.data(), n, dt, gravity, domain_lo, domain_hi};
+  const FinishPassArgs<T, Model> fa{
+      view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table, block_loads.data(), n, dt, gravity,
+      domain_lo,   domain_hi};
   FinishPhaseTicks* const all_ticks = phase_ticks ? phase_ticks->data() : nullptr;
   const std::int64_t reach = near.block_reach;
   LaneStorage<T>* storage = buffers.lanes.data();
