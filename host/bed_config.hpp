@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "bed_fill.hpp"
 #include "errors.hpp"
-#include "hare_materials.hpp"
+#include "hare_contacts.hpp"
 #include "measurement.hpp"
 #include "mixer_geometry.hpp"
 #include "number_check.hpp"
+#include "size_distribution.hpp"
 
 namespace mixstress {
 

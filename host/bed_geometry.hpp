@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "bed_config.hpp"
+#include "fill_lattice.hpp"
 #include "mixer_geometry.hpp"
 
 namespace mixstress {

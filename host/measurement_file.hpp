@@ -3,6 +3,7 @@
 // the end of a run, read back by the pictures and the sweep.
 #include <fmt/format.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,6 +13,20 @@
 #include "measurement.hpp"
 
 namespace mixstress {
+
+// A system's per-interval tables (intervals x cells), by dataset name: the
+// writer and the reader walk the same list.
+template <class R>
+auto interval_tables(R& r) {
+  using V = decltype(&r.tau_D_Pa);
+  return std::array<std::pair<const char*, V>, 7>{{{"tau_D_Pa", &r.tau_D_Pa},
+                                                   {"sqrt_J2_Pa", &r.sqrt_J2_Pa},
+                                                   {"v_theta_m_s", &r.v_theta_m_s},
+                                                   {"strain_rate_1_s", &r.strain_rate_1_s},
+                                                   {"strain", &r.strain},
+                                                   {"mass_fraction", &r.mass_fraction},
+                                                   {"particles", &r.particles}}};
+}
 
 // /measurement/NN per system (layout in docs/measurement.md).
 inline void write_measurement(h5::File& f, const std::vector<SystemResult>& systems, const AttritionLaw& law) {
@@ -42,14 +57,7 @@ inline void write_measurement(h5::File& f, const std::vector<SystemResult>& syst
     f.write(g + "/cell_particles_mean", r.cell_particles_mean);
     f.write(g + "/theta_imp_deg", r.theta_imp_deg);
     const std::size_t rows = r.intervals, cols = std::size_t(s.divisions) * s.divisions;
-    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa},
-                           {"sqrt_J2_Pa", &r.sqrt_J2_Pa},
-                           {"v_theta_m_s", &r.v_theta_m_s},
-                           {"strain_rate_1_s", &r.strain_rate_1_s},
-                           {"strain", &r.strain},
-                           {"mass_fraction", &r.mass_fraction},
-                           {"particles", &r.particles}})
-      f.write(g + "/" + name, v->data(), rows, cols);
+    for (auto [name, v] : interval_tables(r)) f.write(g + "/" + name, v->data(), rows, cols);
     f.write(g + "/empty", r.empty.data(), rows, cols);
   }
 }
@@ -86,14 +94,7 @@ inline std::vector<SystemResult> read_measurement(const h5::File& f) {
     const std::size_t ni = f.rows(g + "theta_imp_deg");
     r.intervals = static_cast<int>(ni);
     read("theta_imp_deg", r.theta_imp_deg, ni, 1);
-    for (auto [name, v] : {std::pair{"tau_D_Pa", &r.tau_D_Pa},
-                           {"sqrt_J2_Pa", &r.sqrt_J2_Pa},
-                           {"v_theta_m_s", &r.v_theta_m_s},
-                           {"strain_rate_1_s", &r.strain_rate_1_s},
-                           {"strain", &r.strain},
-                           {"mass_fraction", &r.mass_fraction},
-                           {"particles", &r.particles}})
-      read(name, *v, ni, nc);
+    for (auto [name, v] : interval_tables(r)) read(name, *v, ni, nc);
     r.empty.resize(ni * nc);
     f.read(g + "empty", r.empty.data(), ni, nc);
     out.push_back(std::move(r));

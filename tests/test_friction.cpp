@@ -114,9 +114,13 @@ TEST(HighFriction, PileInABoxNeverGainsEnergyAndComesToRest) {
     const double spacing = 3.4e-3;           // clear of each other and the walls
     for (int layer = 0; layer < 3; ++layer)  // the lid (z+) at `box` is clear of the top layer
       for (double x = spacing / 2; x < box - 1e-3; x += spacing)
-        for (double y = spacing / 2; y < box - 1e-3; y += spacing)
-          s.add_sphere({x + rng.uniform(-1e-4, 1e-4), y + rng.uniform(-1e-4, 1e-4), spacing * (layer + 0.5)},
-                       {rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0}, {0, 0, 0}, rng.uniform(1.2e-3, 1.5e-3), kDensity, 0);
+        for (double y = spacing / 2; y < box - 1e-3; y += spacing) {
+          // Drawn in this order on every compiler (an argument list's order
+          // of evaluation is the compiler's: GCC's gave another pile).
+          const double jx = rng.uniform(-1e-4, 1e-4), jy = rng.uniform(-1e-4, 1e-4);
+          const double vx = rng.uniform(-0.05, 0.05), vy = rng.uniform(-0.05, 0.05), r = rng.uniform(1.2e-3, 1.5e-3);
+          s.add_sphere({x + jx, y + jy, spacing * (layer + 0.5)}, {vx, vy, 0}, {0, 0, 0}, r, kDensity, 0);
+        }
     s.prepare();
     auto energy = [&] {
       double pe = 0;
