@@ -34,7 +34,8 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
       if (name == "contact.model") {
         const auto s = value.value<std::string>();
         if (!s || (*s != "linear" && *s != kHertzMindlinModel))
-          throw InputError(fmt::format("{}: contact.model must be \"linear\" or \"{}\"", path, kHertzMindlinModel));
+          throw InputError(fmt::format("{}: contact.model = {} must be \"linear\" or \"{}\"", path,
+                                       s ? "\"" + *s + "\"" : std::string("a value that is not a string"), kHertzMindlinModel));
         cfg.contacts.model = *s;
         continue;
       }

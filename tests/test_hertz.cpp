@@ -228,7 +228,7 @@ TEST(Hertz, SceneFileSelectsTheModel) {
     BedConfig c;
     apply("[contact]\nmodel = \"hooke\"\n", c);
   });
-  EXPECT_NE(unknown.find("contact.model must be \"linear\" or \"hertz-mindlin\""), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("contact.model = \"hooke\" must be \"linear\" or \"hertz-mindlin\""), std::string::npos) << unknown;
   // The bed's particle-impeller pair gets E* of the particle and steel.
   Simulation<double, HertzMindlinRolling> sim(3);
   set_hare_contacts(sim, hertz.contacts);
