@@ -21,6 +21,8 @@
 #include "../kernels/pair_buffers.hpp"
 #include "../kernels/particle_store.hpp"
 #include "errors.hpp"
+#include "openmp/contact_history_pass.hpp"
+#include "openmp/near_build.hpp"
 #include "wall_set.hpp"
 
 namespace mixstress {
@@ -34,12 +36,16 @@ class ContactLists {
   static constexpr double kTravelLimit = 0.45;
 
   // The grid for cells of at least 2 r_max + skin over the domain box; the
-  // near shell; the history's slots per particle.
-  void configure(Vec3<T> lo, Vec3<T> hi, T r_max, T skin_m, T shell_m, int history_slots) {
+  // near shell; the history's slots per particle; the contact points per
+  // pair (1 for spheres, 2 for rods: history is kept per point).
+  void configure(Vec3<T> lo, Vec3<T> hi, T r_max, T skin_m, T shell_m, int history_slots, int points_per_pair = 1) {
+    if (points_per_pair != 1 && points_per_pair != 2)
+      throw InputError(fmt::format("contact points per pair = {} must be 1 or 2", points_per_pair));
     skin_ = skin_m;
     shell_ = shell_m;
     grid_ = CellGrid<T>::make(lo, hi, T(2) * r_max + skin_);
     history_.slots = history_slots;
+    buffers_.points = points_per_pair;
   }
   // Sizes the history and the sort's scratch arrays for n particles: their
   // pages faulted in on the first rebuild of a run cost ~50 M cycles on
@@ -62,18 +68,18 @@ class ContactLists {
   void reserve_buffers() {
     const std::size_t m = nlist_.upper.size(), room = m + m / 8;
     nlist_.reserve(room);
-    buffers_.tangential.reserve(room);
-    buffers_.touching.reserve(room);
+    buffers_.tangential.reserve(room * std::size_t(buffers_.points));
+    buffers_.touching.reserve(room * std::size_t(buffers_.points));
     near_.reserve(room, buffers_);
   }
 
   // Moves the pairs' history into the per-particle slots (before a sort, or
   // before the state is saved).
   void stash_pair_history(const ParticleStore<T>& p) {
-    near_.put_back(buffers_);
+    put_back_near(near_, buffers_);
     if constexpr (HasHistory) {
       if (nlist_.upper_offset.empty()) return;
-      const std::int64_t bad = stash_history(nlist_, buffers_.tangential, p.id, history_);
+      const std::int64_t bad = stash_history(nlist_, buffers_, p.id, history_);
       if (bad >= 0)
         throw RunError(
             fmt::format("contact history overflow: particle {} has more than {} contacts with larger-id partners "
@@ -107,7 +113,7 @@ class ContactLists {
 
   // The near list from the neighbour list, for the positions now.
   void rebuild_near(const ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
-    near_.put_back(buffers_, split);
+    put_back_near(near_, buffers_, split);
     build_near(p, split);
     walls.mark_close(p, shell_);
   }
@@ -187,12 +193,12 @@ class ContactLists {
   void build_from(const ParticleStore<T>& p, const std::vector<Vec3<T>>& position, const BlockSplit* split) {
     nlist_.build(grid_, sort_, position, p.radius, p.id, skin_);
     buffers_.fit(nlist_);
-    if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_.tangential, buffers_.touching);
+    if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_);
     else std::fill(buffers_.touching.begin(), buffers_.touching.end(), std::uint8_t(0));
     build_near(p, split);
   }
   void build_near(const ParticleStore<T>& p, const BlockSplit* split) {
-    near_.build(nlist_, p, shell_, buffers_, split);
+    build_near_list(near_, nlist_, p, shell_, buffers_, split);
     near_travel_m_ = 0;
   }
 

@@ -36,7 +36,8 @@ void seed_block_ranges(std::int64_t n, const NearList<T>& near, const PairBuffer
   for (std::int64_t b = 0; b < blocks; ++b) {
     const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
     double touching = 0, close = 0;
-    for (std::int32_t q = near.upper_offset[first]; q < near.upper_offset[last]; ++q) touching += buffers.near_touching[q];
+    const std::int64_t K = buffers.points;  // touching points, per near entry
+    for (std::int64_t q = near.upper_offset[first] * K; q < near.upper_offset[last] * K; ++q) touching += buffers.near_touching[q];
     for (std::int64_t i = first; i < last; ++i) close += std::popcount(wall_close[i]);
     pair_cost[b] += w.pair_near_entry * (near.upper_offset[last] - near.upper_offset[first]) + w.pair_contact * touching;
     finish_cost[b] += w.finish_share * (near.lower_offset[last] - near.lower_offset[first]) + w.finish_close_wall * close +

@@ -18,12 +18,9 @@
 // order; the pair pass writes each contact's share at `share[q]`. The
 // history and touching flags are copied into near order at each build
 // (put_back copies them out), so the pair pass reads its entries in order.
-#include <omp.h>
-
 #include <cstdint>
 #include <vector>
 
-#include "block_split.hpp"
 #include "neighbor_list.hpp"
 #include "pair_buffers.hpp"
 #include "parallel.hpp"
@@ -65,8 +62,10 @@ struct NearList {
   void reserve(std::size_t entries, PairBuffers<T>& buffers) {
     for (auto* v : {&entry, &owner, &partner, &share, &lower, &lower_owner}) v->reserve(entries + 1);
     touch_reach2.reserve(entries + 1);
-    for (auto* v : {&buffers.force_j, &buffers.torque_j, &buffers.near_tangential}) v->reserve(entries);
-    for (auto* v : {&buffers.near_touching, &buffers.share_touching}) v->reserve(entries);
+    for (auto* v : {&buffers.force_j, &buffers.torque_j}) v->reserve(entries);
+    buffers.near_tangential.reserve(entries * std::size_t(buffers.points));
+    buffers.near_touching.reserve(entries * std::size_t(buffers.points));
+    buffers.share_touching.reserve(entries);
   }
 
   // Pairs with centre distance < r_i + r_j + shell. Every touching entry is
@@ -76,15 +75,17 @@ struct NearList {
   // per-entry buffers are sized for `nl` (PairBuffers::fit after its build)
   // and hold the history (put_back before a rebuild).
   //
-  // In parallel, each thread builds the rows of a contiguous range of
-  // particles: (a) which of its entries are near, (b) how many of its owner
-  // and partner slots are kept, then from the counts of the threads before
-  // it (c) its places in the compacted rows, (d) the share index, history
-  // and touching flags of its entries. The lists are the same for any thread
-  // count (a kept entry's place is the count of kept ones before it), and
-  // each thread writes the rows its own pair pass reads next.
-  void build(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers, const BlockSplit* split = nullptr) {
-    const std::int64_t n = static_cast<std::int64_t>(store.size());
+  // A build is in phases over ranges of particles, one range per worker
+  // (host/openmp/near_build.hpp runs them): (a) which of a range's entries
+  // are near (mark_rows), then after all have marked (b) how many of its
+  // partner slots are kept (count_kept_lower), then once (size_arrays),
+  // then from the counts of the ranges before it (c) its places in the
+  // compacted rows (place_rows_of), then after all have placed (d) the share
+  // index, history and touching flags of its entries (copy_entry_state).
+  // The lists are the same for any split (a kept entry's place is the count
+  // of kept ones before it), and each worker writes the rows its own pair
+  // pass reads next.
+  void start_build(const NeighborList& nl, std::int64_t n, int workers, PairBuffers<T>& buffers) {
     const std::int64_t m = static_cast<std::int64_t>(nl.upper.size());
     const std::int64_t ml = static_cast<std::int64_t>(nl.lower.size());
     ++builds;
@@ -94,94 +95,24 @@ struct NearList {
     lower_slot_place.resize(ml + 1);
     upper_offset.resize(n + 1);
     lower_offset.resize(n + 1);
-    const bool parallel = n >= kParallelMinParticles;
-    kept_upper.assign(std::size_t(parallel ? omp_get_max_threads() : 1) + 1, 0);
+    kept_upper.assign(std::size_t(workers) + 1, 0);
     kept_lower.assign(kept_upper.size(), 0);
-    std::int64_t reach = 0;
-#pragma omp parallel if (parallel) reduction(max : reach)
-    {
-      const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-      std::int64_t i0, i1;
-      particle_range(split, int(t), int(team), n, i0, i1);
-      const std::int64_t e0 = nl.upper_offset[i0], e1 = nl.upper_offset[i1];
-      const std::int64_t s0 = nl.lower_offset[i0], s1 = nl.lower_offset[i1];
-      kept_upper[t + 1] = mark_kept(nl, store, shell, buffers, e0, e1);
-#pragma omp barrier
-      kept_lower[t + 1] = count_kept_lower(nl, s0, s1);
-#pragma omp single
-      size_arrays(buffers);
-      std::int64_t qu = 0, ql = 0;  // this thread's first places
-      for (std::int64_t u = 0; u <= t; ++u) {
-        qu += kept_upper[u];
-        ql += kept_lower[u];
-      }
-      place_upper(nl, store, i0, i1, qu);
-      place_lower(nl, i0, i1, ql);
-      reach = std::max(reach, block_reach_of(qu, qu + kept_upper[t + 1]));
-      if (t == team - 1) {
-        upper_offset[n] = static_cast<std::int32_t>(qu + kept_upper[t + 1]);
-        lower_offset[n] = static_cast<std::int32_t>(ql + kept_lower[t + 1]);
-      }
-#pragma omp barrier
-      copy_entry_state(nl, buffers, qu, qu + kept_upper[t + 1]);
-    }
-    block_reach = reach;
-    current = true;
   }
-
-  // The near entries' history and touching flags back into the per-entry
-  // arrays of the neighbour list (before the near list is rebuilt or the
-  // history stashed). The other entries hold no contact there already.
-  void put_back(PairBuffers<T>& buffers, const BlockSplit* split = nullptr) const {
-    if (!current) return;  // never built, or the neighbour list has changed since
-    const std::int64_t n = static_cast<std::int64_t>(upper_offset.size()) - 1;
-    const std::int32_t* __restrict ent = entry.data();
-    Vec3<T>* __restrict h = buffers.tangential.data();
-    std::uint8_t* __restrict touching = buffers.touching.data();
-    const Vec3<T>* __restrict near_h = buffers.near_tangential.data();
-    const std::uint8_t* __restrict near_t = buffers.near_touching.data();
-    // Each near entry has its own neighbour-list entry: no two writes meet.
-    // (Serial, this was a fifth of a near build.) By the build's ranges, so
-    // each thread writes the entries its build then reads.
-#pragma omp parallel if (n >= kParallelMinParticles)
-    {
-      std::int64_t i0, i1;
-      particle_range(split, omp_get_thread_num(), omp_get_num_threads(), n, i0, i1);
-      for (std::int64_t q = upper_offset[i0]; q < upper_offset[i1]; ++q) {
-        h[ent[q]] = near_h[q];
-        touching[ent[q]] = near_t[q];
-      }
-    }
+  // (a) keep[e] for the entries of particles [i0, i1), and how many are kept.
+  void mark_rows(const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers, int worker, std::int64_t i0,
+                 std::int64_t i1) {
+    kept_upper[std::size_t(worker) + 1] = mark_kept(nl, store, shell, buffers, nl.upper_offset[i0], nl.upper_offset[i1]);
   }
-
-  // The particles whose rows thread t of `team` builds: those of its range
-  // of blocks in `split` (the kick + drift's, so it finds their positions in
-  // its own cache), or an even share. The lists do not depend on it.
-  static void particle_range(const BlockSplit* split, int t, int team, std::int64_t n, std::int64_t& i0, std::int64_t& i1) {
-    if (!split) {
-      i0 = n * t / team;
-      i1 = n * (t + 1) / team;
-      return;
-    }
-    std::int64_t first, last;  // an even split of the blocks if the ranges are not for this team
-    split->range(t, team, pair_block_count(n), first, last);
-    i0 = std::min(n, first * kPairBlock);
-    i1 = std::min(n, last * kPairBlock);
-  }
-
-  // Before the neighbour list is rebuilt (its entries are what `entry` indexes).
-  void invalidate() { current = false; }
-
- private:
-  // How many of the lower slots [s0, s1) point to kept entries.
-  std::int64_t count_kept_lower(const NeighborList& nl, std::int64_t s0, std::int64_t s1) const {
+  // (b) How many of the lower slots of particles [i0, i1) point to kept entries.
+  void count_kept_lower(const NeighborList& nl, int worker, std::int64_t i0, std::int64_t i1) {
     std::int64_t kl = 0;
     const std::int32_t* __restrict low = nl.lower.data();
     const std::uint8_t* __restrict kp = keep.data();
-    for (std::int64_t s = s0; s < s1; ++s) kl += kp[low[s]];
-    return kl;
+    for (std::int64_t s = nl.lower_offset[i0]; s < nl.lower_offset[i1]; ++s) kl += kp[low[s]];
+    kept_lower[std::size_t(worker) + 1] = kl;
   }
-  // The near arrays and the per-slot buffers, for the entries kept.
+  // Once, between (b) and (c): the near arrays and the per-slot buffers,
+  // for the entries kept.
   void size_arrays(PairBuffers<T>& buffers) {
     // Sized exactly, as the lists of the serial build were: an upper
     // bound (the neighbour list's sizes) made the pair pass 2-3 % slower
@@ -193,10 +124,56 @@ struct NearList {
     touch_reach2.resize(sz + 1);
     buffers.force_j.resize(sz);
     buffers.torque_j.resize(sz);
-    buffers.near_tangential.resize(sz);
-    buffers.near_touching.resize(sz);
+    buffers.near_tangential.resize(sz * std::size_t(buffers.points));
+    buffers.near_touching.resize(sz * std::size_t(buffers.points));
     buffers.share_touching.resize(sz);
   }
+  // (c) The owner and partner rows of particles [i0, i1), worker `worker`
+  // of `workers`, at their places. Returns the largest distance in blocks
+  // between an owner and a partner of the range's near entries.
+  std::int64_t place_rows_of(const NeighborList& nl, const ParticleStore<T>& store, int worker, int workers, std::int64_t i0,
+                             std::int64_t i1) {
+    std::int64_t qu = 0, ql = 0;  // this range's first places
+    for (int u = 0; u <= worker; ++u) {
+      qu += kept_upper[std::size_t(u)];
+      ql += kept_lower[std::size_t(u)];
+    }
+    place_upper(nl, store, i0, i1, qu);
+    place_lower(nl, i0, i1, ql);
+    if (worker == workers - 1) {
+      const std::size_t n = upper_offset.size() - 1;
+      upper_offset[n] = static_cast<std::int32_t>(qu + kept_upper[std::size_t(worker) + 1]);
+      lower_offset[n] = static_cast<std::int32_t>(ql + kept_lower[std::size_t(worker) + 1]);
+    }
+    return block_reach_of(qu, qu + kept_upper[std::size_t(worker) + 1]);
+  }
+  // (d) The share index, history and touching flags of the near entries of
+  // worker `worker`'s range, from the neighbour list's entries.
+  void copy_entry_state(const NeighborList& nl, PairBuffers<T>& buffers, int worker) {
+    std::int64_t q0 = 0;
+    for (int u = 0; u <= worker; ++u) q0 += kept_upper[std::size_t(u)];
+    const std::int64_t q1 = q0 + kept_upper[std::size_t(worker) + 1];
+    with_points(buffers.points, [&](auto K) { copy_entry_points<K()>(nl, buffers, q0, q1); });
+  }
+  // After the phases: the largest block distance of any range.
+  void finish_build(std::int64_t reach) {
+    block_reach = reach;
+    current = true;
+  }
+
+  // The near entries' history and touching flags of particles [i0, i1) back
+  // into the per-entry arrays of the neighbour list (before the near list is
+  // rebuilt or the history stashed). The other entries hold no contact there
+  // already. Each near entry has its own neighbour-list entry: no two writes
+  // meet.
+  void put_back_rows(PairBuffers<T>& buffers, std::int64_t i0, std::int64_t i1) const {
+    with_points(buffers.points, [&](auto K) { put_back_points<K()>(buffers, upper_offset[i0], upper_offset[i1]); });
+  }
+
+  // Before the neighbour list is rebuilt (its entries are what `entry` indexes).
+  void invalidate() { current = false; }
+
+ private:
   // The largest distance in blocks between an owner and a partner of the
   // entries [q0, q1).
   std::int64_t block_reach_of(std::int64_t q0, std::int64_t q1) const {
@@ -209,9 +186,8 @@ struct NearList {
     }
     return reach;
   }
-  // The share index, history and touching flags of the near entries
-  // [q0, q1), from the neighbour list's entries.
-  void copy_entry_state(const NeighborList& nl, PairBuffers<T>& buffers, std::int64_t q0, std::int64_t q1) {
+  template <int K>
+  void copy_entry_points(const NeighborList& nl, PairBuffers<T>& buffers, std::int64_t q0, std::int64_t q1) {
     const std::int32_t* __restrict ent = entry.data();
     const std::int32_t* __restrict lslot = nl.lower_slot.data();
     const std::int32_t* __restrict place = lower_slot_place.data();
@@ -225,14 +201,31 @@ struct NearList {
       const std::int32_t e = ent[q];
       const std::int32_t k = place[lslot[e]];
       sh[q] = k;
-      near_h[q] = h[e];
-      near_t[q] = touching[e];
-      share_t[k] = touching[e];  // each slot is one entry's: written once
+      std::uint8_t any = 0;
+      for (int c = 0; c < K; ++c) {
+        near_h[q * K + c] = h[std::int64_t(e) * K + c];
+        near_t[q * K + c] = touching[std::int64_t(e) * K + c];
+        any |= touching[std::int64_t(e) * K + c];
+      }
+      share_t[k] = any;  // each slot is one entry's: written once
     }
+  }
+  template <int K>
+  void put_back_points(PairBuffers<T>& buffers, std::int64_t q0, std::int64_t q1) const {
+    const std::int32_t* __restrict ent = entry.data();
+    Vec3<T>* __restrict h = buffers.tangential.data();
+    std::uint8_t* __restrict touching = buffers.touching.data();
+    const Vec3<T>* __restrict near_h = buffers.near_tangential.data();
+    const std::uint8_t* __restrict near_t = buffers.near_touching.data();
+    for (std::int64_t q = q0; q < q1; ++q)
+      for (int c = 0; c < K; ++c) {
+        h[std::int64_t(ent[q]) * K + c] = near_h[q * K + c];
+        touching[std::int64_t(ent[q]) * K + c] = near_t[q * K + c];
+      }
   }
 
   std::vector<std::int32_t> lower_slot_place;        // per neighbour-list lower slot: its place in the partner rows, scratch
-  std::vector<std::int64_t> kept_upper, kept_lower;  // per thread (from 1): kept owner and partner slots
+  std::vector<std::int64_t> kept_upper, kept_lower;  // per worker (from 1): kept owner and partner slots
 
   // keep[e] for the entries [e0, e1): near or not (a flat loop, vectorised
   // with gathers). Returns how many are kept.
@@ -250,12 +243,14 @@ struct NearList {
     }
     std::int64_t kept = 0;
     std::uint8_t* __restrict touching = buffers.touching.data();
+    const std::int64_t K = buffers.points;
     for (std::int64_t e = e0; e < e1; ++e) {
       kept += out[e];
-      if (touching[e] > out[e]) {  // never taken in practice: a touching pair is near
-        touching[e] = 0;
-        buffers.tangential[e] = {0, 0, 0};
-      }
+      for (std::int64_t c = 0; c < K; ++c)
+        if (touching[e * K + c] > out[e]) {  // never taken in practice: a touching pair is near
+          touching[e * K + c] = 0;
+          buffers.tangential[e * K + c] = {0, 0, 0};
+        }
     }
     return kept;
   }

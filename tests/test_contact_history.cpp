@@ -1,0 +1,143 @@
+// Contact history across list rebuilds, with two contact points per pair
+// (what rods lying side by side need): each point's tangential spring is
+// kept under the key (partner, point index) through the stash, the sort's
+// permutation and the rebuild, and no value is lost, doubled or moved to
+// the other point of its pair. One point per pair keeps the keys of the
+// earlier state files (the partner's id).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <map>
+#include <tuple>
+
+#include "host/contact_lists.hpp"
+#include "host/random.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+using Key = std::tuple<int, int, int>;  // owner id, partner id, point
+
+// A value no two keys share and that is never zero.
+Vec3<double> value_of(const Key& k) {
+  const auto [a, b, c] = k;
+  return {1e-6 * (a + 1), 1e-6 * (b + 1), 1e-9 * (c + 1)};
+}
+
+struct Bed {
+  ParticleStore<double> particles;
+  WallSet<double> walls;
+  ContactLists<double, true> lists;
+};
+
+void fill(Bed& bed, int n, double box_m, int points, SplitMix64& rng) {
+  for (int k = 0; k < n; ++k) {
+    ParticleStore<double>::Record r;
+    r.position = {rng.uniform(0, box_m), rng.uniform(0, box_m), rng.uniform(0, box_m)};
+    r.radius = rng.uniform(0.4e-3, 0.6e-3);
+    r.inv_mass = 1;
+    r.inv_inertia = 1;
+    bed.particles.push_back(r);
+  }
+  bed.walls.configure(bed.particles.size());
+  bed.lists.configure({0, 0, 0}, {box_m, box_m, box_m}, 0.6e-3, 0.2e-3, 0.1e-3, 24, points);
+  bed.lists.size_for(bed.particles, bed.particles.size());
+}
+
+void rebuild(Bed& bed) {
+  bed.lists.sort(bed.particles, bed.walls);
+  bed.lists.build(bed.particles, bed.walls, nullptr);
+}
+
+// Sets the history of every point of the near entries closer than
+// r_i + r_j (in contact, or nearly) to value_of(its key), and returns them.
+std::map<Key, Vec3<double>> set_history(Bed& bed, int points) {
+  std::map<Key, Vec3<double>> set;
+  const auto& near = bed.lists.near_list();
+  auto& buffers = bed.lists.buffers();
+  const auto& p = bed.particles;
+  for (std::int64_t q = 0; q < near.size(); ++q) {
+    const int i = near.owner[q], j = near.partner[q];
+    if (std::sqrt(norm2(p.position[i] - p.position[j])) >= p.radius[i] + p.radius[j]) continue;
+    for (int k = 0; k < points; ++k) {
+      if ((p.id[i] + p.id[j] + k) % 3 == 0) continue;  // some points of a pair have none
+      const Key key{p.id[i], p.id[j], k};
+      buffers.near_tangential[q * points + k] = value_of(key);
+      buffers.near_touching[q * points + k] = 1;
+      set[key] = value_of(key);
+    }
+  }
+  return set;
+}
+
+// What the near list holds now, by key.
+std::map<Key, Vec3<double>> held_history(Bed& bed, int points) {
+  std::map<Key, Vec3<double>> held;
+  const auto& near = bed.lists.near_list();
+  const auto& buffers = bed.lists.buffers();
+  const auto& p = bed.particles;
+  for (std::int64_t q = 0; q < near.size(); ++q)
+    for (int k = 0; k < points; ++k) {
+      const Vec3<double> h = buffers.near_tangential[q * points + k];
+      const bool touching = buffers.near_touching[q * points + k];
+      const bool has = h.x != 0 || h.y != 0 || h.z != 0;
+      EXPECT_EQ(touching, has) << "a point is touching exactly where it has history";
+      if (!has) continue;
+      const Key key{p.id[near.owner[q]], p.id[near.partner[q]], k};
+      EXPECT_EQ(held.count(key), 0u) << "a point's history is held once";
+      held[key] = h;
+    }
+  return held;
+}
+
+class HistoryPoints : public ::testing::TestWithParam<int> {};
+
+TEST_P(HistoryPoints, KeptPerPointThroughSortAndRebuild) {
+  const int points = GetParam();
+  for (int threads : {1, 3}) {
+    omp_set_num_threads(threads);
+    SplitMix64 rng(7 + threads);
+    Bed bed;
+    // 2000 particles: above the size at which the builds run in parallel.
+    fill(bed, 2000, 0.012, points, rng);
+    rebuild(bed);
+    const auto set = set_history(bed, points);
+    ASSERT_GT(set.size(), 1000u) << "the bed should have many contacts";
+    // Move every particle by less than a tenth of the shell, so every pair
+    // in contact stays near, and rebuild twice: the first sort permutes.
+    for (auto& x : bed.particles.position) x = x + Vec3<double>{rng.uniform(-1e-5, 1e-5), rng.uniform(-1e-5, 1e-5), 0};
+    rebuild(bed);
+    rebuild(bed);
+    const auto held = held_history(bed, points);
+    EXPECT_EQ(held.size(), set.size()) << "threads " << threads;
+    for (const auto& [key, h] : set) {
+      const auto found = held.find(key);
+      ASSERT_NE(found, held.end()) << "lost: owner " << std::get<0>(key) << " partner " << std::get<1>(key) << " point "
+                                   << std::get<2>(key);
+      EXPECT_EQ(found->second.x, h.x);
+      EXPECT_EQ(found->second.y, h.y);
+      EXPECT_EQ(found->second.z, h.z);
+    }
+    // The history's slot keys: partner id * points + point index.
+    const auto& hist = bed.lists.history();
+    std::size_t stashed = 0;
+    for (std::size_t i = 0; i < bed.particles.size(); ++i)
+      for (int s = 0; s < hist.count[i]; ++s) {
+        const int key = hist.partner[i * hist.slots + s];
+        EXPECT_TRUE(set.count({bed.particles.id[i], key / points, key % points})) << "slot key " << key;
+        ++stashed;
+      }
+    EXPECT_EQ(stashed, set.size());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(PointsPerPair, HistoryPoints, ::testing::Values(1, 2));
+
+TEST(HistoryPoints, RefusesOtherCounts) {
+  ContactLists<double, true> lists;
+  EXPECT_THROW(lists.configure({0, 0, 0}, {1, 1, 1}, 0.1, 0.01, 0.001, 16, 3), InputError);
+  EXPECT_THROW(lists.configure({0, 0, 0}, {1, 1, 1}, 0.1, 0.01, 0.001, 16, 0), InputError);
+}
+
+}  // namespace
+}  // namespace mixstress::testing
