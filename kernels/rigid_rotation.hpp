@@ -1,0 +1,133 @@
+#pragma once
+// Rotation of an axisymmetric rigid body (the rod, a sphero-cylinder: body z
+// is its axis, principal moments I_axial about z and I_perp about x and y)
+// inside the velocity-Verlet step of the translation (integrate.hpp): half
+// kick of the lab angular momentum L by the lab torque, free-rotation drift
+// of the orientation over dt, forces, the other half kick.
+//
+// The drift is the EXACT free rotor, not NO_SQUISH (Miller et al. 2002): for
+// an axisymmetric body L is fixed in the lab and L_axial = L.n (n the lab
+// axis) is constant, and the motion is a precession about L at rate
+// |L|/I_perp composed with a spin about the body axis at rate
+// (1/I_axial - 1/I_perp) L_axial:
+//   q(t) = exp(t |L|/I_perp, L/|L|) q(0) exp(t (1/I_axial - 1/I_perp) L_axial, e_z)
+// (the lab angular velocity is then L/I_perp + (1/I_axial - 1/I_perp) L_axial n,
+// i.e. omega = R diag(1/I) R^T L). It is exact for any dt (the splitting
+// error is only that of kick-drift-kick, second order, symplectic), time
+// reversible (the drift with -L is the inverse: both factors conjugate),
+// and costs two sincos; NO_SQUISH's five sequential axis rotations cost
+// five and are only second-order accurate for the free rotor. The two
+// factors are unit quaternions, but their rounded sin and cos are not: |q|
+// then drifts by ~2e-17 per step, linearly (2e-12 after 1e5 steps, and
+// rotate() assumes |q| = 1), so the drift renormalises, one more sqrt.
+// What remains is the rounding of L.n, hence of the energy: ~3e-18 of it
+// per step (tests/test_rigid_rotation.cpp).
+//
+// State: q (body -> lab) and the lab L, which a torque-free drift leaves
+// bitwise unchanged and a kick changes by exactly dt/2 torque. The lab
+// angular velocity the contact law needs is derived from them after each
+// update. With I_axial == I_perp (an oriented sphere) the spin factor is the
+// identity and the drift is the rotation by omega dt about omega; the kick
+// is the sphere's omega += dt/2 torque / I (to rounding).
+#include <cmath>
+#include <cstdint>
+
+#include "quaternion.hpp"
+#include "vec3.hpp"
+
+namespace mixstress {
+
+// The rod's axis (body z) in the lab frame.
+template <class T>
+MIXSTRESS_INLINE Vec3<T> body_axis(Quat<T> q) {
+  return rotate(q, Vec3<T>{T(0), T(0), T(1)});
+}
+
+// omega = R diag(1/I) R^T L: 1/I_perp on the whole of L, plus the axial
+// difference on its axial part (exactly 0 for I_axial == I_perp).
+template <class T>
+MIXSTRESS_INLINE Vec3<T> lab_angular_velocity(Quat<T> q, Vec3<T> angular_momentum, T inv_inertia_axial, T inv_inertia_perp) {
+  const Vec3<T> n = body_axis(q);
+  return inv_inertia_perp * angular_momentum + ((inv_inertia_axial - inv_inertia_perp) * dot(angular_momentum, n)) * n;
+}
+
+// The inverse, L = R diag(I) R^T omega (to set up L from a given spin).
+template <class T>
+MIXSTRESS_INLINE Vec3<T> lab_angular_momentum(Quat<T> q, Vec3<T> angular_velocity, T inv_inertia_axial, T inv_inertia_perp) {
+  const Vec3<T> n = body_axis(q);
+  const T i_axial = T(1) / inv_inertia_axial, i_perp = T(1) / inv_inertia_perp;
+  return i_perp * angular_velocity + ((i_axial - i_perp) * dot(angular_velocity, n)) * n;
+}
+
+// J, kinetic energy of the rotation: L.omega / 2.
+template <class T>
+MIXSTRESS_INLINE T rotational_energy(Quat<T> q, Vec3<T> angular_momentum, T inv_inertia_axial, T inv_inertia_perp) {
+  return T(0.5) * dot(angular_momentum, lab_angular_velocity(q, angular_momentum, inv_inertia_axial, inv_inertia_perp));
+}
+
+// Half kick: L is the conserved quantity, so the torque adds to it directly
+// (the sphere's kick in terms of L).
+template <class T>
+MIXSTRESS_INLINE Vec3<T> angular_kick(Vec3<T> angular_momentum, Vec3<T> torque, T half_dt) {
+  return angular_momentum + half_dt * torque;
+}
+
+// The exact free rotation of q over dt with lab angular momentum L (see the
+// top of the file), renormalised.
+template <class T>
+MIXSTRESS_INLINE Quat<T> free_rotation_drift(Quat<T> q, Vec3<T> angular_momentum, T inv_inertia_axial, T inv_inertia_perp, T dt) {
+  const T l = norm(angular_momentum);
+  const T half_precession = (T(0.5) * dt * inv_inertia_perp) * l;  // rad, half the angle about L
+  // sin(angle/2) L/|L|; at L = 0 the limit of sin(x)/|L| (no rotation,
+  // and no 0/0).
+  const T s = l > T(0) ? std::sin(half_precession) / l : T(0.5) * dt * inv_inertia_perp;
+  const Quat<T> precession{std::cos(half_precession), s * angular_momentum.x, s * angular_momentum.y, s * angular_momentum.z};
+  const T half_spin = (T(0.5) * dt * (inv_inertia_axial - inv_inertia_perp)) * dot(angular_momentum, body_axis(q));
+  const Quat<T> spin{std::cos(half_spin), T(0), T(0), std::sin(half_spin)};  // about body z: right factor
+  return normalized(precession * q * spin);
+}
+
+// Flat arrays of the rotational state of oriented particles, what the
+// range functions receive (the host drives the threads over blocks).
+template <class T>
+struct RotationView {
+  Quat<T>* __restrict orientation;        // body -> lab
+  Vec3<T>* __restrict angular_momentum;   // kg m^2/s, lab frame: the state
+  Vec3<T>* __restrict angular_velocity;   // rad/s, lab frame: derived, for the contact law
+  const Vec3<T>* __restrict torque;       // N m, lab frame, about the centre
+  const T* __restrict inv_inertia_axial;  // 1/(kg m^2), about the body z axis
+  const T* __restrict inv_inertia_perp;   // 1/(kg m^2), about body x and y
+};
+
+// Opening half kick and drift of particle i; omega is left at the half
+// step, as the sphere's, for the force pass.
+template <class T>
+MIXSTRESS_INLINE void rotation_kick_drift_one(const RotationView<T>& p, std::int64_t i, T dt) {
+  const T ia = p.inv_inertia_axial[i], ip = p.inv_inertia_perp[i];
+  const Vec3<T> L = angular_kick(load_vec(p.angular_momentum, i), load_vec(p.torque, i), T(0.5) * dt);
+  const Quat<T> q = free_rotation_drift(p.orientation[i], L, ia, ip, dt);
+  p.orientation[i] = q;
+  store_vec(p.angular_momentum, i, L);
+  store_vec(p.angular_velocity, i, lab_angular_velocity(q, L, ia, ip));
+}
+
+// Closing half kick of particle i with its complete torque.
+template <class T>
+MIXSTRESS_INLINE void rotation_kick_one(const RotationView<T>& p, std::int64_t i, T half_dt) {
+  const Vec3<T> L = angular_kick(load_vec(p.angular_momentum, i), load_vec(p.torque, i), half_dt);
+  store_vec(p.angular_momentum, i, L);
+  store_vec(p.angular_velocity, i, lab_angular_velocity(p.orientation[i], L, p.inv_inertia_axial[i], p.inv_inertia_perp[i]));
+}
+
+// The particles [first, last): per-particle updates only, so any split over
+// threads gives the same bits.
+template <class T>
+void rotation_kick_drift_range(const RotationView<T>& p, std::int64_t first, std::int64_t last, T dt) {
+  for (std::int64_t i = first; i < last; ++i) rotation_kick_drift_one(p, i, dt);
+}
+template <class T>
+void rotation_kick_range(const RotationView<T>& p, std::int64_t first, std::int64_t last, T half_dt) {
+  for (std::int64_t i = first; i < last; ++i) rotation_kick_one(p, i, half_dt);
+}
+
+}  // namespace mixstress
