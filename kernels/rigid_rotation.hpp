@@ -130,4 +130,41 @@ void rotation_kick_range(const RotationView<T>& p, std::int64_t first, std::int6
   for (std::int64_t i = first; i < last; ++i) rotation_kick_one(p, i, half_dt);
 }
 
+// Principal moments of a sphero-cylinder (cap radius r, axis segment of
+// half length a, mass m, uniform): a cylinder of length 2a and two
+// hemispheres, each at its centroid 3r/8 beyond the segment's end
+// (parallel-axis theorem). a = 0 gives the sphere's 2/5 m r^2.
+template <class T>
+struct AxisymmetricInertia {
+  T axial, perp;  // kg m^2
+};
+template <class T>
+inline AxisymmetricInertia<T> spherocylinder_inertia(T mass, T radius, T half_length) {
+  const T r = radius, h = T(2) * half_length;
+  const T v_cyl = h * r * r, v_caps = T(4) / T(3) * r * r * r;  // volumes / pi
+  const T m_cyl = mass * v_cyl / (v_cyl + v_caps), m_caps = mass - m_cyl;
+  return {m_cyl * r * r / T(2) + m_caps * T(2) / T(5) * r * r,
+          m_cyl * (h * h / T(12) + r * r / T(4)) + m_caps * (T(2) / T(5) * r * r + h * h / T(4) + T(3) / T(8) * h * r)};
+}
+
+// Effective mass of a rigid body at a contact whose force acts along a line
+// at perpendicular distance lever_arm from the centre, perpendicular to the
+// axis (the worst case for a rod, which turns about x or y): the point's
+// velocity change per impulse J is J/m + J l^2/I_perp, so
+//   1/m_eff = 1/m + l^2/I_perp.
+// For a rod of half length a and cap radius r, a normal force passes through
+// the axis segment (cylinder) or a cap centre, so l <= a; a tangential
+// force acts at the contact point, l <= a + r. The slender rod struck at its
+// end (I_perp = m (2a)^2/12, l = a) has m/4; a sphere's normal contact
+// (l = 0) has m, its tangential one (l = r, I = 2/5 m r^2) 2m/7. The time
+// step follows from the smallest: rod_smallest_contact_mass.
+template <class T>
+inline T effective_contact_mass(T mass, T inertia_perp, T lever_arm) {
+  return T(1) / (T(1) / mass + lever_arm * lever_arm / inertia_perp);
+}
+template <class T>
+inline T rod_smallest_contact_mass(T mass, T inertia_perp, T half_length, T radius) {
+  return effective_contact_mass(mass, inertia_perp, half_length + radius);
+}
+
 }  // namespace mixstress

@@ -3,7 +3,8 @@
 // Euler equations, exact conservation of L and bounded energy, linear growth
 // of L under a constant torque, the sphere's kick and drift at I_axial =
 // I_perp, time reversibility and second-order convergence with an
-// orientation-dependent torque (heavy symmetric top).
+// orientation-dependent torque (heavy symmetric top), and the effective
+// contact mass that limits the time step.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -303,6 +304,42 @@ TEST(RigidRotation, RangeIsPerParticleAndRestIsFinite) {
   EXPECT_LT(quat_distance(q1[2], q[2]), 1e-15);
   EXPECT_TRUE(w1[2] == (Vec3<double>{0, 0, 0}));
   EXPECT_GT(quat_distance(q1[1], q[1]), 1e-4);  // the others turned
+}
+
+// Principal moments of a sphero-cylinder against a quadrature over thin
+// disks (1e-9), and the sphere at half length 0.
+TEST(RigidRotation, SpherocylinderInertiaMatchesQuadrature) {
+  const double m = 2.0, r = 0.3, a = 0.8;
+  const AxisymmetricInertia<double> I = spherocylinder_inertia(m, r, a);
+  const int slices = 200000;
+  const double z_end = a + r, dz = 2 * z_end / slices;
+  double vol = 0, axial = 0, perp = 0;  // per unit density / pi
+  for (int k = 0; k < slices; ++k) {
+    const double z = -z_end + (k + 0.5) * dz, c = std::fabs(z) - a;
+    const double rho2 = c > 0 ? r * r - c * c : r * r;
+    vol += rho2 * dz;
+    axial += rho2 * dz * rho2 / 2;
+    perp += rho2 * dz * (rho2 / 4 + z * z);
+  }
+  EXPECT_NEAR(I.axial, m * axial / vol, 1e-9 * I.axial);
+  EXPECT_NEAR(I.perp, m * perp / vol, 1e-9 * I.perp);
+  const AxisymmetricInertia<double> ball = spherocylinder_inertia(m, r, 0.0);
+  EXPECT_NEAR(ball.axial, 0.4 * m * r * r, 1e-15);
+  EXPECT_NEAR(ball.perp, 0.4 * m * r * r, 1e-15);
+}
+
+// The effective contact mass: a slender rod struck at its end m/4 (thin
+// rod's moment exactly; a sphero-cylinder of radius a/1e4 to 1e-3), a
+// sphere's normal contact m, its tangential one 2m/7.
+TEST(RigidRotation, EffectiveContactMassLimits) {
+  const double m = 1.5, a = 0.01;
+  EXPECT_NEAR(effective_contact_mass(m, m * (2 * a) * (2 * a) / 12, a), m / 4, 1e-15);
+  const double r = a * 1e-4;
+  EXPECT_NEAR(rod_smallest_contact_mass(m, spherocylinder_inertia(m, r, a).perp, a, r), m / 4, 1e-3 * m);
+  const double I_ball = 0.4 * m * r * r;
+  EXPECT_NEAR(effective_contact_mass(m, I_ball, 0.0), m, 1e-15);
+  EXPECT_NEAR(effective_contact_mass(m, I_ball, r), 2 * m / 7, 1e-15);
+  EXPECT_NEAR(rod_smallest_contact_mass(m, spherocylinder_inertia(m, r, 0.0).perp, 0.0, r), 2 * m / 7, 1e-15);
 }
 
 }  // namespace
