@@ -120,7 +120,10 @@ MIXSTRESS_INLINE void rotation_kick_one(const RotationView<T>& p, std::int64_t i
 }
 
 // The particles [first, last): per-particle updates only, so any split over
-// threads gives the same bits.
+// threads gives the same bits if its bounds are multiples of 8 (the host's
+// blocks of kPairBlock, as for the spheres' kick): GCC vectorises the loop
+// and contracts its a*b+c into FMAs otherwise in the vector body than in
+// the remainder (an ulp of omega, tests/test_rigid_rotation.cpp).
 template <class T>
 void rotation_kick_drift_range(const RotationView<T>& p, std::int64_t first, std::int64_t last, T dt) {
   for (std::int64_t i = first; i < last; ++i) rotation_kick_drift_one(p, i, dt);

@@ -274,36 +274,50 @@ TEST(RigidRotation, SecondOrderWithAnOrientationDependentTorque) {
   EXPECT_GT(err[0], 1e-6);  // the torque mattered: not a free drift
 }
 
-// The range over several bodies gives the bits of one call per body, and a
+// The host splits [0, n) into blocks whose bounds are multiples of 8 (as
+// for the spheres' kick: kPairBlock), a different split for each thread
+// count: every split gives the same bits, a partial last group included.
+// (Single-particle ranges need not: the compilers vectorise the loop and
+// contract its a*b+c otherwise than in a lone call, GCC 12 by an ulp.) A
 // body at rest (L = 0) stays put and finite.
-TEST(RigidRotation, RangeIsPerParticleAndRestIsFinite) {
-  const int n = 5;
-  std::vector<Quat<double>> q(n);
-  std::vector<Vec3<double>> L(n), omega(n), torque(n);
+TEST(RigidRotation, RangeSplitsGiveTheSameBitsAndRestIsFinite) {
+  const int n = 21;
+  std::vector<Quat<double>> q0(n);
+  std::vector<Vec3<double>> L0(n), torque(n);
   std::vector<double> ia(n), ip(n);
   for (int i = 0; i < n; ++i) {
-    q[i] = axis_angle({1.0 + i, -0.5, 0.3 * i}, 0.2 + 0.7 * i);
-    L[i] = i == 2 ? Vec3<double>{0, 0, 0} : Vec3<double>{0.3 * i, 1.0 - i, 0.5};
+    q0[i] = axis_angle({1.0 + i, -0.5, 0.3 * i}, 0.2 + 0.7 * i);
+    L0[i] = i == 2 ? Vec3<double>{0, 0, 0} : Vec3<double>{0.3 * i, 1.0 - 0.2 * i, 0.5};
     torque[i] = i == 2 ? Vec3<double>{0, 0, 0} : Vec3<double>{0.1, 0.2 * i, -0.3};
     ia[i] = 2.0 + i;
     ip[i] = 0.5 + 0.1 * i;
   }
-  auto q1 = q, q2 = q;
-  auto L1 = L, L2 = L, w1 = omega, w2 = omega;
-  const RotationView<double> all{q1.data(), L1.data(), w1.data(), torque.data(), ia.data(), ip.data()};
-  const RotationView<double> each{q2.data(), L2.data(), w2.data(), torque.data(), ia.data(), ip.data()};
-  rotation_kick_drift_range(all, 0, n, 1e-2);
-  rotation_kick_range(all, 0, n, 0.5e-2);
-  for (int i = 0; i < n; ++i) {
-    rotation_kick_drift_range(each, i, i + 1, 1e-2);
-    rotation_kick_range(each, i, i + 1, 0.5e-2);
+  struct State {
+    std::vector<Quat<double>> q;
+    std::vector<Vec3<double>> L, omega;
+  };
+  auto run = [&](const std::vector<int>& bounds) {
+    State s{q0, L0, std::vector<Vec3<double>>(n)};
+    const RotationView<double> v{s.q.data(), s.L.data(), s.omega.data(), torque.data(), ia.data(), ip.data()};
+    for (int step = 0; step < 3; ++step)
+      for (std::size_t b = 0; b + 1 < bounds.size(); ++b) {
+        rotation_kick_drift_range(v, bounds[b], bounds[b + 1], 1e-2);
+        rotation_kick_range(v, bounds[b], bounds[b + 1], 0.5e-2);
+      }
+    return s;
+  };
+  const State whole = run({0, n});
+  for (const std::vector<int>& bounds : {std::vector<int>{0, 8, 16, n}, std::vector<int>{0, 16, n}, std::vector<int>{0, 8, n}}) {
+    const State split = run(bounds);
+    EXPECT_EQ(std::memcmp(whole.q.data(), split.q.data(), n * sizeof(whole.q[0])), 0) << bounds.size() - 1 << " blocks";
+    EXPECT_EQ(std::memcmp(whole.L.data(), split.L.data(), n * sizeof(whole.L[0])), 0) << bounds.size() - 1 << " blocks";
+    EXPECT_EQ(std::memcmp(whole.omega.data(), split.omega.data(), n * sizeof(whole.omega[0])), 0) << bounds.size() - 1 << " blocks";
   }
-  EXPECT_EQ(std::memcmp(q1.data(), q2.data(), n * sizeof(q1[0])), 0);
-  EXPECT_EQ(std::memcmp(L1.data(), L2.data(), n * sizeof(L1[0])), 0);
-  EXPECT_EQ(std::memcmp(w1.data(), w2.data(), n * sizeof(w1[0])), 0);
-  EXPECT_LT(quat_distance(q1[2], q[2]), 1e-15);
-  EXPECT_TRUE(w1[2] == (Vec3<double>{0, 0, 0}));
-  EXPECT_GT(quat_distance(q1[1], q[1]), 1e-4);  // the others turned
+  EXPECT_LT(quat_distance(whole.q[2], q0[2]), 1e-15);
+  EXPECT_TRUE(whole.omega[2] == (Vec3<double>{0, 0, 0}));
+  for (int i = 0; i < n; ++i) {
+    EXPECT_TRUE(i == 2 || quat_distance(whole.q[i], q0[i]) > 1e-4) << i;  // the others turned
+  }
 }
 
 // Principal moments of a sphero-cylinder against a quadrature over thin
