@@ -17,11 +17,13 @@
 // reversible (the drift with -L is the inverse: both factors conjugate),
 // and costs two sincos; NO_SQUISH's five sequential axis rotations cost
 // five and are only second-order accurate for the free rotor. The two
-// factors are unit quaternions, but their rounded sin and cos are not: |q|
-// then drifts by ~2e-17 per step, linearly (2e-12 after 1e5 steps, and
-// rotate() assumes |q| = 1), so the drift renormalises, one more sqrt.
-// What remains is the rounding of L.n, hence of the energy: ~3e-18 of it
-// per step (tests/test_rigid_rotation.cpp).
+// factors are unit quaternions, but their rounded sin and cos are not:
+// without renormalising, |q| drifted by ~2e-17 per step, linearly (2e-12
+// after 1e5 steps, 2e-11 after 1e6; rotate() assumes |q| = 1), so the
+// drift renormalises, one more sqrt. What remains is the rounding of L.n,
+// hence of the energy: 3.4e-13 of it after 1e5 steps
+// (tests/test_rigid_rotation.cpp). Exact only for an axisymmetric body; an
+// asymmetric one would need NO_SQUISH (or Jacobi elliptic functions).
 //
 // State: q (body -> lab) and the lab L, which a torque-free drift leaves
 // bitwise unchanged and a kick changes by exactly dt/2 torque. The lab
@@ -59,7 +61,7 @@ MIXSTRESS_INLINE Vec3<T> lab_angular_momentum(Quat<T> q, Vec3<T> angular_velocit
   return i_perp * angular_velocity + ((i_axial - i_perp) * dot(angular_velocity, n)) * n;
 }
 
-// J, kinetic energy of the rotation: L.omega / 2.
+// Kinetic energy of the rotation (J): L.omega / 2.
 template <class T>
 MIXSTRESS_INLINE T rotational_energy(Quat<T> q, Vec3<T> angular_momentum, T inv_inertia_axial, T inv_inertia_perp) {
   return T(0.5) * dot(angular_momentum, lab_angular_velocity(q, angular_momentum, inv_inertia_axial, inv_inertia_perp));
@@ -150,24 +152,50 @@ inline AxisymmetricInertia<T> spherocylinder_inertia(T mass, T radius, T half_le
           m_cyl * (h * h / T(12) + r * r / T(4)) + m_caps * (T(2) / T(5) * r * r + h * h / T(4) + T(3) / T(8) * h * r)};
 }
 
-// Effective mass of a rigid body at a contact whose force acts along a line
-// at perpendicular distance lever_arm from the centre, perpendicular to the
-// axis (the worst case for a rod, which turns about x or y): the point's
-// velocity change per impulse J is J/m + J l^2/I_perp, so
-//   1/m_eff = 1/m + l^2/I_perp.
-// For a rod of half length a and cap radius r, a normal force passes through
-// the axis segment (cylinder) or a cap centre, so l <= a; a tangential
-// force acts at the contact point, l <= a + r. The slender rod struck at its
-// end (I_perp = m (2a)^2/12, l = a) has m/4; a sphere's normal contact
-// (l = 0) has m, its tangential one (l = r, I = 2/5 m r^2) 2m/7. The time
-// step follows from the smallest: rod_smallest_contact_mass.
+// Effective mass of an axisymmetric body (lab axis n) for an impulse J
+// along the unit vector j at branch b from the centre: the point's velocity
+// along j changes by J/m + J w.I^-1 w, w = b x j, so
+//   1/m_eff = 1/m + |w|^2/I_perp + (1/I_axial - 1/I_perp) (w.n)^2.
+template <class T>
+inline T effective_contact_mass(T mass, T inertia_axial, T inertia_perp, Vec3<T> axis, Vec3<T> branch, Vec3<T> direction) {
+  const Vec3<T> w = cross(branch, direction);
+  const T w_axial = dot(w, axis);
+  return T(1) / (T(1) / mass + norm2(w) / inertia_perp + (T(1) / inertia_axial - T(1) / inertia_perp) * w_axial * w_axial);
+}
+// The same for a force normal to the axis whose line passes at lever_arm l
+// from the centre (w normal to the axis): 1/m_eff = 1/m + l^2/I_perp.
 template <class T>
 inline T effective_contact_mass(T mass, T inertia_perp, T lever_arm) {
   return T(1) / (T(1) / mass + lever_arm * lever_arm / inertia_perp);
 }
+
+// The smallest effective masses of a sphero-cylinder (half length a, cap
+// radius r; I_perp >= I_axial for every a), which set its time step.
+// Normal forces pass through the axis segment (cylinder) or a cap's centre,
+// so w = (lever along the axis) x j is normal to the axis and |w| <= a: the
+// end of the cylinder, m_eff = m/4 for a slender rod (I_perp = m a^2/3),
+// m for a sphere (a = 0).
 template <class T>
-inline T rod_smallest_contact_mass(T mass, T inertia_perp, T half_length, T radius) {
-  return effective_contact_mass(mass, inertia_perp, half_length + radius);
+inline T rod_normal_contact_mass(T mass, T inertia_perp, T half_length) {
+  return effective_contact_mass(mass, inertia_perp, half_length);
+}
+// Tangential forces (friction) act at the contact point b. At the cap point
+// at angle theta from the axis, j along the circle of latitude is tangent
+// and normal to b, which gives the largest w.I^-1 w there: |w|^2 = |b|^2 =
+// a^2 + r^2 + 2 a r cos(theta), w.n = r sin(theta) (on the cylinder |b| is
+// largest at its end, theta = pi/2). So with A = (a^2 + r^2)/I_perp,
+// B = 2 a r/I_perp, C = r^2 (1/I_axial - 1/I_perp) >= 0,
+//   1/m_eff - 1/m = max over theta of A + B cos(theta) + C sin^2(theta),
+// at cos(theta) = B/(2C) if that is below 1 (the rim side: a slender rod
+// twisted and tumbled at once, m/6 for a thin cylinder), else at the tip
+// (theta = 0: (a + r)^2/I_perp). A sphere: 2m/7.
+template <class T>
+inline T rod_tangential_contact_mass(T mass, T inertia_axial, T inertia_perp, T half_length, T radius) {
+  const T a = half_length, r = radius;
+  const T A = (a * a + r * r) / inertia_perp, B = T(2) * a * r / inertia_perp;
+  const T C = r * r * (T(1) / inertia_axial - T(1) / inertia_perp);
+  const T worst = B < T(2) * C ? A + B * B / (T(4) * C) + C : A + B;
+  return T(1) / (T(1) / mass + worst);
 }
 
 }  // namespace mixstress
