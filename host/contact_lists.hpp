@@ -168,7 +168,6 @@ class ContactLists {
 
   const NeighborList& neighbor_list() const { return nlist_; }
   const NearList<T>& near_list() const { return near_; }
-  NearList<T>& near_list() { return near_; }
   PairBuffers<T>& buffers() { return buffers_; }
   const PairBuffers<T>& buffers() const { return buffers_; }
   const CellGrid<T>& cell_grid() const { return grid_; }

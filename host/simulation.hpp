@@ -151,7 +151,9 @@ class Simulation {
     lists_.size_for(particles, particles.size());
     rebuild();
     lists_.reserve_buffers();
-    evaluate_forces<FinishEnd::forces>(T(0), false);
+    // The forces before the first step: the springs have not grown (no step
+    // came before), the rolling torque is limited by the coming step.
+    evaluate_forces<FinishEnd::forces>(ContactClock<T>::first_evaluation(T(dt_)), false);
     prepared_ = true;
   }
 
@@ -182,10 +184,10 @@ class Simulation {
     if (due == Due::neighbour) rebuild();
     else if (due == Due::near) rebuild_near();
     if (!use.read_particles && !use.record_stress) {
-      ahead_sums_ = evaluate_forces<FinishEnd::kick_drift>(dt, false);
+      ahead_sums_ = evaluate_forces<FinishEnd::kick_drift>(ContactClock<T>::step(dt), false);
       drift_ahead_ = true;
     } else {
-      evaluate_forces<FinishEnd::kick>(dt, use.record_stress);
+      evaluate_forces<FinishEnd::kick>(ContactClock<T>::step(dt), use.record_stress);
     }
   }
 
@@ -253,7 +255,6 @@ class Simulation {
   const NeighborList& neighbor_list() const { return lists_.neighbor_list(); }
   const NearList<T>& near_list() const { return lists_.near_list(); }
   const CellGrid<T>& cell_grid() const { return lists_.cell_grid(); }
-  const ContactHistory<T>& history() const { return lists_.history(); }
   double near_shell() const { return double(lists_.shell()); }
   double neighbour_travel_m() const { return lists_.neighbour_travel_m(); }
   const ContactTimeReport& contact_time_report() const { return contact_time_; }
@@ -341,7 +342,7 @@ class Simulation {
   // master thread's two phases. Returns the drift's sums of
   // FinishEnd::kick_drift.
   template <FinishEnd End>
-  DriftSums evaluate_forces(T dt, bool record_stress) {
+  DriftSums evaluate_forces(ContactClock<T> clock, bool record_stress) {
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     WallPass<T> pass = walls_.pass(motion);
@@ -350,8 +351,8 @@ class Simulation {
       pass.stress = contact_stress.data();
     }
     const ForcePassTimes ft =
-        force_pass<Model, End>(particles, lists_.near_list(), table, lists_.buffers(), pass, dt, cast<T>(settings_.gravity_m_s2), lo_, hi_,
-                               walls_.block_loads(), load, pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
+        force_pass<Model, End>(particles, lists_.near_list(), table, lists_.buffers(), pass, clock, cast<T>(settings_.gravity_m_s2), lo_,
+                               hi_, walls_.block_loads(), load, pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
     pair_contacts = ft.contacts;
     timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
     timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;

@@ -90,7 +90,7 @@ struct LaneStorage : LaneArraysStorage<T, kLaneStride, 29, 4> {
 // into the same kind of lanes.
 template <class Model, class T>
 void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const typename Model::template Constants<T>* __restrict constants,
-                    T dt) {
+                    ContactClock<T> clock) {
   // A local copy: the compiler must see that no store in the loop can
   // change its pointers (every field is then one register plus an offset).
   const ContactLanes<T> l = in;
@@ -113,7 +113,7 @@ void evaluate_lanes(const ContactLanes<T>& in, std::int64_t count, const typenam
     kin.r_eff = r_i * r_j / (r_i + r_j);
     kin.inv_inertia_sum = l.inv_inertia_sum()[k];
     Vec3<T> xi = lane_spring(l, k);
-    const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, dt, xi);
+    const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, clock, xi);
     store_lane_result(l, k, xi, r);
     l.overlap()[k] = g.overlap;
   }

@@ -5,7 +5,7 @@
 // Each slot brings its own parameters (`Params`, what the user gives, SI),
 // its derived constants (`Constants<T>`, computed once per material pair by
 // `derive`), its pointwise function over the full ContactState (overlap,
-// effective radius and mass, normal and tangential relative velocity, dt),
+// effective radius and mass, normal and tangential relative velocity, the clock),
 // its history width (tangential slot: Vec3s kept per contact, 0 or 1), and
 // for the normal slot (reading the damping slot's parameters) the contact
 // time the time-step policy uses. Slots: linear_slots.hpp, hertz_slots.hpp.
@@ -66,8 +66,8 @@ struct ContactModel {
   static std::string contact_time_law(const Params& p) { return Normal::contact_time_law(p); }
 
   template <class T>
-  MIXSTRESS_INLINE static ContactResult<T> evaluate(const Constants<T>& c, const ContactGeometry<T>& g, const ContactKinematics<T>& k, T dt,
-                                                    Vec3<T>& xi) {
+  MIXSTRESS_INLINE static ContactResult<T> evaluate(const Constants<T>& c, const ContactGeometry<T>& g, const ContactKinematics<T>& k,
+                                                    ContactClock<T> clock, Vec3<T>& xi) {
     ContactState<T> s;
     s.n = g.normal;
     s.v_n = dot(k.v_rel, s.n);
@@ -77,7 +77,8 @@ struct ContactModel {
     s.sqrt_m_eff = k.sqrt_m_eff;
     s.w_rel = k.w_rel;
     s.inv_inertia_sum = k.inv_inertia_sum;
-    s.dt = dt;
+    s.step_s = clock.step_s;
+    s.elapsed_s = clock.elapsed_s;
     const T fn = Normal::force(c.normal, s) + Damping::force(c.damping, s);
     const T fn_abs = std::abs(fn);
     const Vec3<T> ft = Tangential::force(c.tangential, s, fn_abs, xi);

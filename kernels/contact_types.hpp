@@ -37,7 +37,20 @@ struct ContactState {
   Vec3<T> v_t;        // m/s, v_rel - v_n n
   Vec3<T> w_rel;      // rad/s
   T inv_inertia_sum;  // 1/(kg m^2)
-  T dt;               // s
+  T step_s;           // s, the step the forces act over (what the rolling torque may stop within)
+  T elapsed_s;        // s, since the contact's last evaluation (what its tangential spring grows over)
+};
+
+// The two times a force evaluation needs: the step its forces act over, and
+// the time since the last evaluation, over which the tangential springs
+// grow. They are the same within a run; the first evaluation of a scene
+// follows no step (elapsed 0: the springs keep the history they were given).
+template <class T>
+struct ContactClock {
+  T step_s;
+  T elapsed_s;
+  static ContactClock step(T dt_s) { return {dt_s, dt_s}; }
+  static ContactClock first_evaluation(T dt_s) { return {dt_s, T(0)}; }
 };
 
 template <class T>

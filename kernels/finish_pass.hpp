@@ -42,7 +42,7 @@ struct FinishPassArgs {
   const PairTable<T, Model>* table;
   WallLoad<T>* block_loads;  // blocks x pieces
   std::int64_t n;
-  T dt;
+  ContactClock<T> clock;  // the kicks are by clock.step_s
   Vec3<T> gravity;
   Vec3<T> lo, hi;  // m, the domain (FinishEnd::kick_drift's check)
 };
@@ -95,15 +95,15 @@ MIXSTRESS_INLINE void finish_walls(const FinishPassArgs<T, Model>& a, std::int64
   std::fill(bl, bl + pieces, WallLoad<T>{});
   if (pieces == 0) return;
   const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
-  walls_on_block<Model>(a.p, first, last, *a.walls, *a.table, a.dt, lanes, a.p.force + first, a.p.torque + first, bl);
+  walls_on_block<Model>(a.p, first, last, *a.walls, *a.table, a.clock, lanes, a.p.force + first, a.p.torque + first, bl);
 }
 
 template <FinishEnd End, class T, class Model>
 MIXSTRESS_INLINE void finish_end(const FinishPassArgs<T, Model>& a, std::int64_t b, DriftSums& drift) {
   const std::int64_t first = b * kPairBlock, last = std::min(a.n, first + kPairBlock);
-  if constexpr (End == FinishEnd::kick) closing_kick(a.p, first, last, T(0.5) * a.dt, a.gravity);
+  if constexpr (End == FinishEnd::kick) closing_kick(a.p, first, last, T(0.5) * a.clock.step_s, a.gravity);
   if constexpr (End == FinishEnd::kick_drift) {
-    const DriftSums s = closing_kick_drift_range(a.p, first, last, a.dt, a.gravity, a.lo, a.hi);
+    const DriftSums s = closing_kick_drift_range(a.p, first, last, a.clock.step_s, a.gravity, a.lo, a.hi);
     drift.outside += s.outside;
     drift.speed2 = std::max(drift.speed2, s.speed2);
   }

@@ -131,7 +131,7 @@ struct MindlinHistory {
     const Vec3<T> n = s.n, v_t = s.v_t;
     const T a = hertz_radius(s);
     const T k_t = c.eight_g_star * a;
-    xi = xi - dot(xi, n) * n + s.dt * v_t;  // onto the tangent plane (see CoulombHistory)
+    xi = xi - dot(xi, n) * n + s.elapsed_s * v_t;  // onto the tangent plane (see CoulombHistory)
     const T damp = c.damp_t * std::sqrt(a) * s.sqrt_m_eff;
     Vec3<T> ft = T(-1) * (k_t * xi + damp * v_t);
     const T limit = c.mu_s * fn_abs;

@@ -111,7 +111,7 @@ struct CoulombHistory {
     // factor cos(theta) per step, theta = rotation of the normal in one step
     // (~1e-5 rad here, so ~1e-11), which is below what a rescale (a square
     // root and a division on the critical path) would be worth.
-    xi = xi - dot(xi, n) * n + s.dt * v_t;
+    xi = xi - dot(xi, n) * n + s.elapsed_s * v_t;
     const T damp = c.damp_t * s.sqrt_m_eff;
     Vec3<T> ft = T(-1) * (c.k_t * xi + damp * v_t);
     const T limit = c.mu_s * fn_abs;
@@ -157,7 +157,7 @@ struct RollingConstantTorque {
     // compare squares so the capped case needs no square root. Selects, not
     // branches (see `select`).
     const T m = c.mu_r * fn_abs * s.r_eff;
-    const T stop_factor = T(1) / (s.dt * s.inv_inertia_sum);
+    const T stop_factor = T(1) / (s.step_s * s.inv_inertia_sum);
     const T factor = m * m >= w2 * stop_factor * stop_factor ? -stop_factor : -m / std::sqrt(w2);
     return select(w2 > T(0), factor * w_roll, Vec3<T>{0, 0, 0});
   }

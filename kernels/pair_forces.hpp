@@ -86,12 +86,12 @@ struct PairPassArgs {
   const typename Model::template Constants<T>* constants;
   int materials;
   std::int64_t n;
-  T dt;
+  ContactClock<T> clock;
 };
 
 template <class T, class Model>
 PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table,
-                                      PairBuffers<T>& buffers, T dt) {
+                                      PairBuffers<T>& buffers, ContactClock<T> clock) {
   return {view(store),
           view(buffers),
           near.upper_offset.data(),
@@ -102,7 +102,7 @@ PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>
           table.constants.data(),
           table.materials,
           static_cast<std::int64_t>(store.size()),
-          dt};
+          clock};
 }
 
 // The pair pass on block b: writes the force and torque of its particles
@@ -153,7 +153,7 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::i
     // (1c) The touching pairs' data into the lanes.
     const PairRound round{owner, partner, share, listed, count};
     copy_to_lanes<Model::has_history>(p, buf, round, a.materials, l);
-    evaluate_lanes<Model>(l, count, a.constants, a.dt);
+    evaluate_lanes<Model>(l, count, a.constants, a.clock);
     largest_overlap = lanes_max(l.overlap(), count, largest_overlap);
     contacts += count;
     // (3) Each contact's shares, in list order: the partner's into its

@@ -161,7 +161,7 @@ MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, 
 // candidates, and at the end.
 template <class Model, class T>
 void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t last, const WallPass<T>& w, const PairTable<T, Model>& table,
-                    T dt, const WallLanes<T>& l, Vec3<T>* acc_f, Vec3<T>* acc_t, WallLoad<T>* load) {
+                    ContactClock<T> clock, const WallLanes<T>& l, Vec3<T>* acc_f, Vec3<T>* acc_t, WallLoad<T>* load) {
   constexpr bool history = Model::has_history;
   const auto* constants = table.constants.data();
   // The particles with pieces near, listed branch-free; the others touch nothing.
@@ -181,7 +181,7 @@ void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t l
               [&] {
                 for (const auto& piece : group) {
                   if (count + m > kWallLaneCapacity) {
-                    evaluate_wall_lanes<Model>(l, count, constants, dt);
+                    evaluate_wall_lanes<Model>(l, count, constants, clock);
                     add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
                     count = 0;
                   }
@@ -193,7 +193,7 @@ void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t l
         *w.groups);
   for (std::int64_t i = first; i < last; ++i) w.touching[i] = mask[i - first];
   if (count == 0) return;
-  evaluate_wall_lanes<Model>(l, count, constants, dt);
+  evaluate_wall_lanes<Model>(l, count, constants, clock);
   add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
 }
 

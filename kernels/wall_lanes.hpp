@@ -84,7 +84,7 @@ MIXSTRESS_INLINE Vec3<T> wall_branch(Vec3<T> normal, T overlap, T radius) {
 // about the origin (branch_j = the contact point).
 template <class Model, class T>
 void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const typename Model::template Constants<T>* __restrict constants,
-                         T dt) {
+                         ContactClock<T> clock) {
   const WallLanes<T> l = in;  // a local copy (see evaluate_lanes)
   // Whole vectors, as in evaluate_lanes: a block lists ~3 wall contacts, so
   // the scalar remainder loop would do nearly all the work.
@@ -107,7 +107,7 @@ void evaluate_wall_lanes(const WallLanes<T>& in, std::int64_t count, const typen
     kin.r_eff = rad;
     kin.inv_inertia_sum = l.inv_inertia()[k];
     Vec3<T> xi = lane_spring(l, k);
-    const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, dt, xi);
+    const ContactResult<T> r = Model::evaluate(constants[l.pair_constants()[k]], g, kin, clock, xi);
     store_lane_result(l, k, xi, r);
   }
 }

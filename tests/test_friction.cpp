@@ -72,6 +72,30 @@ TEST(Friction, RollingResistanceDeceleratesAtFiveSeventhsMuRGAndStops) {
   EXPECT_LT(std::abs(s.particles.angular_velocity[0].y) * kR, 1e-4 * v0);
 }
 
+// The forces before the first step: the rolling torque is limited by the
+// step it will act over (it may stop the spin within that step, not
+// reverse it), as at every later step; the evaluation follows no step, so
+// no tangential spring grows.
+TEST(Friction, FirstEvaluationLimitsTheRollingTorqueByTheComingStep) {
+  omp_set_num_threads(1);
+  const double mu_r = 0.1, m = sphere_mass(kR), inertia = 0.4 * m * kR * kR;
+  // A spin that one step's full rolling torque mu_r m g R would reverse
+  // twice over: the limit is half the full torque. (The step is the scene's
+  // own; a probe scene gives it before the spin is chosen.)
+  const double dt = sphere_on_plane<SpringDashpotFrictionRolling>(0, mu_r, {0, 0, 0}, {0, 0, 0}).dt();
+  const double full = mu_r * m * kG * kR, w0 = 0.5 * full * dt / inertia;
+  auto s = sphere_on_plane<SpringDashpotFrictionRolling>(0, mu_r, {0, 0, 0}, {0, w0, 0});
+  ASSERT_EQ(s.dt(), dt);
+  const double inv_i = double(s.particles.inv_inertia[0]);
+  const double torque_y = s.particles.torque[0].y;
+  std::printf("first evaluation: rolling torque %.6g N m (limit %.6g, full %.6g)\n", torque_y, -w0 / (dt * inv_i), -full);
+  EXPECT_NEAR(torque_y, -w0 / (dt * inv_i), 1e-9 * full);
+  EXPECT_EQ(s.particles.torque[0].x, 0.0);
+  // Kicked by half a step of it, the spin is half gone, never reversed.
+  s.step();
+  EXPECT_GT(s.particles.angular_velocity[0].y, 0.0);
+}
+
 // ---- high friction (issue 21) ------------------------------------------
 // The bed's time step is ~0.05 of the shortest contact time; the tests below
 // run at that fraction, with mu_s up to the input range's top.

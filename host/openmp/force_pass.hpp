@@ -119,7 +119,7 @@ void sum_piece_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
 // the domain for FinishEnd::kick_drift's check.
 template <class Model, FinishEnd End, class T>
 ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table, PairBuffers<T>& buffers,
-                          const WallPass<T>& walls, T dt, Vec3<T> gravity, Vec3<T> domain_lo, Vec3<T> domain_hi,
+                          const WallPass<T>& walls, ContactClock<T> clock, Vec3<T> gravity, Vec3<T> domain_lo, Vec3<T> domain_hi,
                           std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split, BlockSplit& finish_split,
                           std::vector<FinishPhaseTicks>* phase_ticks = nullptr) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
@@ -131,10 +131,10 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   const std::int64_t chunks = (blocks + kLoadChunk - 1) / kLoadChunk;
   block_loads.resize(std::size_t(blocks + chunks) * pieces);
   WallLoad<T>* chunk_loads = block_loads.data() + std::size_t(blocks) * pieces;
-  const PairPassArgs<T, Model> pa = pair_pass_args(store, near, table, buffers, dt);
+  const PairPassArgs<T, Model> pa = pair_pass_args(store, near, table, buffers, clock);
   if (phase_ticks) phase_ticks->assign(buffers.lanes.size(), FinishPhaseTicks{});
   const FinishPassArgs<T, Model> fa{
-      view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table, block_loads.data(), n, dt, gravity,
+      view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table, block_loads.data(), n, clock, gravity,
       domain_lo,   domain_hi};
   FinishPhaseTicks* const all_ticks = phase_ticks ? phase_ticks->data() : nullptr;
   const std::int64_t reach = near.block_reach;
