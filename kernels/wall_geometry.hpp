@@ -198,34 +198,70 @@ struct Prism {
 
   static Prism make(const Shape& s, T z0, T z1) { return {s, z0, z1, s.bound()}; }
 
+  // The nearest point of the solid to p: outside, the offset p - q from it;
+  // inside, the depth and outward normal of the nearest face. contact() and
+  // signed_distance() share it so that the two cannot disagree.
+  struct Nearest {
+    bool outside;
+    Vec3<T> offset;  // m, p - q (outside)
+    T depth;         // m (inside)
+    Vec3<T> n;       // unit, outward (inside)
+  };
+  MIXSTRESS_INLINE Nearest nearest(Vec3<T> p) const {
+    const Closest2D<T> c = shape.closest(p.x, p.y);
+    Nearest m{};
+    if (!c.inside || p.z > z1 || p.z < z0) {
+      const Vec3<T> q = c.inside ? Vec3<T>{p.x, p.y, std::clamp(p.z, z0, z1)} : Vec3<T>{c.cx, c.cy, std::clamp(p.z, z0, z1)};
+      m.outside = true;
+      m.offset = p - q;
+      return m;
+    }
+    // Centre inside the solid: push out through the nearest face.
+    m.outside = false;
+    m.depth = c.depth;
+    m.n = Vec3<T>{c.nx, c.ny, T(0)};
+    if (z1 - p.z < m.depth) {
+      m.depth = z1 - p.z;
+      m.n = Vec3<T>{0, 0, 1};
+    }
+    if (p.z - z0 < m.depth) {
+      m.depth = p.z - z0;
+      m.n = Vec3<T>{0, 0, -1};
+    }
+    return m;
+  }
+
   MIXSTRESS_INLINE bool contact(Vec3<T> p, T r, Vec3<T>& n, T& overlap) const {
     if (p.z - r >= z1 || p.z + r <= z0) return false;
     const T reach = bound_radius + r;
     if (p.x * p.x + p.y * p.y >= reach * reach) return false;
-    const Closest2D<T> c = shape.closest(p.x, p.y);
-    if (!c.inside || p.z > z1 || p.z < z0) {
-      const Vec3<T> q = c.inside ? Vec3<T>{p.x, p.y, std::clamp(p.z, z0, z1)} : Vec3<T>{c.cx, c.cy, std::clamp(p.z, z0, z1)};
-      const Vec3<T> d = p - q;
-      const T dist2 = norm2(d);
+    const Nearest m = nearest(p);
+    if (m.outside) {
+      const T dist2 = norm2(m.offset);
       if (dist2 >= r * r) return false;
       const T dist = std::sqrt(dist2);
-      n = (T(1) / dist) * d;
+      n = (T(1) / dist) * m.offset;
       overlap = r - dist;
       return true;
     }
-    // Centre inside the solid: push out through the nearest face.
-    T depth = c.depth;
-    n = Vec3<T>{c.nx, c.ny, T(0)};
-    if (z1 - p.z < depth) {
-      depth = z1 - p.z;
-      n = Vec3<T>{0, 0, 1};
-    }
-    if (p.z - z0 < depth) {
-      depth = p.z - z0;
-      n = Vec3<T>{0, 0, -1};
-    }
-    overlap = r + depth;
+    n = m.n;
+    overlap = r + m.depth;
     return true;
+  }
+
+  // Distance from p to the solid, negative inside (minus the depth), and
+  // the unit normal from the solid towards p. Convex in p for a convex
+  // shape (disc, rectangle): the capsule kernels minimise it along an axis.
+  // On the surface (distance 0) the normal is undefined (NaN).
+  MIXSTRESS_INLINE T signed_distance(Vec3<T> p, Vec3<T>& n) const {
+    const Nearest m = nearest(p);
+    if (m.outside) {
+      const T dist = std::sqrt(norm2(m.offset));
+      n = (T(1) / dist) * m.offset;
+      return dist;
+    }
+    n = m.n;
+    return -m.depth;
   }
 };
 
