@@ -1,0 +1,221 @@
+#pragma once
+// A capsule (axis c + s e, s in [-a, a], radius r) against the wall pieces of
+// wall_geometry.hpp, in the piece's frame. Up to two points per pair; slot 0
+// is on the -e side, slot 1 on the +e side. For a = 0 the one point is the
+// sphere kernel's, to the bit.
+//
+// Where the minimum lies, by piece (f(s) = signed distance from the axis
+// point c + s e to the piece):
+//  * plane: f is linear, its extremes are the ends: both end spheres.
+//  * inside of the vessel cylinder: the distance from the z axis is convex
+//    along a line, so the penetration is largest at an end: both end
+//    spheres (a rod lying across the vessel touches at both).
+//  * disc and rectangle prisms (convex solids): f is convex along the
+//    segment; golden-section search finds its minimum. "Exact": the search
+//    keeps a minimiser in its bracket (convexity; with a wrong comparison of
+//    values within rounding, the discarded part is within 1.62 rounding
+//    units of the kept minimum), shrinks it 0.618x per step to below 1e-17
+//    of 2a after kGoldenSteps, and the ends are candidates too: the overlap
+//    is the minimum's to a few rounding units of f. One point.
+//  * arc band prism: NOT convex (the inner face is concave: a rod lying
+//    against it like a chord touches at both ends, as in the vessel). f is
+//    sampled at kArcSamples + 1 points; the deepest sample and the deepest
+//    other local minimum separated from it by a higher sample are each
+//    refined by golden section within their neighbouring samples. Exact when
+//    every local minimum of f has its own sample bracket (basins wider than
+//    2a / kArcSamples, the spacing); the test compares it with a dense
+//    sampling. Up to two points, in order of s.
+// Limitation: on a flat face of a prism (a rod lying on a blade or on the
+// hub top) f is constant along the rod and the one point may sit anywhere
+// in it; a two-point rule there is not done.
+#include "capsule_geometry.hpp"
+#include "wall_geometry.hpp"
+
+namespace mixstress {
+
+template <class T>
+struct CapsuleWallContacts {
+  int count;          // present points, 0 to 2
+  bool present[2];    // slot k holds a point
+  Vec3<T> normal[2];  // unit, from the wall towards the axis point
+  T overlap[2];       // m, r - signed distance of the axis point
+  Vec3<T> point[2];   // m, the middle of the overlap
+  T s[2];             // m, axial coordinate of the axis point
+};
+
+inline constexpr int kGoldenSteps = 80;
+inline constexpr int kArcSamples = 16;
+
+template <class T>
+MIXSTRESS_INLINE void wall_slot(CapsuleWallContacts<T>& c, int k, Vec3<T> p, T s, T r, Vec3<T> n, T overlap) {
+  c.present[k] = true;
+  c.normal[k] = n;
+  c.overlap[k] = overlap;
+  c.point[k] = p - (r - T(0.5) * overlap) * n;
+  c.s[k] = s;
+}
+
+// Plane and the vessel cylinder: the end spheres (one for a = 0). The wall
+// kernel sets n and overlap whether or not it touches (branch-free), so
+// both slots are present; overlap <= 0 does not touch.
+template <class T, class Wall>
+MIXSTRESS_INLINE void end_sphere(CapsuleWallContacts<T>& out, int k, const Wall& wall, Vec3<T> c, Vec3<T> e, T s, T r) {
+  const Vec3<T> p = c + s * e;
+  Vec3<T> n;
+  T overlap;
+  wall.contact(p, r, n, overlap);
+  wall_slot(out, k, p, s, r, n, overlap);
+}
+template <class T, class Wall>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_end_spheres(const Wall& wall, Vec3<T> c, Vec3<T> e, T a, T r) {
+  CapsuleWallContacts<T> out{};
+  out.count = a > T(0) ? 2 : 1;
+  end_sphere(out, 0, wall, c, e, -a, r);
+  if (out.count == 2) end_sphere(out, 1, wall, c, e, a, r);
+  return out;
+}
+template <class T>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const PlaneWall<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+  return capsule_end_spheres(w, c, e, a, r);
+}
+template <class T>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const CylinderInsideWall<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+  return capsule_end_spheres(w, c, e, a, r);
+}
+
+// Golden-section minimum of f over [lo, hi], the ends included as
+// candidates; returns the minimiser in s_best and the value.
+template <class T, class F>
+MIXSTRESS_INLINE T golden_minimum(const F& f, T lo, T hi, T& s_best) {
+  const T g = T(0.6180339887498949);
+  T best = f(lo);
+  s_best = lo;
+  const T f_hi = f(hi);
+  if (f_hi < best) {
+    best = f_hi;
+    s_best = hi;
+  }
+  T x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  T f1 = f(x1), f2 = f(x2);
+  for (int it = 0; it < kGoldenSteps; ++it) {
+    if (f1 <= f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      f1 = f(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      f2 = f(x2);
+    }
+  }
+  if (f1 < best) {
+    best = f1;
+    s_best = x1;
+  }
+  if (f2 < best) {
+    best = f2;
+    s_best = x2;
+  }
+  return best;
+}
+
+// The point at s with the piece's normal there. With the bound checks of
+// Prism::contact left out, overlap = r - f is its r - dist or r + depth.
+template <class T, class Shape>
+MIXSTRESS_INLINE void prism_slot(CapsuleWallContacts<T>& out, int k, const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T s, T r) {
+  const Vec3<T> p = c + s * e;
+  Vec3<T> n;
+  const T f = w.signed_distance(p, n);
+  wall_slot(out, k, p, s, r, n, r - f);
+}
+
+// No point (count 0) when the capsule's bounding sphere misses the piece's
+// z range or bounding cylinder (the bound checks of Prism::contact), so that
+// far pairs skip the search.
+template <class T, class Shape>
+MIXSTRESS_INLINE bool capsule_misses(const Prism<T, Shape>& w, Vec3<T> c, T a, T r) {
+  const T reach = a + r;
+  const T radial = w.bound_radius + reach;
+  return c.z - reach >= w.z1 || c.z + reach <= w.z0 || c.x * c.x + c.y * c.y >= radial * radial;
+}
+
+// Convex prisms (hub and shaft disc, flat blade rectangle): one point at the
+// minimum of the convex f, in slot 0 if s <= 0 else slot 1.
+template <class T, class Shape>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_convex_prism(const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+  CapsuleWallContacts<T> out{};
+  if (capsule_misses(w, c, a, r)) return out;
+  const auto f = [&](T s) {
+    Vec3<T> n;
+    return w.signed_distance(c + s * e, n);
+  };
+  T s = T(0);
+  if (a > T(0)) golden_minimum(f, -a, a, s);
+  out.count = 1;
+  prism_slot(out, s > T(0) ? 1 : 0, w, c, e, s, r);
+  return out;
+}
+template <class T>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const DiscPrism<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+  return capsule_convex_prism(w, c, e, a, r);
+}
+template <class T>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const RectanglePrism<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+  return capsule_convex_prism(w, c, e, a, r);
+}
+
+// Arc band prism (retreat-curve blade), see the head of the file.
+template <class T>
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const ArcBandPrism<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+  const auto f = [&](T s) {
+    Vec3<T> n;
+    return w.signed_distance(c + s * e, n);
+  };
+  CapsuleWallContacts<T> out{};
+  if (capsule_misses(w, c, a, r)) return out;
+  if (!(a > T(0))) {
+    out.count = 1;
+    prism_slot(out, 0, w, c, e, T(0), r);
+    return out;
+  }
+  constexpr int N = kArcSamples;
+  const T h = T(2) * a / T(N);
+  T fs[N + 1];
+  int k0 = 0;
+  for (int k = 0; k <= N; ++k) {
+    fs[k] = f(-a + h * T(k));
+    if (fs[k] < fs[k0]) k0 = k;
+  }
+  // Deepest other local minimum with a higher sample between it and k0.
+  int k1 = -1;
+  for (int k = 0; k <= N; ++k) {
+    const bool local = (k == 0 || fs[k] <= fs[k - 1]) && (k == N || fs[k] <= fs[k + 1]);
+    if (!local || k == k0 || (k1 >= 0 && fs[k] >= fs[k1])) continue;
+    T ridge = fs[k];
+    for (int j = std::min(k, k0); j <= std::max(k, k0); ++j) ridge = std::max(ridge, fs[j]);
+    if (ridge > fs[k]) k1 = k;
+  }
+  T s[2];
+  const int ks[2] = {k0, k1};
+  for (int m = 0; m < 2; ++m) {
+    if (ks[m] < 0) continue;
+    const T lo = -a + h * T(std::max(ks[m] - 1, 0)), hi = -a + h * T(std::min(ks[m] + 1, N));
+    golden_minimum(f, lo, hi, s[m]);
+  }
+  if (k1 < 0) {
+    out.count = 1;
+    prism_slot(out, s[0] > T(0) ? 1 : 0, w, c, e, s[0], r);
+    return out;
+  }
+  out.count = 2;
+  const bool swap = s[1] < s[0];
+  prism_slot(out, 0, w, c, e, swap ? s[1] : s[0], r);
+  prism_slot(out, 1, w, c, e, swap ? s[0] : s[1], r);
+  return out;
+}
+
+}  // namespace mixstress
