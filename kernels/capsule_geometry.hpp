@@ -63,7 +63,13 @@ inline ParallelTolerance<T> parallel_tolerance_for(T overlap_m, T cylinder_lengt
 // so the total normal stiffness is continuous when an interval shrinks to an
 // end-to-end touch (2 x 1/2 -> 1), and a tilted pair whose far end has lifted
 // (its overlap < 0) carries the one touching point at weight 1, as the
-// single-point regime does after it leaves.
+// single-point regime does after it leaves (for intervals longer than
+// r_i + r_j; shorter ones jump by up to 1/2 there). The wall kernels use the
+// same rule with 2r.
+template <class T>
+MIXSTRESS_INLINE T line_contact_weight(T interval_m, T radius_sum_m) {
+  return T(0.5) + T(0.5) * std::min(T(1), interval_m / radius_sum_m);
+}
 //
 // Tangential history: the caller keeps one spring xi_k per slot; the force
 // of slot k is w_k k_t xi_k. While the set of present slots is unchanged
@@ -139,7 +145,7 @@ MIXSTRESS_INLINE CapsuleContacts<T> capsule_capsule(Vec3<T> ci, Vec3<T> ei, T ai
   const T lo = std::max(-ai, -d - half_j), hi = std::min(ai, -d + half_j);
   if (parallel && lo < hi) {
     // Each interval end, with the nearest point of j to it.
-    const T w = T(0.5) + T(0.5) * std::min(T(1), (hi - lo) / (ri + rj));
+    const T w = line_contact_weight(hi - lo, ri + rj);
     capsule_slot(c, 0, w0, cj, ei, ej, lo, std::clamp(e + lo * b, -aj, aj), ri, rj);
     capsule_slot(c, 1, w0, cj, ei, ej, hi, std::clamp(e + hi * b, -aj, aj), ri, rj);
     c.count = 2;

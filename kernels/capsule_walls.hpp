@@ -16,7 +16,15 @@
 //    values within rounding, the discarded part is within 1.62 rounding
 //    units of the kept minimum), shrinks it 0.618x per step to below 1e-17
 //    of 2a after kGoldenSteps, and the ends are candidates too: the overlap
-//    is the minimum's to a few rounding units of f. One point.
+//    is the minimum's to a few rounding units of f.
+//    Two points, like the plane's: the piece lies behind its supporting
+//    plane at the deepest point, h(s) = f0 + (s - s0) e.n0, so g = f - h is
+//    convex, >= 0 and 0 at s0; the points are the ends of {g <= eps}, the
+//    part of the axis over the face (or along the edge) that holds the
+//    deepest point, found by bisection. A rod lying on the hub top or a
+//    blade face gets its two ends (or an end and the face edge), tilted or
+//    not, and does not rock; across an edge or a curved face the interval
+//    is a sliver, and one point.
 //  * arc band prism: NOT convex (the inner face is concave: a rod lying
 //    against it like a chord touches at both ends, as in the vessel). f is
 //    sampled at kArcSamples + 1 points; the deepest sample and the deepest
@@ -24,10 +32,14 @@
 //    refined by golden section within their neighbouring samples. Exact when
 //    every local minimum of f has its own sample bracket (basins wider than
 //    2a / kArcSamples, the spacing); the test compares it with a dense
-//    sampling. Up to two points, in order of s.
-// Limitation: on a flat face of a prism (a rod lying on a blade or on the
-// hub top) f is constant along the rod and the one point may sit anywhere
-// in it; a two-point rule there is not done.
+//    sampling. Two local minima: a point at each, in order of s. One: the
+//    support interval as for the convex pieces where the plane at it does
+//    support the band (normals with no inward radial part: not on the inner
+//    face or its edges); its annular faces are not convex, so there the
+//    interval is one of the pieces of the axis over the face.
+// Weights: line_contact_weight(s_1 - s_0, 2r) for two points of one support
+// interval (plane and vessel: 2a), 1 for a single point and for the arc
+// band's separate minima.
 #include "capsule_geometry.hpp"
 #include "wall_geometry.hpp"
 
@@ -41,10 +53,12 @@ struct CapsuleWallContacts {
   T overlap[2];       // m, r - signed distance of the axis point
   Vec3<T> point[2];   // m, the middle of the overlap
   T s[2];             // m, axial coordinate of the axis point
+  T weight[2];        // share of one point's stiffness (head of the file)
 };
 
 inline constexpr int kGoldenSteps = 80;
 inline constexpr int kArcSamples = 16;
+inline constexpr int kBisectSteps = 64;
 
 template <class T>
 MIXSTRESS_INLINE void wall_slot(CapsuleWallContacts<T>& c, int k, Vec3<T> p, T s, T r, Vec3<T> n, T overlap) {
@@ -71,7 +85,11 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_end_spheres(const Wall& wall, Ve
   CapsuleWallContacts<T> out{};
   out.count = a > T(0) ? 2 : 1;
   end_sphere(out, 0, wall, c, e, -a, r);
-  if (out.count == 2) end_sphere(out, 1, wall, c, e, a, r);
+  out.weight[0] = T(1);
+  if (out.count == 2) {
+    end_sphere(out, 1, wall, c, e, a, r);
+    out.weight[0] = out.weight[1] = line_contact_weight(T(2) * a, T(2) * r);
+  }
   return out;
 }
 template <class T>
@@ -126,11 +144,78 @@ MIXSTRESS_INLINE T golden_minimum(const F& f, T lo, T hi, T& s_best) {
 // The point at s with the piece's normal there. With the bound checks of
 // Prism::contact left out, overlap = r - f is its r - dist or r + depth.
 template <class T, class Shape>
-MIXSTRESS_INLINE void prism_slot(CapsuleWallContacts<T>& out, int k, const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T s, T r) {
+MIXSTRESS_INLINE void prism_slot(CapsuleWallContacts<T>& out, int k, const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T s, T r,
+                                 T weight = T(1)) {
   const Vec3<T> p = c + s * e;
   Vec3<T> n;
   const T f = w.signed_distance(p, n);
   wall_slot(out, k, p, s, r, n, r - f);
+  out.weight[k] = weight;
+}
+
+// The end of {g <= eps} from s0 (g(s0) = 0) towards `end`, g = f - h
+// nondecreasing that way (convex, minimal at s0).
+template <class T, class F>
+MIXSTRESS_INLINE T support_end(const F& f, T s0, T f0, T slope, T end, T eps) {
+  const auto g = [&](T s) { return f(s) - (f0 + (s - s0) * slope); };
+  if (g(end) <= eps) return end;
+  T in = s0, out = end;
+  for (int it = 0; it < kBisectSteps; ++it) {
+    const T mid = T(0.5) * (in + out);
+    if (g(mid) <= eps) in = mid;
+    else out = mid;
+  }
+  return in;
+}
+
+// Whether the plane at the nearest point q with outward normal n has the
+// whole piece behind it: always for a convex shape; for the arc band not on
+// its concave inner face or the edges of it (an inward radial part).
+template <class T>
+MIXSTRESS_INLINE bool supporting_plane(const DiscShape<T>&, Vec3<T>, Vec3<T>) {
+  return true;
+}
+template <class T>
+MIXSTRESS_INLINE bool supporting_plane(const RectangleShape<T>&, Vec3<T>, Vec3<T>) {
+  return true;
+}
+template <class T>
+MIXSTRESS_INLINE bool supporting_plane(const ArcBandShape<T>& s, Vec3<T> q, Vec3<T> n) {
+  const T rx = q.x - s.cx, ry = q.y - s.cy;
+  return n.x * rx + n.y * ry >= -T(1e-9) * std::sqrt(rx * rx + ry * ry);
+}
+
+// One point at the deepest s0, or two at the ends of its support interval
+// (head of the file). eps: 64 rounding units of the coordinates, above the
+// noise of g and far below any overlap.
+template <class T, class Shape, class F>
+MIXSTRESS_INLINE void support_slots(CapsuleWallContacts<T>& out, const Prism<T, Shape>& w, const F& f, Vec3<T> c, Vec3<T> e, T a, T r,
+                                    T s0) {
+  Vec3<T> n0;
+  const T f0 = w.signed_distance(c + s0 * e, n0);
+  const Vec3<T> q0 = c + s0 * e - f0 * n0;
+  if (a > T(0) && f0 < r && supporting_plane(w.shape, q0, n0)) {
+    const T size = std::max(std::max(std::abs(c.x), std::abs(c.y)), std::abs(c.z)) + a + r;
+    const T eps = T(64) * std::numeric_limits<T>::epsilon() * size;
+    const T slope = dot(e, n0);
+    // An end within 8 sqrt(eps size) (~1e-6 size) of s0 is s0: across an
+    // edge or a curved face of radius R < size, {g <= eps} is a sliver
+    // around s0 (half width <= sqrt(2 R eps)) whose ends are up to eps
+    // shallower; the one point at s0 keeps the exact minimum's overlap.
+    const T snap = T(8) * std::sqrt(eps * size);
+    T s_lo = support_end(f, s0, f0, slope, -a, eps), s_hi = support_end(f, s0, f0, slope, a, eps);
+    if (s0 - s_lo <= snap) s_lo = s0;
+    if (s_hi - s0 <= snap) s_hi = s0;
+    if (s_lo < s_hi) {
+      const T weight = line_contact_weight(s_hi - s_lo, T(2) * r);
+      out.count = 2;
+      prism_slot(out, 0, w, c, e, s_lo, r, weight);
+      prism_slot(out, 1, w, c, e, s_hi, r, weight);
+      return;
+    }
+  }
+  out.count = 1;
+  prism_slot(out, s0 > T(0) ? 1 : 0, w, c, e, s0, r);
 }
 
 // No point (count 0) when the capsule's bounding sphere misses the piece's
@@ -143,8 +228,8 @@ MIXSTRESS_INLINE bool capsule_misses(const Prism<T, Shape>& w, Vec3<T> c, T a, T
   return c.z - reach >= w.z1 || c.z + reach <= w.z0 || c.x * c.x + c.y * c.y >= radial * radial;
 }
 
-// Convex prisms (hub and shaft disc, flat blade rectangle): one point at the
-// minimum of the convex f, in slot 0 if s <= 0 else slot 1.
+// Convex prisms (hub and shaft disc, flat blade rectangle): the minimum of
+// the convex f and its support interval.
 template <class T, class Shape>
 MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_convex_prism(const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
   CapsuleWallContacts<T> out{};
@@ -155,8 +240,7 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_convex_prism(const Prism<T, Shap
   };
   T s = T(0);
   if (a > T(0)) golden_minimum(f, -a, a, s);
-  out.count = 1;
-  prism_slot(out, s > T(0) ? 1 : 0, w, c, e, s, r);
+  support_slots(out, w, f, c, e, a, r, s);
   return out;
 }
 template <class T>
@@ -207,8 +291,7 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const ArcBandPrism<T>& w, V
     golden_minimum(f, lo, hi, s[m]);
   }
   if (k1 < 0) {
-    out.count = 1;
-    prism_slot(out, s[0] > T(0) ? 1 : 0, w, c, e, s[0], r);
+    support_slots(out, w, f, c, e, a, r, s[0]);
     return out;
   }
   out.count = 2;

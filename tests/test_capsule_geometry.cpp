@@ -426,6 +426,64 @@ TEST(CapsuleWalls, PrismsMatchBruteForce) {
   }
 }
 
+// Rods lying on a face of a prism: two points at the ends of the part of
+// the axis over the face (tilted or not), like the plane's; across a curved
+// face the two coincide and share one point's weight.
+TEST(CapsuleWalls, RodsLyingOnPrismFacesHaveTwoPoints) {
+  for (double scale : {1.0, 1e-3}) {
+    const double s = 10 * scale, r = 0.5 * scale, a = 2 * r, R = 0.8 * s, top = 1.5 * s;
+    const DiscPrism<double> hub = DiscPrism<double>::make(DiscShape<double>{0, 0, R}, 0, top);
+    const auto expect_ends = [&](const CapsuleWallContacts<double>& c, double s0, double s1, double tol, const char* what) {
+      ASSERT_EQ(c.count, 2) << what;
+      EXPECT_NEAR(c.s[0], s0, tol) << what;
+      EXPECT_NEAR(c.s[1], s1, tol) << what;
+      EXPECT_EQ(c.weight[0], line_contact_weight(c.s[1] - c.s[0], 2 * r)) << what;
+    };
+    // Flat on the top face.
+    CapsuleWallContacts<double> c = capsule_wall(hub, V{0.1 * s, 0, top + 0.4 * r}, V{1, 0, 0}, a, r);
+    expect_ends(c, -a, a, 0, "flat on top");
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(c.overlap[k], 0.6 * r, 1e-15 * s);
+      EXPECT_EQ(c.normal[k], (V{0, 0, 1}));
+    }
+    EXPECT_EQ(c.weight[0], 1);
+    // Tilted by 0.01 rad: still both ends, the plane's overlaps.
+    const double t = 0.01;
+    c = capsule_wall(hub, V{0.1 * s, 0, top + 0.4 * r}, V{std::cos(t), 0, std::sin(t)}, a, r);
+    expect_ends(c, -a, a, 0, "tilted on top");
+    EXPECT_NEAR(c.overlap[0], 0.6 * r + a * std::sin(t), 1e-15 * s);
+    EXPECT_NEAR(c.overlap[1], 0.6 * r - a * std::sin(t), 1e-15 * s);
+    // Overhanging the edge by a/2: the -e end and the edge.
+    c = capsule_wall(hub, V{R - 0.5 * a, 0, top + 0.4 * r}, V{1, 0, 0}, a, r);
+    expect_ends(c, -a, 0.5 * a, 1e-6 * scale, "over the edge");
+    EXPECT_NEAR(c.overlap[1], 0.6 * r, 1e-12 * scale);
+    // Upright along the curved side (along a generator): both ends.
+    c = capsule_wall(hub, V{R + 0.6 * r, 0, 0.5 * top}, V{0, 0, 1}, a, r);
+    expect_ends(c, -a, a, 0, "along the side");
+    EXPECT_NEAR(c.overlap[0], 0.4 * r, 1e-15 * s);
+    EXPECT_NEAR(c.overlap[1], 0.4 * r, 1e-15 * s);
+    // Across the curved side: one point.
+    c = capsule_wall(hub, V{R + 0.6 * r, 0.3 * a, 0.5 * top}, V{0, 1, 0}, a, r);
+    ASSERT_EQ(c.count, 1);
+    EXPECT_TRUE(c.present[0]);
+    EXPECT_NEAR(c.s[0], -0.3 * a, 1e-6 * scale);
+    EXPECT_NEAR(c.overlap[0], 0.4 * r, 1e-14 * s);
+    EXPECT_EQ(c.weight[0], 1);
+    // Flat on a blade's side face.
+    const RectanglePrism<double> blade = RectanglePrism<double>::make(RectangleShape<double>::make(0, 0.2 * s, s, 0.1 * s), 0, s);
+    c = capsule_wall(blade, V{0.5 * s, 0.1 * s + 0.5 * r, 0.5 * s}, V{std::cos(0.3), 0, std::sin(0.3)}, a, r);
+    expect_ends(c, -a, a, 0, "on the blade face");
+    EXPECT_NEAR(c.overlap[0], 0.5 * r, 1e-15 * s);
+    // Flat on the arc band's top face, along the arc: both ends.
+    const ArcBandPrism<double> arc = ArcBandPrism<double>::make(ArcBandShape<double>{0, 0.2 * s, 1.5 * s, 0.12 * s, 2.5, 3.6}, 0, s);
+    const double ang = 3.05;
+    c = capsule_wall(arc, V{1.5 * s * std::sin(ang), 0.2 * s + 1.5 * s * std::cos(ang), s + 0.4 * r}, V{std::cos(ang), -std::sin(ang), 0},
+                     a, r);
+    expect_ends(c, -a, a, 0, "on the arc band top");
+    EXPECT_NEAR(c.overlap[0], 0.6 * r, 1e-15 * s);
+  }
+}
+
 // a = 0: each wall piece's sphere contact, to the bit, where it touches.
 TEST(CapsuleWalls, SpheresGiveTheSphereKernelsToTheBit) {
   const double s = 10e-3;
