@@ -39,7 +39,12 @@
 //    interval is one of the pieces of the axis over the face.
 // Weights: line_contact_weight(s_1 - s_0, 2r) for two points of one support
 // interval (plane and vessel: 2a), 1 for a single point and for the arc
-// band's separate minima.
+// band's separate minima. Tangential springs per slot as for the capsule
+// pair: carry_slot_history when the set of slots changes; a slot that stops
+// touching drops its spring (the plane's and the vessel's two slots are
+// always present, so each end keeps its own).
+#include <type_traits>
+
 #include "capsule_geometry.hpp"
 #include "wall_geometry.hpp"
 
@@ -81,7 +86,8 @@ MIXSTRESS_INLINE void end_sphere(CapsuleWallContacts<T>& out, int k, const Wall&
   wall_slot(out, k, p, s, r, n, overlap);
 }
 template <class T, class Wall>
-MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_end_spheres(const Wall& wall, Vec3<T> c, Vec3<T> e, T a, T r) {
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const Wall& wall, Vec3<T> c, Vec3<T> e, T a, T r) {
+  static_assert(std::is_same_v<Wall, PlaneWall<T>> || std::is_same_v<Wall, CylinderInsideWall<T>>, "end spheres: plane, vessel");
   CapsuleWallContacts<T> out{};
   out.count = a > T(0) ? 2 : 1;
   end_sphere(out, 0, wall, c, e, -a, r);
@@ -91,14 +97,6 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_end_spheres(const Wall& wall, Ve
     out.weight[0] = out.weight[1] = line_contact_weight(T(2) * a, T(2) * r);
   }
   return out;
-}
-template <class T>
-MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const PlaneWall<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
-  return capsule_end_spheres(w, c, e, a, r);
-}
-template <class T>
-MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const CylinderInsideWall<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
-  return capsule_end_spheres(w, c, e, a, r);
 }
 
 // Golden-section minimum of f over [lo, hi], the ends included as
@@ -231,7 +229,7 @@ MIXSTRESS_INLINE bool capsule_misses(const Prism<T, Shape>& w, Vec3<T> c, T a, T
 // Convex prisms (hub and shaft disc, flat blade rectangle): the minimum of
 // the convex f and its support interval.
 template <class T, class Shape>
-MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_convex_prism(const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
+MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const Prism<T, Shape>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
   CapsuleWallContacts<T> out{};
   if (capsule_misses(w, c, a, r)) return out;
   const auto f = [&](T s) {
@@ -242,14 +240,6 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_convex_prism(const Prism<T, Shap
   if (a > T(0)) golden_minimum(f, -a, a, s);
   support_slots(out, w, f, c, e, a, r, s);
   return out;
-}
-template <class T>
-MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const DiscPrism<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
-  return capsule_convex_prism(w, c, e, a, r);
-}
-template <class T>
-MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const RectanglePrism<T>& w, Vec3<T> c, Vec3<T> e, T a, T r) {
-  return capsule_convex_prism(w, c, e, a, r);
 }
 
 // Arc band prism (retreat-curve blade), see the head of the file.
