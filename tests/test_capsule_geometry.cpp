@@ -392,7 +392,9 @@ double check_prism(const Piece& w, V lo, V hi, double scale, int cases, int* two
     const double d = deepest(c, f, rod, 1e-14 * scale);
     worst = std::max(worst, std::abs(d - ref) / scale);
     EXPECT_NEAR(d, ref, 1e-13 * scale) << "case " << n;
-    if (c.count == 2) EXPECT_LT(c.s[0], c.s[1]);
+    if (c.count == 2) {
+      EXPECT_LT(c.s[0], c.s[1]);
+    }
   }
   EXPECT_GT(touching, cases / 10);
   return worst;
