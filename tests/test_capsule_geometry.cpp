@@ -521,6 +521,37 @@ TEST(CapsuleWalls, SpheresGiveTheSphereKernelsToTheBit) {
   }
 }
 
+// The kernels in float (the GPU's type) agree with double to float's
+// precision.
+TEST(CapsuleWalls, FloatAgreesWithDouble) {
+  SplitMix64 rng(41);
+  const ParallelTolerance<float> tol_f{1e-10f, 4e-10f};
+  const DiscPrism<double> hub = DiscPrism<double>::make(DiscShape<double>{0, 0, 8e-3}, 0, 15e-3);
+  const DiscPrism<float> hub_f = DiscPrism<float>::make(DiscShape<float>{0, 0, 8e-3f}, 0, 15e-3f);
+  double worst = 0;
+  for (int n = 0; n < 200; ++n) {
+    const Rod i = random_rod(rng, V{-3e-3, -3e-3, -3e-3}, V{3e-3, 3e-3, 3e-3}, 1e-3);
+    const Rod j = random_rod(rng, V{-3e-3, -3e-3, -3e-3}, V{3e-3, 3e-3, 3e-3}, 1e-3);
+    const CapsuleContacts<double> c = capsule_capsule(i.c, i.e, i.a, i.r, j.c, j.e, j.a, j.r, false, kTol);
+    const CapsuleContacts<float> cf = capsule_capsule(cast<float>(i.c), cast<float>(i.e), float(i.a), float(i.r), cast<float>(j.c),
+                                                      cast<float>(j.e), float(j.a), float(j.r), false, tol_f);
+    ASSERT_EQ(c.count, cf.count);
+    for (int k = 0; k < 2; ++k)
+      if (c.present[k]) worst = std::max(worst, std::abs(c.overlap[k] - cf.overlap[k]));
+    const Rod w = random_rod(rng, V{-10e-3, -10e-3, 0}, V{10e-3, 10e-3, 16e-3}, 1e-3);
+    const CapsuleWallContacts<double> h = capsule_wall(hub, w.c, w.e, w.a, w.r);
+    const CapsuleWallContacts<float> hf = capsule_wall(hub_f, cast<float>(w.c), cast<float>(w.e), float(w.a), float(w.r));
+    double deep = -1, deep_f = -1;
+    for (int k = 0; k < 2; ++k) {
+      if (h.present[k]) deep = std::max(deep, h.overlap[k]);
+      if (hf.present[k]) deep_f = std::max(deep_f, double(hf.overlap[k]));
+    }
+    if (h.count > 0 && hf.count > 0) worst = std::max(worst, std::abs(deep - deep_f));
+  }
+  std::printf("float vs double, worst |overlap difference| = %.3g m\n", worst);
+  EXPECT_LT(worst, 1e-8);  // float rounding of mm coordinates: ~1e-9 m
+}
+
 // Inertia ------------------------------------------------------------------
 
 // Mass and moments by slicing the capsule into discs along its axis
