@@ -13,7 +13,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "../kernels/block_split.hpp"
+#include "openmp/block_split.hpp"
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/near_list.hpp"

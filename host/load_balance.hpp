@@ -4,13 +4,13 @@
 // cycles per item, fitted to the cycles per thread measured on two threads
 // (docs/performance.md); results never depend on them, only how evenly the
 // threads start. From then on the passes' own times move the boundaries
-// (kernels/block_split.hpp).
+// (host/openmp/block_split.hpp).
 #include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <vector>
 
-#include "../kernels/block_split.hpp"
+#include "openmp/block_split.hpp"
 #include "../kernels/near_list.hpp"
 #include "../kernels/pair_buffers.hpp"
 #include "../kernels/pair_forces.hpp"

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <thread>
 
-#include "../kernels/block_split.hpp"
+#include "../host/openmp/block_split.hpp"
 #include "mixer_fixture.hpp"
 
 namespace mixstress::testing {

@@ -21,7 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include "../../kernels/block_split.hpp"
+#include "block_split.hpp"
 #include "../../kernels/finish_pass.hpp"
 #include "../../kernels/pair_forces.hpp"
 #include "../../kernels/parallel.hpp"
