@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "openmp/block_split.hpp"
+#include "openmp/cell_sort.hpp"
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/near_list.hpp"
@@ -88,7 +89,7 @@ class ContactLists {
   void sort(ParticleStore<T>& p, WallSet<T>& walls) {
     stash_pair_history(p);
     near_.invalidate();
-    sort_.sort(grid_, p.position);
+    sort_cells(sort_, grid_, p.position);
     p.for_each_field([&](auto& field) { permute(field); });
     // The rows by the counts and masks before those are permuted.
     const auto used_slots = [&](std::int32_t i) { return history_.count[i]; };
@@ -116,7 +117,7 @@ class ContactLists {
   // last build (from the positions of that build, which are already in
   // sorted order, so the sort is the identity), and the walls' candidates.
   void rebuild_as_saved(ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
-    sort_.sort(grid_, position_at_build_);
+    sort_cells(sort_, grid_, position_at_build_);
     for (std::size_t k = 0; k < sort_.order.size(); ++k)
       if (sort_.order[k] != static_cast<std::int32_t>(k))
         throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");

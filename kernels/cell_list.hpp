@@ -1,10 +1,8 @@
 #pragma once
-// Cell list, GPU style: a key per particle, a parallel stable counting sort
-// (count per chunk, exclusive scan, fill), and cell start offsets.
+// Cell list, GPU style: a key per particle, a stable counting sort in
+// chunks (count per chunk, exclusive scan, fill), and cell start offsets.
 // The sort result is unique (stable by key), so it does not depend on the
 // number of threads or chunks.
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -61,52 +59,65 @@ struct CellGrid {
 };
 
 // Output of the sort: order[k] = old index of the particle now in slot k;
-// cell_start[c] .. cell_start[c+1] are the slots of cell c.
+// cell_start[c] .. cell_start[c+1] are the slots of cell c. The sort is in
+// three parts, run by a driver (host/openmp/cell_sort.hpp): start, then
+// count_chunk for every chunk, scan, then fill_chunk for every chunk. A
+// chunk is a contiguous range of particles; chunks are independent within
+// each part.
 struct CellSort {
   std::vector<std::int32_t> key;          // per particle (old order)
   std::vector<std::int32_t> order;        // new slot -> old index
   std::vector<std::int32_t> cell_start;   // cell_count + 1
   std::vector<std::int32_t> chunk_count;  // chunks x cells, scratch
+  int chunks = 1;
 
-  template <class T>
-  void sort(const CellGrid<T>& grid, const std::vector<Vec3<T>>& position) {
-    const std::int64_t n = static_cast<std::int64_t>(position.size());
-    const std::int64_t cells = grid.cell_count();
+  // Room for n particles in `chunks` chunks (at least 1).
+  void start(std::int64_t n, std::int64_t cells, int chunks_wanted) {
     key.resize(n);
     order.resize(n);
     cell_start.assign(cells + 1, 0);
-    const int chunks = std::max(1, omp_get_max_threads());
+    chunks = std::max(1, chunks_wanted);
     chunk_count.assign(std::size_t(chunks) * cells, 0);
-    auto chunk_begin = [&](int c) { return n * c / chunks; };
+  }
+  std::int64_t particles() const { return static_cast<std::int64_t>(key.size()); }
+  std::int64_t cells() const { return static_cast<std::int64_t>(cell_start.size()) - 1; }
+  std::int64_t chunk_begin(int c) const { return particles() * c / chunks; }
 
-#pragma omp parallel for schedule(static, 1)
-    for (int c = 0; c < chunks; ++c) {
-      std::int32_t* cnt = chunk_count.data() + std::size_t(c) * cells;
-      for (std::int64_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
-        int ix, iy, iz;
-        grid.coords(position[i], ix, iy, iz);
-        key[i] = grid.key(ix, iy, iz);
-        ++cnt[key[i]];
-      }
+  // The keys of chunk c's particles, and how many of them each cell holds.
+  template <class T>
+  void count_chunk(const CellGrid<T>& grid, const std::vector<Vec3<T>>& position, int c) {
+    std::int32_t* cnt = chunk_count.data() + std::size_t(c) * cells();
+    const std::int64_t i1 = chunk_begin(c + 1);
+    for (std::int64_t i = chunk_begin(c); i < i1; ++i) {
+      int ix, iy, iz;
+      grid.coords(position[i], ix, iy, iz);
+      key[i] = grid.key(ix, iy, iz);
+      ++cnt[key[i]];
     }
-    // Exclusive scan, cell-major then chunk: chunk_count becomes the first
-    // slot of (chunk, cell), which keeps the sort stable.
+  }
+
+  // Exclusive scan, cell-major then chunk: chunk_count becomes the first
+  // slot of (chunk, cell), which keeps the sort stable.
+  void scan() {
+    const std::int64_t n_cells = cells();
     std::int32_t running = 0;
-    for (std::int64_t cell = 0; cell < cells; ++cell) {
+    for (std::int64_t cell = 0; cell < n_cells; ++cell) {
       cell_start[cell] = running;
       for (int c = 0; c < chunks; ++c) {
-        std::int32_t& v = chunk_count[std::size_t(c) * cells + cell];
+        std::int32_t& v = chunk_count[std::size_t(c) * n_cells + cell];
         const std::int32_t here = v;
         v = running;
         running += here;
       }
     }
-    cell_start[cells] = running;
-#pragma omp parallel for schedule(static, 1)
-    for (int c = 0; c < chunks; ++c) {
-      std::int32_t* next = chunk_count.data() + std::size_t(c) * cells;
-      for (std::int64_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) order[next[key[i]]++] = static_cast<std::int32_t>(i);
-    }
+    cell_start[n_cells] = running;
+  }
+
+  // Chunk c's particles into their slots.
+  void fill_chunk(int c) {
+    std::int32_t* next = chunk_count.data() + std::size_t(c) * cells();
+    const std::int64_t i1 = chunk_begin(c + 1);
+    for (std::int64_t i = chunk_begin(c); i < i1; ++i) order[next[key[i]]++] = static_cast<std::int32_t>(i);
   }
 };
 
