@@ -15,6 +15,7 @@
 
 #include "openmp/block_split.hpp"
 #include "openmp/cell_sort.hpp"
+#include "openmp/neighbor_build.hpp"
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/near_list.hpp"
@@ -186,7 +187,7 @@ class ContactLists {
   // The neighbour list for `position` (sorted), the per-pair buffers for its
   // entries (history restored from the slots) and the near list.
   void build_from(const ParticleStore<T>& p, const std::vector<Vec3<T>>& position, const BlockSplit* split) {
-    nlist_.build(grid_, sort_, position, p.radius, p.id, skin_);
+    build_neighbor_list(nlist_, grid_, sort_, position, p.radius, p.id, skin_);
     buffers_.fit(nlist_);
     if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_.tangential, buffers_.touching);
     else std::fill(buffers_.touching.begin(), buffers_.touching.end(), std::uint8_t(0));

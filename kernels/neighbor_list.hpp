@@ -87,39 +87,47 @@ struct NeighborList {
     }
   }
 
-  // Candidates: centre distance < r_i + r_j + skin. `position` etc. must be in
-  // the order of `cells` (freshly sorted).
-  template <class T>
-  void build(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position, const std::vector<T>& radius,
-             const std::vector<std::int32_t>& id, T skin) {
-    const std::int64_t n = static_cast<std::int64_t>(position.size());
+  // A build, in parts that a driver runs (host/openmp/neighbor_build.hpp):
+  // start_build; then fit_rows, list_row for every particle (rows are
+  // independent) and widen, repeated while widen says the rows were too
+  // narrow; then start_compress, compress_row for every particle, and
+  // reverse_row for every particle (each loop's rows are independent).
+  void start_build(std::int64_t n) {
     ++builds;
     count_upper.resize(n);
     count_lower.resize(n);
-    for (;;) {
-      row_upper.resize(std::size_t(n) * width);
-      row_lower.resize(std::size_t(n) * width);
-      int need = 0;
-      const int W = width;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles) reduction(max : need)
-      for (std::int64_t i = 0; i < n; ++i) {
-        int nu = 0, nl = 0;
-        list_candidates(grid, cells, position, radius, id, skin, i, W, row_upper.data() + std::size_t(i) * W,
-                        row_lower.data() + std::size_t(i) * W, nu, nl);
-        count_upper[i] = nu;
-        count_lower[i] = nl;
-        need = std::max(need, std::max(nu, nl));
-      }
-      if (need <= width) break;
-      width = need + 8;
-    }
-    compress(n);
+  }
+  void fit_rows(std::int64_t n) {
+    row_upper.resize(std::size_t(n) * width);
+    row_lower.resize(std::size_t(n) * width);
   }
 
- private:
-  // The rows into flat arrays (exclusive scans, then parallel copies) and
-  // the reverse index.
-  void compress(std::int64_t n) {
+  // Particle i's candidates (centre distance < r_i + r_j + skin) into its
+  // rows; returns the width the row needs. `position` etc. must be in the
+  // order of `cells` (freshly sorted).
+  template <class T>
+  MIXSTRESS_INLINE int list_row(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position,
+                                const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin, std::int64_t i) {
+    const int W = width;
+    int nu = 0, nl = 0;
+    list_candidates(grid, cells, position, radius, id, skin, i, W, row_upper.data() + std::size_t(i) * W,
+                    row_lower.data() + std::size_t(i) * W, nu, nl);
+    count_upper[i] = nu;
+    count_lower[i] = nl;
+    return std::max(nu, nl);
+  }
+
+  // After the rows were listed: whether they must be listed again, wider
+  // (`need`: the widest row's need).
+  bool widen(int need) {
+    if (need <= width) return false;
+    width = need + 8;
+    return true;
+  }
+
+  // The rows into flat arrays (exclusive scans, then copies by row) and the
+  // reverse index.
+  void start_compress(std::int64_t n) {
     upper_offset.resize(n + 1);
     lower_offset.resize(n + 1);
     upper_offset[0] = lower_offset[0] = 0;
@@ -132,24 +140,25 @@ struct NeighborList {
     lower.resize(lower_offset[n]);
     lower_slot.resize(upper_offset[n]);
     lower_owner.resize(lower_offset[n]);
+  }
+  MIXSTRESS_INLINE void compress_row(std::int64_t i) {
     const int W = width;
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-    for (std::int64_t i = 0; i < n; ++i)
-      for (int k = 0; k < count_upper[i]; ++k) {
-        upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
-        owner[upper_offset[i] + k] = static_cast<std::int32_t>(i);
-      }
-      // Reverse index: where does i stand in each lower partner's upper row?
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-    for (std::int64_t i = 0; i < n; ++i) {
-      for (int k = 0; k < count_lower[i]; ++k) {
-        const std::int32_t j = row_lower[std::size_t(i) * W + k];
-        std::int32_t e = upper_offset[j];
-        while (upper[e] != i) ++e;  // present by symmetry of the cutoff
-        lower[lower_offset[i] + k] = e;
-        lower_slot[e] = lower_offset[i] + k;
-        lower_owner[lower_offset[i] + k] = static_cast<std::int32_t>(i);
-      }
+    for (int k = 0; k < count_upper[i]; ++k) {
+      upper[upper_offset[i] + k] = row_upper[std::size_t(i) * W + k];
+      owner[upper_offset[i] + k] = static_cast<std::int32_t>(i);
+    }
+  }
+  // Where i stands in each lower partner's upper row (after every
+  // compress_row).
+  MIXSTRESS_INLINE void reverse_row(std::int64_t i) {
+    const int W = width;
+    for (int k = 0; k < count_lower[i]; ++k) {
+      const std::int32_t j = row_lower[std::size_t(i) * W + k];
+      std::int32_t e = upper_offset[j];
+      while (upper[e] != i) ++e;  // present by symmetry of the cutoff
+      lower[lower_offset[i] + k] = e;
+      lower_slot[e] = lower_offset[i] + k;
+      lower_owner[lower_offset[i] + k] = static_cast<std::int32_t>(i);
     }
   }
 };
