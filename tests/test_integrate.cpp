@@ -9,6 +9,7 @@
 #include <random>
 
 #include "../kernels/finish_pass.hpp"
+#include "../host/openmp/kick_drift.hpp"
 #include "../kernels/integrate.hpp"
 
 namespace mixstress {
