@@ -16,6 +16,7 @@
 #include "attrition.hpp"
 #include "errors.hpp"
 #include "kernels/measurement_cells.hpp"
+#include "openmp/cell_sums.hpp"
 #include "kernels/stress_invariants.hpp"
 #include "strain_rate.hpp"
 

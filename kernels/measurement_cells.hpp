@@ -11,7 +11,6 @@
 #include <span>
 #include <vector>
 
-#include "parallel.hpp"
 #include "reductions.hpp"
 #include "vec3.hpp"
 
@@ -65,41 +64,41 @@ struct CellSums {
   }
 };
 
-// Per-cell sums for every system (cells of system s start at offset[s]) of one
-// instant. scratch holds one block's worth of cells per particle block.
+// Block b's (kReductionBlock particles) per-cell sums for every system (cells
+// of system s start at offset[s]) of one instant, added to acc (the block's
+// cells). A driver (host/openmp/cell_sums.hpp) runs the blocks and adds
+// them in order (add_cell_blocks).
 template <class T>
-void sum_cells(std::span<const SectorCells> systems, std::span<const int> offset, std::int64_t n, const Vec3<T>* position,
-               const Vec3<T>* velocity, const T* inv_mass, const Mat3<T>* contact_stress, std::vector<CellSums>& scratch,
-               std::span<CellSums> out) {
-  const std::size_t cells = out.size();
-  const std::int64_t blocks = block_count(n);
-  scratch.assign(std::size_t(blocks) * cells, CellSums{});
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-  for (std::int64_t b = 0; b < blocks; ++b) {
-    CellSums* acc = scratch.data() + std::size_t(b) * cells;
-    const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
-    for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
-      const double x = position[i].x, y = position[i].y, z = position[i].z;
-      const double r2 = x * x + y * y;
-      const double m = 1.0 / double(inv_mass[i]);
-      const double r = std::sqrt(r2);
-      const double v_theta = r2 > 0 ? (x * double(velocity[i].y) - y * double(velocity[i].x)) / r : 0.0;
-      for (std::size_t s = 0; s < systems.size(); ++s) {
-        const int k = systems[s].cell_of(x, y, z);
-        if (k < 0) continue;
-        CellSums& c = acc[offset[s] + k];
-        for (int e = 0; e < 9; ++e) c.stress_Nm[e] += double(contact_stress[i].m[e]);
-        c.count += 1;
-        c.mass_kg += m;
-        c.mass_v_theta += m * v_theta;
-        c.mass_r += m * r;
-        c.mass_z += m * z;
-      }
+MIXSTRESS_INLINE void sum_cell_block(std::span<const SectorCells> systems, std::span<const int> offset, std::int64_t n,
+                                     const Vec3<T>* position, const Vec3<T>* velocity, const T* inv_mass, const Mat3<T>* contact_stress,
+                                     std::int64_t b, CellSums* acc) {
+  const std::int64_t end = std::min(n, (b + 1) * kReductionBlock);
+  for (std::int64_t i = b * kReductionBlock; i < end; ++i) {
+    const double x = position[i].x, y = position[i].y, z = position[i].z;
+    const double r2 = x * x + y * y;
+    const double m = 1.0 / double(inv_mass[i]);
+    const double r = std::sqrt(r2);
+    const double v_theta = r2 > 0 ? (x * double(velocity[i].y) - y * double(velocity[i].x)) / r : 0.0;
+    for (std::size_t s = 0; s < systems.size(); ++s) {
+      const int k = systems[s].cell_of(x, y, z);
+      if (k < 0) continue;
+      CellSums& c = acc[offset[s] + k];
+      for (int e = 0; e < 9; ++e) c.stress_Nm[e] += double(contact_stress[i].m[e]);
+      c.count += 1;
+      c.mass_kg += m;
+      c.mass_v_theta += m * v_theta;
+      c.mass_r += m * r;
+      c.mass_z += m * z;
     }
   }
+}
+
+// The blocks' sums (`blocks` runs of out.size() cells) added in block order.
+inline void add_cell_blocks(const std::vector<CellSums>& block_sums, std::int64_t blocks, std::span<CellSums> out) {
+  const std::size_t cells = out.size();
   for (std::size_t k = 0; k < cells; ++k) out[k] = CellSums{};
   for (std::int64_t b = 0; b < blocks; ++b)
-    for (std::size_t k = 0; k < cells; ++k) out[k] += scratch[std::size_t(b) * cells + k];
+    for (std::size_t k = 0; k < cells; ++k) out[k] += block_sums[std::size_t(b) * cells + k];
 }
 
 }  // namespace mixstress
