@@ -5,6 +5,8 @@
 
 #include <set>
 
+#include "host/openmp/cell_sort.hpp"
+#include "host/openmp/neighbor_build.hpp"
 #include "host/random.hpp"
 #include "test_support.hpp"
 
@@ -119,6 +121,56 @@ TEST_P(NeighborSearch, MatchesBruteForce) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, NeighborSearch, ::testing::Values(1, 2, 3, 4));
+
+// Rows too narrow for a particle's candidates are listed again, wider: a
+// build whose rows start one place wide (three threads, the particles in
+// cell order) gives exactly the list of a build at the default width, and
+// the pairs closer than r_i + r_j + skin by brute force.
+TEST(NeighborSearch, NarrowRowsAreWidenedAndListedAgain) {
+  omp_set_num_threads(3);
+  SplitMix64 rng(7);
+  const double L = 0.012, skin = 0.2e-3, r_max = 0.6e-3;
+  const int n = 1500;  // above kParallelMinParticles: the threads' loops
+  std::vector<Vec3<double>> x0(n);
+  std::vector<double> r0(n);
+  for (int k = 0; k < n; ++k) {
+    x0[k] = {rng.uniform(0, L), rng.uniform(0, L), rng.uniform(0, L)};
+    r0[k] = rng.uniform(0.3e-3, r_max);
+  }
+  const CellGrid<double> grid = CellGrid<double>::make({0, 0, 0}, {L, L, L}, 2 * r_max + skin);
+  CellSort sort;
+  sort_cells(sort, grid, x0);
+  std::vector<Vec3<double>> x(n);
+  std::vector<double> r(n);
+  std::vector<std::int32_t> id(n);
+  for (int k = 0; k < n; ++k) {
+    x[k] = x0[sort.order[k]];
+    r[k] = r0[sort.order[k]];
+    id[k] = sort.order[k];
+  }
+  NeighborList wide, narrow;
+  narrow.width = 1;
+  build_neighbor_list(wide, grid, sort, x, r, id, skin);
+  build_neighbor_list(narrow, grid, sort, x, r, id, skin);
+  EXPECT_GT(narrow.width, 1);
+  EXPECT_EQ(narrow.upper_offset, wide.upper_offset);
+  EXPECT_EQ(narrow.upper, wide.upper);
+  EXPECT_EQ(narrow.owner, wide.owner);
+  EXPECT_EQ(narrow.lower_offset, wide.lower_offset);
+  EXPECT_EQ(narrow.lower, wide.lower);
+  EXPECT_EQ(narrow.lower_slot, wide.lower_slot);
+  EXPECT_EQ(narrow.lower_owner, wide.lower_owner);
+  std::set<Pair> listed, brute;
+  for (int i = 0; i < n; ++i)
+    for (int e = narrow.upper_offset[i]; e < narrow.upper_offset[i + 1]; ++e) listed.insert({id[i], id[narrow.upper[e]]});
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double reach = r[i] + r[j] + skin;
+      if (norm2(x[i] - x[j]) < reach * reach) brute.insert({std::min(id[i], id[j]), std::max(id[i], id[j])});
+    }
+  EXPECT_GT(brute.size(), 1000u);
+  EXPECT_TRUE(listed == brute);
+}
 
 // Within the skin the list stays valid: after moving every particle by less
 // than half the skin (no rebuild), every overlapping pair is still listed.
