@@ -13,7 +13,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "../kernels/block_split.hpp"
+#include "openmp/block_split.hpp"
+#include "openmp/cell_sort.hpp"
+#include "openmp/neighbor_build.hpp"
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/near_list.hpp"
@@ -94,7 +96,7 @@ class ContactLists {
   void sort(ParticleStore<T>& p, WallSet<T>& walls) {
     stash_pair_history(p);
     near_.invalidate();
-    sort_.sort(grid_, p.position);
+    sort_cells(sort_, grid_, p.position);
     p.for_each_field([&](auto& field) { permute(field); });
     // The rows by the counts and masks before those are permuted.
     const auto used_slots = [&](std::int32_t i) { return history_.count[i]; };
@@ -122,7 +124,7 @@ class ContactLists {
   // last build (from the positions of that build, which are already in
   // sorted order, so the sort is the identity), and the walls' candidates.
   void rebuild_as_saved(ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
-    sort_.sort(grid_, position_at_build_);
+    sort_cells(sort_, grid_, position_at_build_);
     for (std::size_t k = 0; k < sort_.order.size(); ++k)
       if (sort_.order[k] != static_cast<std::int32_t>(k))
         throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
@@ -190,7 +192,7 @@ class ContactLists {
   // The neighbour list for `position` (sorted), the per-pair buffers for its
   // entries (history restored from the slots) and the near list.
   void build_from(const ParticleStore<T>& p, const std::vector<Vec3<T>>& position, const BlockSplit* split) {
-    nlist_.build(grid_, sort_, position, p.radius, p.id, skin_);
+    build_neighbor_list(nlist_, grid_, sort_, position, p.radius, p.id, skin_);
     buffers_.fit(nlist_);
     if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_);
     else std::fill(buffers_.touching.begin(), buffers_.touching.end(), std::uint8_t(0));
