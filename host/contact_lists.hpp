@@ -13,9 +13,6 @@
 #include <type_traits>
 #include <vector>
 
-#include "openmp/block_split.hpp"
-#include "openmp/cell_sort.hpp"
-#include "openmp/neighbor_build.hpp"
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/near_list.hpp"
@@ -23,8 +20,12 @@
 #include "../kernels/pair_buffers.hpp"
 #include "../kernels/particle_store.hpp"
 #include "errors.hpp"
+#include "openmp/block_split.hpp"
+#include "openmp/cell_sort.hpp"
 #include "openmp/contact_history_pass.hpp"
 #include "openmp/near_build.hpp"
+#include "openmp/neighbor_build.hpp"
+#include "openmp/permute.hpp"
 #include "wall_set.hpp"
 
 namespace mixstress {

@@ -13,7 +13,7 @@
 #include "../kernels/contact_model.hpp"
 #include "../kernels/sphere_contact.hpp"
 #include "../kernels/wall_forces.hpp"
-#include "../kernels/reductions.hpp"
+#include "openmp/deterministic_sum.hpp"
 
 namespace mixstress {
 

@@ -19,6 +19,7 @@
 
 #include "../kernels/contact_model.hpp"
 #include "openmp/force_pass.hpp"
+#include "openmp/contact_stress.hpp"
 #include "openmp/kick_drift.hpp"
 #include "../kernels/integrate.hpp"
 #include "../kernels/pair_forces.hpp"

@@ -20,6 +20,8 @@
 #include "../kernels/wall_forces.hpp"
 #include "../kernels/wall_geometry.hpp"
 #include "errors.hpp"
+#include "openmp/permute.hpp"
+#include "openmp/wall_marks.hpp"
 
 namespace mixstress {
 

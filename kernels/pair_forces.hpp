@@ -4,8 +4,6 @@
 // the gather pass then adds those shares in neighbour-list order. No atomics,
 // and the summation order does not depend on the thread count. Only the
 // entries of the near list (near_list.hpp) are tested.
-#include <omp.h>
-
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -164,32 +162,27 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::i
   return contacts;
 }
 
-// Adds the particle-particle part of each particle's contact stress sum
+// Adds the particle-particle part of particle i's contact stress sum
 // sum_c f_c (x) l_c (f: force on the particle, l: centre to contact point), from
-// the forces of the last evaluation. Diagnostic: run on sampling steps only.
+// the forces of the last evaluation. Diagnostic: run on sampling steps only
+// (host/openmp/contact_stress.hpp runs it over the particles).
 template <class T>
-void add_pair_contact_stress(ParticleStore<T>& store, const NeighborList& nl, const NearList<T>& near, PairBuffers<T>& buffers,
-                             Mat3<T>* stress) {
-  const std::int64_t n = static_cast<std::int64_t>(store.size());
-  const ParticleView<T> p = view(store);
-  const PairView<T> buf = view(buffers);
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-  for (std::int64_t i = 0; i < n; ++i) {
-    Mat3<T> s = stress[i];
-    for (std::int32_t q = near.upper_offset[i]; q < near.upper_offset[i + 1]; ++q) {
-      if (!buf.touching[q]) continue;
-      const std::int32_t j = near.partner[q];
-      const ContactGeometry<T> g = sphere_sphere_geometry(p.position[i], p.radius[i], p.position[j], p.radius[j]);
-      add_outer(s, -buf.force_j[near.share[q]], g.branch_i);
-    }
-    for (std::int32_t k = near.lower_offset[i]; k < near.lower_offset[i + 1]; ++k) {
-      if (!buf.share_touching[k]) continue;
-      const std::int32_t o = nl.owner[nl.lower[near.lower[k]]];
-      const ContactGeometry<T> g = sphere_sphere_geometry(p.position[o], p.radius[o], p.position[i], p.radius[i]);
-      add_outer(s, buf.force_j[k], g.branch_j);
-    }
-    stress[i] = s;
+MIXSTRESS_INLINE void add_pair_contact_stress_of(const ParticleView<T>& p, const PairView<T>& buf, const NeighborList& nl,
+                                                 const NearList<T>& near, Mat3<T>* stress, std::int64_t i) {
+  Mat3<T> s = stress[i];
+  for (std::int32_t q = near.upper_offset[i]; q < near.upper_offset[i + 1]; ++q) {
+    if (!buf.touching[q]) continue;
+    const std::int32_t j = near.partner[q];
+    const ContactGeometry<T> g = sphere_sphere_geometry(p.position[i], p.radius[i], p.position[j], p.radius[j]);
+    add_outer(s, -buf.force_j[near.share[q]], g.branch_i);
   }
+  for (std::int32_t k = near.lower_offset[i]; k < near.lower_offset[i + 1]; ++k) {
+    if (!buf.share_touching[k]) continue;
+    const std::int32_t o = nl.owner[nl.lower[near.lower[k]]];
+    const ContactGeometry<T> g = sphere_sphere_geometry(p.position[o], p.radius[o], p.position[i], p.radius[i]);
+    add_outer(s, buf.force_j[k], g.branch_j);
+  }
+  stress[i] = s;
 }
 
 }  // namespace mixstress

@@ -14,7 +14,6 @@
 #include "parallel.hpp"
 #include "contact_model.hpp"
 #include "particle_store.hpp"
-#include "reductions.hpp"
 #include "wall_geometry.hpp"
 #include "wall_lanes.hpp"
 
@@ -197,38 +196,32 @@ void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t l
   add_wall_lanes<history>(l, count, first, w, acc_f, acc_t, load);
 }
 
-// Marks, per particle, the pieces within r + skin (at the build; particles
-// and walls each move less than half the skin before the next build). With
-// `among`, only the pieces marked there are tested (the near shell narrows
-// the neighbour build's marks).
+// The pieces within reach (r + skin) of a particle at x, as a mask (at the
+// build; particles and walls each move less than half the skin before the
+// next build). Only the pieces in `candidates` are tested (the near shell
+// narrows the neighbour build's marks). host/openmp/wall_marks.hpp marks
+// every particle.
 template <class T>
-void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, const RigidMotionZ<T>* motion, T skin,
-                     std::vector<std::uint32_t>& near, const std::uint32_t* among = nullptr) {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-  near.resize(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-  for (std::int64_t i = 0; i < n; ++i) {
-    std::uint32_t m = 0;
-    const std::uint32_t candidates = among ? among[i] : ~std::uint32_t(0);
-    if (candidates != 0)
-      std::apply(
-          [&](const auto&... group) {
-            (
-                [&] {
-                  for (const auto& piece : group) {
-                    if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
-                    const RigidMotionZ<T>& mo = motion[piece.piece];
-                    Vec3<T> nb;
-                    T ov;
-                    if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
-                      m |= std::uint32_t(1) << piece.piece;
-                  }
-                }(),
-                ...);
-          },
-          groups);
-    near[i] = m;
-  }
+MIXSTRESS_INLINE std::uint32_t near_walls_of(const WallGroups<T>& groups, const RigidMotionZ<T>* motion, Vec3<T> x, T reach,
+                                             std::uint32_t candidates) {
+  std::uint32_t m = 0;
+  if (candidates != 0)
+    std::apply(
+        [&](const auto&... group) {
+          (
+              [&] {
+                for (const auto& piece : group) {
+                  if (!(candidates & (std::uint32_t(1) << piece.piece))) continue;
+                  const RigidMotionZ<T>& mo = motion[piece.piece];
+                  Vec3<T> nb;
+                  T ov;
+                  if (piece.geometry.contact(rotate_z(x, mo.cos_theta, -mo.sin_theta), reach, nb, ov)) m |= std::uint32_t(1) << piece.piece;
+                }
+              }(),
+              ...);
+        },
+        groups);
+  return m;
 }
 
 }  // namespace mixstress

@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "../../kernels/block_split.hpp"
+#include "block_split.hpp"
 #include "../../kernels/near_list.hpp"
 #include "../../kernels/parallel.hpp"
 
