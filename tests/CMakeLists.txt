@@ -40,13 +40,14 @@ mixstress_test(test_determinism)
 mixstress_test(test_input_errors)
 mixstress_test(test_wall_geometry)
 mixstress_test(test_capsule_geometry)
+mixstress_test(test_capsule_walls)
 # The a = 0 capsule is compared with the sphere kernels to the bit: under
 # -ffp-contract=fast Clang places FMAs per inlining context, so a sphere
 # kernel differs from itself in the last bits between two call sites (~10 %
 # of pairs), and GCC 12's SLP vectoriser fuses rotations into fmaddsub
 # whatever -ffp-contract says. Without either, the same expressions on the
 # same operands give the same bits.
-set_source_files_properties(test_capsule_geometry.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=on;$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>")
+set_source_files_properties(test_capsule_geometry.cpp test_capsule_walls.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=on;$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>")
 mixstress_test(test_scene_keys)
 mixstress_test(test_restart)
 mixstress_test(test_file_errors)
