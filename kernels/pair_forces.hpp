@@ -87,22 +87,6 @@ struct PairPassArgs {
   ContactClock<T> clock;
 };
 
-template <class T, class Model>
-PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table,
-                                      PairBuffers<T>& buffers, ContactClock<T> clock) {
-  return {view(store),
-          view(buffers),
-          near.upper_offset.data(),
-          near.owner.data(),
-          near.partner.data(),
-          near.touch_reach2.data(),
-          near.share.data(),
-          table.constants.data(),
-          table.materials,
-          static_cast<std::int64_t>(store.size()),
-          clock};
-}
-
 // The pair pass on block b: writes the force and torque of its particles
 // (overwrites: this is the first contribution of a step), the partners'
 // shares, and the pairs' history in place; returns its touching pairs. (1)

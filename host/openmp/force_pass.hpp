@@ -115,6 +115,23 @@ void sum_piece_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
     for (int k = 0; k < pieces; ++k) load[k] += chunk_loads[std::size_t(c) * pieces + k];
 }
 
+// The pair pass's views of the containers (the kernels see only these).
+template <class T, class Model>
+PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table,
+                                      PairBuffers<T>& buffers, ContactClock<T> clock) {
+  return {view(store),
+          view(buffers),
+          near.upper_offset.data(),
+          near.owner.data(),
+          near.partner.data(),
+          near.touch_reach2.data(),
+          near.share.data(),
+          table.constants.data(),
+          table.materials,
+          static_cast<std::int64_t>(store.size()),
+          clock};
+}
+
 // `End`: how each block ends (finish_pass.hpp); domain_lo, domain_hi bound
 // the domain for FinishEnd::kick_drift's check.
 template <class Model, FinishEnd End, class T>
