@@ -200,4 +200,17 @@ inline CapsuleInertia<T> capsule_inertia(T density_kg_m3, T radius_m, T half_len
   return in;
 }
 
+// Volume of the capsule, m^3.
+template <class T>
+inline T capsule_volume(T radius_m, T half_length_m) {
+  return T(M_PI) * radius_m * radius_m * (T(2) * half_length_m + T(4.0 / 3.0) * radius_m);
+}
+// The same moments for a given mass (kg) instead of a density.
+template <class T>
+inline CapsuleInertia<T> capsule_inertia_for_mass(T mass_kg, T radius_m, T half_length_m) {
+  CapsuleInertia<T> in = capsule_inertia(mass_kg / capsule_volume(radius_m, half_length_m), radius_m, half_length_m);
+  in.mass = mass_kg;
+  return in;
+}
+
 }  // namespace mixstress

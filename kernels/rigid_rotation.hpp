@@ -135,23 +135,6 @@ void rotation_kick_range(const RotationView<T>& p, std::int64_t first, std::int6
   for (std::int64_t i = first; i < last; ++i) rotation_kick_one(p, i, half_dt);
 }
 
-// Principal moments of a sphero-cylinder (cap radius r, axis segment of
-// half length a, mass m, uniform): a cylinder of length 2a and two
-// hemispheres, each at its centroid 3r/8 beyond the segment's end
-// (parallel-axis theorem). a = 0 gives the sphere's 2/5 m r^2.
-template <class T>
-struct AxisymmetricInertia {
-  T axial, perp;  // kg m^2
-};
-template <class T>
-inline AxisymmetricInertia<T> spherocylinder_inertia(T mass, T radius, T half_length) {
-  const T r = radius, h = T(2) * half_length;
-  const T v_cyl = h * r * r, v_caps = T(4) / T(3) * r * r * r;  // volumes / pi
-  const T m_cyl = mass * v_cyl / (v_cyl + v_caps), m_caps = mass - m_cyl;
-  return {m_cyl * r * r / T(2) + m_caps * T(2) / T(5) * r * r,
-          m_cyl * (h * h / T(12) + r * r / T(4)) + m_caps * (T(2) / T(5) * r * r + h * h / T(4) + T(3) / T(8) * h * r)};
-}
-
 // Effective mass of an axisymmetric body (lab axis n) for an impulse J
 // along the unit vector j at branch b from the centre: the point's velocity
 // along j changes by J/m + J w.I^-1 w, w = b x j, so
@@ -170,7 +153,8 @@ inline T effective_contact_mass(T mass, T inertia_perp, T lever_arm) {
 }
 
 // The smallest effective masses of a sphero-cylinder (half length a, cap
-// radius r; I_perp >= I_axial for every a), which set its time step.
+// radius r; moments from capsule_inertia, kernels/capsule_geometry.hpp;
+// I_perp >= I_axial for every a), which set its time step.
 // Normal forces pass through the axis segment (cylinder) or a cap's centre,
 // so w = (lever along the axis) x j is normal to the axis and |w| <= a: the
 // end of the cylinder, m_eff = m/4 for a slender rod (I_perp = m a^2/3),

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <vector>
 
+#include "../kernels/capsule_geometry.hpp"
 #include "../kernels/integrate.hpp"
 #include "../kernels/rigid_rotation.hpp"
 
@@ -320,11 +321,11 @@ TEST(RigidRotation, RangeSplitsGiveTheSameBitsAndRestIsFinite) {
   }
 }
 
-// Principal moments of a sphero-cylinder against a quadrature over thin
-// disks (1e-9), and the sphere at half length 0.
+// Principal moments of a sphero-cylinder of a given mass
+// (capsule_inertia_for_mass) against a quadrature over thin disks (1e-9), and the sphere at half length 0.
 TEST(RigidRotation, SpherocylinderInertiaMatchesQuadrature) {
   const double m = 2.0, r = 0.3, a = 0.8;
-  const AxisymmetricInertia<double> I = spherocylinder_inertia(m, r, a);
+  const CapsuleInertia<double> I = capsule_inertia_for_mass(m, r, a);
   const int slices = 200000;
   const double z_end = a + r, dz = 2 * z_end / slices;
   double vol = 0, axial = 0, perp = 0;  // per unit density / pi
@@ -337,7 +338,7 @@ TEST(RigidRotation, SpherocylinderInertiaMatchesQuadrature) {
   }
   EXPECT_NEAR(I.axial, m * axial / vol, 1e-9 * I.axial);
   EXPECT_NEAR(I.perp, m * perp / vol, 1e-9 * I.perp);
-  const AxisymmetricInertia<double> ball = spherocylinder_inertia(m, r, 0.0);
+  const CapsuleInertia<double> ball = capsule_inertia_for_mass(m, r, 0.0);
   EXPECT_NEAR(ball.axial, 0.4 * m * r * r, 1e-15);
   EXPECT_NEAR(ball.perp, 0.4 * m * r * r, 1e-15);
 }
@@ -350,8 +351,8 @@ TEST(RigidRotation, EffectiveContactMassLimits) {
   const double m = 1.5, a = 0.01;
   EXPECT_NEAR(effective_contact_mass(m, m * (2 * a) * (2 * a) / 12, a), m / 4, 1e-15);
   const double r = a * 1e-4;
-  EXPECT_NEAR(rod_normal_contact_mass(m, spherocylinder_inertia(m, r, a).perp, a), m / 4, 1e-3 * m);
-  const AxisymmetricInertia<double> ball = spherocylinder_inertia(m, r, 0.0);
+  EXPECT_NEAR(rod_normal_contact_mass(m, capsule_inertia_for_mass(m, r, a).perp, a), m / 4, 1e-3 * m);
+  const CapsuleInertia<double> ball = capsule_inertia_for_mass(m, r, 0.0);
   EXPECT_NEAR(rod_normal_contact_mass(m, ball.perp, 0.0), m, 1e-15);
   EXPECT_NEAR(effective_contact_mass(m, ball.perp, r), 2 * m / 7, 1e-15);
   EXPECT_NEAR(rod_tangential_contact_mass(m, ball.axial, ball.perp, 0.0, r), 2 * m / 7, 1e-15);
@@ -369,7 +370,7 @@ TEST(RigidRotation, SmallestContactMassesOfRodsMatchAScan) {
   const double m = 2.0, r = 1.0;
   const Vec3<double> e{0, 0, 1};
   for (double a : {0.0, 0.3, 1.0, 3.0, 20.0}) {
-    const AxisymmetricInertia<double> I = spherocylinder_inertia(m, r, a);
+    const CapsuleInertia<double> I = capsule_inertia_for_mass(m, r, a);
     double normal = m, tangential = m;
     auto at = [&](Vec3<double> b, Vec3<double> nu) {  // surface point b, outward normal nu
       normal = std::min(normal, effective_contact_mass(m, I.axial, I.perp, e, b, nu));
