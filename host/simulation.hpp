@@ -26,6 +26,7 @@
 #include "diagnostics.hpp"
 #include "errors.hpp"
 #include "load_balance.hpp"
+#include "scene_checks.hpp"
 #include "time_step_policy.hpp"
 #include "timing.hpp"
 #include "wall_set.hpp"
@@ -79,9 +80,7 @@ class Simulation {
 
   // The box no particle may leave (the cell grid spans it).
   void set_domain(Vec3<double> lo, Vec3<double> hi) {
-    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
-      throw InputError(
-          fmt::format("domain: upper corner ({}, {}, {}) m must exceed lower corner ({}, {}, {}) m", hi.x, hi.y, hi.z, lo.x, lo.y, lo.z));
+    check_domain(lo, hi);
     lo_ = cast<T>(lo);
     hi_ = cast<T>(hi);
     has_domain_ = true;
@@ -93,7 +92,7 @@ class Simulation {
   std::int32_t add_sphere(Vec3<double> x, Vec3<double> v, Vec3<double> w, double radius_m, double density_kg_m3, int material) {
     const std::int32_t id = static_cast<std::int32_t>(particles.size());
     const double mass = density_kg_m3 * 4.0 / 3.0 * M_PI * radius_m * radius_m * radius_m;
-    check_new_particle(id, x, v, w, radius_m, mass, density_kg_m3, material);
+    check_new_particle("add_sphere", id, x, v, w, radius_m, mass, density_kg_m3, material, table.materials, has_domain_, lo_, hi_);
     const double inertia = 0.4 * mass * radius_m * radius_m;
     typename ParticleStore<T>::Record r;
     r.position = cast<T>(x);
@@ -109,14 +108,11 @@ class Simulation {
   }
 
   int add_body(std::string name, double omega_rad_s, double angle_rad = 0) {
-    walls_.bodies.push_back({std::move(name), angle_rad, omega_rad_s});
-    return static_cast<int>(walls_.bodies.size()) - 1;
+    return walls_.add_body(std::move(name), omega_rad_s, angle_rad);
   }
 
   void add_wall(std::string name, WallGeometry<T> geometry, int material, int body = -1) {
-    if (material < 0 || material >= table.materials)
-      throw InputError(fmt::format("wall '{}': unknown material {} (the scene has materials 0..{})", name, material, table.materials - 1));
-    walls_.add(std::move(name), geometry, material, body);
+    walls_.add(std::move(name), geometry, material, table.materials, body);
     prepared_ = false;
   }
   const std::vector<WallPiece<T>>& walls() const { return walls_.pieces; }
@@ -282,33 +278,11 @@ class Simulation {
     seed_blocks();
   }
 
-  void check_new_particle(std::int32_t id, Vec3<double> x, Vec3<double> v, Vec3<double> w, double radius_m, double mass,
-                          double density_kg_m3, int material) const {
-    if (!has_domain_) throw InputError("add_sphere: set the domain before adding particles");
-    if (!(radius_m > 0) || !std::isfinite(radius_m))
-      throw InputError(fmt::format("particle {}: radius {} m must be positive and finite", id, radius_m));
-    if (!(mass > 0) || !std::isfinite(mass))
-      throw InputError(fmt::format("particle {}: mass {} kg (density {} kg/m^3) must be positive and finite", id, mass, density_kg_m3));
-    if (material < 0 || material >= table.materials)
-      throw InputError(fmt::format("particle {}: unknown material {} (the scene has materials 0..{})", id, material, table.materials - 1));
-    if (!is_finite(x) || !is_finite(v) || !is_finite(w))
-      throw InputError(
-          fmt::format("particle {}: non-finite state: position ({}, {}, {}) m, velocity ({}, {}, {}) m/s, "
-                      "angular velocity ({}, {}, {}) rad/s",
-                      id, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z));
-    if (!inside_domain(cast<T>(x)))
-      throw InputError(fmt::format("particle {}: position ({}, {}, {}) m is outside the domain [{}, {}] x [{}, {}] x [{}, {}] m", id, x.x,
-                                   x.y, x.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
-  }
-
   // What prepare() and resume_loaded_state() share: input checks, contact
   // time and time step, skin, cell grid, wall groups.
   void configure() {
     if (particles.size() == 0) throw InputError("the scene has no particles");
-    if (settings_.history_slots < 1 || settings_.history_slots > 64)
-      throw InputError(fmt::format("history slots {} out of range [1, 64]", settings_.history_slots));
-    if (!(settings_.near_shell_fraction > 0 && settings_.near_shell_fraction <= 1))
-      throw InputError(fmt::format("near-list shell fraction {} out of range (0, 1]", settings_.near_shell_fraction));
+    check_list_settings(settings_, 1);
     contact_time_ = contact_time();
     dt_ = choose_time_step(settings_, contact_time_);
     T r_max = 0;
@@ -322,10 +296,6 @@ class Simulation {
     const auto& walls_close = walls_.close();
     seed_block_ranges(static_cast<std::int64_t>(particles.size()), lists_.near_list(), lists_.buffers(), walls_close, omp_get_max_threads(),
                       pair_split_, finish_split_);
-  }
-
-  bool inside_domain(Vec3<T> x) const {
-    return x.x >= lo_.x && x.x <= hi_.x && x.y >= lo_.y && x.y <= hi_.y && x.z >= lo_.z && x.z <= hi_.z;
   }
 
   [[noreturn]] void report_escape(std::int64_t slot) const {

@@ -51,7 +51,11 @@ class WallSet {
   std::vector<WallPiece<T>> pieces;
   std::vector<RotatingBody> bodies;
 
-  void add(std::string name, WallGeometry<T> geometry, int material, int body) {
+  // A piece of material `material` (of the scene's `materials`), turned by
+  // `body` (-1: fixed).
+  void add(std::string name, WallGeometry<T> geometry, int material, int materials, int body) {
+    if (material < 0 || material >= materials)
+      throw InputError(fmt::format("wall '{}': unknown material {} (the scene has materials 0..{})", name, material, materials - 1));
     if (pieces.size() >= std::size_t(kMaxWallPieces))
       throw InputError(
           fmt::format("wall '{}': the scene has {} wall pieces already; at most {} are supported", name, pieces.size(), kMaxWallPieces));
@@ -63,6 +67,12 @@ class WallSet {
     w.material = material;
     w.body = body;
     pieces.push_back(std::move(w));
+  }
+
+  // A body turning about z at omega from `angle_rad`; returns its index.
+  int add_body(std::string name, double omega_rad_s, double angle_rad) {
+    bodies.push_back({std::move(name), angle_rad, omega_rad_s});
+    return static_cast<int>(bodies.size()) - 1;
   }
 
   RigidMotionZ<T> motion_of(const WallPiece<T>& w) const {
@@ -173,6 +183,11 @@ class WallSet {
   void visit_state(V& v) {
     v.array("walls/tangential", history_, pieces.size());
     v.array("walls/touching", touching_, 1);
+    visit_bodies(v);
+  }
+  // The bodies' part of it (a rod scene keeps its own per-particle rows).
+  template <class V>
+  void visit_bodies(V& v) {
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       v.scalar(fmt::format("bodies/{}/angle_rad", b), bodies[b].angle_rad);
       v.scalar(fmt::format("bodies/{}/omega_rad_s", b), bodies[b].omega_rad_s);

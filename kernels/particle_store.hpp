@@ -3,8 +3,9 @@
 // particle's current (sorted) slot. The persistent identity is `id`.
 //
 // Oriented shapes (sphero-cylinders, see docs/ARCHITECTURE.md) use
-// `orientation` and `half_length`; for spheres these stay empty and cost
-// nothing.
+// `orientation`, `half_length`, the lab angular momentum (their state; the
+// lab angular velocity is derived from it) and the axial moment; for spheres
+// these stay empty and cost nothing.
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -31,11 +32,13 @@ namespace mixstress {
   X(Vec3<T>, torque, rw, all)                /* N m, about the particle centre */                   \
   X(T, radius, ro, all)                      /* m (sphere radius; rod: cap radius) */               \
   X(T, inv_mass, ro, all)                    /* 1/kg */                                             \
-  X(T, inv_inertia, ro, all)                 /* 1/(kg m^2), sphere: scalar moment */                \
+  X(T, inv_inertia, ro, all)                 /* 1/(kg m^2), sphere: scalar moment; rod: 1/I_perp */ \
   X(std::int32_t, material, ro, all)         /* index into the material table */                    \
   X(std::int32_t, id, ro, all)               /* persistent id, 0..n-1, survives sorting */          \
   X(Quat<T>, orientation, rw, oriented)      /* body -> lab */                                      \
-  X(T, half_length, ro, oriented)            /* m, half length of the rod's axis segment */
+  X(T, half_length, ro, oriented)            /* m, half length of the rod's axis segment */        \
+  X(Vec3<T>, angular_momentum, rw, oriented) /* kg m^2/s, lab frame: the rotational state */         \
+  X(T, inv_inertia_axial, ro, oriented)      /* 1/(kg m^2), about the rod's axis */
 // clang-format on
 
 namespace detail {

@@ -1,0 +1,57 @@
+#pragma once
+// The input checks the sphere and rod engines share (host/simulation.hpp,
+// host/rod_simulation.hpp): the domain, a new particle's values, the list
+// settings. Each refusal names the value and its limit.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "../kernels/vec3.hpp"
+#include "errors.hpp"
+#include "time_step_policy.hpp"
+
+namespace mixstress {
+
+inline void check_domain(Vec3<double> lo, Vec3<double> hi) {
+  if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+    throw InputError(
+        fmt::format("domain: upper corner ({}, {}, {}) m must exceed lower corner ({}, {}, {}) m", hi.x, hi.y, hi.z, lo.x, lo.y, lo.z));
+}
+
+template <class T>
+bool inside_box(Vec3<T> x, Vec3<T> lo, Vec3<T> hi) {
+  return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+}
+
+// A new particle (id) of `adder` ("add_sphere", "add_rod") in the box
+// [lo, hi] (has_domain: set), of a scene with `materials` materials.
+template <class T>
+void check_new_particle(const char* adder, std::int32_t id, Vec3<double> x, Vec3<double> v, Vec3<double> w, double radius_m, double mass,
+                        double density_kg_m3, int material, int materials, bool has_domain, Vec3<T> lo, Vec3<T> hi) {
+  if (!has_domain) throw InputError(fmt::format("{}: set the domain before adding particles", adder));
+  if (!(radius_m > 0) || !std::isfinite(radius_m))
+    throw InputError(fmt::format("particle {}: radius {} m must be positive and finite", id, radius_m));
+  if (!(mass > 0) || !std::isfinite(mass))
+    throw InputError(fmt::format("particle {}: mass {} kg (density {} kg/m^3) must be positive and finite", id, mass, density_kg_m3));
+  if (material < 0 || material >= materials)
+    throw InputError(fmt::format("particle {}: unknown material {} (the scene has materials 0..{})", id, material, materials - 1));
+  if (!is_finite(x) || !is_finite(v) || !is_finite(w))
+    throw InputError(
+        fmt::format("particle {}: non-finite state: position ({}, {}, {}) m, velocity ({}, {}, {}) m/s, "
+                    "angular velocity ({}, {}, {}) rad/s",
+                    id, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z));
+  if (!inside_box(cast<T>(x), lo, hi))
+    throw InputError(fmt::format("particle {}: position ({}, {}, {}) m is outside the domain [{}, {}] x [{}, {}] x [{}, {}] m", id, x.x,
+                                 x.y, x.z, lo.x, hi.x, lo.y, hi.y, lo.z, hi.z));
+}
+
+// The lists' settings; a rod scene needs two history slots per pair.
+inline void check_list_settings(const SimulationSettings& s, int min_history_slots) {
+  if (s.history_slots < min_history_slots || s.history_slots > 64)
+    throw InputError(fmt::format("history slots {} out of range [{}, 64]", s.history_slots, min_history_slots));
+  if (!(s.near_shell_fraction > 0 && s.near_shell_fraction <= 1))
+    throw InputError(fmt::format("near-list shell fraction {} out of range (0, 1]", s.near_shell_fraction));
+}
+
+}  // namespace mixstress
