@@ -14,12 +14,14 @@
 #include <vector>
 
 #include "../kernels/block_split.hpp"
+#include "../kernels/capsule_geometry.hpp"
 #include "../kernels/cell_list.hpp"
 #include "../kernels/contact_history.hpp"
 #include "../kernels/near_list.hpp"
 #include "../kernels/neighbor_list.hpp"
 #include "../kernels/pair_buffers.hpp"
 #include "../kernels/particle_store.hpp"
+#include "../kernels/rigid_rotation.hpp"
 #include "errors.hpp"
 #include "openmp/contact_history_pass.hpp"
 #include "openmp/near_build.hpp"
@@ -35,7 +37,8 @@ class ContactLists {
   // closes a gap; the rest is margin for rounding).
   static constexpr double kTravelLimit = 0.45;
 
-  // The grid for cells of at least 2 r_max + skin over the domain box; the
+  // The grid for cells of at least 2 r_max + skin over the domain box (r_max:
+  // the largest bounding radius, r + a for rods); the
   // near shell; the history's slots per particle; the contact points per
   // pair (1 for spheres, 2 for rods: history is kept per point).
   void configure(Vec3<T> lo, Vec3<T> hi, T r_max, T skin_m, T shell_m, int history_slots, int points_per_pair = 1) {
@@ -171,6 +174,9 @@ class ContactLists {
   PairBuffers<T>& buffers() { return buffers_; }
   const PairBuffers<T>& buffers() const { return buffers_; }
   const CellGrid<T>& cell_grid() const { return grid_; }
+  // The last sort's order (new slot k holds old slot order[k]): for
+  // per-particle arrays kept outside the store and the walls.
+  const std::vector<std::int32_t>& sort_order() const { return sort_.order; }
   const ContactHistory<T>& history() const { return history_; }
   T skin() const { return skin_; }
   T shell() const { return shell_; }
@@ -189,15 +195,33 @@ class ContactLists {
 
   // The neighbour list for `position` (sorted), the per-pair buffers for its
   // entries (history restored from the slots) and the near list.
+  // Oriented shapes (rods): candidates by their bounding spheres (radius
+  // r + a), near entries by the exact distance of the capsules.
   void build_from(const ParticleStore<T>& p, const std::vector<Vec3<T>>& position, const BlockSplit* split) {
-    nlist_.build(grid_, sort_, position, p.radius, p.id, skin_);
+    if (p.oriented()) {
+      bounding_radius_.resize(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) bounding_radius_[i] = p.radius[i] + p.half_length[i];
+    }
+    nlist_.build(grid_, sort_, position, p.oriented() ? bounding_radius_ : p.radius, p.id, skin_);
     buffers_.fit(nlist_);
     if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_);
     else std::fill(buffers_.touching.begin(), buffers_.touching.end(), std::uint8_t(0));
     build_near(p, split);
   }
   void build_near(const ParticleStore<T>& p, const BlockSplit* split) {
-    build_near_list(near_, nlist_, p, shell_, buffers_, split);
+    if (p.oriented()) {
+      const Vec3<T>* __restrict x = p.position.data();
+      const Quat<T>* __restrict q = p.orientation.data();
+      const T* __restrict r = p.radius.data(), * __restrict a = p.half_length.data();
+      const T shell = shell_;
+      const auto near = [=](std::int32_t i, std::int32_t j) {
+        return capsules_within(x[i], body_axis(q[i]), a[i], r[i], x[j], body_axis(q[j]), a[j], r[j], shell);
+      };
+      build_near_list_marked(near_, nlist_, p, buffers_, split,
+                             [&](int t, std::int64_t i0, std::int64_t i1) { near_.mark_rows_by(nlist_, near, buffers_, t, i0, i1); });
+    } else {
+      build_near_list(near_, nlist_, p, shell_, buffers_, split);
+    }
     near_travel_m_ = 0;
   }
 
@@ -211,6 +235,7 @@ class ContactLists {
   ContactHistory<T> history_;
   PairBuffers<T> buffers_;
   std::vector<Vec3<T>> position_at_build_;
+  std::vector<T> bounding_radius_;  // oriented shapes: r + a, in sorted order
   std::vector<Vec3<T>> scratch_vec_;
   std::vector<T> scratch_real_;
   std::vector<std::int32_t> scratch_i32_;

@@ -175,6 +175,16 @@ MIXSTRESS_INLINE CapsuleContacts<T> capsule_capsule(Vec3<T> ci, Vec3<T> ei, T ai
   return c;
 }
 
+// Whether the surfaces of two capsules are closer than `gap` (m): the exact
+// distance of the axis segments (the single closest point: a parallel
+// regime never entered) below r_i + r_j + gap. The rods' near-list test.
+template <class T>
+MIXSTRESS_INLINE bool capsules_within(Vec3<T> ci, Vec3<T> ei, T ai, T ri, Vec3<T> cj, Vec3<T> ej, T aj, T rj, T gap) {
+  const CapsuleContacts<T> c = capsule_capsule(ci, ei, ai, ri, cj, ej, aj, rj, false, ParallelTolerance<T>{T(-1), T(-1)});
+  const int k = c.present[0] ? 0 : 1;
+  return c.overlap[k] > -gap;
+}
+
 // Mass and body-frame principal moments of a solid capsule.
 template <class T>
 struct CapsuleInertia {

@@ -103,6 +103,16 @@ struct NearList {
                  std::int64_t i1) {
     kept_upper[std::size_t(worker) + 1] = mark_kept(nl, store, shell, buffers, nl.upper_offset[i0], nl.upper_offset[i1]);
   }
+  // (a) by the caller's test near(i, j) of an entry's owner and partner in
+  // place of the centre distance (rods: the exact distance of the capsules,
+  // host/contact_lists.hpp).
+  template <class Near>
+  void mark_rows_by(const NeighborList& nl, Near&& near, PairBuffers<T>& buffers, int worker, std::int64_t i0, std::int64_t i1) {
+    const std::int64_t e0 = nl.upper_offset[i0], e1 = nl.upper_offset[i1];
+    const std::int32_t* __restrict ow = nl.owner.data(), * __restrict pa = nl.upper.data();
+    for (std::int64_t e = e0; e < e1; ++e) keep[e] = near(ow[e], pa[e]);
+    kept_upper[std::size_t(worker) + 1] = count_kept(buffers, e0, e1);
+  }
   // (b) How many of the lower slots of particles [i0, i1) point to kept entries.
   void count_kept_lower(const NeighborList& nl, int worker, std::int64_t i0, std::int64_t i1) {
     std::int64_t kl = 0;
@@ -241,6 +251,12 @@ struct NearList {
       const T reach = r[i] + r[j] + shell;
       out[e] = norm2(x[i] - x[j]) < reach * reach;
     }
+    return count_kept(buffers, e0, e1);
+  }
+  // How many of the entries [e0, e1) are kept; a touching one that is not
+  // loses its history.
+  std::int64_t count_kept(PairBuffers<T>& buffers, std::int64_t e0, std::int64_t e1) {
+    const std::uint8_t* __restrict out = keep.data();
     std::int64_t kept = 0;
     std::uint8_t* __restrict touching = buffers.touching.data();
     const std::int64_t K = buffers.points;

@@ -200,15 +200,18 @@ void walls_on_block(const ParticleView<T>& p, std::int64_t first, std::int64_t l
 // Marks, per particle, the pieces within r + skin (at the build; particles
 // and walls each move less than half the skin before the next build). With
 // `among`, only the pieces marked there are tested (the near shell narrows
-// the neighbour build's marks).
+// the neighbour build's marks). A rod (oriented store) by its bounding
+// sphere, r + a: its centre's travel bounds the sphere's.
 template <class T>
 void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, const RigidMotionZ<T>* motion, T skin,
                      std::vector<std::uint32_t>& near, const std::uint32_t* among = nullptr) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   near.resize(n);
+  const T* half_length = p.oriented() ? p.half_length.data() : nullptr;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
   for (std::int64_t i = 0; i < n; ++i) {
     std::uint32_t m = 0;
+    const T bound = half_length ? p.radius[i] + half_length[i] : p.radius[i];
     const std::uint32_t candidates = among ? among[i] : ~std::uint32_t(0);
     if (candidates != 0)
       std::apply(
@@ -220,7 +223,7 @@ void mark_near_walls(const ParticleStore<T>& p, const WallGroups<T>& groups, con
                     const RigidMotionZ<T>& mo = motion[piece.piece];
                     Vec3<T> nb;
                     T ov;
-                    if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), p.radius[i] + skin, nb, ov))
+                    if (piece.geometry.contact(rotate_z(p.position[i], mo.cos_theta, -mo.sin_theta), bound + skin, nb, ov))
                       m |= std::uint32_t(1) << piece.piece;
                   }
                 }(),

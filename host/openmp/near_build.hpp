@@ -28,9 +28,10 @@ inline void near_particle_range(const BlockSplit* split, int t, int team, std::i
   i1 = std::min(n, last * kPairBlock);
 }
 
-template <class T>
-void build_near_list(NearList<T>& near, const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
-                     const BlockSplit* split = nullptr) {
+// mark(t, i0, i1): phase (a) of thread t (NearList::mark_rows or mark_rows_by).
+template <class T, class Mark>
+void build_near_list_marked(NearList<T>& near, const NeighborList& nl, const ParticleStore<T>& store, PairBuffers<T>& buffers,
+                            const BlockSplit* split, Mark&& mark) {
   const std::int64_t n = static_cast<std::int64_t>(store.size());
   const bool parallel = n >= kParallelMinParticles;
   near.start_build(nl, n, parallel ? omp_get_max_threads() : 1, buffers);
@@ -40,7 +41,7 @@ void build_near_list(NearList<T>& near, const NeighborList& nl, const ParticleSt
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     std::int64_t i0, i1;
     near_particle_range(split, t, team, n, i0, i1);
-    near.mark_rows(nl, store, shell, buffers, t, i0, i1);
+    mark(t, i0, i1);
 #pragma omp barrier
     near.count_kept_lower(nl, t, i0, i1);
 #pragma omp single
@@ -50,6 +51,13 @@ void build_near_list(NearList<T>& near, const NeighborList& nl, const ParticleSt
     near.copy_entry_state(nl, buffers, t);
   }
   near.finish_build(reach);
+}
+
+template <class T>
+void build_near_list(NearList<T>& near, const NeighborList& nl, const ParticleStore<T>& store, T shell, PairBuffers<T>& buffers,
+                     const BlockSplit* split = nullptr) {
+  build_near_list_marked(near, nl, store, buffers, split,
+                         [&](int t, std::int64_t i0, std::int64_t i1) { near.mark_rows(nl, store, shell, buffers, t, i0, i1); });
 }
 
 // The near entries' history and touching flags back into the neighbour
