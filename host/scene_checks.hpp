@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 
 #include "../kernels/vec3.hpp"
 #include "errors.hpp"
@@ -45,6 +46,35 @@ void check_new_particle(const char* adder, std::int32_t id, Vec3<double> x, Vec3
     throw InputError(fmt::format("particle {}: position ({}, {}, {}) m is outside the domain [{}, {}] x [{}, {}] x [{}, {}] m", id, x.x,
                                  x.y, x.z, lo.x, hi.x, lo.y, hi.y, lo.z, hi.z));
 }
+
+// What both engines hold from their setting up: the settings (fixed once
+// the engine is prepared) and the domain.
+template <class T>
+class SceneSetup {
+ public:
+  // The settings are read when the simulation is prepared; changed after
+  // that, they would silently do nothing, so that is refused.
+  const SimulationSettings& settings() const { return settings_; }
+  SimulationSettings& edit_settings() {
+    if (prepared_) throw std::logic_error("the simulation settings are fixed once it is prepared (first step or prepare())");
+    return settings_;
+  }
+
+  // The box no particle may leave (the cell grid spans it).
+  void set_domain(Vec3<double> lo, Vec3<double> hi) {
+    check_domain(lo, hi);
+    lo_ = cast<T>(lo);
+    hi_ = cast<T>(hi);
+    has_domain_ = true;
+  }
+  Vec3<T> domain_lo() const { return lo_; }
+  Vec3<T> domain_hi() const { return hi_; }
+
+ protected:
+  SimulationSettings settings_;
+  Vec3<T> lo_{0, 0, 0}, hi_{0, 0, 0};
+  bool has_domain_ = false, prepared_ = false;
+};
 
 // The lists' settings; a rod scene needs two history slots per pair.
 inline void check_list_settings(const SimulationSettings& s, int min_history_slots) {

@@ -43,7 +43,10 @@ struct StepUse {
 };
 
 template <class T, class Model>
-class Simulation {
+class Simulation : public SceneSetup<T> {
+  using Setup = SceneSetup<T>;
+  using Setup::has_domain_, Setup::hi_, Setup::lo_, Setup::prepared_, Setup::settings_;
+
  public:
   using Real = T;
   ParticleStore<T> particles;
@@ -69,24 +72,6 @@ class Simulation {
 
   void set_material_name(int m, std::string name) { material_names_.at(m) = std::move(name); }
   const std::string& material_name(int m) const { return material_names_.at(m); }
-
-  // The settings are read when the simulation is prepared; changed after
-  // that, they would silently do nothing, so that is refused.
-  const SimulationSettings& settings() const { return settings_; }
-  SimulationSettings& edit_settings() {
-    if (prepared_) throw std::logic_error("the simulation settings are fixed once it is prepared (first step or prepare())");
-    return settings_;
-  }
-
-  // The box no particle may leave (the cell grid spans it).
-  void set_domain(Vec3<double> lo, Vec3<double> hi) {
-    check_domain(lo, hi);
-    lo_ = cast<T>(lo);
-    hi_ = cast<T>(hi);
-    has_domain_ = true;
-  }
-  Vec3<T> domain_lo() const { return lo_; }
-  Vec3<T> domain_hi() const { return hi_; }
 
   // Adds a solid sphere; checks every value. Returns its id.
   std::int32_t add_sphere(Vec3<double> x, Vec3<double> v, Vec3<double> w, double radius_m, double density_kg_m3, int material) {
@@ -343,10 +328,7 @@ class Simulation {
     return ft.drift;
   }
 
-  SimulationSettings settings_;
   std::vector<std::string> material_names_;
-  Vec3<T> lo_{0, 0, 0}, hi_{0, 0, 0};
-  bool has_domain_ = false, prepared_ = false;
   bool drift_ahead_ = false;  // the last step ran the next one's opening kick and drift
   DriftSums ahead_sums_;      // that drift's checks
   double dt_ = 0;
