@@ -1,0 +1,284 @@
+#pragma once
+// The time loop of a scene of rods (sphero-cylinders; a sphere is a rod of
+// half length 0, so rods and spheres share a scene): velocity Verlet with
+// the exact free-rotor drift of the rotation (kernels/rod_integrate.hpp),
+// composed of the sphere engine's parts (host/simulation.hpp): the contact
+// lists with two points per pair (candidates by bounding spheres, near
+// entries by the exact capsule distance, host/contact_lists.hpp), the wall
+// pieces and rotating bodies (host/wall_set.hpp), the time-step policy
+// (host/time_step_policy.hpp). The passes: host/openmp/rod_force_pass.hpp.
+// The same bits on any thread count.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "../kernels/capsule_geometry.hpp"
+#include "../kernels/contact_model.hpp"
+#include "../kernels/particle_store.hpp"
+#include "../kernels/rigid_rotation.hpp"
+#include "contact_lists.hpp"
+#include "errors.hpp"
+#include "openmp/rod_force_pass.hpp"
+#include "scene_checks.hpp"
+#include "time_step_policy.hpp"
+#include "wall_set.hpp"
+
+namespace mixstress {
+
+template <class T, class Model>
+class RodSimulation : public SceneSetup<T> {
+  using Setup = SceneSetup<T>;
+  using Setup::has_domain_, Setup::hi_, Setup::lo_, Setup::prepared_, Setup::settings_;
+
+ public:
+  using Real = T;
+  ParticleStore<T> particles;
+  PairTable<T, Model> table;
+  double time_s = 0;
+  std::int64_t step_count = 0;
+  std::int64_t pair_contacts = 0;  // touching points of the last force evaluation
+  double largest_overlap_m = 0;    // of any point since the caller last set it to 0
+  // The parallel regime of capsule pairs (capsule_capsule); enter <= 0:
+  // parallel_tolerance_for an overlap of 1 % of the smallest cap radius
+  // over the longest cylinder.
+  ParallelTolerance<T> parallel_tolerance{T(0), T(0)};
+
+  explicit RodSimulation(int materials) : table(materials) { particles.with_orientation = true; }
+
+  // Adds a solid sphero-cylinder: centre x, velocity v, lab angular
+  // velocity w, orientation (body -> lab, body z the axis; unit), cap
+  // radius, half length of the axis segment (0: a sphere). Checks every
+  // value. Returns its id.
+  std::int32_t add_rod(Vec3<double> x, Vec3<double> v, Vec3<double> w, Quat<double> orientation, double radius_m, double half_length_m,
+                       double density_kg_m3, int material) {
+    const std::int32_t id = static_cast<std::int32_t>(particles.size());
+    check_new_rod(id, x, v, w, orientation, radius_m, half_length_m, density_kg_m3, material);
+    const CapsuleInertia<double> in = capsule_inertia(density_kg_m3, radius_m, half_length_m);
+    const Quat<double> q = normalized(orientation);
+    typename ParticleStore<T>::Record r;
+    r.position = cast<T>(x);
+    r.velocity = cast<T>(v);
+    r.radius = T(radius_m);
+    r.half_length = T(half_length_m);
+    r.inv_mass = T(1 / in.mass);
+    r.inv_inertia = T(1 / in.perp);
+    r.inv_inertia_axial = T(1 / in.axial);
+    r.orientation = Quat<T>{T(q.w), T(q.x), T(q.y), T(q.z)};
+    r.angular_momentum = lab_angular_momentum(r.orientation, cast<T>(w), r.inv_inertia_axial, r.inv_inertia);
+    r.angular_velocity = lab_angular_velocity(r.orientation, r.angular_momentum, r.inv_inertia_axial, r.inv_inertia);
+    r.material = material;
+    particles.push_back(r);
+    prepared_ = false;
+    return id;
+  }
+  std::int32_t add_sphere(Vec3<double> x, Vec3<double> v, Vec3<double> w, double radius_m, double density_kg_m3, int material) {
+    return add_rod(x, v, w, Quat<double>{1, 0, 0, 0}, radius_m, 0.0, density_kg_m3, material);
+  }
+
+  int add_body(std::string name, double omega_rad_s, double angle_rad = 0) {
+    return walls_.add_body(std::move(name), omega_rad_s, angle_rad);
+  }
+  void add_wall(std::string name, WallGeometry<T> geometry, int material, int body = -1) {
+    walls_.add(std::move(name), geometry, material, table.materials, body);
+    prepared_ = false;
+  }
+  const std::vector<WallPiece<T>>& walls() const { return walls_.pieces; }
+  std::vector<RotatingBody>& bodies() { return walls_.bodies; }
+  WallLoad<T> body_load(int body) const { return walls_.body_load(body); }
+
+  // Shortest contact duration among the pairs that can occur, by the
+  // model's estimate at the smallest effective contact mass of each
+  // material's rods: the smaller of the normal (rod_normal_contact_mass) and
+  // the tangential one (rod_tangential_contact_mass, 2m/7 for a sphere:
+  // conservative where the tangential spring is softer).
+  ContactTimeReport contact_time() const {
+    std::vector<LightestParticle> lightest(table.materials);
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const double m = 1.0 / double(particles.inv_mass[i]), a = double(particles.half_length[i]), r = double(particles.radius[i]);
+      const double ip = 1.0 / double(particles.inv_inertia[i]), ia = 1.0 / double(particles.inv_inertia_axial[i]);
+      const double m_c = std::min(rod_normal_contact_mass(m, ip, a), rod_tangential_contact_mass(m, ia, ip, a, r));
+      LightestParticle& l = lightest[particles.material[i]];
+      if (m_c < l.mass_kg) l = {m_c, r};
+    }
+    return shortest_contact_time(
+        lightest, [&](int a, int b, double m_eff, double r_eff) { return Model::contact_time_s(table.pair(a, b), m_eff, r_eff); },
+        [&](int a, int b) { return Model::contact_time_law(table.pair(a, b)); }, [&](int m) { return fmt::format("material {}", m); },
+        walls_.pieces);
+  }
+  double dt() const { return dt_; }
+
+  // Checks the time step, builds the lists and evaluates the forces of the
+  // initial state.
+  void prepare() {
+    configure();
+    lists_.size_for(particles, particles.size());
+    rebuild();
+    lists_.reserve_buffers();
+    evaluate_forces(ContactClock<T>::first_evaluation(T(dt_)), false);
+    prepared_ = true;
+  }
+
+  void step() {
+    if (!prepared_) prepare();
+    const T dt = T(dt_);
+    const RodDriftSums ds = rod_kick_drift(view(particles), std::int64_t(particles.size()), dt, cast<T>(settings_.gravity_m_s2), lo_, hi_);
+    if (ds.outside > 0) report_escape();
+    time_s += dt_;
+    ++step_count;
+    const bool walls_moved = walls_.turn(dt_, double(lists_.skin()));
+    using Due = typename ContactLists<T, Model::has_history>::Due;
+    const Due due = lists_.travel(dt_ * ds.max_point_speed, walls_moved, walls_.travel_since_near_build_m());
+    if (due == Due::neighbour) rebuild();
+    else if (due == Due::near) rebuild_near();
+    evaluate_forces(ContactClock<T>::step(dt), true);
+  }
+  void run(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  // Translational and rotational, J.
+  double kinetic_energy() const {
+    double e = 0;
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      e += 0.5 * norm2(cast<double>(particles.velocity[i])) / double(particles.inv_mass[i]) +
+           double(rotational_energy(particles.orientation[i], particles.angular_momentum[i], particles.inv_inertia_axial[i],
+                                    particles.inv_inertia[i]));
+    return e;
+  }
+
+  // Slot of the particle with persistent id `id` (the lists sort them).
+  std::int64_t slot_of(std::int32_t id) const {
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      if (particles.id[i] == id) return std::int64_t(i);
+    throw std::out_of_range(fmt::format("no particle with id {}", id));
+  }
+
+  // Every array of the rods' state by name (the particles' fields with the
+  // orientation and angular momentum, the pairs' history per point and the
+  // walls' per point), for a checkpoint; not yet saved or loaded by
+  // anything (exact resume of rods is to come).
+  template <class V>
+  void visit_state(V& v) {
+    v.scalar("state/time_s", time_s);
+    v.scalar("state/step_count", step_count);
+    particles.for_each_named_field([&](const char* name, auto& field) { v.array(std::string("particles/") + name, field, 1); });
+    lists_.visit_state(v, settings_.history_slots);
+    v.array("rod_walls/tangential", wall_history_, 2 * walls_.pieces.size());
+    v.array("rod_walls/touching", wall_touching_, 1);
+    walls_.visit_bodies(v);
+  }
+
+  const NearList<T>& near_list() const { return lists_.near_list(); }
+  const NeighborList& neighbor_list() const { return lists_.neighbor_list(); }
+
+ private:
+  void check_new_rod(std::int32_t id, Vec3<double> x, Vec3<double> v, Vec3<double> w, Quat<double> q, double radius_m, double half_length_m,
+                     double density_kg_m3, int material) const {
+    if (!(half_length_m >= 0) || !std::isfinite(half_length_m))
+      throw InputError(fmt::format("particle {}: half length {} m must be >= 0 and finite", id, half_length_m));
+    const double mass = capsule_inertia(density_kg_m3, radius_m, half_length_m).mass;
+    check_new_particle("add_rod", id, x, v, w, radius_m, mass, density_kg_m3, material, table.materials, has_domain_, lo_, hi_);
+    const double q_norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+    if (!(std::abs(q_norm - 1) <= kUnitTolerance))
+      throw InputError(
+          fmt::format("particle {}: orientation ({}, {}, {}, {}) has norm {}, not a unit quaternion (| |q| - 1 | must be <= {})", id, q.w,
+                      q.x, q.y, q.z, q_norm, kUnitTolerance));
+  }
+  static constexpr double kUnitTolerance = 1e-9;
+
+  void configure() {
+    if (particles.size() == 0) throw InputError("the scene has no particles");
+    check_list_settings(settings_, 2);
+    contact_time_ = contact_time();
+    dt_ = choose_time_step(settings_, contact_time_);
+    T bound_max = 0, r_max = 0, r_min = std::numeric_limits<T>::max(), a_max = 0;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      bound_max = std::max(bound_max, particles.radius[i] + particles.half_length[i]);
+      r_max = std::max(r_max, particles.radius[i]);
+      r_min = std::min(r_min, particles.radius[i]);
+      a_max = std::max(a_max, particles.half_length[i]);
+    }
+    if (!(parallel_tolerance.enter > 0))
+      parallel_tolerance = a_max > 0 ? parallel_tolerance_for(T(0.01) * r_min, T(2) * a_max) : ParallelTolerance<T>{T(0), T(0)};
+    const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.2) * r_max;
+    lists_.configure(lo_, hi_, bound_max, skin_m, T(settings_.near_shell_fraction) * skin_m, settings_.history_slots, 2);
+    walls_.configure(particles.size());
+    const std::size_t n = particles.size(), pieces = walls_.pieces.size();
+    wall_history_.assign(n * pieces * 2, Vec3<T>{0, 0, 0});
+    wall_touching_.assign(n, 0);
+  }
+
+  void rebuild() {
+    lists_.sort(particles, walls_);
+    const std::vector<std::int32_t>& order = lists_.sort_order();
+    const std::size_t width = 2 * walls_.pieces.size();
+    permute_gather_rows(wall_history_, width, order, scratch_history_,
+                        [&](std::int32_t i) { return wall_touching_[i] != 0 ? width : std::size_t(0); });
+    permute_gather(wall_touching_, order, scratch_touching_);
+    lists_.build(particles, walls_, nullptr);
+  }
+  void rebuild_near() { lists_.rebuild_near(particles, walls_, nullptr); }
+
+  void evaluate_forces(ContactClock<T> clock, bool closing_kick) {
+    RigidMotionZ<T> motion[kMaxWallPieces];
+    WallLoad<T> load[kMaxWallPieces];
+    const WallPass<T> pass = walls_.pass(motion);
+    const ParticleView<T> p = view(particles);
+    const NearList<T>& near = lists_.near_list();
+    RodPairArgs<T, Model> pairs{p,
+                                view(lists_.buffers()),
+                                near.upper_offset.data(),
+                                near.partner.data(),
+                                near.share.data(),
+                                table.constants.data(),
+                                table.materials,
+                                parallel_tolerance,
+                                clock};
+    RodWallArgs<T, Model> walls{p,
+                                pass.groups,
+                                static_cast<int>(walls_.pieces.size()),
+                                motion,
+                                wall_history_.data(),
+                                wall_touching_.data(),
+                                walls_.close().data(),
+                                table.constants.data(),
+                                table.materials,
+                                clock};
+    const RodPairSums s = rod_force_pass(pairs, near, walls, block_loads_, load, closing_kick, T(0.5) * clock.step_s,
+                                         cast<T>(settings_.gravity_m_s2), std::int64_t(particles.size()));
+    pair_contacts = s.contacts;
+    largest_overlap_m = std::max(largest_overlap_m, s.largest_overlap_m);
+    for (std::size_t k = 0; k < walls_.pieces.size(); ++k) {
+      walls_.pieces[k].load = load[k];
+      largest_overlap_m = std::max(largest_overlap_m, double(load[k].largest_overlap_m));
+    }
+  }
+
+  [[noreturn]] void report_escape() const {
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const Vec3<T> x = particles.position[i];
+      if (!inside_box(x, lo_, hi_) || !is_finite(x) || !is_finite(particles.angular_velocity[i]))
+        throw RunError(fmt::format("rod {} left the domain or is not finite at t = {:.6g} s (step {}): position ({:.6g}, {:.6g}, {:.6g}) m",
+                                   particles.id[i], time_s + dt_, step_count + 1, x.x, x.y, x.z));
+    }
+    throw RunError("a rod's state is not finite");
+  }
+
+  double dt_ = 0;
+  ContactTimeReport contact_time_;
+  ContactLists<T, Model::has_history> lists_;
+  WallSet<T> walls_;
+  std::vector<Vec3<T>> wall_history_;         // n x pieces x 2, m: w xi per point (kernels/rod_contact.hpp)
+  std::vector<std::uint64_t> wall_touching_;  // n, bit 2 piece + k
+  std::vector<WallLoad<T>> block_loads_;
+  std::vector<Vec3<T>> scratch_history_;
+  std::vector<std::uint64_t> scratch_touching_;
+};
+
+}  // namespace mixstress

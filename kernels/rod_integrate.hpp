@@ -1,0 +1,64 @@
+#pragma once
+// Velocity Verlet for rods: the translation as the spheres' (kick_one,
+// kernels/integrate.hpp: gravity in the kick), the rotation by
+// rigid_rotation.hpp's kick of the lab angular momentum and exact free-rotor
+// drift, after which the lab angular velocity (what the contact law reads)
+// is derived from the orientation and L. Per particle, so any split of the
+// particles gives the same bits (ranges on multiples of 8, see
+// rotation_kick_range).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "integrate.hpp"
+#include "particle_store.hpp"
+#include "rigid_rotation.hpp"
+
+namespace mixstress {
+
+template <class T>
+RotationView<T> rotation_view(const ParticleView<T>& p) {
+  return {p.orientation, p.angular_momentum, p.angular_velocity, p.torque, p.inv_inertia_axial, p.inv_inertia};
+}
+
+// What the rods' drift reduces: the count outside the box (or not finite)
+// and the largest speed of any axis point, |v| + |omega| a (m/s): times dt
+// it bounds how far any point of a rod moved, what the lists' travel
+// bounds need (a spinning rod's ends move though its centre may not).
+struct RodDriftSums {
+  std::int64_t outside = 0;
+  double max_point_speed = 0;
+};
+
+// Opening half kick and drift of [first, last).
+template <class T>
+RodDriftSums rod_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity, Vec3<T> lo,
+                                  Vec3<T> hi) {
+  const RotationView<T> rv = rotation_view(p);
+  RodDriftSums s;
+  const T h = T(0.5) * dt;
+  for (std::int64_t i = first; i < last; ++i) {
+    store_vec(p.velocity, i, load_vec(p.velocity, i) + h * (p.inv_mass[i] * load_vec(p.force, i) + gravity));
+    const Vec3<T> v = load_vec(p.velocity, i);
+    const Vec3<T> x = load_vec(p.position, i) + dt * v;
+    store_vec(p.position, i, x);
+    rotation_kick_drift_one(rv, i, dt);
+    const double speed = double(norm(v)) + double(norm(p.angular_velocity[i])) * double(p.half_length[i]);
+    s.max_point_speed = std::max(s.max_point_speed, speed);
+    const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z && speed == speed;
+    s.outside += ok ? 0 : 1;
+  }
+  return s;
+}
+
+// Closing half kick of [first, last) with the complete forces.
+template <class T>
+void rod_closing_kick_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T half_dt, Vec3<T> gravity) {
+  const RotationView<T> rv = rotation_view(p);
+  for (std::int64_t i = first; i < last; ++i) {
+    store_vec(p.velocity, i, load_vec(p.velocity, i) + half_dt * (p.inv_mass[i] * load_vec(p.force, i) + gravity));
+    rotation_kick_one(rv, i, half_dt);
+  }
+}
+
+}  // namespace mixstress
