@@ -2,8 +2,9 @@
 // each against an exact or analytic result: a rod lying on a plane on two
 // points (no rocking, its weight on the plane), a rod of half length 0
 // against the sphere engine, the restitution of a rod dropped flat, a rod
-// across two rods (half its weight on each), torque-free precession, the
-// same bits on 1, 2 and 4 threads, and bad input refused by name.
+// across two rods (half its weight on each), a rod dragged round by a
+// turning wall, torque-free precession, the same bits on 1, 2 and 4
+// threads, and bad input refused by name.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -201,6 +202,31 @@ TEST(Rods, RodAcrossTwoRodsPutsHalfItsWeightOnEach) {
     EXPECT_NEAR(-load.force.z, w_bottom + w_top / 2, 1e-6 * w_top);
   }
   EXPECT_EQ(s.pair_contacts, 2);
+}
+
+// A rod lying centred on a turntable (a plane of a body turning at Omega
+// about z): the surface velocity Omega e_z x point drags it by friction
+// until it turns with the table, omega_z = Omega, and the table's load
+// then has no torque about z (the rod needs none). To 1e-8: the rod lags
+// by a steady 3.4e-10 Omega (the same at 0.05, 0.1 and 0.2 s), where the
+// tangential springs, kept in the lab frame while the contact points turn,
+// hold a radial stretch.
+TEST(Rods, RodOnATurntableTurnsWithIt) {
+  omp_set_num_threads(1);
+  const double r = 1e-3, a = 2e-3, table_rate = 10;
+  Rods s = make_rods(pair_params(1e4, 0.3, 0.5), pair_params(1e4, 0.3, 0.5), {-0.01, -0.01, -0.002}, {0.01, 0.01, 0.01});
+  const int body = s.add_body("table", table_rate);
+  s.add_wall("table", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1, body);
+  s.add_rod({0, 0, r - 1e-7}, {0, 0, 0}, {0, 0, 0}, kAlongX, r, a, kDensity, 0);
+  s.prepare();
+  while (s.time_s < 0.05) s.step();
+  const WallLoad<double> load = s.body_load(body);
+  const double torque_scale = 0.5 * mass_of(s, 0) * kG * a;  // the friction's at the start
+  std::printf("turntable: rod omega_z %.12g rad/s (table %.1f), table torque %.3g N m (sliding: ~%.3g)\n",
+              s.particles.angular_velocity[0].z, table_rate, load.torque.z, torque_scale);
+  EXPECT_NEAR(s.particles.angular_velocity[0].z, table_rate, 1e-8 * table_rate);
+  EXPECT_LT(std::abs(load.torque.z), 1e-6 * torque_scale);
+  EXPECT_LT(norm(s.particles.position[0] - Vec3<double>{0, 0, s.particles.position[0].z}), 1e-12);
 }
 
 // e. Torque-free precession in the engine: the axis turns about the fixed
