@@ -64,6 +64,30 @@ TEST(Rods, RodOnAPlaneRestsOnTwoPointsWithoutRocking) {
   EXPECT_NEAR(s.particles.position[0].z, r - weight / (2 * 1e4), 1e-3 * weight / 1e4);  // each end carries half
 }
 
+// The same in single precision (the GPU's type): the weight on the plane
+// to float's precision; |omega| stays at the noise of float positions
+// (5e-3 rad/s: 6e-11 m of rounding on overlaps of 1e-8 m), where a rod on
+// one point rocks at ~60 rad/s.
+TEST(Rods, RodOnAPlaneInFloat) {
+  omp_set_num_threads(1);
+  const double r = 1e-3, a = 2e-3;
+  RodSimulation<float, Model> s(2);
+  s.table.set(0, 0, pair_params(1e4, 0.3, 0.5));
+  s.table.set(0, 1, pair_params(1e4, 0.3, 0.5));
+  s.table.set(1, 1, pair_params(1e4, 0.3, 0.5));
+  s.set_domain({-0.01, -0.01, -0.002}, {0.01, 0.01, 0.01});
+  s.add_wall("floor", PlaneWall<float>{{0, 0, 0}, {0, 0, 1}}, 1);
+  s.add_rod({0, 0, r - 1e-7}, {0, 0, 0}, {0, 0, 0}, kAlongX, r, a, kDensity, 0);
+  s.prepare();
+  while (s.time_s < 0.02) s.step();
+  const double weight = kG / s.particles.inv_mass[0];
+  std::printf("float: load %.7g N (weight %.7g N), |omega| %.3g rad/s\n", -s.walls()[0].load.force.z, weight,
+              norm(s.particles.angular_velocity[0]));
+  EXPECT_EQ(s.walls()[0].load.contacts, 2);
+  EXPECT_NEAR(-s.walls()[0].load.force.z, weight, 1e-5 * weight);
+  EXPECT_LT(norm(s.particles.angular_velocity[0]), 1e-2f);
+}
+
 // b. Half length 0 is a sphere: the sphere engine's trajectory to 1e-12
 // (positions of the radius, velocities of the impact speed, spins of
 // speed / radius), for a sphere dropped obliquely with spin on a plane and
