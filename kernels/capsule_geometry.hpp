@@ -175,6 +175,16 @@ MIXSTRESS_INLINE CapsuleContacts<T> capsule_capsule(Vec3<T> ci, Vec3<T> ei, T ai
   return c;
 }
 
+// Whether the surfaces of two capsules are closer than `gap` (m): the exact
+// distance of the axis segments (the single closest point: a parallel
+// regime never entered) below r_i + r_j + gap. The rods' near-list test.
+template <class T>
+MIXSTRESS_INLINE bool capsules_within(Vec3<T> ci, Vec3<T> ei, T ai, T ri, Vec3<T> cj, Vec3<T> ej, T aj, T rj, T gap) {
+  const CapsuleContacts<T> c = capsule_capsule(ci, ei, ai, ri, cj, ej, aj, rj, false, ParallelTolerance<T>{T(-1), T(-1)});
+  const int k = c.present[0] ? 0 : 1;
+  return c.overlap[k] > -gap;
+}
+
 // Mass and body-frame principal moments of a solid capsule.
 template <class T>
 struct CapsuleInertia {
@@ -197,6 +207,19 @@ inline CapsuleInertia<T> capsule_inertia(T density_kg_m3, T radius_m, T half_len
   in.mass = m_cyl + T(2) * m_hemi;
   in.axial = T(0.5) * m_cyl * r * r + T(2) * T(0.4) * m_hemi * r * r;
   in.perp = m_cyl * (T(0.25) * r * r + a * a / T(3)) + T(2) * m_hemi * (T(0.4) * r * r + a * a + T(0.75) * a * r);
+  return in;
+}
+
+// Volume of the capsule, m^3.
+template <class T>
+inline T capsule_volume(T radius_m, T half_length_m) {
+  return T(M_PI) * radius_m * radius_m * (T(2) * half_length_m + T(4.0 / 3.0) * radius_m);
+}
+// The same moments for a given mass (kg) instead of a density.
+template <class T>
+inline CapsuleInertia<T> capsule_inertia_for_mass(T mass_kg, T radius_m, T half_length_m) {
+  CapsuleInertia<T> in = capsule_inertia(mass_kg / capsule_volume(radius_m, half_length_m), radius_m, half_length_m);
+  in.mass = mass_kg;
   return in;
 }
 

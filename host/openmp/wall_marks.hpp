@@ -8,7 +8,9 @@
 
 namespace mixstress {
 
-// With `among`, only the pieces marked there are tested.
+// With `among`, only the pieces marked there are tested. A rod (oriented
+// store) by its bounding sphere, r + a: its centre's travel bounds the
+// sphere's.
 template <class T>
 void mark_near_walls(const ParticleStore<T>& store, const WallGroups<T>& groups, const RigidMotionZ<T>* motion, T skin,
                      std::vector<std::uint32_t>& near, const std::uint32_t* among = nullptr) {
@@ -16,8 +18,12 @@ void mark_near_walls(const ParticleStore<T>& store, const WallGroups<T>& groups,
   near.resize(n);
   const Vec3<T>* x = store.position.data();
   const T* r = store.radius.data();
+  const T* half_length = store.oriented() ? store.half_length.data() : nullptr;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-  for (std::int64_t i = 0; i < n; ++i) near[i] = near_walls_of(groups, motion, x[i], r[i] + skin, among ? among[i] : ~std::uint32_t(0));
+  for (std::int64_t i = 0; i < n; ++i) {
+    const T bound = half_length ? r[i] + half_length[i] : r[i];
+    near[i] = near_walls_of(groups, motion, x[i], bound + skin, among ? among[i] : ~std::uint32_t(0));
+  }
 }
 
 }  // namespace mixstress
