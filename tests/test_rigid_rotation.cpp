@@ -12,7 +12,6 @@
 #include <cstring>
 #include <vector>
 
-#include "../kernels/capsule_geometry.hpp"
 #include "../kernels/integrate.hpp"
 #include "../kernels/rigid_rotation.hpp"
 
