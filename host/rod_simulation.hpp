@@ -184,6 +184,14 @@ class RodSimulation : public SceneSetup<T> {
       throw InputError(fmt::format("particle {}: half length {} m must be >= 0 and finite", id, half_length_m));
     const double mass = capsule_inertia(density_kg_m3, radius_m, half_length_m).mass;
     check_new_particle("add_rod", id, x, v, w, radius_m, mass, density_kg_m3, material, table.materials, has_domain_, lo_, hi_);
+    // A rod that cannot lie in the domain in any orientation along an axis
+    // (the rod mixer refuses one longer than the vessel's radius).
+    const double length_m = 2 * (half_length_m + radius_m);
+    const double extent_m = std::min({double(hi_.x - lo_.x), double(hi_.y - lo_.y), double(hi_.z - lo_.z)});
+    if (length_m > extent_m)
+      throw InputError(
+          fmt::format("particle {}: rod length {:.6g} m (2 (half length + radius)) exceeds the domain's smallest extent {:.6g} m", id,
+                      length_m, extent_m));
     const double q_norm = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
     if (!(std::abs(q_norm - 1) <= kUnitTolerance))
       throw InputError(

@@ -203,6 +203,57 @@ TEST(Rods, RodDroppedFlatReboundsWithTheModelsRestitution) {
     }
 }
 
+// A rod dropped end-first (axis vertical, no gravity, no friction) strikes
+// on one point on its axis: the lever arm is zero, so the contact's mass is
+// the rod's (on a plane) or half of it (end to end on another vertical rod)
+// and it rebounds with the model's restitution, as a sphere does, without
+// turning (to 1 %, the step 1/100 of the contact time).
+double end_first_restitution(bool on_rod, double e, double& largest_spin) {
+  const double r = 1e-3, a = 3e-3, v = 0.5;
+  Rods s = make_rods(pair_params(1e4, e), pair_params(1e4, e), {-0.01, -0.01, -0.02}, {0.01, 0.01, 0.02});
+  s.edit_settings().gravity_m_s2 = {0, 0, 0};
+  s.edit_settings().dt_fraction_of_contact_time = 0.01;
+  const Quat<double> upright = identity_quat<double>();
+  if (on_rod) {
+    s.add_rod({0, 0, 0}, {0, 0, v}, {0, 0, 0}, upright, r, a, kDensity, 0);
+    s.add_rod({0, 0, 2 * (a + r) + 1e-5}, {0, 0, -v}, {0, 0, 0}, upright, r, a, kDensity, 0);
+  } else {
+    s.add_wall("floor", PlaneWall<double>{{0, 0, -0.01}, {0, 0, 1}}, 1);
+    s.add_rod({0, 0, -0.01 + a + r + 1e-5}, {0, 0, -v}, {0, 0, 0}, upright, r, a, kDensity, 0);
+  }
+  s.prepare();
+  const double v_in = on_rod ? 2 * v : v;
+  bool touched = false;
+  largest_spin = 0;
+  for (int k = 0; k < 200000; ++k) {
+    s.step();
+    const std::int64_t points = on_rod ? s.pair_contacts : s.walls()[0].load.contacts;
+    if (points > 0) {
+      EXPECT_EQ(points, 1) << "step " << k;
+      touched = true;
+    }
+    for (std::size_t i = 0; i < s.particles.size(); ++i) largest_spin = std::max(largest_spin, norm(s.particles.angular_velocity[i]));
+    if (touched && points == 0) break;
+  }
+  EXPECT_TRUE(touched);
+  const std::int64_t top = s.slot_of(on_rod ? 1 : 0);
+  const double v_out = on_rod ? s.particles.velocity[top].z - s.particles.velocity[1 - top].z : s.particles.velocity[top].z;
+  return v_out / v_in;
+}
+
+TEST(Rods, RodDroppedEndFirstReboundsWithTheModelsRestitution) {
+  omp_set_num_threads(1);
+  for (bool on_rod : {false, true})
+    for (double e : {0.3, 0.8}) {
+      double spin = 0;
+      const double got = end_first_restitution(on_rod, e, spin);
+      std::printf("rod dropped end-first on a %s: e = %.5f (model %.2f), largest |omega| %.3g rad/s\n", on_rod ? "rod's end" : "plane", got,
+                  e, spin);
+      EXPECT_NEAR(got, e, 0.01 * e) << (on_rod ? "on a rod" : "on a plane");
+      EXPECT_LT(spin, 1e-6);
+    }
+}
+
 // d. A rod lying across two parallel rods that lie on two slabs (rectangle
 // prisms, one under each): each slab carries its rod and half the top
 // rod's weight, to 1e-6 of that weight, once settled.
@@ -348,6 +399,10 @@ TEST(Rods, BadInputIsRefusedByName) {
   EXPECT_NE(refused([&] {
               s.add_rod({0, 0, 0}, {}, {}, Quat<double>{1, 0, 0, 0.1}, 1e-3, 1e-3, kDensity, 0);
             }).find("has norm 1.004987562112089, not a unit quaternion (| |q| - 1 | must be <= 1e-09)"),
+            std::string::npos);
+  EXPECT_NE(refused([&] {
+              s.add_rod({0, 0, 0}, {}, {}, q, 1e-3, 9.5e-3, kDensity, 0);
+            }).find("rod length 0.021 m (2 (half length + radius)) exceeds the domain's smallest extent 0.02 m"),
             std::string::npos);
   EXPECT_EQ(s.particles.size(), 0u);
   s.add_rod({0, 0, 0}, {}, {}, q, 1e-3, 1e-3, kDensity, 0);
