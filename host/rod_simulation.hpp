@@ -117,7 +117,10 @@ class RodSimulation : public SceneSetup<T> {
   // initial state.
   void prepare() {
     configure();
-    lists_.size_for(particles, particles.size());
+    const std::size_t n = particles.size(), pieces = walls_.pieces.size();
+    wall_history_.assign(n * pieces * 2, Vec3<T>{0, 0, 0});
+    wall_touching_.assign(n, 0);
+    lists_.size_for(particles, n);
     rebuild();
     lists_.reserve_buffers();
     evaluate_forces(ContactClock<T>::first_evaluation(T(dt_)), false);
@@ -159,19 +162,48 @@ class RodSimulation : public SceneSetup<T> {
     throw std::out_of_range(fmt::format("no particle with id {}", id));
   }
 
-  // Every array of the rods' state by name (the particles' fields with the
-  // orientation and angular momentum, the pairs' history per point and the
-  // walls' per point), for a checkpoint; not yet saved or loaded by
-  // anything (exact resume of rods is to come).
+  // Every piece of state an exact restart needs, by name (the particles'
+  // fields with the orientation and angular momentum, the pairs' history
+  // per point, keyed by partner id * 2 + point, and the walls' per
+  // particle, piece and point); saving and loading walk the same list, as
+  // Simulation::visit_state (host/state_file.hpp). The two-point mode of a
+  // pair is not state of its own: it is read from the touching flags, which
+  // the history restores (kernels/rod_pair_pass.hpp).
   template <class V>
   void visit_state(V& v) {
     v.scalar("state/time_s", time_s);
     v.scalar("state/step_count", step_count);
     particles.for_each_named_field([&](const char* name, auto& field) { v.array(std::string("particles/") + name, field, 1); });
     lists_.visit_state(v, settings_.history_slots);
+    if (!v.optional_scalar("diagnostics/largest_overlap_m", largest_overlap_m)) largest_overlap_m = 0;
     v.array("rod_walls/tangential", wall_history_, 2 * walls_.pieces.size());
     v.array("rod_walls/touching", wall_touching_, 1);
     walls_.visit_bodies(v);
+  }
+  // What save_state writes: the pairs' history moved into the per-particle
+  // slots, then every array.
+  template <class V>
+  void save_to(V& v) {
+    lists_.stash_pair_history(particles);
+    visit_state(v);
+  }
+  // Every step ends at a step's end (no step runs the next one's drift):
+  // there for save_state, which asks.
+  void require_step_end() const {}
+  // The settings a saved state was made with (before it is loaded).
+  void set_history_slots_of_saved_state(int slots) {
+    prepared_ = false;
+    settings_.history_slots = slots;
+  }
+  // After visit_state has loaded a saved state into a scene built the same
+  // way: the lists exactly as they were at the last build, keeping the
+  // loaded forces and the walls' history.
+  void resume_loaded_state() {
+    configure();
+    lists_.size_for(particles, 0);
+    lists_.rebuild_as_saved(particles, walls_, nullptr);
+    lists_.reserve_buffers();
+    prepared_ = true;
   }
 
   const NearList<T>& near_list() const { return lists_.near_list(); }
@@ -209,9 +241,6 @@ class RodSimulation : public SceneSetup<T> {
     const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.2) * r_max;
     lists_.configure(lo_, hi_, bound_max, skin_m, T(settings_.near_shell_fraction) * skin_m, settings_.history_slots, 2);
     walls_.configure(particles.size());
-    const std::size_t n = particles.size(), pieces = walls_.pieces.size();
-    wall_history_.assign(n * pieces * 2, Vec3<T>{0, 0, 0});
-    wall_touching_.assign(n, 0);
   }
 
   void rebuild() {

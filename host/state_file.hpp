@@ -1,6 +1,7 @@
 #pragma once
 // Saving and loading the full state of a simulation (HDF5): everything an
-// exact continuation needs, walked through Simulation::visit_state. The scene
+// exact continuation needs, walked through the scene's visit_state
+// (Simulation, or RodSimulation of host/rod_simulation.hpp). The scene
 // (materials, walls, domain) is rebuilt by the caller from its own inputs; a
 // key string describing those inputs is stored and checked, so a state is
 // never loaded into a different scene. Every dataset is checksummed
@@ -93,15 +94,14 @@ struct StateReader {
 }  // namespace detail
 
 // `extra` may add the caller's own state (e.g. a run's phase and series).
-template <class T, class Model>
-void save_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key,
-                const std::function<void(h5::File&)>& extra = nullptr) {
+template <class Sim>
+void save_state(Sim& sim, const std::string& path, const std::string& scene_key, const std::function<void(h5::File&)>& extra = nullptr) {
   sim.require_step_end();
   h5::File f = h5::File::create(path);
   f.write_string("integrity", kStateIntegrity);
   f.write_string("scene_key", scene_key);
   f.write_string("cell_key_order", kCellKeyOrder);
-  f.write_scalar<std::int32_t>("real_bytes", sizeof(T));
+  f.write_scalar<std::int32_t>("real_bytes", sizeof(typename Sim::Real));
   f.write_scalar<std::int64_t>("particle_count", static_cast<std::int64_t>(sim.particles.size()));
   f.write_scalar<std::int32_t>("history_slots", sim.settings().history_slots);
   detail::StateWriter w{f};
@@ -158,8 +158,8 @@ inline std::string state_key(const std::string& path) {
 
 // Loads into a simulation whose scene was built like the saved one (same
 // walls, materials, domain and settings) but holds no particles yet.
-template <class T, class Model>
-void load_state(Simulation<T, Model>& sim, const std::string& path, const std::string& scene_key,
+template <class Sim>
+void load_state(Sim& sim, const std::string& path, const std::string& scene_key,
                 const std::function<void(const h5::File&)>& extra = nullptr) {
   const h5::File f = h5::File::open(path);
   const std::string key = f.read_string("scene_key");
@@ -171,7 +171,7 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
     throw InputError(integrity.empty()
                          ? path + ": written by an older version without checksums: its data cannot be verified; start the run again"
                          : path + ": integrity scheme '" + integrity + "' (another version); this version reads '" + kStateIntegrity + "'");
-  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(T)))
+  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(typename Sim::Real)))
     throw InputError(path + ": saved with another floating-point precision");
   sim.set_history_slots_of_saved_state(f.read_scalar<std::int32_t>("history_slots"));
   const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));
@@ -180,7 +180,7 @@ void load_state(Simulation<T, Model>& sim, const std::string& path, const std::s
   // Checksums catch a damaged file; this catches a state that was wrong when
   // it was written (a run saves no NaN: it stops with an error instead).
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
-    const Vec3<T>&p = sim.particles.position[i], &v = sim.particles.velocity[i];
+    const Vec3<typename Sim::Real>&p = sim.particles.position[i], &v = sim.particles.velocity[i];
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)))
       throw InputError(path + ": particle " + std::to_string(sim.particles.id[i]) + " has a position or velocity that is not finite");
   }
