@@ -24,10 +24,11 @@ using Rods = RodSimulation<double, Model>;
 const double kDrum = 8e-3;  // m, radius of the fixed drum
 
 // A drum (a fixed cylinder and floor) with a blade turning about its axis
-// at 30 rad/s, into which a lattice of rods falls and settles (a
-// collisional gas at the save, some contacts of each kind); the rods of mixed aspect ratio (a / r from 0,
-// spheres, to 1.6) and spheres, friction on. Without particles (fill =
-// false): the scene a saved state is loaded into.
+// at 30 rad/s, into which a lattice of rods of mixed aspect ratio (a / r
+// from 0, spheres, to 1.6) falls, friction on. At the save, 23 ms in, they
+// touch each other at 23 points and the walls at 48; the blade strikes
+// rods after it. Without particles (fill = false): the scene a saved
+// state is loaded into.
 Rods stirred_rods(bool fill = true) {
   Rods s(2);
   s.table.set(0, 0, pair_params(1e4, 0.3, 0.4));
@@ -74,7 +75,7 @@ bool same_load(const WallLoad<double>& a, const WallLoad<double>& b) {
 TEST(RodRestart, ResumedRunIsBitwiseIdentical) {
   omp_set_num_threads(2);
   const std::string path = (scratch_dir("rod_restart") / "rods.h5").string();
-  const std::int64_t first_steps = 30000, more_steps = 5000;
+  const std::int64_t first_steps = 50000, more_steps = 5000;
   Rods full = stirred_rods();
   full.run(first_steps);
   Rods first = full;  // the state at the save; the original runs on untouched
@@ -107,8 +108,8 @@ TEST(RodRestart, ResumedRunIsBitwiseIdentical) {
       (long long)(full.neighbor_list().builds - builds_at_save), (long long)blade_points);
   // The state carried history of both kinds, and the continuation rebuilt.
   EXPECT_GT(full.particles.size(), std::size_t(100));
-  EXPECT_GT(pair_points_at_save, 0);
-  EXPECT_GT(wall_points_at_save, 0);
+  EXPECT_GT(pair_points_at_save, 10);
+  EXPECT_GT(wall_points_at_save, 20);
   EXPECT_GT(full.neighbor_list().builds - builds_at_save, 2);
   EXPECT_GT(blade_points, 0);  // the turning blade struck rods
   for (std::size_t k = 0; k < resumed.size(); ++k) {
