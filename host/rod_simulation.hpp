@@ -167,8 +167,13 @@ class RodSimulation : public SceneSetup<T> {
   // per point, keyed by partner id * 2 + point, and the walls' per
   // particle, piece and point); saving and loading walk the same list, as
   // Simulation::visit_state (host/state_file.hpp). The two-point mode of a
-  // pair is not state of its own: it is read from the touching flags, which
-  // the history restores (kernels/rod_pair_pass.hpp).
+  // pair is not state of its own: it is read from the pair's touching
+  // flags (kernels/rod_pair_pass.hpp), which are not saved either but
+  // restored from the history where a point's spring is not zero, as at
+  // every neighbour rebuild. So a touching point whose spring is exactly
+  // zero (no friction, or no tangential motion yet) resumes as not
+  // touching: exact unless such a pair is between the parallel regime's
+  // entering and leaving tolerances at the save.
   template <class V>
   void visit_state(V& v) {
     v.scalar("state/time_s", time_s);
