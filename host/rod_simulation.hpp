@@ -195,11 +195,6 @@ class RodSimulation : public SceneSetup<T> {
   // Every step ends at a step's end (no step runs the next one's drift):
   // there for save_state, which asks.
   void require_step_end() const {}
-  // The settings a saved state was made with (before it is loaded).
-  void set_history_slots_of_saved_state(int slots) {
-    prepared_ = false;
-    settings_.history_slots = slots;
-  }
   // After visit_state has loaded a saved state into a scene built the same
   // way: the lists exactly as they were at the last build, keeping the
   // loaded forces and the walls' history.

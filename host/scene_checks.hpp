@@ -70,6 +70,12 @@ class SceneSetup {
   Vec3<T> domain_lo() const { return lo_; }
   Vec3<T> domain_hi() const { return hi_; }
 
+  // The settings a saved state was made with (before it is loaded).
+  void set_history_slots_of_saved_state(int slots) {
+    prepared_ = false;
+    settings_.history_slots = slots;
+  }
+
  protected:
   SimulationSettings settings_;
   Vec3<T> lo_{0, 0, 0}, hi_{0, 0, 0};

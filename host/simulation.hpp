@@ -217,11 +217,6 @@ class Simulation : public SceneSetup<T> {
     lists_.stash_pair_history(particles);
     visit_state(v);
   }
-  // The settings a saved state was made with (before it is loaded).
-  void set_history_slots_of_saved_state(int slots) {
-    prepared_ = false;
-    settings_.history_slots = slots;
-  }
 
   // After visit_state has loaded a saved state into a scene built the same
   // way: the lists exactly as they were at the last build, keeping the

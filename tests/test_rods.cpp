@@ -158,19 +158,25 @@ TEST(Rods, HalfLengthZeroIsTheSphereInAnObliquePairCollision) {
 // c. A rod dropped flat (no gravity, no friction) rebounds with the model's
 // restitution: its two points of weight 1 share its mass, so together they
 // are one contact of twice the stiffness (to 1 %, as the spheres' impact
-// test; the step is 1/20 of the contact time). On a plane, and on a
-// parallel rod (the pair's two-point regime).
-double flat_restitution(bool on_rod, double e, double& largest_spin) {
+// test; the step is 1/100 of the contact time). On a plane, and on a
+// parallel rod (the pair's two-point regime). Dropped end-first (axis
+// vertical) it strikes on one point on its axis: the lever arm is zero, so
+// the contact's mass is the rod's (on a plane) or half of it (end to end
+// on another vertical rod), and it rebounds as a sphere does. Neither
+// turns.
+double drop_restitution(bool on_rod, bool end_first, double e, double& largest_spin) {
   const double r = 1e-3, a = 3e-3, v = 0.5;
-  Rods s = make_rods(pair_params(1e4, e), pair_params(1e4, e), {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  const double extent = end_first ? a + r : r;  // below the centre
+  const Quat<double> q = end_first ? identity_quat<double>() : kAlongX;
+  Rods s = make_rods(pair_params(1e4, e), pair_params(1e4, e), {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.02});
   s.edit_settings().gravity_m_s2 = {0, 0, 0};
   s.edit_settings().dt_fraction_of_contact_time = 0.01;
   if (on_rod) {
-    s.add_rod({0, 0, 0}, {0, 0, v}, {0, 0, 0}, kAlongX, r, a, kDensity, 0);
-    s.add_rod({0, 0, 2 * r + 1e-5}, {0, 0, -v}, {0, 0, 0}, kAlongX, r, a, kDensity, 0);
+    s.add_rod({0, 0, 0}, {0, 0, v}, {0, 0, 0}, q, r, a, kDensity, 0);
+    s.add_rod({0, 0, 2 * extent + 1e-5}, {0, 0, -v}, {0, 0, 0}, q, r, a, kDensity, 0);
   } else {
     s.add_wall("floor", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
-    s.add_rod({0, 0, r + 1e-5}, {0, 0, -v}, {0, 0, 0}, kAlongX, r, a, kDensity, 0);
+    s.add_rod({0, 0, extent + 1e-5}, {0, 0, -v}, {0, 0, 0}, q, r, a, kDensity, 0);
   }
   s.prepare();
   const double v_in = on_rod ? 2 * v : v;
@@ -180,56 +186,7 @@ double flat_restitution(bool on_rod, double e, double& largest_spin) {
     s.step();
     const std::int64_t points = on_rod ? s.pair_contacts : s.walls()[0].load.contacts;
     if (points > 0) {
-      EXPECT_EQ(points, 2) << "step " << k;
-      touched = true;
-    }
-    for (std::size_t i = 0; i < s.particles.size(); ++i) largest_spin = std::max(largest_spin, norm(s.particles.angular_velocity[i]));
-    if (touched && points == 0) break;
-  }
-  const std::int64_t top = s.slot_of(on_rod ? 1 : 0);
-  const double v_out = on_rod ? s.particles.velocity[top].z - s.particles.velocity[1 - top].z : s.particles.velocity[top].z;
-  return v_out / v_in;
-}
-
-TEST(Rods, RodDroppedFlatReboundsWithTheModelsRestitution) {
-  omp_set_num_threads(1);
-  for (bool on_rod : {false, true})
-    for (double e : {0.3, 0.8}) {
-      double spin = 0;
-      const double got = flat_restitution(on_rod, e, spin);
-      std::printf("rod dropped flat on a %s: e = %.5f (model %.2f), largest |omega| %.3g rad/s\n", on_rod ? "rod" : "plane", got, e, spin);
-      EXPECT_NEAR(got, e, 0.01 * e) << (on_rod ? "on a rod" : "on a plane");
-      EXPECT_LT(spin, 1e-6);
-    }
-}
-
-// A rod dropped end-first (axis vertical, no gravity, no friction) strikes
-// on one point on its axis: the lever arm is zero, so the contact's mass is
-// the rod's (on a plane) or half of it (end to end on another vertical rod)
-// and it rebounds with the model's restitution, as a sphere does, without
-// turning (to 1 %, the step 1/100 of the contact time).
-double end_first_restitution(bool on_rod, double e, double& largest_spin) {
-  const double r = 1e-3, a = 3e-3, v = 0.5;
-  Rods s = make_rods(pair_params(1e4, e), pair_params(1e4, e), {-0.01, -0.01, -0.02}, {0.01, 0.01, 0.02});
-  s.edit_settings().gravity_m_s2 = {0, 0, 0};
-  s.edit_settings().dt_fraction_of_contact_time = 0.01;
-  const Quat<double> upright = identity_quat<double>();
-  if (on_rod) {
-    s.add_rod({0, 0, 0}, {0, 0, v}, {0, 0, 0}, upright, r, a, kDensity, 0);
-    s.add_rod({0, 0, 2 * (a + r) + 1e-5}, {0, 0, -v}, {0, 0, 0}, upright, r, a, kDensity, 0);
-  } else {
-    s.add_wall("floor", PlaneWall<double>{{0, 0, -0.01}, {0, 0, 1}}, 1);
-    s.add_rod({0, 0, -0.01 + a + r + 1e-5}, {0, 0, -v}, {0, 0, 0}, upright, r, a, kDensity, 0);
-  }
-  s.prepare();
-  const double v_in = on_rod ? 2 * v : v;
-  bool touched = false;
-  largest_spin = 0;
-  for (int k = 0; k < 200000; ++k) {
-    s.step();
-    const std::int64_t points = on_rod ? s.pair_contacts : s.walls()[0].load.contacts;
-    if (points > 0) {
-      EXPECT_EQ(points, 1) << "step " << k;
+      EXPECT_EQ(points, end_first ? 1 : 2) << "step " << k;
       touched = true;
     }
     for (std::size_t i = 0; i < s.particles.size(); ++i) largest_spin = std::max(largest_spin, norm(s.particles.angular_velocity[i]));
@@ -241,17 +198,18 @@ double end_first_restitution(bool on_rod, double e, double& largest_spin) {
   return v_out / v_in;
 }
 
-TEST(Rods, RodDroppedEndFirstReboundsWithTheModelsRestitution) {
+TEST(Rods, RodDroppedFlatOrEndFirstReboundsWithTheModelsRestitution) {
   omp_set_num_threads(1);
-  for (bool on_rod : {false, true})
-    for (double e : {0.3, 0.8}) {
-      double spin = 0;
-      const double got = end_first_restitution(on_rod, e, spin);
-      std::printf("rod dropped end-first on a %s: e = %.5f (model %.2f), largest |omega| %.3g rad/s\n", on_rod ? "rod's end" : "plane", got,
-                  e, spin);
-      EXPECT_NEAR(got, e, 0.01 * e) << (on_rod ? "on a rod" : "on a plane");
-      EXPECT_LT(spin, 1e-6);
-    }
+  for (bool end_first : {false, true})
+    for (bool on_rod : {false, true})
+      for (double e : {0.3, 0.8}) {
+        double spin = 0;
+        const double got = drop_restitution(on_rod, end_first, e, spin);
+        std::printf("rod dropped %s on a %s: e = %.5f (model %.2f), largest |omega| %.3g rad/s\n", end_first ? "end-first" : "flat",
+                    on_rod ? "rod" : "plane", got, e, spin);
+        EXPECT_NEAR(got, e, 0.01 * e) << (end_first ? "end-first " : "flat ") << (on_rod ? "on a rod" : "on a plane");
+        EXPECT_LT(spin, 1e-6);
+      }
 }
 
 // d. A rod lying across two parallel rods that lie on two slabs (rectangle
