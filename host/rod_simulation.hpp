@@ -27,6 +27,7 @@
 #include "openmp/rod_force_pass.hpp"
 #include "scene_checks.hpp"
 #include "time_step_policy.hpp"
+#include "timing.hpp"
 #include "wall_set.hpp"
 
 namespace mixstress {
@@ -44,6 +45,10 @@ class RodSimulation : public SceneSetup<T> {
   std::int64_t step_count = 0;
   std::int64_t pair_contacts = 0;  // touching points of the last force evaluation
   double largest_overlap_m = 0;    // of any point since the caller last set it to 0
+  // Wall-clock time per pass (host/timing.hpp's names): kick + drift; sort;
+  // neighbour and near lists; pair forces (the master thread's pair phase);
+  // gather + walls + closing kick (the rest of the force pass).
+  KernelTimers timers;
   // The parallel regime of capsule pairs (capsule_capsule); enter <= 0:
   // parallel_tolerance_for an overlap of 1 % of the smallest cap radius
   // over the longest cylinder.
@@ -127,7 +132,11 @@ class RodSimulation : public SceneSetup<T> {
   void step() {
     if (!prepared_) prepare();
     const T dt = T(dt_);
-    const RodDriftSums ds = rod_kick_drift(view(particles), std::int64_t(particles.size()), dt, cast<T>(settings_.gravity_m_s2), lo_, hi_);
+    RodDriftSums ds;
+    {
+      ScopedTimer t(timers, Kernel::kick_drift);
+      ds = rod_kick_drift(view(particles), std::int64_t(particles.size()), dt, cast<T>(settings_.gravity_m_s2), lo_, hi_);
+    }
     if (ds.outside > 0) report_escape();
     time_s += dt_;
     ++step_count;
@@ -215,15 +224,22 @@ class RodSimulation : public SceneSetup<T> {
   }
 
   void rebuild() {
-    lists_.sort(particles, walls_);
-    const std::vector<std::int32_t>& order = lists_.sort_order();
-    const std::size_t width = 2 * walls_.pieces.size();
-    permute_gather_rows(wall_history_, width, order, scratch_history_,
-                        [&](std::int32_t i) { return wall_touching_[i] != 0 ? width : std::size_t(0); });
-    permute_gather(wall_touching_, order, scratch_touching_);
+    {
+      ScopedTimer t(timers, Kernel::sort);
+      lists_.sort(particles, walls_);
+      const std::vector<std::int32_t>& order = lists_.sort_order();
+      const std::size_t width = 2 * walls_.pieces.size();
+      permute_gather_rows(wall_history_, width, order, scratch_history_,
+                          [&](std::int32_t i) { return wall_touching_[i] != 0 ? width : std::size_t(0); });
+      permute_gather(wall_touching_, order, scratch_touching_);
+    }
+    ScopedTimer t(timers, Kernel::neighbor);
     lists_.build(particles, walls_, nullptr);
   }
-  void rebuild_near() { lists_.rebuild_near(particles, walls_, nullptr); }
+  void rebuild_near() {
+    ScopedTimer t(timers, Kernel::neighbor);
+    lists_.rebuild_near(particles, walls_, nullptr);
+  }
 
   void evaluate_forces(ContactClock<T> clock, bool closing_kick) {
     RigidMotionZ<T> motion[kMaxWallPieces];
@@ -250,8 +266,10 @@ class RodSimulation : public SceneSetup<T> {
                                 table.constants.data(),
                                 table.materials,
                                 clock};
-    const RodPairSums s = rod_force_pass(pairs, near, walls, block_loads_, load, closing_kick, T(0.5) * clock.step_s,
-                                         cast<T>(settings_.gravity_m_s2), std::int64_t(particles.size()));
+    const RodPairSums s =
+        rod_force_pass(pairs, near, walls, block_loads_, load, closing_kick, T(0.5) * clock.step_s, cast<T>(settings_.gravity_m_s2),
+                       std::int64_t(particles.size()), &timers.seconds[static_cast<int>(Kernel::pair_forces)],
+                       &timers.seconds[static_cast<int>(Kernel::finish)]);
     pair_contacts = s.contacts;
     largest_overlap_m = std::max(largest_overlap_m, s.largest_overlap_m);
     for (std::size_t k = 0; k < walls_.pieces.size(); ++k) {

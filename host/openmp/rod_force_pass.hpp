@@ -5,7 +5,10 @@
 // any gather (a barrier), then per block the gather of the partners' shares
 // (finish_gather), the wall contacts and, if asked, the closing half kick.
 // Every particle's sum is in a fixed order and the wall loads are reduced
-// per block, then in block order: the same bits on any thread count.
+// per block, then in block order: the same bits on any thread count. The
+// master thread's time to the barrier goes to *pair_s (its pair phase),
+// the rest of the region and the loads' sum to *finish_s, as the sphere
+// engine splits its force pass (host/openmp/force_pass.hpp).
 #include <omp.h>
 
 #include <algorithm>
@@ -30,7 +33,9 @@ inline void rod_thread_range(int t, int team, std::int64_t n, std::int64_t& i0, 
 template <class Model, class T>
 RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>& near, const RodWallArgs<T, Model>& walls,
                            std::vector<WallLoad<T>>& block_loads, WallLoad<T>* loads, bool closing_kick, T half_dt, Vec3<T> gravity,
-                           std::int64_t n) {
+                           std::int64_t n, double* pair_s = nullptr, double* finish_s = nullptr) {
+  const double t0 = omp_get_wtime();
+  double t_barrier = t0;
   const std::int64_t blocks = pair_block_count(n);
   const int pieces = walls.pieces;
   block_loads.resize(std::size_t(std::max<std::int64_t>(blocks, 1)) * std::size_t(std::max(pieces, 1)));
@@ -49,6 +54,7 @@ RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>
     const RodPairSums s = rod_pair_range(pairs, i0, i1);
     contacts += s.contacts;
     largest = std::max(largest, s.largest_overlap_m);
+    if (omp_get_thread_num() == 0) t_barrier = omp_get_wtime();
 #pragma omp barrier
     for (std::int64_t b = i0 / kPairBlock; b * kPairBlock < i1; ++b) {
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
@@ -60,6 +66,9 @@ RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>
   for (int k = 0; k < pieces; ++k) loads[k] = WallLoad<T>{};
   for (std::int64_t b = 0; b < blocks; ++b)
     for (int k = 0; k < pieces; ++k) loads[k] += block_loads[std::size_t(b) * pieces + k];
+  const double t1 = omp_get_wtime();
+  if (pair_s) *pair_s += t_barrier - t0;
+  if (finish_s) *finish_s += t1 - t_barrier;
   return {contacts, largest};
 }
 
