@@ -11,3 +11,7 @@ target_link_libraries(agitated_bed PRIVATE mixstress_host mixstress_render CLI11
 # Pictures of a finished run (render/: VTK on OSMesa, no X server).
 add_executable(render_run render_run.cpp)
 target_link_libraries(render_run PRIVATE mixstress_render CLI11::CLI11 mixstress_warnings)
+
+# Rods poured into a box: solid fraction, contacts, order; rod-steps/s.
+add_executable(rod_box rod_box.cpp)
+target_link_libraries(rod_box PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)
