@@ -36,6 +36,7 @@ mixstress_test(test_integrate)
 mixstress_test(test_rigid_rotation)
 mixstress_test(test_rod_inertia)
 mixstress_test(test_rods)
+mixstress_test(test_rod_box)
 mixstress_test(test_pair_lane_io)
 mixstress_test(test_pile)
 mixstress_test(test_determinism)
@@ -81,3 +82,9 @@ add_test(NAME agitated_bed_bad_flag
          COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:agitated_bed> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_flag_run.h5
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/bad_flag.cmake)
 set_tests_properties(agitated_bed_bad_flag PROPERTIES LABELS long)
+
+# rod_box refuses bad flags by name and leaves no --csv file.
+add_test(NAME rod_box_bad_flag
+         COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:rod_box> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/rod_box_bad_flag.csv
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/rod_box_bad_flag.cmake)
+set_tests_properties(rod_box_bad_flag PROPERTIES LABELS long)
