@@ -118,9 +118,12 @@ struct NeighborList {
   }
 
   // After the rows were listed: whether they must be listed again, wider
-  // (`need`: the widest row's need).
+  // (`need`: the widest row's need). A row holds width - 1 entries: its
+  // last place is where the candidates after a full row keep writing
+  // (list_candidates), so a row of exactly `width` entries has lost its
+  // last one to them and is listed again too.
   bool widen(int need) {
-    if (need <= width) return false;
+    if (need < width) return false;
     width = need + 8;
     return true;
   }
