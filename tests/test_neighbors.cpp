@@ -170,6 +170,21 @@ TEST(NeighborSearch, NarrowRowsAreWidenedAndListedAgain) {
     }
   EXPECT_GT(brute.size(), 1000u);
   EXPECT_TRUE(listed == brute);
+  // Rows that start exactly as wide as the widest row needs, and one place
+  // either side: the same list. A row holds width - 1 entries (its last
+  // place takes the writes of the candidates after it), so at exactly the
+  // need the widest row is listed again; were it kept, its last entry would
+  // be a later candidate's and the pair listed on one side only.
+  int need = 0;
+  for (int i = 0; i < n; ++i) need = std::max({need, int(wide.count_upper[i]), int(wide.count_lower[i])});
+  for (int w : {need - 1, need, need + 1}) {
+    NeighborList exact;
+    exact.width = w;
+    build_neighbor_list(exact, grid, sort, x, r, id, skin);
+    EXPECT_EQ(exact.upper, wide.upper) << "rows starting " << w << " wide (the widest needs " << need << ")";
+    EXPECT_EQ(exact.lower, wide.lower) << "rows starting " << w << " wide";
+    EXPECT_EQ(exact.lower_owner, wide.lower_owner) << "rows starting " << w << " wide";
+  }
 }
 
 // Within the skin the list stays valid: after moving every particle by less
