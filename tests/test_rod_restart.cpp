@@ -75,9 +75,14 @@ bool same_load(const WallLoad<double>& a, const WallLoad<double>& b) {
 TEST(RodRestart, ResumedRunIsBitwiseIdentical) {
   omp_set_num_threads(2);
   const std::string path = (scratch_dir("rod_restart") / "rods.h5").string();
-  const std::int64_t first_steps = 50000, more_steps = 5000;
+  const std::int64_t more_steps = 5000;
   Rods full = stirred_rods();
-  full.run(first_steps);
+  full.run(50000);
+  // Saved once the pairs carry history: how many touch at a given step of
+  // the falling pile depends on the compiler's rounding (GCC's portable
+  // build had 8 at step 50000, Clang's 23).
+  for (int k = 0; k < 20000 && full.pair_contacts <= 10; ++k) full.step();
+  const std::int64_t first_steps = full.step_count;
   Rods first = full;  // the state at the save; the original runs on untouched
   const std::int64_t pair_points_at_save = full.pair_contacts;
   std::int64_t wall_points_at_save = 0;
