@@ -1,18 +1,6 @@
-# Runs agitated_bed with bad input; each run must fail, name what was wrong,
-# and leave no output file.
-function(expect_refused needle)
-  execute_process(COMMAND ${BIN} ${ARGN} --output ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(rc EQUAL 0)
-    message(FATAL_ERROR "${ARGN}: accepted")
-  endif()
-  string(FIND "${out}${err}" "${needle}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "${ARGN}: the message does not name '${needle}': ${out}${err}")
-  endif()
-  if(EXISTS ${OUT} OR EXISTS ${OUT}.part)
-    message(FATAL_ERROR "${ARGN}: left an output file")
-  endif()
-endfunction()
+# Runs agitated_bed with bad input (expect_refused.cmake).
+set(OUT_FLAG --output)
+include(${CMAKE_CURRENT_LIST_DIR}/expect_refused.cmake)
 
 file(REMOVE ${OUT})
 expect_refused("--rpm" --rpm -5)

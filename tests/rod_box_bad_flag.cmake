@@ -1,18 +1,6 @@
-# Runs rod_box with bad input; each run must fail, name what was wrong, and
-# leave no --csv file.
-function(expect_refused needle)
-  execute_process(COMMAND ${BIN} ${ARGN} --csv ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(rc EQUAL 0)
-    message(FATAL_ERROR "${ARGN}: accepted")
-  endif()
-  string(FIND "${out}${err}" "${needle}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "${ARGN}: the message does not name '${needle}': ${out}${err}")
-  endif()
-  if(EXISTS ${OUT})
-    message(FATAL_ERROR "${ARGN}: left an output file")
-  endif()
-endfunction()
+# Runs rod_box with bad input (expect_refused.cmake).
+set(OUT_FLAG --csv)
+include(${CMAKE_CURRENT_LIST_DIR}/expect_refused.cmake)
 
 file(REMOVE ${OUT})
 expect_refused("--aspect-ratio" --aspect-ratio 0.5)
