@@ -193,6 +193,8 @@ class RodSimulation : public SceneSetup<T> {
     v.array("rod_walls/tangential", wall_history_, 2 * walls_.pieces.size());
     v.array("rod_walls/touching", wall_touching_, 1);
     walls_.visit_bodies(v);
+    walls_.visit_loads(v);
+    if (!v.optional_scalar("diagnostics/pair_contacts", pair_contacts)) pair_contacts = 0;
   }
   // What save_state writes: the pairs' history moved into the per-particle
   // slots, then every array.
@@ -287,6 +289,7 @@ class RodSimulation : public SceneSetup<T> {
     RodPairArgs<T, Model> pairs{p,
                                 view(lists_.buffers()),
                                 near.upper_offset.data(),
+                                near.owner.data(),
                                 near.partner.data(),
                                 near.share.data(),
                                 table.constants.data(),
@@ -304,7 +307,7 @@ class RodSimulation : public SceneSetup<T> {
                                 table.materials,
                                 clock};
     const RodPairSums s =
-        rod_force_pass(pairs, near, walls, block_loads_, load, closing_kick, T(0.5) * clock.step_s, cast<T>(settings_.gravity_m_s2),
+        rod_force_pass(pairs, near, walls, block_loads_, lanes_, load, closing_kick, T(0.5) * clock.step_s, cast<T>(settings_.gravity_m_s2),
                        std::int64_t(particles.size()), &timers.seconds[static_cast<int>(Kernel::pair_forces)],
                        &timers.seconds[static_cast<int>(Kernel::finish)]);
     pair_contacts = s.contacts;
@@ -332,6 +335,7 @@ class RodSimulation : public SceneSetup<T> {
   std::vector<Vec3<T>> wall_history_;         // n x pieces x 2, m: w xi per point (kernels/rod_contact.hpp)
   std::vector<std::uint64_t> wall_touching_;  // n, bit 2 piece + k
   std::vector<WallLoad<T>> block_loads_;
+  std::vector<RodLaneStorage<T>> lanes_;  // per thread
   std::vector<Vec3<T>> scratch_history_;
   std::vector<std::uint64_t> scratch_touching_;
 };

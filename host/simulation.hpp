@@ -208,6 +208,7 @@ class Simulation : public SceneSetup<T> {
     lists_.visit_state(v, settings_.history_slots);
     if (!v.optional_scalar("diagnostics/largest_overlap_m", largest_overlap_m)) largest_overlap_m = 0;
     walls_.visit_state(v);
+    if (!v.optional_scalar("diagnostics/pair_contacts", pair_contacts)) pair_contacts = 0;
   }
   // What save_state writes: the pairs' history moved into the per-particle
   // slots, then every array.

@@ -186,6 +186,22 @@ class WallSet {
     v.array("walls/tangential", history_, pieces.size());
     v.array("walls/touching", touching_, 1);
     visit_bodies(v);
+    visit_loads(v);
+  }
+  // The loads of the last force evaluation (diagnostics: a function of the
+  // saved state, kept so a resumed run reports them before its first step;
+  // absent in older files, then zero).
+  template <class V>
+  void visit_loads(V& v) {
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      WallLoad<T>& l = pieces[k].load;
+      const std::string at = fmt::format("diagnostics/walls/{}/", k);
+      T* parts[] = {&l.force.x, &l.force.y, &l.force.z, &l.torque.x, &l.torque.y, &l.torque.z, &l.largest_overlap_m};
+      const char* names[] = {"force_x_N", "force_y_N", "force_z_N", "torque_x_N_m", "torque_y_N_m", "torque_z_N_m", "largest_overlap_m"};
+      for (int c = 0; c < 7; ++c)
+        if (!v.optional_scalar(at + names[c], *parts[c])) *parts[c] = T(0);
+      if (!v.optional_scalar(at + "contacts", l.contacts)) l.contacts = 0;
+    }
   }
   // The bodies' part of it (a rod scene keeps its own per-particle rows).
   template <class V>

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "sphere_contact.hpp"
+#include "contact_types.hpp"
 #include "vec3.hpp"
 
 namespace mixstress {
@@ -91,38 +91,90 @@ MIXSTRESS_INLINE void carry_slot_history(const T w_old[2], const T w_new[2], Vec
 // A unit normal where the axes meet (distance 0): along e_i x e_j (a fixed
 // sign: the order i, j); for parallel coincident axes, a fixed perpendicular
 // to e_i (from the coordinate axis least aligned with it: some component of
-// a unit vector is below 0.58 in magnitude).
+// a unit vector is below 0.58 in magnitude). Without branches, like the
+// rest of the pair geometry below: the rods' pair lanes
+// (kernels/rod_lanes.hpp) run it across many pairs at once.
 template <class T>
-inline Vec3<T> capsule_crossing_normal(Vec3<T> ei, Vec3<T> ej) {
-  Vec3<T> c = cross(ei, ej);
-  if (!(norm2(c) > std::numeric_limits<T>::min())) {
-    const Vec3<T> h = std::abs(ei.x) < T(0.58) ? Vec3<T>{1, 0, 0} : std::abs(ei.y) < T(0.58) ? Vec3<T>{0, 1, 0} : Vec3<T>{0, 0, 1};
-    c = cross(ei, h);
-  }
-  return (T(1) / norm(c)) * c;
+MIXSTRESS_INLINE Vec3<T> capsule_crossing_normal(Vec3<T> ei, Vec3<T> ej) {
+  const Vec3<T> c = cross(ei, ej);
+  const bool x = std::abs(ei.x) < T(0.58), y = std::abs(ei.y) < T(0.58);
+  const Vec3<T> h{x ? T(1) : T(0), !x && y ? T(1) : T(0), !x && !y ? T(1) : T(0)};
+  const Vec3<T> alt = cross(ei, h);
+  const bool use_alt = !(norm2(c) > std::numeric_limits<T>::min());
+  const Vec3<T> n{use_alt ? alt.x : c.x, use_alt ? alt.y : c.y, use_alt ? alt.z : c.z};
+  return (T(1) / std::sqrt(norm2(n))) * n;
 }
 
-// Fills slot k from the closest points s on i and t on j: the sphere pair
-// at those points. The offset is w0 + (s e_i - t e_j), not P_i - P_j: for
-// a = 0 it is w0 = c_i - c_j to the bit, and sphere_sphere_geometry on it
-// is then the sphere kernel's result.
+// The contact of slot k from the closest points s on i and t on j: the
+// sphere pair at those points, the offset w0 + (s e_i - t e_j) (w0 = c_i -
+// c_j; for a = 0 it is w0 to the bit, and the result the sphere kernel's,
+// sphere_sphere_geometry), the branches s e_i + b_i and t e_j + b_j (for a =
+// 0 the sphere's to the bit). Where the axes meet (the distance below
+// sqrt(min normal), where 1/dist could overflow and the direction is
+// rounding noise) the normal is `crossing` (capsule_crossing_normal).
 template <class T>
-MIXSTRESS_INLINE void capsule_slot(CapsuleContacts<T>& c, int k, Vec3<T> w0, Vec3<T> cj, Vec3<T> ei, Vec3<T> ej, T s, T t, T ri, T rj) {
+MIXSTRESS_INLINE ContactGeometry<T> capsule_point_geometry(Vec3<T> w0, Vec3<T> ei, Vec3<T> ej, T s, T t, T ri, T rj, Vec3<T> crossing) {
   const Vec3<T> d = w0 + (s * ei - t * ej);
-  ContactGeometry<T> g = sphere_sphere_geometry(d, ri, rj);
-  // Below sqrt(min normal) 1/dist could overflow; the direction is rounding
-  // noise there anyway.
-  const T dist = ri + rj - g.overlap;
-  if (!(dist * dist > std::numeric_limits<T>::min())) {
-    g.normal = capsule_crossing_normal(ei, ej);
-    g.branch_j = (rj - T(0.5) * g.overlap) * g.normal;
-  }
-  c.present[k] = true;
-  c.normal[k] = g.normal;
-  c.overlap[k] = g.overlap;
-  c.point[k] = cj + t * ej + g.branch_j;
-  c.s_i[k] = s;
-  c.s_j[k] = t;
+  const T dist2 = norm2(d), dist = std::sqrt(dist2);
+  const bool meet = !(dist2 > std::numeric_limits<T>::min());
+  const T inv = T(1) / (meet ? T(1) : dist);
+  ContactGeometry<T> g;
+  g.normal = {meet ? crossing.x : inv * d.x, meet ? crossing.y : inv * d.y, meet ? crossing.z : inv * d.z};
+  g.overlap = ri + rj - dist;
+  const T half = T(0.5) * g.overlap;
+  g.branch_i = s * ei - (ri - half) * g.normal;
+  g.branch_j = t * ej + (rj - half) * g.normal;
+  return g;
+}
+
+// The closest points of a capsule pair by the slot rule above: the axial
+// coordinates (s[k] on i, t[k] on j) of slot k and its weight, 0 if the slot
+// holds no point; `parallel`: in the parallel regime (two_point_mode).
+// Both regimes are computed and one selected, without branches.
+template <class T>
+struct CapsulePairPoints {
+  T s[2], t[2], weight[2];
+  bool parallel;
+};
+
+template <class T>
+MIXSTRESS_INLINE CapsulePairPoints<T> capsule_pair_points(Vec3<T> w0, Vec3<T> ei, Vec3<T> ej, T ai, T aj, T ri, T rj, bool was_two_point,
+                                                          ParallelTolerance<T> tol) {
+  const T b = dot(ei, ej), d = dot(ei, w0), e = dot(ej, w0);
+  const Vec3<T> n = cross(ei, ej);
+  const T q = norm2(n);  // 1 - b^2
+  const bool parallel = q < (was_two_point ? tol.leave : tol.enter);
+  // Segment j projected on axis i (centre -d, half length aj |b|), clipped
+  // to segment i; in the regime, each end of it with the nearest point of j.
+  const T half_j = aj * std::abs(b);
+  const T lo = std::max(-ai, -d - half_j), hi = std::min(ai, -d + half_j);
+  const bool two = parallel && lo < hi;
+  // Otherwise the minimum of the convex |w0 + s e_i - t e_j|^2 over the
+  // rectangle: the line-line s (or, parallel, the projection of c_j)
+  // clamped, then the best t for it clamped, then the best s for that t
+  // clamped (Ericson, Real-Time Collision Detection 5.1.9). For parallel
+  // axes this ends at the facing ends (a gap), or anywhere in a degenerate
+  // interval. The line-line s as ((c_j - c_i) x e_j).n / |n|^2, n = e_i x
+  // e_j, not (b e - d) / (1 - b^2): the numerator's rounding is then
+  // eps |w0| |n|, not eps |w0|, so s errs by eps |w0| / theta (not /
+  // theta^2) and the distance, which varies by theta per unit of s along the
+  // valley, by eps |w0|. (Measured with the other form: 1.4e-9 m at 1e-9 rad.)
+  const T s_line = q > T(0) ? dot(cross(-w0, ej), n) / (q > T(0) ? q : T(1)) : T(0);
+  T s = std::clamp(parallel ? -d : s_line, -ai, ai);
+  const T t = std::clamp(e + s * b, -aj, aj);
+  s = std::clamp(t * b - d, -ai, ai);
+  const T to_hi = std::abs(s - hi), to_lo = std::abs(s - lo);
+  const bool in_1 = to_hi < to_lo || (to_hi == to_lo && s > T(0));
+  const T w_two = line_contact_weight(hi - lo, ri + rj);
+  CapsulePairPoints<T> p;
+  p.s[0] = two ? lo : s;
+  p.s[1] = two ? hi : s;
+  p.t[0] = two ? std::clamp(e + lo * b, -aj, aj) : t;
+  p.t[1] = two ? std::clamp(e + hi * b, -aj, aj) : t;
+  p.weight[0] = two ? w_two : in_1 ? T(0) : T(1);
+  p.weight[1] = two ? w_two : in_1 ? T(1) : T(0);
+  p.parallel = parallel;
+  return p;
 }
 
 // Capsule i (centre ci, unit axis ei, half length ai, radius ri) against
@@ -133,45 +185,21 @@ MIXSTRESS_INLINE CapsuleContacts<T> capsule_capsule(Vec3<T> ci, Vec3<T> ei, T ai
                                                     bool was_two_point, ParallelTolerance<T> tol) {
   CapsuleContacts<T> c{};
   const Vec3<T> w0 = ci - cj;
-  const T b = dot(ei, ej);
-  const T d = dot(ei, w0);
-  const T e = dot(ej, w0);
-  const T q = norm2(cross(ei, ej));  // 1 - b^2
-  const bool parallel = q < (was_two_point ? tol.leave : tol.enter);
-  c.two_point_mode = parallel;
-  // Segment j projected on axis i (centre -d, half length aj |b|), clipped
-  // to segment i.
-  const T half_j = aj * std::abs(b);
-  const T lo = std::max(-ai, -d - half_j), hi = std::min(ai, -d + half_j);
-  if (parallel && lo < hi) {
-    // Each interval end, with the nearest point of j to it.
-    const T w = line_contact_weight(hi - lo, ri + rj);
-    capsule_slot(c, 0, w0, cj, ei, ej, lo, std::clamp(e + lo * b, -aj, aj), ri, rj);
-    capsule_slot(c, 1, w0, cj, ei, ej, hi, std::clamp(e + hi * b, -aj, aj), ri, rj);
-    c.count = 2;
-    c.weight[0] = c.weight[1] = w;
-    return c;
+  const CapsulePairPoints<T> pts = capsule_pair_points(w0, ei, ej, ai, aj, ri, rj, was_two_point, tol);
+  const Vec3<T> crossing = capsule_crossing_normal(ei, ej);
+  c.two_point_mode = pts.parallel;
+  for (int k = 0; k < 2; ++k) {
+    if (!(pts.weight[k] > T(0))) continue;
+    const ContactGeometry<T> g = capsule_point_geometry(w0, ei, ej, pts.s[k], pts.t[k], ri, rj, crossing);
+    c.present[k] = true;
+    c.normal[k] = g.normal;
+    c.overlap[k] = g.overlap;
+    c.point[k] = cj + g.branch_j;
+    c.s_i[k] = pts.s[k];
+    c.s_j[k] = pts.t[k];
+    c.weight[k] = pts.weight[k];
+    ++c.count;
   }
-  // Minimum of the convex |w0 + s e_i - t e_j|^2 over the rectangle: the
-  // line-line s (or, parallel, the projection of c_j) clamped, then the best
-  // t for it clamped, then the best s for that t clamped (Ericson, Real-Time
-  // Collision Detection 5.1.9). For parallel axes this ends at the facing
-  // ends (a gap), or anywhere in a degenerate interval.
-  // The line-line s as ((c_j - c_i) x e_j).n / |n|^2, n = e_i x e_j, not
-  // (b e - d) / (1 - b^2): the numerator's rounding is then eps |w0| |n|,
-  // not eps |w0|, so s errs by eps |w0| / theta (not / theta^2) and the
-  // distance, which varies by theta per unit of s along the valley, by
-  // eps |w0|. (Measured with the other form: 1.4e-9 m at 1e-9 rad.)
-  const Vec3<T> n = cross(ei, ej);
-  const T s_line = q > T(0) ? dot(cross(cj - ci, ej), n) / q : T(0);
-  T s = std::clamp(parallel ? -d : s_line, -ai, ai);
-  const T t = std::clamp(e + s * b, -aj, aj);
-  s = std::clamp(t * b - d, -ai, ai);
-  const T to_hi = std::abs(s - hi), to_lo = std::abs(s - lo);
-  const int k = to_hi < to_lo || (to_hi == to_lo && s > T(0)) ? 1 : 0;
-  capsule_slot(c, k, w0, cj, ei, ej, s, t, ri, rj);
-  c.count = 1;
-  c.weight[k] = T(1);
   return c;
 }
 
@@ -180,9 +208,11 @@ MIXSTRESS_INLINE CapsuleContacts<T> capsule_capsule(Vec3<T> ci, Vec3<T> ei, T ai
 // regime never entered) below r_i + r_j + gap. The rods' near-list test.
 template <class T>
 MIXSTRESS_INLINE bool capsules_within(Vec3<T> ci, Vec3<T> ei, T ai, T ri, Vec3<T> cj, Vec3<T> ej, T aj, T rj, T gap) {
-  const CapsuleContacts<T> c = capsule_capsule(ci, ei, ai, ri, cj, ej, aj, rj, false, ParallelTolerance<T>{T(-1), T(-1)});
-  const int k = c.present[0] ? 0 : 1;
-  return c.overlap[k] > -gap;
+  const Vec3<T> w0 = ci - cj;
+  const CapsulePairPoints<T> pts = capsule_pair_points(w0, ei, ej, ai, aj, ri, rj, false, ParallelTolerance<T>{T(-1), T(-1)});
+  // One point, in both slots' coordinates.
+  const T dist = std::sqrt(norm2(w0 + (pts.s[0] * ei - pts.t[0] * ej)));
+  return ri + rj - dist > -gap;
 }
 
 // Mass and body-frame principal moments of a solid capsule.

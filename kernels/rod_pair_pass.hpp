@@ -1,11 +1,13 @@
 #pragma once
 // The rods' pair pass (RodSimulation, host/rod_simulation.hpp): for the near
-// entries of the owner particles [i0, i1), the capsule pair's up to two
-// points (capsule_capsule), the model at each touching point, scaled by the
+// entries of the owner particles [i0, i1), in rounds of lanes
+// (kernels/rod_lanes.hpp), the capsule pair's up to two points
+// (capsule_capsule's rule), the model at each touching point, scaled by the
 // point's weight, summed into the owner's force and torque and into the
 // partner's share slot (NearList::share; the gather adds it, finish_gather
-// of kernels/finish_pass.hpp). Pure: each range writes only its owners, its
-// entries and their share slots, so any split gives the same bits.
+// of kernels/finish_pass.hpp). Pure: each entry's law depends on that entry
+// only and the sums run in entry order, so any split of the particles or
+// the rounds gives the same bits.
 //
 // Effective mass: the translational m* = m_i m_j / (m_i + m_j), shared by
 // the touching points in proportion to their weights, m*_k = m* / sum_k w_k
@@ -28,8 +30,7 @@
 #include "contact_params.hpp"
 #include "pair_buffers.hpp"
 #include "particle_store.hpp"
-#include "rigid_rotation.hpp"
-#include "rod_contact.hpp"
+#include "rod_lanes.hpp"
 
 namespace mixstress {
 
@@ -38,6 +39,7 @@ struct RodPairArgs {
   ParticleView<T> p;
   PairView<T> buf;                   // history and touching at near entry * 2 + point
   const std::int32_t* upper_offset;  // NearList: per owner + 1
+  const std::int32_t* owner;         // per near entry
   const std::int32_t* partner;       // per near entry
   const std::int32_t* share;         // per near entry: its partner slot
   const typename Model::template Constants<T>* constants;
@@ -51,64 +53,84 @@ struct RodPairSums {
   double largest_overlap_m = 0;  // of any point
 };
 
+// Near entries [q_first, q_last) into lanes 0, 1, ...
+template <class T, class Model>
+MIXSTRESS_INLINE void copy_to_rod_lanes(const RodPairArgs<T, Model>& a, std::int32_t q_first, std::int32_t q_last,
+                                        const RodLanes<T>& lanes) {
+  const ParticleView<T> p = a.p;
+  const PairView<T> buf = a.buf;
+  const RodLanes<T> l = lanes;
+  for (std::int32_t q = q_first; q < q_last; ++q) {
+    const std::int64_t k = q - q_first;
+    const std::int32_t i = a.owner[q], j = a.partner[q];
+    const Vec3<T> w0 = p.position[i] - p.position[j], dv = p.velocity[i] - p.velocity[j];
+    store_rod_lane_vec(l.wx(), k, w0);
+    const Quat<T> qi = p.orientation[i], qj = p.orientation[j];
+    const T qiv[4] = {qi.w, qi.x, qi.y, qi.z}, qjv[4] = {qj.w, qj.x, qj.y, qj.z};
+    for (int c = 0; c < 4; ++c) {
+      l.qi(c)[k] = qiv[c];
+      l.qj(c)[k] = qjv[c];
+    }
+    l.a_i()[k] = p.half_length[i];
+    l.a_j()[k] = p.half_length[j];
+    l.r_i()[k] = p.radius[i];
+    l.r_j()[k] = p.radius[j];
+    l.inv_mass_sum()[k] = p.inv_mass[i] + p.inv_mass[j];
+    l.inv_inertia_sum()[k] = p.inv_inertia[i] + p.inv_inertia[j];
+    store_rod_lane_vec(l.dv(0), k, dv);
+    store_rod_lane_vec(l.w_i(0), k, p.angular_velocity[i]);
+    store_rod_lane_vec(l.w_j(0), k, p.angular_velocity[j]);
+    for (int s = 0; s < 2; ++s) {
+      store_rod_lane_vec(l.h(s, 0), k, buf.tangential[std::int64_t(q) * 2 + s]);
+      l.was(s)[k] = buf.touching[std::int64_t(q) * 2 + s] != 0 ? T(1) : T(0);
+    }
+    l.pair_constants()[k] = p.material[i] * a.materials + p.material[j];
+  }
+}
+
+// The lanes' results of entries [q_first, q_last), in entry order: added
+// to the owner's force and torque, the partner's share and the points'
+// springs and touching flags stored.
+template <class T, class Model>
+MIXSTRESS_INLINE void write_rod_shares(const RodPairArgs<T, Model>& a, std::int32_t q_first, std::int32_t q_last, const RodLanes<T>& lanes,
+                                       RodPairSums& sums) {
+  const ParticleView<T> p = a.p;
+  const PairView<T> buf = a.buf;
+  const RodLanes<T> l = lanes;
+  for (std::int32_t q = q_first; q < q_last; ++q) {
+    const std::int64_t k = q - q_first;
+    const std::int32_t i = a.owner[q], s = a.share[q];
+    const Vec3<T> f = rod_lane_vec(l.f(0), k);
+    p.force[i] += f;
+    p.torque[i] += rod_lane_vec(l.t_i(0), k);
+    buf.force_j[s] = -f;
+    buf.torque_j[s] = rod_lane_vec(l.t_j(0), k);
+    std::uint8_t any = 0;
+    for (int c = 0; c < 2; ++c) {
+      const std::uint8_t t = l.touch(c)[k] > T(0) ? 1 : 0;
+      buf.touching[std::int64_t(q) * 2 + c] = t;
+      buf.tangential[std::int64_t(q) * 2 + c] = rod_lane_vec(l.h(c, 0), k);
+      sums.contacts += t;
+      any |= t;
+    }
+    buf.share_touching[s] = any;
+    sums.largest_overlap_m = std::max(sums.largest_overlap_m, double(l.overlap()[k]));
+  }
+}
+
 // Owner sums into force and torque of [i0, i1) (set, not added: the pass
 // opens a force evaluation).
 template <class Model, class T>
-RodPairSums rod_pair_range(const RodPairArgs<T, Model>& a, std::int64_t i0, std::int64_t i1) {
-  const ParticleView<T> p = a.p;
-  const PairView<T> buf = a.buf;
+RodPairSums rod_pair_range(const RodPairArgs<T, Model>& a, std::int64_t i0, std::int64_t i1, const RodLanes<T>& lanes) {
+  std::fill(a.p.force + i0, a.p.force + i1, Vec3<T>{0, 0, 0});
+  std::fill(a.p.torque + i0, a.p.torque + i1, Vec3<T>{0, 0, 0});
   RodPairSums sums;
-  for (std::int64_t i = i0; i < i1; ++i) {
-    const Vec3<T> xi = p.position[i], ei = body_axis(p.orientation[i]), vi = p.velocity[i], wi = p.angular_velocity[i];
-    const T ai = p.half_length[i], ri = p.radius[i];
-    Vec3<T> f_sum{0, 0, 0}, t_sum{0, 0, 0};
-    for (std::int32_t q = a.upper_offset[i]; q < a.upper_offset[i + 1]; ++q) {
-      const std::int32_t j = a.partner[q];
-      const Vec3<T> xj = p.position[j], ej = body_axis(p.orientation[j]);
-      const T aj = p.half_length[j], rj = p.radius[j];
-      std::uint8_t* touching = buf.touching + std::int64_t(q) * 2;
-      Vec3<T>* stored = buf.tangential + std::int64_t(q) * 2;
-      const bool was[2] = {touching[0] != 0, touching[1] != 0};
-      const CapsuleContacts<T> c = capsule_capsule(xi, ei, ai, ri, xj, ej, aj, rj, was[0] && was[1], a.tolerance);
-      T w[2];
-      for (int k = 0; k < 2; ++k) w[k] = c.present[k] && c.overlap[k] > T(0) ? c.weight[k] : T(0);
-      Vec3<T> xi_k[2] = {stored[0], stored[1]};
-      springs_from_stored(was, w, xi_k);
-      // The points share the pair's effective mass (head of the file).
-      const T inv_mass_sum = (p.inv_mass[i] + p.inv_mass[j]) * (w[0] + w[1]);
-      Vec3<T> f_j{0, 0, 0}, t_j{0, 0, 0};
-      const auto& constants = a.constants[p.material[i] * a.materials + p.material[j]];
-      for (int k = 0; k < 2; ++k) {
-        if (!(w[k] > T(0))) {
-          stored[k] = {0, 0, 0};
-          touching[k] = 0;
-          continue;
-        }
-        ContactGeometry<T> g;
-        g.normal = c.normal[k];
-        g.overlap = c.overlap[k];
-        g.branch_i = c.point[k] - xi;
-        g.branch_j = c.point[k] - xj;
-        const Vec3<T> vj_point = p.velocity[j] + cross(p.angular_velocity[j], g.branch_j);
-        const ContactKinematics<T> kin = point_kinematics(vi, wi, g.branch_i, vj_point, p.angular_velocity[j], inv_mass_sum,
-                                                          ri * rj / (ri + rj), p.inv_inertia[i] + p.inv_inertia[j]);
-        const ContactResult<T> r = Model::evaluate(constants, g, kin, a.clock, xi_k[k]);
-        f_sum += w[k] * r.force_i;
-        t_sum += w[k] * r.torque_i;
-        f_j -= w[k] * r.force_i;
-        t_j += w[k] * r.torque_j;
-        stored[k] = w[k] * xi_k[k];
-        touching[k] = 1;
-        ++sums.contacts;
-        sums.largest_overlap_m = std::max(sums.largest_overlap_m, double(g.overlap));
-      }
-      const std::int32_t s = a.share[q];
-      buf.force_j[s] = f_j;
-      buf.torque_j[s] = t_j;
-      buf.share_touching[s] = touching[0] | touching[1];
-    }
-    p.force[i] = f_sum;
-    p.torque[i] = t_sum;
+  const std::int32_t q_end = a.upper_offset[i1];
+  for (std::int32_t q_first = a.upper_offset[i0]; q_first < q_end; q_first += std::int32_t(kRodLaneChunk)) {
+    const std::int32_t q_last = std::min<std::int32_t>(q_end, q_first + std::int32_t(kRodLaneChunk));
+    copy_to_rod_lanes(a, q_first, q_last, lanes);
+    evaluate_rod_lanes<Model>(lanes, q_last - q_first, a.constants, a.tolerance, a.clock);
+    write_rod_shares(a, q_first, q_last, lanes, sums);
   }
   return sums;
 }

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "host/rod_box.hpp"
 #include "host/rod_simulation.hpp"
 #include "host/simulation.hpp"
+#include "host/state_file.hpp"
 #include "host/text_file.hpp"
 
 using namespace mixstress;
@@ -36,6 +38,7 @@ struct Options {
   std::int64_t bench_steps = 0;
   std::string engine = "rods";
   std::string csv;
+  std::string state_path;  // settled-bed cache
 };
 
 constexpr const char* kCsvHeader =
@@ -50,18 +53,31 @@ double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock:
 // What the timers hold in the rod engine (RodSimulation::timers).
 constexpr const char* kPassNames[] = {"sort", "neighbour + near lists", "pair forces", "gather + walls + kick", "kick + drift"};
 
+// Everything that determines the settled bed.
+std::string rod_box_state_key(const Options& o) {
+  const RodBoxSpec& s = o.spec;
+  return fmt::format("rod_box v1 {} rods={} ar={} d={} box={} mu={} e={} k={} rho={} seed={} ke={} settle_max={} check={}", o.engine,
+                     s.rods, s.aspect_ratio, s.diameter_m, rod_box_side(s), s.friction, s.restitution, s.stiffness_N_m, s.density_kg_m3,
+                     s.seed, o.ke_per_rod_J, o.settle_max_s, kCheckSteps);
+}
+
+// The settled bed: loaded from --state if it holds these inputs, else
+// poured and settled (and saved there).
 template <class Sim>
-int run(const Options& o) {
-  omp_set_num_threads(*std::max_element(o.threads.begin(), o.threads.end()));
-  Sim sim(2);
-  const double fill_top_m = build_rod_box(sim, o.spec);
+RodSettleReport settled_bed(Sim& sim, const Options& o, double fill_top_m) {
+  const std::string key = rod_box_state_key(o);
+  if (!o.state_path.empty() && state_key(o.state_path) == key) {
+    load_state(sim, o.state_path, key);
+    RodSettleReport st;
+    st.time_s = sim.time_s;
+    st.ke_per_rod_J = sim.kinetic_energy() / double(sim.particles.size());
+    st.converged = st.ke_per_rod_J < o.ke_per_rod_J;
+    std::printf("settled bed loaded from %s (t = %.4f s)\n", o.state_path.c_str(), sim.time_s);
+    return st;
+  }
+  if (!o.state_path.empty() && !state_key(o.state_path).empty())
+    std::printf("the settled bed in %s is of other inputs: pouring anew\n", o.state_path.c_str());
   sim.prepare();
-  const double L = rod_box_side(o.spec), n = double(sim.particles.size());
-  std::printf("rod_box: %zu %s of AR %.3g (d = %.3g mm, length %.3g mm), box %.4g mm square, fill layer %.4g mm high, %s engine\n",
-              sim.particles.size(), o.spec.aspect_ratio > 1 ? "rods" : "spheres", o.spec.aspect_ratio, o.diameter_mm,
-              o.spec.rod_length_m() * 1e3, L * 1e3, fill_top_m * 1e3, o.engine.c_str());
-  std::printf("contact: k_n = %.4g N/m, e = %.3g, mu = %.3g; dt = %.4g s\n", o.spec.stiffness_N_m, o.spec.restitution, o.spec.friction,
-              sim.dt());
   const double t_wall = now_s();
   const bool tty = isatty(STDERR_FILENO);
   const RodSettleReport st =
@@ -73,6 +89,25 @@ int run(const Options& o) {
   if (tty) std::fprintf(stderr, "\n");
   std::printf("settled: %.4f s simulated (%s), KE/rod %.3g J (threshold %.3g J), %.1f s wall\n", st.time_s,
               st.converged ? "below the threshold" : "time cap", st.ke_per_rod_J, o.ke_per_rod_J, now_s() - t_wall);
+  if (!o.state_path.empty()) {
+    save_state(sim, o.state_path, key);
+    std::printf("settled bed saved to %s\n", o.state_path.c_str());
+  }
+  return st;
+}
+
+template <class Sim>
+int run(const Options& o) {
+  omp_set_num_threads(*std::max_element(o.threads.begin(), o.threads.end()));
+  Sim sim(2);
+  const double fill_top_m = build_rod_box(sim, o.spec);
+  const double L = rod_box_side(o.spec), n = double(sim.particles.size());
+  std::printf("rod_box: %zu %s of AR %.3g (d = %.3g mm, length %.3g mm), box %.4g mm square, fill layer %.4g mm high, %s engine\n",
+              sim.particles.size(), o.spec.aspect_ratio > 1 ? "rods" : "spheres", o.spec.aspect_ratio, o.diameter_mm,
+              o.spec.rod_length_m() * 1e3, L * 1e3, fill_top_m * 1e3, o.engine.c_str());
+  const RodSettleReport st = settled_bed(sim, o, fill_top_m);
+  std::printf("contact: k_n = %.4g N/m, e = %.3g, mu = %.3g; dt = %.4g s\n", o.spec.stiffness_N_m, o.spec.restitution, o.spec.friction,
+              sim.dt());
   const RodBedMeasures m = measure_rod_bed(sim.particles, L);
   const double pair_per_rod = 2.0 * double(sim.pair_contacts) / n, wall_per_rod = double(wall_contacts(sim)) / n;
   std::printf("bed height: %.4g mm (2 <z_centre>), %.4g mm (highest rod point)\n", m.height_centroid_m * 1e3, m.height_top_m * 1e3);
@@ -158,6 +193,8 @@ void add_flags(CLI::App& app, Options& o) {
       ->check(CLI::IsMember({"rods", "spheres"}))
       ->capture_default_str();
   app.add_option("--csv", o.csv, "results, a row per timed thread count (CSV)")->check(non_empty_path());
+  app.add_option("--state", o.state_path, "HDF5 cache of the settled bed: loaded if it matches the inputs, else written")
+      ->check(non_empty_path());
 }
 
 }  // namespace
@@ -167,7 +204,7 @@ int main(int argc, char** argv) {
   Options o;
   add_flags(app, o);
   bool overwrite = false;
-  app.add_flag("--overwrite", overwrite, "replace an existing --csv file that this program did not write");
+  app.add_flag("--overwrite", overwrite, "replace an existing --csv or --state file that this program did not write");
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
     if (o.engine == "spheres" && o.spec.aspect_ratio != 1)
@@ -175,6 +212,11 @@ int main(int argc, char** argv) {
     if (!o.csv.empty())
       check_output_path(
           "--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "rods,aspect_ratio,engine,"); }, overwrite);
+    if (!o.state_path.empty() && !o.csv.empty() && std::filesystem::absolute(o.state_path) == std::filesystem::absolute(o.csv))
+      throw UsageError("--state and --csv name the same file, " + o.csv);
+    if (!o.state_path.empty())
+      check_output_path(
+          "--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("rod_box ", 0) == 0; }, overwrite);
     o.spec.diameter_m = o.diameter_mm * 1e-3;
     o.spec.box_m = o.box_mm * 1e-3;
     return o.engine == "spheres" ? run<Simulation<double, Model>>(o) : run<RodSimulation<double, Model>>(o);

@@ -4,6 +4,7 @@
 // whole blocks (kPairBlock particles); the pair pass of every range before
 // any gather (a barrier), then per block the gather of the partners' shares
 // (finish_gather), the wall contacts and, if asked, the closing half kick.
+// Each thread its own lanes (grown, not shrunk, to the team).
 // Every particle's sum is in a fixed order and the wall loads are reduced
 // per block, then in block order: the same bits on any thread count. The
 // master thread's time to the barrier goes to *pair_s (its pair phase),
@@ -32,8 +33,9 @@ inline void rod_thread_range(int t, int team, std::int64_t n, std::int64_t& i0, 
 
 template <class Model, class T>
 RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>& near, const RodWallArgs<T, Model>& walls,
-                           std::vector<WallLoad<T>>& block_loads, WallLoad<T>* loads, bool closing_kick, T half_dt, Vec3<T> gravity,
-                           std::int64_t n, double* pair_s = nullptr, double* finish_s = nullptr) {
+                           std::vector<WallLoad<T>>& block_loads, std::vector<RodLaneStorage<T>>& lanes, WallLoad<T>* loads,
+                           bool closing_kick, T half_dt, Vec3<T> gravity, std::int64_t n, double* pair_s = nullptr,
+                           double* finish_s = nullptr) {
   const double t0 = omp_get_wtime();
   double t_barrier = t0;
   const std::int64_t blocks = pair_block_count(n);
@@ -45,13 +47,14 @@ RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>
   gather.lower_offset = near.lower_offset.data();
   gather.lower_owner = near.lower_owner.data();
   gather.n = n;
+  if (lanes.size() < std::size_t(omp_get_max_threads())) lanes.resize(std::size_t(omp_get_max_threads()));
   std::int64_t contacts = 0;
   double largest = 0;
 #pragma omp parallel reduction(+ : contacts) reduction(max : largest)
   {
     std::int64_t i0, i1;
     rod_thread_range(omp_get_thread_num(), omp_get_num_threads(), n, i0, i1);
-    const RodPairSums s = rod_pair_range(pairs, i0, i1);
+    const RodPairSums s = rod_pair_range(pairs, i0, i1, lanes[std::size_t(omp_get_thread_num())].lanes());
     contacts += s.contacts;
     largest = std::max(largest, s.largest_overlap_m);
     if (omp_get_thread_num() == 0) t_barrier = omp_get_wtime();
