@@ -35,6 +35,7 @@
 #include <cstdint>
 
 #include "quaternion.hpp"
+#include "sin_cos.hpp"
 #include "vec3.hpp"
 
 namespace mixstress {
@@ -75,17 +76,20 @@ MIXSTRESS_INLINE Vec3<T> angular_kick(Vec3<T> angular_momentum, Vec3<T> torque, 
 }
 
 // The exact free rotation of q over dt with lab angular momentum L (see the
-// top of the file), renormalised.
+// top of the file), renormalised. Its sines and cosines by sin_cos (which
+// vectorises).
 template <class T>
 MIXSTRESS_INLINE Quat<T> free_rotation_drift(Quat<T> q, Vec3<T> angular_momentum, T inv_inertia_axial, T inv_inertia_perp, T dt) {
   const T l = norm(angular_momentum);
   const T half_precession = (T(0.5) * dt * inv_inertia_perp) * l;  // rad, half the angle about L
+  const SinCos<T> p = sin_cos(half_precession);
   // sin(angle/2) L/|L|; at L = 0 the limit of sin(x)/|L| (no rotation,
   // and no 0/0).
-  const T s = l > T(0) ? std::sin(half_precession) / l : T(0.5) * dt * inv_inertia_perp;
-  const Quat<T> precession{std::cos(half_precession), s * angular_momentum.x, s * angular_momentum.y, s * angular_momentum.z};
+  const T s = l > T(0) ? p.sin / (l > T(0) ? l : T(1)) : T(0.5) * dt * inv_inertia_perp;
+  const Quat<T> precession{p.cos, s * angular_momentum.x, s * angular_momentum.y, s * angular_momentum.z};
   const T half_spin = (T(0.5) * dt * (inv_inertia_axial - inv_inertia_perp)) * dot(angular_momentum, body_axis(q));
-  const Quat<T> spin{std::cos(half_spin), T(0), T(0), std::sin(half_spin)};  // about body z: right factor
+  const SinCos<T> h = sin_cos(half_spin);
+  const Quat<T> spin{h.cos, T(0), T(0), h.sin};  // about body z: right factor
   return normalized(precession * q * spin);
 }
 

@@ -7,6 +7,7 @@
 // particles gives the same bits (ranges on multiples of 8, see
 // rotation_kick_range).
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -30,6 +31,12 @@ struct RodDriftSums {
   double max_point_speed = 0;
 };
 
+// `omp simd` asks for vectors; Clang gives up on the float instantiation
+// (its mixed float and double speed) and would warn.
+#ifdef __clang__
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wpass-failed"
+#endif
 // Opening half kick and drift of [first, last).
 template <class T>
 RodDriftSums rod_kick_drift_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T dt, Vec3<T> gravity, Vec3<T> lo,
@@ -37,6 +44,14 @@ RodDriftSums rod_kick_drift_range(const ParticleView<T>& p, std::int64_t first, 
   const RotationView<T> rv = rotation_view(p);
   RodDriftSums s;
   const T h = T(0.5) * dt;
+  std::int64_t outside = 0;
+  // The largest speed as the largest bit pattern: the speeds are >= 0 (a
+  // NaN above them all, and counted outside), where the integers order as
+  // the doubles do, and Clang vectorises an integer maximum, not a
+  // floating-point one (not even as an OpenMP simd reduction), which kept
+  // the whole loop scalar. `omp simd`: the particle fields do not alias.
+  std::int64_t speed_bits = 0;
+#pragma omp simd reduction(+ : outside)
   for (std::int64_t i = first; i < last; ++i) {
     store_vec(p.velocity, i, load_vec(p.velocity, i) + h * (p.inv_mass[i] * load_vec(p.force, i) + gravity));
     const Vec3<T> v = load_vec(p.velocity, i);
@@ -44,10 +59,12 @@ RodDriftSums rod_kick_drift_range(const ParticleView<T>& p, std::int64_t first, 
     store_vec(p.position, i, x);
     rotation_kick_drift_one(rv, i, dt);
     const double speed = double(norm(v)) + double(norm(p.angular_velocity[i])) * double(p.half_length[i]);
-    s.max_point_speed = std::max(s.max_point_speed, speed);
+    speed_bits = std::max(speed_bits, std::bit_cast<std::int64_t>(speed));
     const bool ok = x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z && speed == speed;
-    s.outside += ok ? 0 : 1;
+    outside += ok ? 0 : 1;
   }
+  s.outside = outside;
+  s.max_point_speed = std::bit_cast<double>(speed_bits);
   return s;
 }
 
@@ -55,10 +72,15 @@ RodDriftSums rod_kick_drift_range(const ParticleView<T>& p, std::int64_t first, 
 template <class T>
 void rod_closing_kick_range(const ParticleView<T>& p, std::int64_t first, std::int64_t last, T half_dt, Vec3<T> gravity) {
   const RotationView<T> rv = rotation_view(p);
+#pragma omp simd
   for (std::int64_t i = first; i < last; ++i) {
     store_vec(p.velocity, i, load_vec(p.velocity, i) + half_dt * (p.inv_mass[i] * load_vec(p.force, i) + gravity));
     rotation_kick_one(rv, i, half_dt);
   }
 }
+
+#ifdef __clang__
+#pragma clang diagnostic pop
+#endif
 
 }  // namespace mixstress

@@ -4,12 +4,15 @@
 // of L under a constant torque, the sphere's kick and drift at I_axial =
 // I_perp, time reversibility and second-order convergence with an
 // orientation-dependent torque (heavy symmetric top). The rod's moments and
-// contact masses: tests/test_rod_inertia.cpp.
+// contact masses: tests/test_rod_inertia.cpp. The drift's sine and cosine
+// (kernels/sin_cos.hpp) against libm.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
+#include <algorithm>
 #include <vector>
 
 #include "../kernels/integrate.hpp"
@@ -318,6 +321,34 @@ TEST(RigidRotation, RangeSplitsGiveTheSameBitsAndRestIsFinite) {
   for (int i = 0; i < n; ++i) {
     EXPECT_TRUE(i == 2 || quat_distance(whole.q[i], q0[i]) > 1e-4) << i;  // the others turned
   }
+}
+
+// sin_cos against libm within 2 ulp (and, near a zero, 2 ulp of 1): small
+// angles (a step's), every quadrant, and up to 1e6 rad, both signs;
+// exactly 0 and 1 at 0.
+TEST(SinCos, WithinTwoUlpOfLibm) {
+  const SinCos<double> zero = sin_cos(0.0);
+  EXPECT_EQ(zero.sin, 0.0);
+  EXPECT_EQ(zero.cos, 1.0);
+  std::vector<double> xs;
+  for (double x = 1e-12; x < 1e6; x *= 1.0137) xs.push_back(x);
+  for (int k = -40; k <= 40; ++k)
+    for (double d : {-1e-9, 0.0, 1e-9, 0.3, 0.785, 0.786}) xs.push_back(k * M_PI / 4 + d);
+  double worst = 0;
+  for (double x0 : xs)
+    for (double x : {x0, -x0}) {
+      const SinCos<double> sc = sin_cos(x);
+      const double es = std::abs(sc.sin - std::sin(x)) / std::max(std::abs(std::sin(x)), std::numeric_limits<double>::min());
+      const double ec = std::abs(sc.cos - std::cos(x)) / std::max(std::abs(std::cos(x)), std::numeric_limits<double>::min());
+      // Relative to the value, or to 1 where the value is near a zero (the
+      // reduction's absolute error, x eps / 2^20 at most, dominates there).
+      const double ulp = std::numeric_limits<double>::epsilon();
+      const double err_s = std::min(es, std::abs(sc.sin - std::sin(x))), err_c = std::min(ec, std::abs(sc.cos - std::cos(x)));
+      EXPECT_LE(err_s, 2 * ulp) << "sin " << x;
+      EXPECT_LE(err_c, 2 * ulp) << "cos " << x;
+      worst = std::max({worst, err_s, err_c});
+    }
+  std::printf("sin_cos: %zu angles, largest error %.3g ulp\n", 2 * xs.size(), worst / std::numeric_limits<double>::epsilon());
 }
 
 }  // namespace
