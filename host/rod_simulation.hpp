@@ -286,16 +286,8 @@ class RodSimulation : public SceneSetup<T> {
     const WallPass<T> pass = walls_.pass(motion);
     const ParticleView<T> p = view(particles);
     const NearList<T>& near = lists_.near_list();
-    RodPairArgs<T, Model> pairs{p,
-                                view(lists_.buffers()),
-                                near.upper_offset.data(),
-                                near.owner.data(),
-                                near.partner.data(),
-                                near.share.data(),
-                                table.constants.data(),
-                                table.materials,
-                                parallel_tolerance,
-                                clock};
+    const RodLaneSource<T> entries{p, view(lists_.buffers()), near.owner.data(), near.partner.data(), near.share.data(), table.materials};
+    const RodPairArgs<T, Model> pairs{entries, near.upper_offset.data(), table.constants.data(), parallel_tolerance, clock};
     RodWallArgs<T, Model> walls{p,
                                 pass.groups,
                                 static_cast<int>(walls_.pieces.size()),

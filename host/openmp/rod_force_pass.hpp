@@ -42,8 +42,8 @@ RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>
   const int pieces = walls.pieces;
   block_loads.resize(std::size_t(std::max<std::int64_t>(blocks, 1)) * std::size_t(std::max(pieces, 1)));
   FinishPassArgs<T, Model> gather{};
-  gather.p = pairs.p;
-  gather.buf = pairs.buf;
+  gather.p = pairs.entries.p;
+  gather.buf = pairs.entries.buf;
   gather.lower_offset = near.lower_offset.data();
   gather.lower_owner = near.lower_owner.data();
   gather.n = n;
@@ -63,7 +63,7 @@ RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
       finish_gather(gather, b);
       rod_walls_range(walls, first, last, block_loads.data() + std::size_t(b) * pieces);
-      if (closing_kick) rod_closing_kick_range(pairs.p, first, last, half_dt, gravity);
+      if (closing_kick) rod_closing_kick_range(pairs.entries.p, first, last, half_dt, gravity);
     }
   }
   for (int k = 0; k < pieces; ++k) loads[k] = WallLoad<T>{};
