@@ -257,7 +257,12 @@ class RodSimulation : public SceneSetup<T> {
     }
     if (!(parallel_tolerance.enter > 0))
       parallel_tolerance = a_max > 0 ? parallel_tolerance_for(T(0.01) * r_min, T(2) * a_max) : ParallelTolerance<T>{T(0), T(0)};
-    const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.2) * r_max;
+    // Twice the spheres' default skin (0.4 r): the travel bound is of the
+    // rods' ends, which a turning rod moves faster than its centre, so the
+    // lists of an AR 3 bed at the spheres' skin were rebuilt ten times as
+    // often and cost twice what the wider lists add to the pair pass
+    // (docs/performance.md, rods).
+    const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.4) * r_max;
     lists_.configure(lo_, hi_, bound_max, skin_m, T(settings_.near_shell_fraction) * skin_m, settings_.history_slots, 2);
     walls_.configure(particles.size());
   }

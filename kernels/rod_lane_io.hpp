@@ -143,21 +143,42 @@ MIXSTRESS_INLINE void copy_to_rod_lanes(const RodLaneSource<T>& a, std::int32_t 
   for (std::int32_t q = q_first; q < q_last; ++q) copy_rod_entry(a, q, q - q_first, l);
 }
 
-// Entry q's (lane k's) owner sums, touching flags and counts.
+// The owners' sums of lanes [0, count) (entries q_first + k), touching
+// flags and counts. An owner's entries are consecutive (a near list's rows),
+// so each run of one owner is summed in registers and stored once: the same
+// additions in the same order as one add per entry, without a store and a
+// reload between them.
 template <class T>
-MIXSTRESS_INLINE void add_rod_entry(const RodLaneSource<T>& a, std::int32_t q, std::int64_t k, const RodLanes<T>& l, RodPairSums& sums) {
-  const std::int32_t i = a.owner[q];
-  a.p.force[i] += rod_lane_vec(l.f(0), k);
-  a.p.torque[i] += rod_lane_vec(l.t_i(0), k);
-  std::uint8_t any = 0;
-  for (int c = 0; c < 2; ++c) {
-    const std::uint8_t t = l.touch(c)[k] > T(0) ? 1 : 0;
-    a.buf.touching[std::int64_t(q) * 2 + c] = t;
-    sums.contacts += t;
-    any |= t;
+MIXSTRESS_INLINE void add_rod_owner_sums(const RodLaneSource<T> a, std::int32_t q_first, std::int64_t count, const RodLanes<T> l,
+                                         RodPairSums& sums) {
+  Vec3<T>* __restrict force = a.p.force;
+  Vec3<T>* __restrict torque = a.p.torque;
+  std::uint8_t* __restrict touching = a.buf.touching;
+  std::uint8_t* __restrict share_touching = a.buf.share_touching;
+  const std::int32_t* __restrict owner = a.owner + q_first;
+  const std::int32_t* __restrict share = a.share + q_first;
+  std::int64_t contacts = 0;
+  T largest = T(0);
+  for (std::int64_t k = 0; k < count;) {
+    const std::int32_t i = owner[k];
+    Vec3<T> f = force[i], t = torque[i];
+    do {
+      f += rod_lane_vec(l.f(0), k);
+      t += rod_lane_vec(l.t_i(0), k);
+      const std::uint8_t t0 = l.touch(0)[k] > T(0) ? 1 : 0, t1 = l.touch(1)[k] > T(0) ? 1 : 0;
+      const std::int64_t q = std::int64_t(q_first) + k;
+      touching[q * 2] = t0;
+      touching[q * 2 + 1] = t1;
+      contacts += t0 + t1;
+      share_touching[share[k]] = t0 | t1;
+      largest = std::max(largest, l.overlap()[k]);
+      ++k;
+    } while (k < count && owner[k] == i);
+    force[i] = f;
+    torque[i] = t;
   }
-  a.buf.share_touching[a.share[q]] = any;
-  sums.largest_overlap_m = std::max(sums.largest_overlap_m, double(l.overlap()[k]));
+  sums.contacts += contacts;
+  sums.largest_overlap_m = std::max(sums.largest_overlap_m, double(largest));
 }
 // Entry q's (lane k's) partner share and springs.
 template <class T>
@@ -201,7 +222,7 @@ MIXSTRESS_INLINE void write_rod_shares(const RodLaneSource<T>& a, std::int32_t q
   }
 #endif
   for (std::int64_t k = k_scalar; k < count; ++k) store_rod_entry(a, q_first + std::int32_t(k), k, l);
-  for (std::int64_t k = 0; k < count; ++k) add_rod_entry(a, q_first + std::int32_t(k), k, l, sums);
+  add_rod_owner_sums(a, q_first, count, l, sums);
 }
 
 }  // namespace mixstress
