@@ -58,7 +58,7 @@ struct RodLanes : LaneArrays<T, kRodLaneStride> {
 inline constexpr int kRodLaneReals = 46;
 
 template <class T>
-struct RodLaneStorage : LaneArraysStorage<T, kRodLaneStride, kRodLaneReals, 1> {
+struct RodLaneStorage : LaneArraysStorage<T, kRodLaneStride, kRodLaneReals, 3> {  // 3 ints: the wall lanes' (rod_wall_lanes.hpp)
   RodLanes<T> lanes() {
     RodLanes<T> l;
     l.real = this->real.data();

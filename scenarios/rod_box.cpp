@@ -53,10 +53,11 @@ double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock:
 // What the timers hold in the rod engine (RodSimulation::timers).
 constexpr const char* kPassNames[] = {"sort", "neighbour + near lists", "pair forces", "gather + walls + kick", "kick + drift"};
 
-// Everything that determines the settled bed.
+// Everything that determines the settled bed (v2: the rods' skin 0.4 r, a
+// different cell grid from v1's state files).
 std::string rod_box_state_key(const Options& o) {
   const RodBoxSpec& s = o.spec;
-  return fmt::format("rod_box v1 {} rods={} ar={} d={} box={} mu={} e={} k={} rho={} seed={} ke={} settle_max={} check={}", o.engine,
+  return fmt::format("rod_box v2 {} rods={} ar={} d={} box={} mu={} e={} k={} rho={} seed={} ke={} settle_max={} check={}", o.engine,
                      s.rods, s.aspect_ratio, s.diameter_m, rod_box_side(s), s.friction, s.restitution, s.stiffness_N_m, s.density_kg_m3,
                      s.seed, o.ke_per_rod_J, o.settle_max_s, kCheckSteps);
 }

@@ -62,7 +62,8 @@ RodPairSums rod_force_pass(const RodPairArgs<T, Model>& pairs, const NearList<T>
     for (std::int64_t b = i0 / kPairBlock; b * kPairBlock < i1; ++b) {
       const std::int64_t first = b * kPairBlock, last = std::min(n, first + kPairBlock);
       finish_gather(gather, b);
-      rod_walls_range(walls, first, last, block_loads.data() + std::size_t(b) * pieces);
+      rod_walls_range(walls, first, last, block_loads.data() + std::size_t(b) * pieces,
+                      rod_wall_lanes(lanes[std::size_t(omp_get_thread_num())].lanes()));
       if (closing_kick) rod_closing_kick_range(pairs.entries.p, first, last, half_dt, gravity);
     }
   }
