@@ -213,6 +213,7 @@ class RodSimulation : public SceneSetup<T> {
     configure();
     lists_.size_for(particles, 0);
     lists_.rebuild_as_saved(particles, walls_, nullptr);
+    fill_rod_pair_scalars(particles, pair_scalars_);
     lists_.reserve_buffers();
     prepared_ = true;
   }
@@ -279,6 +280,7 @@ class RodSimulation : public SceneSetup<T> {
     }
     ScopedTimer t(timers, Kernel::neighbor);
     lists_.build(particles, walls_, nullptr);
+    fill_rod_pair_scalars(particles, pair_scalars_);
   }
   void rebuild_near() {
     ScopedTimer t(timers, Kernel::neighbor);
@@ -291,7 +293,8 @@ class RodSimulation : public SceneSetup<T> {
     const WallPass<T> pass = walls_.pass(motion);
     const ParticleView<T> p = view(particles);
     const NearList<T>& near = lists_.near_list();
-    const RodLaneSource<T> entries{p, view(lists_.buffers()), near.owner.data(), near.partner.data(), near.share.data(), table.materials};
+    const RodLaneSource<T> entries{
+        p, pair_scalars_.data(), view(lists_.buffers()), near.owner.data(), near.partner.data(), near.share.data(), table.materials};
     const RodPairArgs<T, Model> pairs{entries, near.upper_offset.data(), table.constants.data(), parallel_tolerance, clock};
     RodWallArgs<T, Model> walls{p,
                                 pass.groups,
@@ -332,7 +335,8 @@ class RodSimulation : public SceneSetup<T> {
   std::vector<Vec3<T>> wall_history_;         // n x pieces x 2, m: w xi per point (kernels/rod_contact.hpp)
   std::vector<std::uint64_t> wall_touching_;  // n, bit 2 piece + k
   std::vector<WallLoad<T>> block_loads_;
-  std::vector<RodLaneStorage<T>> lanes_;  // per thread
+  std::vector<RodLaneStorage<T>> lanes_;         // per thread
+  std::vector<RodPairScalars<T>> pair_scalars_;  // per particle, refilled after every sort
   std::vector<Vec3<T>> scratch_history_;
   std::vector<std::uint64_t> scratch_touching_;
 };

@@ -4,14 +4,15 @@
 // out in entry order (added to the owner's force and torque, the partner's
 // share, the points' springs and touching flags stored). Portable loops,
 // and for double an AVX-512 path that moves eight entries at a time (each
-// Vec3 or quaternion one 4-wide access, transposed into lanes,
-// simd_vec3.hpp; the scalars gathered): the scalar copy was half the pair
-// pass. Both paths move the same values and do the same arithmetic (the
+// Vec3, quaternion or RodPairScalars one 4-wide access, transposed into
+// lanes, simd_vec3.hpp; the materials gathered, the touching flags one
+// 16-byte load): the scalar copy was half the pair pass. Both paths move the same values and do the same arithmetic (the
 // same bits, tests/test_rod_lanes.cpp; Simd = false selects the portable
 // loop).
 #include <algorithm>
 #include <cstdint>
 #include <type_traits>
+#include <vector>
 
 #include "pair_buffers.hpp"
 #include "particle_store.hpp"
@@ -22,10 +23,25 @@ namespace mixstress {
 
 // What the moves read: the particles, the pairs' buffers and the near
 // entries' owner, partner and share slot.
+// A rod's scalars that the pair law reads, side by side: one 4-wide load
+// per particle where four gathers were (each a quarter of the copy), kept
+// by the engine in the particles' order (fill_rod_pair_scalars after every
+// sort).
+template <class T>
+struct alignas(4 * sizeof(T)) RodPairScalars {
+  T half_length, radius, inv_mass, inv_inertia;
+};
+template <class T>
+void fill_rod_pair_scalars(const ParticleStore<T>& s, std::vector<RodPairScalars<T>>& out) {
+  out.resize(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) out[i] = {s.half_length[i], s.radius[i], s.inv_mass[i], s.inv_inertia[i]};
+}
+
 template <class T>
 struct RodLaneSource {
   ParticleView<T> p;
-  PairView<T> buf;  // history and touching at near entry * 2 + point
+  const RodPairScalars<T>* __restrict scalars;  // per particle, the store's values (fill_rod_pair_scalars)
+  PairView<T> buf;                              // history and touching at near entry * 2 + point
   const std::int32_t* __restrict owner;
   const std::int32_t* __restrict partner;
   const std::int32_t* __restrict share;
@@ -113,20 +129,32 @@ MIXSTRESS_INLINE void copy_rod_entries8(const RodLaneSource<double>& a, std::int
   for (int c = 0; c < 4; ++c) _mm512_storeu_pd(l.qi(c) + k0, qv[c]);
   transpose4_to_lanes([&](int c) { return _mm256_loadu_pd(&p.orientation[js[c]].w); }, qv);
   for (int c = 0; c < 4; ++c) _mm512_storeu_pd(l.qj(c) + k0, qv[c]);
+  transpose4_to_lanes([&](int c) { return _mm256_load_pd(&a.scalars[is[c]].half_length); }, qv);
+  __m512d sj[4];
+  transpose4_to_lanes([&](int c) { return _mm256_load_pd(&a.scalars[js[c]].half_length); }, sj);
+  _mm512_storeu_pd(l.a_i() + k0, qv[0]);
+  _mm512_storeu_pd(l.a_j() + k0, sj[0]);
+  _mm512_storeu_pd(l.r_i() + k0, qv[1]);
+  _mm512_storeu_pd(l.r_j() + k0, sj[1]);
+  _mm512_storeu_pd(l.inv_mass_sum() + k0, _mm512_add_pd(qv[2], sj[2]));
+  _mm512_storeu_pd(l.inv_inertia_sum() + k0, _mm512_add_pd(qv[3], sj[3]));
   const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(is));
   const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(js));
-  _mm512_storeu_pd(l.a_i() + k0, _mm512_i32gather_pd(vi, p.half_length, 8));
-  _mm512_storeu_pd(l.a_j() + k0, _mm512_i32gather_pd(vj, p.half_length, 8));
-  _mm512_storeu_pd(l.r_i() + k0, _mm512_i32gather_pd(vi, p.radius, 8));
-  _mm512_storeu_pd(l.r_j() + k0, _mm512_i32gather_pd(vj, p.radius, 8));
-  _mm512_storeu_pd(l.inv_mass_sum() + k0, _mm512_add_pd(_mm512_i32gather_pd(vi, p.inv_mass, 8), _mm512_i32gather_pd(vj, p.inv_mass, 8)));
-  _mm512_storeu_pd(l.inv_inertia_sum() + k0,
-                   _mm512_add_pd(_mm512_i32gather_pd(vi, p.inv_inertia, 8), _mm512_i32gather_pd(vj, p.inv_inertia, 8)));
   const __m256i mi = _mm256_i32gather_epi32(p.material, vi, 4), mj = _mm256_i32gather_epi32(p.material, vj, 4);
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(l.pair_constants() + k0),
                       _mm256_add_epi32(_mm256_mullo_epi32(mi, _mm256_set1_epi32(a.materials)), mj));
-  for (int c = 0; c < 8; ++c)
-    for (int s = 0; s < 2; ++s) l.was(s)[k0 + c] = a.buf.touching[std::int64_t(qs[c]) * 2 + s] != 0 ? 1.0 : 0.0;
+  if (q_first + k0 + 8 <= q_last) {
+    // The 16 flags of 8 consecutive entries, a 16-bit word per entry: its
+    // low byte slot 0, its high byte slot 1.
+    const __m128i flags = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a.buf.touching + (std::int64_t(q_first) + k0) * 2));
+    const __mmask8 was0 = _mm_test_epi16_mask(flags, _mm_set1_epi16(0x00FF));
+    const __mmask8 was1 = _mm_test_epi16_mask(flags, _mm_set1_epi16(std::int16_t(-256)));  // 0xFF00
+    _mm512_storeu_pd(l.was(0) + k0, _mm512_maskz_mov_pd(was0, _mm512_set1_pd(1.0)));
+    _mm512_storeu_pd(l.was(1) + k0, _mm512_maskz_mov_pd(was1, _mm512_set1_pd(1.0)));
+  } else {
+    for (int c = 0; c < 8; ++c)
+      for (int s = 0; s < 2; ++s) l.was(s)[k0 + c] = a.buf.touching[std::int64_t(qs[c]) * 2 + s] != 0 ? 1.0 : 0.0;
+  }
 }
 #endif
 

@@ -19,6 +19,7 @@ struct RodScene {
   ParticleStore<double> store;
   std::vector<std::int32_t> owner, partner, share;
   PairBuffers<double> buffers;
+  std::vector<RodPairScalars<double>> scalars;
 };
 
 [[maybe_unused]] RodScene random_rods(int n, int entries, unsigned seed) {
@@ -48,6 +49,7 @@ struct RodScene {
   s.share.resize(entries);
   std::iota(s.share.begin(), s.share.end(), 0);
   std::shuffle(s.share.begin(), s.share.end(), g);
+  fill_rod_pair_scalars(s.store, s.scalars);
   auto& b = s.buffers;
   b.force_j.assign(entries, {0, 0, 0});
   b.torque_j.assign(entries, {0, 0, 0});
@@ -61,7 +63,7 @@ struct RodScene {
 
 template <bool Simd>
 [[maybe_unused]] RodPairSums run_rod_io(RodScene& s, std::int32_t q_first, std::int32_t q_last, RodLaneStorage<double>& storage) {
-  const RodLaneSource<double> a{view(s.store), view(s.buffers), s.owner.data(), s.partner.data(), s.share.data(), 3};
+  const RodLaneSource<double> a{view(s.store), s.scalars.data(), view(s.buffers), s.owner.data(), s.partner.data(), s.share.data(), 3};
   const RodLanes<double> l = storage.lanes();
   copy_to_rod_lanes<Simd>(a, q_first, q_last, l);
   // The law's outputs: a fixed function of the lane, so both runs write the same.
