@@ -144,7 +144,7 @@ class RodSimulation : public SceneSetup<T> {
     time_s += dt_;
     ++step_count;
     const bool walls_moved = walls_.turn(dt_, double(lists_.skin()));
-    using Due = typename ContactLists<T, Model::has_history>::Due;
+    using Due = typename ContactLists<T, true>::Due;
     const Due due = lists_.travel(dt_ * ds.max_point_speed, walls_moved, walls_.travel_since_near_build_m());
     if (due == Due::neighbour) rebuild();
     else if (due == Due::near) rebuild_near();
@@ -330,7 +330,9 @@ class RodSimulation : public SceneSetup<T> {
 
   double dt_ = 0;
   ContactTimeReport contact_time_;
-  ContactLists<T, Model::has_history> lists_;
+  // With history whatever the law: a rod pair's touching flags are state
+  // (the two-point regime), kept across rebuilds (stash_history_rows).
+  ContactLists<T, true> lists_;
   WallSet<T> walls_;
   std::vector<Vec3<T>> wall_history_;         // n x pieces x 2, m: w xi per point (kernels/rod_contact.hpp)
   std::vector<std::uint64_t> wall_touching_;  // n, bit 2 piece + k

@@ -10,8 +10,9 @@
 // no pointers): stash (pair entries -> slots) before the sort, restore
 // (slots -> the new list's entries) after the build. A zero displacement
 // means "no history", so only non-zero points take a slot, and a new
-// contact starts from zero either way. More non-zero points than slots is
-// an error, not a loss.
+// contact starts from zero either way (a rod's touching points are kept
+// too, stash_history_rows). More such points than slots is an error, not a
+// loss.
 //
 // The key of point k with partner id j is j * K + k: for one point per pair
 // (spheres) it is the partner's id, as in the state files of earlier
@@ -47,17 +48,22 @@ constexpr std::int32_t history_key(std::int32_t id, int k) {
 }
 
 // Pair entries -> per-particle slots for the particles [i0, i1). Returns the
-// smallest of them whose points did not fit, or i1.
+// smallest of them whose points did not fit, or i1. With `touching` (the
+// rods', K = 2), a touching point takes a slot even with a zero spring (a
+// frictionless contact's): the touching flags are state there (a pair in
+// the two-point regime stays in it, rod_pair_pass.hpp), which a rebuild or
+// a saved state must not lose. The spheres' flags are derived (nullptr).
 template <int K, class T>
-std::int64_t stash_history_rows(const NeighborList& nl, const Vec3<T>* pair_tangential, const std::int32_t* id, ContactHistory<T>& h,
-                                std::int64_t i0, std::int64_t i1) {
+std::int64_t stash_history_rows(const NeighborList& nl, const Vec3<T>* pair_tangential, const std::uint8_t* touching,
+                                const std::int32_t* id, ContactHistory<T>& h, std::int64_t i0, std::int64_t i1) {
   const int S = h.slots;
   for (std::int64_t i = i0; i < i1; ++i) {
     int c = 0;
     for (std::int32_t e = nl.upper_offset[i]; e < nl.upper_offset[i + 1]; ++e)
       for (int k = 0; k < K; ++k) {
         const Vec3<T> xi = pair_tangential[std::size_t(e) * K + k];
-        if (xi.x == T(0) && xi.y == T(0) && xi.z == T(0)) continue;
+        const bool kept = touching != nullptr && touching[std::size_t(e) * K + k] != 0;
+        if (!kept && xi.x == T(0) && xi.y == T(0) && xi.z == T(0)) continue;
         if (c == S) {
           h.count[i] = c;
           return i;
@@ -73,8 +79,9 @@ std::int64_t stash_history_rows(const NeighborList& nl, const Vec3<T>* pair_tang
 
 // Per-particle slots -> the entries of a freshly built list (same slot order
 // as the particles), for the particles [i0, i1). `touching` is set where
-// history was found, so that a contact that has ended by the next
-// evaluation gets its history cleared.
+// history was found (a stashed point: a non-zero spring, or a rod's
+// touching point), so that a contact that has ended by the next evaluation
+// gets its history cleared.
 template <int K, class T>
 void restore_history_rows(const NeighborList& nl, const std::int32_t* id, const ContactHistory<T>& h, Vec3<T>* pair_tangential,
                           std::uint8_t* touching, std::int64_t i0, std::int64_t i1) {
@@ -85,13 +92,15 @@ void restore_history_rows(const NeighborList& nl, const std::int32_t* id, const 
       for (int k = 0; k < K; ++k) {
         const std::int32_t key = history_key<K>(id[nl.upper[e]], k);
         Vec3<T> xi{0, 0, 0};
+        bool found = false;
         for (int s = 0; s < h.count[i]; ++s)
           if (partner[s] == key) {
             xi = h.tangential[std::size_t(i) * S + s];
+            found = true;
             break;
           }
         pair_tangential[std::size_t(e) * K + k] = xi;
-        touching[std::size_t(e) * K + k] = !(xi.x == T(0) && xi.y == T(0) && xi.z == T(0));
+        touching[std::size_t(e) * K + k] = found;
       }
   }
 }

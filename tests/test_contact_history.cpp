@@ -3,7 +3,8 @@
 // kept under the key (partner, point index) through the stash, the sort's
 // permutation and the rebuild, and no value is lost, doubled or moved to
 // the other point of its pair. One point per pair keeps the keys of the
-// earlier state files (the partner's id).
+// earlier state files (the partner's id). A rod's touching point keeps its
+// flag even with a zero spring; a sphere's flags follow the springs.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -128,6 +129,59 @@ TEST_P(HistoryPoints, KeptPerPointThroughSortAndRebuild) {
         ++stashed;
       }
     EXPECT_EQ(stashed, set.size());
+  }
+}
+
+// A touching point whose spring is zero (a frictionless contact's): with
+// two points per pair (rods) it stays touching through the stash, the sort
+// and the rebuild, the flag being the two-point regime's state; with one
+// (spheres) it takes no slot and is not touching after the rebuild.
+TEST_P(HistoryPoints, ZeroSpringTouchingKeptForRodsOnly) {
+  const int points = GetParam();
+  omp_set_num_threads(2);
+  SplitMix64 rng(11);
+  Bed bed;
+  fill(bed, 2000, 0.012, points, rng);
+  rebuild(bed);
+  std::map<Key, int> flagged;
+  {
+    const auto& near = bed.lists.near_list();
+    auto& buffers = bed.lists.buffers();
+    const auto& p = bed.particles;
+    for (std::int64_t q = 0; q < near.size(); ++q) {
+      const int i = near.owner[q], j = near.partner[q];
+      if (std::sqrt(norm2(p.position[i] - p.position[j])) >= p.radius[i] + p.radius[j]) continue;
+      for (int k = 0; k < points; ++k) {
+        if (points == 2 && k != (p.id[i] + p.id[j]) % 2) continue;  // one point of a pair, either
+        buffers.near_tangential[q * points + k] = {0, 0, 0};
+        buffers.near_touching[q * points + k] = 1;
+        flagged[{p.id[i], p.id[j], k}] = 1;
+      }
+    }
+  }
+  ASSERT_GT(flagged.size(), 1000u);
+  rebuild(bed);
+  rebuild(bed);
+  const auto& near = bed.lists.near_list();
+  const auto& buffers = bed.lists.buffers();
+  const auto& p = bed.particles;
+  std::size_t touching = 0, wrongly = 0;
+  for (std::int64_t q = 0; q < near.size(); ++q)
+    for (int k = 0; k < points; ++k) {
+      if (!buffers.near_touching[q * points + k]) continue;
+      ++touching;
+      if (!flagged.count({p.id[near.owner[q]], p.id[near.partner[q]], k})) ++wrongly;
+      EXPECT_EQ(buffers.near_tangential[q * points + k].x, 0.0);
+    }
+  EXPECT_EQ(wrongly, 0u);
+  std::size_t slots = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) slots += std::size_t(bed.lists.history().count[i]);
+  if (points == 2) {
+    EXPECT_EQ(touching, flagged.size());
+    EXPECT_EQ(slots, flagged.size());
+  } else {
+    EXPECT_EQ(touching, 0u);
+    EXPECT_EQ(slots, 0u);
   }
 }
 

@@ -29,11 +29,11 @@ const double kDrum = 8e-3;  // m, radius of the fixed drum
 // touch each other at 23 points and the walls at 48; the blade strikes
 // rods after it. Without particles (fill = false): the scene a saved
 // state is loaded into.
-Rods stirred_rods(bool fill = true) {
+Rods stirred_rods(bool fill = true, double friction = 0.3) {
   Rods s(2);
-  s.table.set(0, 0, pair_params(1e4, 0.3, 0.4));
-  s.table.set(0, 1, pair_params(1e4, 0.3, 0.3));
-  s.table.set(1, 1, pair_params(1e4, 0.3, 0.3));
+  s.table.set(0, 0, pair_params(1e4, 0.3, friction + 0.1 * (friction > 0)));
+  s.table.set(0, 1, pair_params(1e4, 0.3, friction));
+  s.table.set(1, 1, pair_params(1e4, 0.3, friction));
   s.set_domain({-kDrum - 1e-3, -kDrum - 1e-3, -1e-3}, {kDrum + 1e-3, kDrum + 1e-3, 0.02});
   s.add_wall("drum", CylinderInsideWall<double>{kDrum}, 1);
   s.add_wall("floor", PlaneWall<double>{{0, 0, 0}, {0, 0, 1}}, 1);
@@ -72,11 +72,13 @@ bool same_load(const WallLoad<double>& a, const WallLoad<double>& b) {
   return a.force == b.force && a.torque == b.torque && a.contacts == b.contacts;
 }
 
-TEST(RodRestart, ResumedRunIsBitwiseIdentical) {
+// friction: the scene's; 0 leaves every spring zero, so the touching flags
+// survive the save only as touching points (stash_history_rows).
+void check_resume(double friction) {
   omp_set_num_threads(2);
   const std::string path = (scratch_dir("rod_restart") / "rods.h5").string();
   const std::int64_t more_steps = 5000;
-  Rods full = stirred_rods();
+  Rods full = stirred_rods(true, friction);
   full.run(50000);
   // Saved once the pairs carry history: how many touch at a given step of
   // the falling pile depends on the compiler's rounding (GCC's portable
@@ -98,7 +100,7 @@ TEST(RodRestart, ResumedRunIsBitwiseIdentical) {
   std::vector<Rods> resumed;
   for (int threads : {2, 1}) {
     omp_set_num_threads(threads);
-    Rods r = stirred_rods(false);
+    Rods r = stirred_rods(false, friction);
     load_state(r, path, "rod-restart-test");
     EXPECT_EQ(r.step_count, first_steps);
     const std::int64_t builds_at_load = r.neighbor_list().builds;
@@ -129,6 +131,9 @@ TEST(RodRestart, ResumedRunIsBitwiseIdentical) {
   }
   std::filesystem::remove(path);
 }
+
+TEST(RodRestart, ResumedRunIsBitwiseIdentical) { check_resume(0.3); }
+TEST(RodRestart, FrictionlessResumedRunIsBitwiseIdentical) { check_resume(0.0); }
 
 }  // namespace
 }  // namespace mixstress::testing

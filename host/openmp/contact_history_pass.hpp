@@ -26,7 +26,8 @@ std::int64_t stash_history(const NeighborList& nl, const PairBuffers<T>& buffers
     {
       const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
       const std::int64_t i0 = n * t / team, i1 = n * (t + 1) / team;
-      const std::int64_t bad = stash_history_rows<K()>(nl, buffers.tangential.data(), id.data(), h, i0, i1);
+      const std::int64_t bad =
+          stash_history_rows<K()>(nl, buffers.tangential.data(), K() == 2 ? buffers.touching.data() : nullptr, id.data(), h, i0, i1);
       if (bad < i1) overflow = std::min(overflow, bad);
     }
   });
