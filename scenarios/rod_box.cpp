@@ -138,11 +138,14 @@ int run(const Options& o) {
     omp_set_num_threads(threads);
     b.run(20);  // the copy's buffers grow to their size before timing
     b.timers.reset();
+    const std::int64_t neighbour0 = b.neighbor_list().builds, near0 = b.near_list().builds;
     const double t0 = now_s();
     b.run(o.bench_steps);
     const double sec = now_s() - t0, rate = n * double(o.bench_steps) / sec;
     std::printf("\nbench: %d thread%s, %lld steps in %.3f s: %.4g rod-steps/s\n", threads, threads > 1 ? "s" : "", (long long)o.bench_steps,
                 sec, rate);
+    std::printf("  lists built: neighbour %lld times, near %lld times (and with each neighbour build)\n",
+                (long long)(b.neighbor_list().builds - neighbour0), (long long)(b.near_list().builds - near0));
     for (int k = 0; k < static_cast<int>(Kernel::count); ++k)
       std::printf("  %-24s %8.3f s  %5.1f %%\n", kPassNames[k], b.timers.seconds[k], 100 * b.timers.seconds[k] / sec);
     const double ke = b.kinetic_energy();
