@@ -24,6 +24,7 @@
 #include "../kernels/rigid_rotation.hpp"
 #include "contact_lists.hpp"
 #include "errors.hpp"
+#include "load_balance.hpp"
 #include "openmp/rod_force_pass.hpp"
 #include "scene_checks.hpp"
 #include "time_step_policy.hpp"
@@ -138,7 +139,8 @@ class RodSimulation : public SceneSetup<T> {
     RodDriftSums ds;
     {
       ScopedTimer t(timers, Kernel::kick_drift);
-      ds = rod_kick_drift(view(particles), std::int64_t(particles.size()), dt, cast<T>(settings_.gravity_m_s2), lo_, hi_);
+      ds = rod_kick_drift(view(particles), std::int64_t(particles.size()), dt, cast<T>(settings_.gravity_m_s2), lo_, hi_,
+                          team_.finish_split);
     }
     if (ds.outside > 0) report_escape();
     time_s += dt_;
@@ -293,6 +295,10 @@ class RodSimulation : public SceneSetup<T> {
     const WallPass<T> pass = walls_.pass(motion);
     const ParticleView<T> p = view(particles);
     const NearList<T>& near = lists_.near_list();
+    // The threads' first ranges, by the work of each block (again only if
+    // the thread count changed).
+    seed_block_ranges(std::int64_t(particles.size()), near, lists_.buffers(), walls_.close(), omp_get_max_threads(), team_.pair_split,
+                      team_.finish_split);
     const RodLaneSource<T> entries{
         p, pair_scalars_.data(), view(lists_.buffers()), near.owner.data(), near.partner.data(), near.share.data(), table.materials};
     const RodPairArgs<T, Model> pairs{entries, near.upper_offset.data(), table.constants.data(), parallel_tolerance, clock};
@@ -307,7 +313,7 @@ class RodSimulation : public SceneSetup<T> {
                                 table.materials,
                                 clock};
     const RodPairSums s =
-        rod_force_pass(pairs, near, walls, block_loads_, lanes_, load, closing_kick, T(0.5) * clock.step_s, cast<T>(settings_.gravity_m_s2),
+        rod_force_pass(pairs, near, walls, team_, load, closing_kick, T(0.5) * clock.step_s, cast<T>(settings_.gravity_m_s2),
                        std::int64_t(particles.size()), &timers.seconds[static_cast<int>(Kernel::pair_forces)],
                        &timers.seconds[static_cast<int>(Kernel::finish)]);
     pair_contacts = s.contacts;
@@ -334,10 +340,9 @@ class RodSimulation : public SceneSetup<T> {
   // (the two-point regime), kept across rebuilds (stash_history_rows).
   ContactLists<T, true> lists_;
   WallSet<T> walls_;
-  std::vector<Vec3<T>> wall_history_;         // n x pieces x 2, m: w xi per point (kernels/rod_contact.hpp)
-  std::vector<std::uint64_t> wall_touching_;  // n, bit 2 piece + k
-  std::vector<WallLoad<T>> block_loads_;
-  std::vector<RodLaneStorage<T>> lanes_;         // per thread
+  std::vector<Vec3<T>> wall_history_;            // n x pieces x 2, m: w xi per point (kernels/rod_contact.hpp)
+  std::vector<std::uint64_t> wall_touching_;     // n, bit 2 piece + k
+  RodPassTeam<T> team_;                          // the passes' lanes, loads and threads' ranges
   std::vector<RodPairScalars<T>> pair_scalars_;  // per particle, refilled after every sort
   std::vector<Vec3<T>> scratch_history_;
   std::vector<std::uint64_t> scratch_touching_;

@@ -135,6 +135,19 @@ struct BlockSplit {
     if (t == 0) ran_team_ = team;
   }
 
+  // The same with the whole range at once, f(first, last) (for a pass that
+  // runs its range in rounds across block boundaries); no progress is
+  // published.
+  template <class F>
+  void run_range(int t, int team, std::int64_t blocks, F&& f) {
+    std::int64_t first, last;
+    range(t, team, blocks, first, last);
+    const double t0 = omp_get_wtime();
+    f(first, last);
+    record_busy(t, omp_get_wtime() - t0);
+    if (t == 0) ran_team_ = team;
+  }
+
   // The same, from the end of the range down, calling ready(b) before each
   // f(b); ready returns the seconds it spent waiting, which are not counted
   // as the thread's work.
