@@ -267,7 +267,7 @@ class RodSimulation : public SceneSetup<T> {
     // (docs/performance.md, rods).
     const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.4) * r_max;
     lists_.configure(lo_, hi_, bound_max, skin_m, T(settings_.near_shell_fraction) * skin_m, settings_.history_slots, 2);
-    walls_.configure(particles.size());
+    walls_.configure(particles.size(), false);  // the rods' wall history is wall_history_
   }
 
   void rebuild() {

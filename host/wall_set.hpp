@@ -91,7 +91,7 @@ class WallSet {
   // Sorts the pieces into the per-type arrays the wall kernel loops over,
   // finds how far each rotating body reaches from the axis, and sizes the
   // per-particle state for n particles.
-  void configure(std::size_t n) {
+  void configure(std::size_t n, bool particle_history = true) {
     for (auto& b : bodies) {
       b.reach_m = 0;
       for (const auto& w : pieces)
@@ -107,8 +107,11 @@ class WallSet {
           },
           pieces[k].geometry);
     }
-    history_.resize(n * pieces.size(), Vec3<T>{0, 0, 0});
-    touching_.resize(n, 0);
+    // The spheres' wall history per (particle, piece); an engine that keeps
+    // its own (the rods', per point) passes false and none is allocated.
+    const std::size_t rows = particle_history ? n : 0;
+    history_.resize(rows * pieces.size(), Vec3<T>{0, 0, 0});
+    touching_.resize(rows, 0);
     scratch_history_.resize(history_.size());
   }
 
@@ -151,7 +154,7 @@ class WallSet {
   // Moves the per-particle rows into the order of a sort (the rows of
   // particles that touch no piece hold nothing that is read).
   void permute(const std::vector<std::int32_t>& order) {
-    if (pieces.empty()) return;
+    if (pieces.empty() || touching_.empty()) return;
     const std::size_t n_pieces = pieces.size();
     permute_gather_rows(history_, n_pieces, order, scratch_history_,
                         [&](std::int32_t i) { return touching_[i] != 0 ? n_pieces : std::size_t(0); });
