@@ -81,25 +81,6 @@ MIXSTRESS_INLINE void copy_rod_entry(const RodLaneSource<T>& a, std::int32_t q, 
 }
 
 #ifdef MIXSTRESS_AVX512
-// Lane c of the four results is element 0..3 of wxyz(c) (a __m256d), c =
-// 0..7: transpose_to_lanes for four elements.
-template <class Wxyz>
-MIXSTRESS_INLINE void transpose4_to_lanes(Wxyz&& wxyz, __m512d out[4]) {
-  const __m512d p01 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(0)), wxyz(1), 1);
-  const __m512d p23 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(2)), wxyz(3), 1);
-  const __m512d p45 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(4)), wxyz(5), 1);
-  const __m512d p67 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(6)), wxyz(7), 1);
-  const __m512i e01 = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), e23 = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
-  const __m512d a03 = _mm512_permutex2var_pd(p01, e01, p23);  // w0..w3 x0..x3
-  const __m512d b03 = _mm512_permutex2var_pd(p01, e23, p23);  // y0..y3 z0..z3
-  const __m512d a47 = _mm512_permutex2var_pd(p45, e01, p67);
-  const __m512d b47 = _mm512_permutex2var_pd(p45, e23, p67);
-  out[0] = _mm512_shuffle_f64x2(a03, a47, 0x44);
-  out[1] = _mm512_shuffle_f64x2(a03, a47, 0xEE);
-  out[2] = _mm512_shuffle_f64x2(b03, b47, 0x44);
-  out[3] = _mm512_shuffle_f64x2(b03, b47, 0xEE);
-}
-
 MIXSTRESS_INLINE void store_lanes3(double* x, std::int64_t k0, const Vec3x8& v) {
   _mm512_storeu_pd(x + k0, v.x);
   _mm512_storeu_pd(x + k0 + kRodLaneStride, v.y);

@@ -26,21 +26,33 @@ struct Vec3x8 {
 // a.x a.y a.z 0 (a masked load: never reads past the Vec3).
 MIXSTRESS_INLINE __m256d load_xyz(const Vec3<double>* a) { return _mm256_maskz_loadu_pd(0x7, &a->x); }
 
+// Lane c of the four results is element 0..3 of wxyz(c) (a __m256d), c =
+// 0..7 (quaternions, four scalars side by side).
+template <class Wxyz>
+MIXSTRESS_INLINE void transpose4_to_lanes(Wxyz&& wxyz, __m512d out[4]) {
+  const __m512d p01 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(0)), wxyz(1), 1);
+  const __m512d p23 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(2)), wxyz(3), 1);
+  const __m512d p45 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(4)), wxyz(5), 1);
+  const __m512d p67 = _mm512_insertf64x4(_mm512_castpd256_pd512(wxyz(6)), wxyz(7), 1);
+  const __m512i e01 = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), e23 = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  const __m512d a03 = _mm512_permutex2var_pd(p01, e01, p23);  // w0..w3 x0..x3
+  const __m512d b03 = _mm512_permutex2var_pd(p01, e23, p23);  // y0..y3 z0..z3
+  const __m512d a47 = _mm512_permutex2var_pd(p45, e01, p67);
+  const __m512d b47 = _mm512_permutex2var_pd(p45, e23, p67);
+  out[0] = _mm512_shuffle_f64x2(a03, a47, 0x44);
+  out[1] = _mm512_shuffle_f64x2(a03, a47, 0xEE);
+  out[2] = _mm512_shuffle_f64x2(b03, b47, 0x44);
+  out[3] = _mm512_shuffle_f64x2(b03, b47, 0xEE);
+}
+
 // Lane c of the result is xyz(c) (a __m256d holding x y z in its first three
-// elements), c = 0..7.
+// elements), c = 0..7: the first three of the four (the compiler drops the
+// fourth's shuffle).
 template <class Xyz>
 MIXSTRESS_INLINE Vec3x8 transpose_to_lanes(Xyz&& xyz) {
-  // Two contacts per register: x0 y0 z0 . x1 y1 z1 .
-  const __m512d p01 = _mm512_insertf64x4(_mm512_castpd256_pd512(xyz(0)), xyz(1), 1);
-  const __m512d p23 = _mm512_insertf64x4(_mm512_castpd256_pd512(xyz(2)), xyz(3), 1);
-  const __m512d p45 = _mm512_insertf64x4(_mm512_castpd256_pd512(xyz(4)), xyz(5), 1);
-  const __m512d p67 = _mm512_insertf64x4(_mm512_castpd256_pd512(xyz(6)), xyz(7), 1);
-  const __m512i xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), zz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);
-  const __m512d xy03 = _mm512_permutex2var_pd(p01, xy, p23);  // x0..x3 y0..y3
-  const __m512d z03 = _mm512_permutex2var_pd(p01, zz, p23);   // z0..z3 z0..z3
-  const __m512d xy47 = _mm512_permutex2var_pd(p45, xy, p67);
-  const __m512d z47 = _mm512_permutex2var_pd(p45, zz, p67);
-  return {_mm512_shuffle_f64x2(xy03, xy47, 0x44), _mm512_shuffle_f64x2(xy03, xy47, 0xEE), _mm512_shuffle_f64x2(z03, z47, 0x44)};
+  __m512d out[4];
+  transpose4_to_lanes(xyz, out);
+  return {out[0], out[1], out[2]};
 }
 
 // The inverse: put(c, reg, mask) stores contact c's x y z, which are the

@@ -50,24 +50,30 @@ void rebuild(Bed& bed) {
   bed.lists.build(bed.particles, bed.walls, nullptr);
 }
 
-// Sets the history of every point of the near entries closer than
-// r_i + r_j (in contact, or nearly) to value_of(its key), and returns them.
-std::map<Key, Vec3<double>> set_history(Bed& bed, int points) {
-  std::map<Key, Vec3<double>> set;
+// f(slot of point k of near entry q, its key) for every point of the near
+// entries closer than r_i + r_j (in contact, or nearly).
+template <class F>
+void for_each_close_point(Bed& bed, int points, F&& f) {
   const auto& near = bed.lists.near_list();
-  auto& buffers = bed.lists.buffers();
   const auto& p = bed.particles;
   for (std::int64_t q = 0; q < near.size(); ++q) {
     const int i = near.owner[q], j = near.partner[q];
     if (std::sqrt(norm2(p.position[i] - p.position[j])) >= p.radius[i] + p.radius[j]) continue;
-    for (int k = 0; k < points; ++k) {
-      if ((p.id[i] + p.id[j] + k) % 3 == 0) continue;  // some points of a pair have none
-      const Key key{p.id[i], p.id[j], k};
-      buffers.near_tangential[q * points + k] = value_of(key);
-      buffers.near_touching[q * points + k] = 1;
-      set[key] = value_of(key);
-    }
+    for (int k = 0; k < points; ++k) f(q * points + k, Key{p.id[i], p.id[j], k});
   }
+}
+
+// Sets the history of those points to value_of(its key), and returns them.
+std::map<Key, Vec3<double>> set_history(Bed& bed, int points) {
+  std::map<Key, Vec3<double>> set;
+  auto& buffers = bed.lists.buffers();
+  for_each_close_point(bed, points, [&](std::int64_t slot, const Key& key) {
+    const auto [a, b, k] = key;
+    if ((a + b + k) % 3 == 0) return;  // some points of a pair have none
+    buffers.near_tangential[slot] = value_of(key);
+    buffers.near_touching[slot] = 1;
+    set[key] = value_of(key);
+  });
   return set;
 }
 
@@ -144,21 +150,14 @@ TEST_P(HistoryPoints, ZeroSpringTouchingKeptForRodsOnly) {
   fill(bed, 2000, 0.012, points, rng);
   rebuild(bed);
   std::map<Key, int> flagged;
-  {
-    const auto& near = bed.lists.near_list();
-    auto& buffers = bed.lists.buffers();
-    const auto& p = bed.particles;
-    for (std::int64_t q = 0; q < near.size(); ++q) {
-      const int i = near.owner[q], j = near.partner[q];
-      if (std::sqrt(norm2(p.position[i] - p.position[j])) >= p.radius[i] + p.radius[j]) continue;
-      for (int k = 0; k < points; ++k) {
-        if (points == 2 && k != (p.id[i] + p.id[j]) % 2) continue;  // one point of a pair, either
-        buffers.near_tangential[q * points + k] = {0, 0, 0};
-        buffers.near_touching[q * points + k] = 1;
-        flagged[{p.id[i], p.id[j], k}] = 1;
-      }
-    }
-  }
+  auto& touch_buffers = bed.lists.buffers();
+  for_each_close_point(bed, points, [&](std::int64_t slot, const Key& key) {
+    const auto [a, b, k] = key;
+    if (points == 2 && k != (a + b) % 2) return;  // one point of a pair, either
+    touch_buffers.near_tangential[slot] = {0, 0, 0};
+    touch_buffers.near_touching[slot] = 1;
+    flagged[key] = 1;
+  });
   ASSERT_GT(flagged.size(), 1000u);
   rebuild(bed);
   rebuild(bed);

@@ -11,6 +11,7 @@
 #include <numeric>
 #include <random>
 
+#include "random_near_entries.hpp"
 #include "../kernels/pair_lane_io.hpp"
 
 namespace mixstress {
@@ -26,24 +27,8 @@ struct Scene {
   Scene s;
   std::mt19937 g(seed);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (int i = 0; i < n; ++i)
-    s.store.push_back({.position = {0.05 * u(g), 0.05 * u(g), 0.05 * u(g)},
-                       .velocity = {u(g), u(g), u(g)},
-                       .angular_velocity = {100 * u(g), 100 * u(g), 100 * u(g)},
-                       .radius = 0.0015 * (1.2 + u(g)),
-                       .inv_mass = 1e4 * (1.5 + u(g)),
-                       .inv_inertia = 1e9 * (1.5 + u(g)),
-                       .material = std::int32_t(g() % 3)});
-  // Owners ascending (as a near list's), partners above them; the last
-  // particle is a partner, so a 4-wide read at the array's end is exercised.
-  for (int q = 0; q < entries; ++q) {
-    const std::int32_t i = std::int32_t(q * (n - 1) / entries);
-    s.owner.push_back(i);
-    s.partner.push_back(q == entries - 1 ? n - 1 : i + 1 + std::int32_t(g() % std::uint32_t(n - 1 - i)));
-  }
-  s.share.resize(entries);
-  std::iota(s.share.begin(), s.share.end(), 0);
-  std::shuffle(s.share.begin(), s.share.end(), g);
+  for (int i = 0; i < n; ++i) s.store.push_back(random_particle(g));
+  random_near_entries(n, entries, g, s.owner, s.partner, s.share);
   std::vector<std::int32_t> all(entries);
   std::iota(all.begin(), all.end(), 0);
   std::shuffle(all.begin(), all.end(), g);

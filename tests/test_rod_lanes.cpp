@@ -10,6 +10,7 @@
 #include <numeric>
 #include <random>
 
+#include "random_near_entries.hpp"
 #include "../kernels/rod_lane_io.hpp"
 
 namespace mixstress {
@@ -29,26 +30,12 @@ struct RodScene {
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < n; ++i) {
     const double qw = u(g), qx = u(g), qy = u(g), qz = u(g), norm = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-    s.store.push_back({.position = {0.05 * u(g), 0.05 * u(g), 0.05 * u(g)},
-                       .velocity = {u(g), u(g), u(g)},
-                       .angular_velocity = {100 * u(g), 100 * u(g), 100 * u(g)},
-                       .radius = 0.0015 * (1.2 + u(g)),
-                       .inv_mass = 1e4 * (1.5 + u(g)),
-                       .inv_inertia = 1e9 * (1.5 + u(g)),
-                       .material = std::int32_t(g() % 3),
-                       .orientation = {qw / norm, qx / norm, qy / norm, qz / norm},
-                       .half_length = 0.002 * (1.5 + u(g))});
+    ParticleStore<double>::Record r = random_particle(g);
+    r.orientation = {qw / norm, qx / norm, qy / norm, qz / norm};
+    r.half_length = 0.002 * (1.5 + u(g));
+    s.store.push_back(r);
   }
-  // Owners ascending (as a near list's), partners above them, the last
-  // particle a partner (a 4-wide read at the arrays' end).
-  for (int q = 0; q < entries; ++q) {
-    const std::int32_t i = std::int32_t(q * (n - 1) / entries);
-    s.owner.push_back(i);
-    s.partner.push_back(q == entries - 1 ? n - 1 : i + 1 + std::int32_t(g() % std::uint32_t(n - 1 - i)));
-  }
-  s.share.resize(entries);
-  std::iota(s.share.begin(), s.share.end(), 0);
-  std::shuffle(s.share.begin(), s.share.end(), g);
+  random_near_entries(n, entries, g, s.owner, s.partner, s.share);
   fill_rod_pair_scalars(s.store, s.scalars);
   auto& b = s.buffers;
   b.force_j.assign(entries, {0, 0, 0});
