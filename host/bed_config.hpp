@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "byte_digest.hpp"
 #include "errors.hpp"
 #include "hare_contacts.hpp"
 #include "measurement.hpp"
@@ -208,15 +209,6 @@ inline std::string settled_bed_key(BedConfig c) {
   }
   key += " blade=" + c.blade;
   return key;
-}
-
-inline std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char ch : s) {
-    h ^= ch;
-    h *= 1099511628211ULL;
-  }
-  return h;
 }
 
 }  // namespace mixstress

@@ -13,8 +13,10 @@
 // Integrity: files are written in the HDF5 1.10 format, whose superblock,
 // object headers and chunk indexes carry checksums; a dataset of up to
 // kCompactBytes is stored inside its (checksummed) object header, a larger
-// one in chunks of about kChunkBytes with the Fletcher32 filter. A read that
-// fails a checksum throws InputError naming the file and the dataset.
+// one in chunks of about kChunkBytes with the Fletcher32 filter and, in an
+// attribute, the FNV-1a digest of its bytes (host/byte_digest.hpp: what
+// Fletcher32 misses). A read that fails a checksum or the digest throws
+// InputError naming the file and the dataset.
 #include <hdf5.h>
 
 #include <algorithm>
@@ -28,6 +30,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "byte_digest.hpp"
 #include "errors.hpp"
 
 namespace mixstress::h5 {
@@ -43,9 +46,8 @@ hid_t native_type() {
   else static_assert(sizeof(X) == 0, "unsupported HDF5 element type");
 }
 
-// Datasets up to this size live in their object header (compact layout:
-// covered by the header's checksum, and no separate block to seek to);
-// larger ones are chunked with Fletcher32, chunks of about kChunkBytes.
+// Compact datasets (in the checksummed object header) up to this size;
+// larger ones in chunks of about kChunkBytes (Integrity, above).
 inline constexpr std::size_t kCompactBytes = 16 * 1024;
 inline constexpr std::size_t kChunkBytes = 1024 * 1024;
 
@@ -252,6 +254,7 @@ class File {
     if (ds.get() < 0) write_failed("create dataset " + name + " in");
     if (rows * cols > 0 && H5Dwrite(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       write_failed("write dataset " + name + " to");
+    if (rows * cols * sizeof(X) > kCompactBytes) write_digest(ds.get(), name, fnv1a(data, rows * cols * sizeof(X)));
     // Data may wait in HDF5's buffers until the close: its write can fail here.
     if (ds.close() < 0) write_failed("write dataset " + name + " to");
   }
@@ -276,6 +279,7 @@ class File {
       throw InputError(path() + ": dataset " + name + " has " + std::to_string(n) + " elements, expected " + std::to_string(rows * cols));
     // (Fletcher32 chunks are verified here.)
     if (n > 0 && H5Dread(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) read_failed("dataset " + name);
+    check_digest(ds.get(), name, data, std::size_t(n) * sizeof(X));
   }
   // Size of a dataset's first dimension.
   std::size_t rows(const std::string& name) const {
@@ -353,6 +357,21 @@ class File {
     }
     return dcpl;
   }
+
+  // A chunked dataset's digest, an attribute in its (checksummed) header.
+  void write_digest(hid_t ds, const std::string& name, std::uint64_t digest) {
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle a(space.get() < 0 ? -1 : H5Acreate2(ds, kDigest, H5T_NATIVE_UINT64, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    if (a.get() < 0 || H5Awrite(a.get(), H5T_NATIVE_UINT64, &digest) < 0) write_failed("write dataset " + name + " to");
+  }
+  void check_digest(hid_t ds, const std::string& name, const void* data, std::size_t bytes) const {
+    if (H5Aexists(ds, kDigest) <= 0) return;
+    Handle a(H5Aopen(ds, kDigest, H5P_DEFAULT), H5Aclose);
+    std::uint64_t stored = 0;
+    if (a.get() < 0 || H5Aread(a.get(), H5T_NATIVE_UINT64, &stored) < 0) read_failed("dataset " + name);
+    if (stored != fnv1a(data, bytes)) throw InputError(path() + ": dataset " + name + " fails its checksum: the file is corrupt");
+  }
+  static constexpr const char* kDigest = "fnv1a64";
 
   Handle open_dataset(const std::string& name) const {
     Handle ds(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), H5Dclose);

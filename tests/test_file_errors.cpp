@@ -148,6 +148,63 @@ TEST(FileErrors, DamagedStateIsRefusedNamingFileAndDataset) {
   EXPECT_TRUE(same_bits(c.particles.position, sim.particles.position));
 }
 
+// Whether HDF5 alone (its Fletcher32 filter, not our digest) reads dataset
+// `name` of `file` without an error.
+bool hdf5_reads(const fs::path& file, const std::string& name) {
+  H5E_auto2_t func;
+  void* data;
+  H5Eget_auto2(H5E_DEFAULT, &func, &data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  bool ok = false;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t ds = f < 0 ? -1 : H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  if (ds >= 0) {
+    const hid_t type = H5Dget_type(ds), space = H5Dget_space(ds);
+    std::vector<char> buf(H5Tget_size(type) * std::size_t(H5Sget_simple_extent_npoints(space)));
+    ok = H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) >= 0;
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Dclose(ds);
+  }
+  if (f >= 0) H5Fclose(f);
+  H5Eset_auto2(H5E_DEFAULT, func, data);
+  return ok;
+}
+
+// A chunked dataset changed behind our back, HDF5's own checksums valid:
+// as an HDF5 tool's edit leaves it, or a run of zero bytes turned to 0xFF
+// as an erased flash page reads, which Fletcher32 can miss (it sums 16-bit
+// words modulo 65535, where 0x0000 and 0xFFFF are the same; the settled
+// bed of test_agitated_bed had such a run go through). The dataset's
+// digest (host/byte_digest.hpp) refuses it, naming the dataset.
+TEST(FileErrors, DatasetChangedWithValidChecksumsIsRefused) {
+  omp_set_num_threads(1);
+  const fs::path dir = scratch_dir("edited");
+  const fs::path path = dir / "state.h5";
+  auto sim = small_mixer(1200, 200);
+  sim.run(200);
+  save_state(sim, path.string(), "damage-test");
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(f, "particles/velocity", H5P_DEFAULT);
+    const hid_t file_space = H5Dget_space(ds);
+    const hsize_t start[2] = {7, 0}, count[2] = {1, 3};
+    H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    const hid_t memory = H5Screate_simple(2, count, nullptr);
+    const double v[3] = {1.0, 2.0, 3.0};
+    ASSERT_GE(H5Dwrite(ds, H5T_NATIVE_DOUBLE, memory, file_space, H5P_DEFAULT, v), 0);
+    H5Sclose(memory);
+    H5Sclose(file_space);
+    H5Dclose(ds);
+    H5Fclose(f);
+  }
+  EXPECT_TRUE(hdf5_reads(path, "particles/velocity"));  // HDF5 alone sees nothing wrong
+  auto a = small_mixer(0, 200);
+  const Failure m = failure_of<InputError>([&] { load_state(a, path.string(), "damage-test"); });
+  EXPECT_TRUE(contains(m.message, path.string() + ": dataset particles/velocity fails its checksum: the file is corrupt")) << m.message;
+  EXPECT_EQ(m.stderr_text, "");
+}
+
 // A state written before the checksums (no integrity marker) is not a cache
 // (state_key is empty) and is refused by load_state, saying why.
 TEST(FileErrors, StateWithoutChecksumsIsRefused) {
