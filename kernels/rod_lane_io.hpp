@@ -203,11 +203,11 @@ MIXSTRESS_INLINE void store_rod_entry(const RodLaneSource<T>& a, std::int32_t q,
 template <bool Simd = true, class T>
 MIXSTRESS_INLINE void write_rod_shares(const RodLaneSource<T>& a, std::int32_t q_first, std::int32_t q_last, const RodLanes<T>& l,
                                        RodPairSums& sums) {
-  const PairView<T> buf = a.buf;
   const std::int64_t count = q_last - q_first;
   std::int64_t k_scalar = 0;
 #ifdef MIXSTRESS_AVX512
   if constexpr (Simd && std::is_same_v<T, double>) {
+    const PairView<T> buf = a.buf;
     // Whole groups of eight: the partners' shares and the springs by
     // transposes. The owners' adds stay scalar: consecutive entries mostly
     // share an owner, and a masked store does not forward to the next
