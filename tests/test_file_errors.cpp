@@ -109,13 +109,19 @@ Failure failure_of(F&& f) {
   return {message, ::testing::internal::GetCapturedStderr()};
 }
 
+// A small mixer after 200 steps, its state saved at `path`.
+auto saved_small_mixer(const fs::path& path) {
+  auto sim = small_mixer(1200, 200);
+  sim.run(200);
+  save_state(sim, path.string(), "damage-test");
+  return sim;
+}
+
 TEST(FileErrors, DamagedStateIsRefusedNamingFileAndDataset) {
   omp_set_num_threads(1);
   const fs::path dir = scratch_dir("damaged");
   const fs::path good = dir / "state.h5";
-  auto sim = small_mixer(1200, 200);
-  sim.run(200);
-  save_state(sim, good.string(), "damage-test");
+  auto sim = saved_small_mixer(good);
   const std::size_t size = fs::file_size(good);
   ASSERT_GT(size, 64u * 1024);
 
@@ -181,9 +187,7 @@ TEST(FileErrors, DatasetChangedWithValidChecksumsIsRefused) {
   omp_set_num_threads(1);
   const fs::path dir = scratch_dir("edited");
   const fs::path path = dir / "state.h5";
-  auto sim = small_mixer(1200, 200);
-  sim.run(200);
-  save_state(sim, path.string(), "damage-test");
+  saved_small_mixer(path);
   {
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     const hid_t ds = H5Dopen2(f, "particles/velocity", H5P_DEFAULT);
