@@ -10,13 +10,11 @@
 // read or write of the file failed): IoError when writing, flushing, closing
 // or renaming fails, InputError when a file read back is corrupt or not ours.
 //
-// Integrity: files are written in the HDF5 1.10 format, whose superblock,
-// object headers and chunk indexes carry checksums; a dataset of up to
-// kCompactBytes is stored inside its (checksummed) object header, a larger
-// one in chunks of about kChunkBytes with the Fletcher32 filter and, in an
-// attribute, the FNV-1a digest of its bytes (host/byte_digest.hpp: what
-// Fletcher32 misses). A read that fails a checksum or the digest throws
-// InputError naming the file and the dataset.
+// Integrity: HDF5 1.10 format (checksummed superblock, object headers and
+// chunk indexes); a dataset up to kCompactBytes inside its object header,
+// a larger one in ~kChunkBytes chunks with Fletcher32 and its bytes' FNV-1a
+// digest in an attribute (host/byte_digest.hpp: what Fletcher32 misses). A
+// failed checksum or digest is an InputError naming file and dataset.
 #include <hdf5.h>
 
 #include <algorithm>
@@ -279,7 +277,7 @@ class File {
       throw InputError(path() + ": dataset " + name + " has " + std::to_string(n) + " elements, expected " + std::to_string(rows * cols));
     // (Fletcher32 chunks are verified here.)
     if (n > 0 && H5Dread(ds.get(), native_type<X>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) read_failed("dataset " + name);
-    check_digest(ds.get(), name, data, std::size_t(n) * sizeof(X));
+    check_digest(ds.get(), native_type<X>(), name, data, std::size_t(n) * sizeof(X));
   }
   // Size of a dataset's first dimension.
   std::size_t rows(const std::string& name) const {
@@ -364,8 +362,10 @@ class File {
     Handle a(space.get() < 0 ? -1 : H5Acreate2(ds, kDigest, H5T_NATIVE_UINT64, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     if (a.get() < 0 || H5Awrite(a.get(), H5T_NATIVE_UINT64, &digest) < 0) write_failed("write dataset " + name + " to");
   }
-  void check_digest(hid_t ds, const std::string& name, const void* data, std::size_t bytes) const {
-    if (H5Aexists(ds, kDigest) <= 0) return;
+  // Read as another type, the bytes are HDF5's conversion: not checked.
+  void check_digest(hid_t ds, hid_t memory_type, const std::string& name, const void* data, std::size_t bytes) const {
+    const Handle type(H5Dget_type(ds), H5Tclose);
+    if (H5Aexists(ds, kDigest) <= 0 || H5Tequal(type.get(), memory_type) <= 0) return;
     Handle a(H5Aopen(ds, kDigest, H5P_DEFAULT), H5Aclose);
     std::uint64_t stored = 0;
     if (a.get() < 0 || H5Aread(a.get(), H5T_NATIVE_UINT64, &stored) < 0) read_failed("dataset " + name);

@@ -209,6 +209,26 @@ TEST(FileErrors, DatasetChangedWithValidChecksumsIsRefused) {
   EXPECT_EQ(m.stderr_text, "");
 }
 
+// Read as another element type, a dataset's bytes are HDF5's conversion,
+// not those its digest covers: read, not refused as corrupt.
+TEST(FileErrors, DatasetReadAsAnotherTypeIsConverted) {
+  const fs::path path = scratch_dir("converted") / "doubles.h5";
+  std::vector<double> v(4096);
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = 0.5 * double(k);
+  {
+    h5::File f = h5::File::create(path.string());
+    f.write("x", v);
+    f.commit();
+  }
+  const h5::File f = h5::File::open(path.string());
+  std::vector<float> as_float(v.size());
+  f.read("x", as_float.data(), as_float.size());
+  EXPECT_EQ(as_float[4095], 2047.5f);
+  std::vector<double> as_double(v.size());
+  f.read("x", as_double.data(), as_double.size());
+  EXPECT_EQ(as_double, v);
+}
+
 // A state written before the checksums (no integrity marker) is not a cache
 // (state_key is empty) and is refused by load_state, saying why.
 TEST(FileErrors, StateWithoutChecksumsIsRefused) {
