@@ -92,3 +92,6 @@ add_test(NAME rod_box_bad_flag
          COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:rod_box> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/rod_box_bad_flag.csv
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/rod_box_bad_flag.cmake)
 set_tests_properties(rod_box_bad_flag PROPERTIES LABELS long)
+mixstress_test(test_rod_internal_loads)
+find_package(Eigen3 REQUIRED NO_MODULE)
+target_link_libraries(test_rod_internal_loads PRIVATE Eigen3::Eigen)
