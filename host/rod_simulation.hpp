@@ -26,6 +26,7 @@
 #include "errors.hpp"
 #include "load_balance.hpp"
 #include "openmp/rod_force_pass.hpp"
+#include "rod_point_loads.hpp"
 #include "scene_checks.hpp"
 #include "time_step_policy.hpp"
 #include "timing.hpp"
@@ -133,7 +134,9 @@ class RodSimulation : public SceneSetup<T> {
     prepared_ = true;
   }
 
-  void step() {
+  // One step; with `record`, the point loads of its force evaluation are
+  // recorded first (host/rod_point_loads.hpp), the step itself unchanged.
+  void step(RodPointLoads<T>* record = nullptr) {
     if (!prepared_) prepare();
     const T dt = T(dt_);
     RodDriftSums ds;
@@ -150,6 +153,7 @@ class RodSimulation : public SceneSetup<T> {
     const Due due = lists_.travel(dt_ * ds.max_point_speed, walls_moved, walls_.travel_since_near_build_m());
     if (due == Due::neighbour) rebuild();
     else if (due == Due::near) rebuild_near();
+    if (record) record_point_loads(ContactClock<T>::step(dt), *record);
     evaluate_forces(ContactClock<T>::step(dt), true);
   }
   void run(std::int64_t steps) {
@@ -289,29 +293,43 @@ class RodSimulation : public SceneSetup<T> {
     lists_.rebuild_near(particles, walls_, nullptr);
   }
 
+  RodPairArgs<T, Model> pair_args(ContactClock<T> clock) {
+    const NearList<T>& near = lists_.near_list();
+    const RodLaneSource<T> entries{view(particles),     pair_scalars_.data(), view(lists_.buffers()), near.owner.data(),
+                                   near.partner.data(), near.share.data(),    table.materials};
+    return {entries, near.upper_offset.data(), table.constants.data(), parallel_tolerance, clock};
+  }
+  RodWallArgs<T, Model> wall_args(ContactClock<T> clock, const WallPass<T>& pass, const RigidMotionZ<T>* motion) {
+    return {view(particles),
+            pass.groups,
+            static_cast<int>(walls_.pieces.size()),
+            motion,
+            wall_history_.data(),
+            wall_touching_.data(),
+            walls_.close().data(),
+            table.constants.data(),
+            table.materials,
+            clock};
+  }
+  void record_point_loads(ContactClock<T> clock, RodPointLoads<T>& out) {
+    RigidMotionZ<T> motion[kMaxWallPieces];
+    const WallPass<T> pass = walls_.pass(motion);
+    const NearList<T>& near = lists_.near_list();
+    record_rod_point_loads(pair_args(clock), near.upper_offset[particles.size()], wall_args(clock, pass, motion),
+                           std::int64_t(particles.size()), out);
+  }
+
   void evaluate_forces(ContactClock<T> clock, bool closing_kick) {
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     const WallPass<T> pass = walls_.pass(motion);
-    const ParticleView<T> p = view(particles);
     const NearList<T>& near = lists_.near_list();
     // The threads' first ranges, by the work of each block (again only if
     // the thread count changed).
     seed_block_ranges(std::int64_t(particles.size()), near, lists_.buffers(), walls_.close(), omp_get_max_threads(), team_.pair_split,
                       team_.finish_split);
-    const RodLaneSource<T> entries{
-        p, pair_scalars_.data(), view(lists_.buffers()), near.owner.data(), near.partner.data(), near.share.data(), table.materials};
-    const RodPairArgs<T, Model> pairs{entries, near.upper_offset.data(), table.constants.data(), parallel_tolerance, clock};
-    RodWallArgs<T, Model> walls{p,
-                                pass.groups,
-                                static_cast<int>(walls_.pieces.size()),
-                                motion,
-                                wall_history_.data(),
-                                wall_touching_.data(),
-                                walls_.close().data(),
-                                table.constants.data(),
-                                table.materials,
-                                clock};
+    const RodPairArgs<T, Model> pairs = pair_args(clock);
+    const RodWallArgs<T, Model> walls = wall_args(clock, pass, motion);
     const RodPairSums s =
         rod_force_pass(pairs, near, walls, team_, load, closing_kick, T(0.5) * clock.step_s, cast<T>(settings_.gravity_m_s2),
                        std::int64_t(particles.size()), &timers.seconds[static_cast<int>(Kernel::pair_forces)],

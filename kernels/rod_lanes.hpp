@@ -53,12 +53,18 @@ struct RodLanes : LaneArrays<T, kRodLaneStride> {
   T* touch(int k) const { return B::real + (43 + k) * kRodLaneStride; }  // 1 if slot k touches now
   T* overlap() const { return B::template field<45>(); }                 // m, the larger touching one (0: none)
   std::int32_t* pair_constants() const { return B::template int_field<0>(); }
+  // A recording evaluation's per-slot results (evaluate_rod_lanes<Model,
+  // true>; zero where the slot does not touch): what = 0 the force on i
+  // (scaled by the slot's weight), 1 the torque on i, 2 on j, 3 the branch
+  // from i's centre, 4 from j's.
+  T* slot_result(int k, int what, int c) const { return B::real + (46 + 15 * k + 3 * what + c) * kRodLaneStride; }
 };
 
 inline constexpr int kRodLaneReals = 46;
+inline constexpr int kRodRecordLaneReals = 76;  // with the slots' results
 
-template <class T>
-struct RodLaneStorage : LaneArraysStorage<T, kRodLaneStride, kRodLaneReals, 3> {  // 3 ints: the wall lanes' (rod_wall_lanes.hpp)
+template <class T, int Reals = kRodLaneReals>
+struct RodLaneStorage : LaneArraysStorage<T, kRodLaneStride, Reals, 3> {  // 3 ints: the wall lanes' (rod_wall_lanes.hpp)
   RodLanes<T> lanes() {
     RodLanes<T> l;
     l.real = this->real.data();
@@ -85,8 +91,10 @@ MIXSTRESS_INLINE void store_rod_lane_vec(T* x, std::int64_t k, Vec3<T> v) {
 }
 
 // The law over entries [0, count) (whole vectors: the lanes past count hold
-// finite stale data, their results unused).
-template <class Model, class T>
+// finite stale data, their results unused). Record: also each slot's
+// results (RodLanes::slot_result), for the rods' internal loads; the same
+// arithmetic.
+template <class Model, bool Record = false, class T>
 void evaluate_rod_lanes(const RodLanes<T>& in, std::int64_t count, const typename Model::template Constants<T>* __restrict constants,
                         ParallelTolerance<T> tol, ContactClock<T> clock) {
   const RodLanes<T> l = in;
@@ -136,6 +144,14 @@ void evaluate_rod_lanes(const RodLanes<T>& in, std::int64_t count, const typenam
       tj += select3(on, w[s] * r.torque_j, Vec3<T>{0, 0, 0});
       store_rod_lane_vec(l.h(s, 0), k, select3(on, w[s] * spring, Vec3<T>{0, 0, 0}));
       l.touch(s)[k] = on ? T(1) : T(0);
+      if constexpr (Record) {
+        const Vec3<T> zero{0, 0, 0};
+        store_rod_lane_vec(l.slot_result(s, 0, 0), k, select3(on, w[s] * r.force_i, zero));
+        store_rod_lane_vec(l.slot_result(s, 1, 0), k, select3(on, w[s] * r.torque_i, zero));
+        store_rod_lane_vec(l.slot_result(s, 2, 0), k, select3(on, w[s] * r.torque_j, zero));
+        store_rod_lane_vec(l.slot_result(s, 3, 0), k, select3(on, g[s].branch_i, zero));
+        store_rod_lane_vec(l.slot_result(s, 4, 0), k, select3(on, g[s].branch_j, zero));
+      }
     }
     store_rod_lane_vec(l.f(0), k, f);
     store_rod_lane_vec(l.t_i(0), k, ti);

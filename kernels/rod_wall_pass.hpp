@@ -110,26 +110,23 @@ void add_rod_wall_lanes(const RodWallArgs<T, Model>& a, const RodWallLanes<T>& l
   }
 }
 
-// The wall contacts of particles [first, last) added to their force and
-// torque; the loads of the pieces into `load` (zeroed here, one per piece).
-// `lanes`: the thread's (rod_wall_lanes.hpp).
-template <class Model, class T>
-void rod_walls_range(const RodWallArgs<T, Model>& a, std::int64_t first, std::int64_t last, WallLoad<T>* load,
-                     const RodWallLanes<T>& lanes) {
-  std::fill(load, load + a.pieces, WallLoad<T>{});
-  const RodWallLanes<T> l = lanes;
+// The touching points of particles [first, last) listed into `lanes` in
+// rounds; round(count) runs on each full round and the last (a rod's
+// points in one round). The touching bits in a.touching are updated.
+template <class Model, class T, class Round>
+MIXSTRESS_INLINE void list_rod_wall_rounds(const RodWallArgs<T, Model>& a, std::int64_t first, std::int64_t last, const RodWallLanes<T>& l,
+                                           Round&& round) {
   std::int64_t count = 0;
   const auto flush = [&] {
     if (count == 0) return;
-    evaluate_rod_wall_lanes<Model>(l, count, a.constants, a.clock);
-    add_rod_wall_lanes(a, l, count, load);
+    round(count);
     count = 0;
   };
   for (std::int64_t i = first; i < last; ++i) {
     const std::uint32_t cand = a.candidates[i];
     std::uint64_t mask = a.touching[i];
     if (cand == 0 && mask == 0) continue;
-    if (count + 2 * a.pieces > kRodWallLaneCapacity) flush();  // a rod's points in one round
+    if (count + 2 * a.pieces > kRodWallLaneCapacity) flush();
     std::apply(
         [&](const auto&... group) {
           (
@@ -145,6 +142,19 @@ void rod_walls_range(const RodWallArgs<T, Model>& a, std::int64_t first, std::in
     a.touching[i] = mask;
   }
   flush();
+}
+
+// The wall contacts of particles [first, last) added to their force and
+// torque; the loads of the pieces into `load` (zeroed here, one per piece).
+// `lanes`: the thread's (rod_wall_lanes.hpp).
+template <class Model, class T>
+void rod_walls_range(const RodWallArgs<T, Model>& a, std::int64_t first, std::int64_t last, WallLoad<T>* load,
+                     const RodWallLanes<T>& lanes) {
+  std::fill(load, load + a.pieces, WallLoad<T>{});
+  list_rod_wall_rounds(a, first, last, lanes, [&](std::int64_t count) {
+    evaluate_rod_wall_lanes<Model>(lanes, count, a.constants, a.clock);
+    add_rod_wall_lanes(a, lanes, count, load);
+  });
 }
 
 }  // namespace mixstress

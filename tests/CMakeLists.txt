@@ -93,5 +93,6 @@ add_test(NAME rod_box_bad_flag
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/rod_box_bad_flag.cmake)
 set_tests_properties(rod_box_bad_flag PROPERTIES LABELS long)
 mixstress_test(test_rod_internal_loads)
+mixstress_test(test_rod_stress_sampling)
 find_package(Eigen3 REQUIRED NO_MODULE)
 target_link_libraries(test_rod_internal_loads PRIVATE Eigen3::Eigen)
