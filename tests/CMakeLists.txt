@@ -94,5 +94,6 @@ add_test(NAME rod_box_bad_flag
 set_tests_properties(rod_box_bad_flag PROPERTIES LABELS long)
 mixstress_test(test_rod_internal_loads)
 mixstress_test(test_rod_stress_sampling)
+mixstress_test(test_weibull_fit)
 find_package(Eigen3 REQUIRED NO_MODULE)
 target_link_libraries(test_rod_internal_loads PRIVATE Eigen3::Eigen)
