@@ -10,6 +10,7 @@
 // the same bits on any thread count.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -38,9 +39,10 @@ struct RodStressPeak {
   std::int32_t rod_id;
   double time_s;
   double stress_Pa;
-  double s_over_length;  // section of the peak, s / L (L = 2 (a + r), the rod's full length)
-  double phi_rad;        // angle of the peak from section_reference (0: facing up)
-  int section;           // index, 0 .. n_s - 1
+  double s_over_length;     // section of the peak, s / L (L = 2 (a + r), the rod's full length)
+  double phi_rad;           // angle of the peak from section_reference (0: facing up)
+  int section;              // index, 0 .. n_s - 1
+  double centre_stress_Pa;  // the largest over phi at the centre-plane section
   Vec3<double> position_m, axis;
 };
 
@@ -52,8 +54,10 @@ class RodStressSampler {
     axial_sum_N.assign(ns, 0);
     shear_sum_N.assign(ns, 0);
     twist_sum_Nm.assign(ns, 0);
+    s_over_length_sum.assign(ns, 0);
     bending_sum_Nm.assign(ns, 0);
     stress_sum_Pa.assign(ns * std::size_t(s.angles), 0);
+    rod_profile_angles(s.angles, cos_sin_);
   }
   const RodStressSettings& settings() const { return settings_; }
 
@@ -73,12 +77,14 @@ class RodStressSampler {
           cast<double>(p.angular_velocity[i]),       cast<double>(gravity_m_s2)};
       converted_loads(loads, i, thread_loads());
       const std::vector<RodPointLoad<double>>& l = thread_loads();
-      peaks_now_[std::size_t(i)] = rod_stress_profile(b, l.data(), std::int64_t(l.size()), ns, nphi,
+      peaks_now_[std::size_t(i)] = rod_stress_profile(b, l.data(), std::int64_t(l.size()), ns, nphi, cos_sin_.data(),
                                                       RodProfileOut<double>{row, row + ns, row + 2 * ns, row + 3 * ns, row + 4 * ns});
     }
     for (std::int64_t i = 0; i < n; ++i) {
       const double* row = scratch_.data() + i * width;
+      const double a = double(p.half_length[i]), length = 2 * (a + double(p.radius[i]));
       for (int j = 0; j < ns; ++j) {
+        s_over_length_sum[j] += rod_section_position(a, j, ns) / length;
         axial_sum_N[j] += row[j];
         shear_sum_N[j] += row[ns + j];
         twist_sum_Nm[j] += std::abs(row[2 * ns + j]);
@@ -86,9 +92,10 @@ class RodStressSampler {
       }
       for (std::int64_t k = 0; k < std::int64_t(ns) * nphi; ++k) stress_sum_Pa[k] += row[4 * ns + k];
       const RodProfilePeak<double> pk = peaks_now_[std::size_t(i)];
-      const double a = double(p.half_length[i]), length = 2 * (a + double(p.radius[i]));
+      const double* centre = row + 4 * ns + std::int64_t(ns / 2) * nphi;
       peaks.push_back({p.id[i], time_s, pk.stress_Pa, rod_section_position(a, pk.section, ns) / length, 2 * M_PI * pk.phi / nphi,
-                       pk.section, cast<double>(p.position[i]), cast<double>(body_axis(p.orientation[i]))});
+                       pk.section, *std::max_element(centre, centre + nphi), cast<double>(p.position[i]),
+                       cast<double>(body_axis(p.orientation[i]))});
     }
     rod_samples += n;
     ++samples;
@@ -98,6 +105,7 @@ class RodStressSampler {
   double mean(const std::vector<double>& sum, std::size_t k) const { return rod_samples > 0 ? sum[k] / double(rod_samples) : 0; }
 
   std::vector<double> axial_sum_N, shear_sum_N, twist_sum_Nm, bending_sum_Nm;  // per section: N, |V|, |T|, |M_b|
+  std::vector<double> s_over_length_sum;                                       // per section: its s / L
   std::vector<double> stress_sum_Pa;                                           // per section x angle
   std::vector<RodStressPeak> peaks;                                            // per rod and sample, in sample then slot order
   std::int64_t rod_samples = 0, samples = 0;
@@ -118,6 +126,7 @@ class RodStressSampler {
   RodStressSettings settings_;
   std::vector<double> scratch_;
   std::vector<RodProfilePeak<double>> peaks_now_;
+  std::vector<double> cos_sin_;
 };
 
 }  // namespace mixstress

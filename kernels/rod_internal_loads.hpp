@@ -16,6 +16,7 @@
 // exactly at s counts on the part below.
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "vec3.hpp"
 
@@ -195,12 +196,29 @@ struct SurfaceStress {
   T sigma_Pa, tau_Pa;
 };
 
+// The surface stresses of a section around its circumference, as
+// functions of the angle phi from the unit direction u (across e; v = e x u,
+// so n(phi) = cos phi u + sin phi v and t(phi) = cos phi v - sin phi u):
+// sigma = s0 + sc cos phi + ss sin phi, tau = t0 + tc cos phi + ts sin phi.
+template <class T>
+struct SectionStress {
+  T s0, sc, ss, t0, tc, ts;
+  MIXSTRESS_INLINE SurfaceStress<T> at(T cos_phi, T sin_phi) const {
+    return {s0 + sc * cos_phi + ss * sin_phi, t0 + tc * cos_phi + ts * sin_phi};
+  }
+};
+
+template <class T>
+MIXSTRESS_INLINE SectionStress<T> section_stress(const SectionResultants<T>& q, Vec3<T> e, Vec3<T> u, T r) {
+  const T area = T(M_PI) * r * r, i_bend = area * r * r / T(4), j_polar = T(2) * i_bend;
+  const Vec3<T> v = cross(e, u), b = (r / i_bend) * cross(e, q.bending_Nm), shear = (T(4) / (T(3) * area)) * q.shear_N;
+  return {q.axial_N / area, dot(b, u), dot(b, v), q.twist_Nm * r / j_polar, dot(shear, v), -dot(shear, u)};
+}
+
+// At one unit outward direction n (across e).
 template <class T>
 MIXSTRESS_INLINE SurfaceStress<T> surface_stress(const SectionResultants<T>& q, Vec3<T> e, Vec3<T> n, T r) {
-  const T area = T(M_PI) * r * r, i_bend = area * r * r / T(4), j_polar = T(2) * i_bend;
-  const Vec3<T> t = cross(e, n);
-  return {q.axial_N / area + dot(cross(e, q.bending_Nm), n) * r / i_bend,
-          q.twist_Nm * r / j_polar + T(4) / (T(3) * area) * dot(q.shear_N, t)};
+  return section_stress(q, e, n, r).at(T(1), T(0));
 }
 
 // The largest absolute principal stress of the plane state (sigma, tau):
@@ -247,11 +265,13 @@ MIXSTRESS_INLINE T rod_section_position(T half_length_m, int j, int n_s) {
   return n_s > 1 ? -half_length_m + T(2) * half_length_m * T(j) / T(n_s - 1) : T(0);
 }
 
+// cos_sin: the n_phi angles' (cos phi_k, sin phi_k), phi_k = 2 pi k / n_phi
+// (rod_profile_angles).
 template <class T>
 inline RodProfilePeak<T> rod_stress_profile(const RodBody<T>& b, const RodPointLoad<T>* loads, std::int64_t n, int n_s, int n_phi,
-                                            const RodProfileOut<T>& out) {
+                                            const T* cos_sin, const RodProfileOut<T>& out) {
   const RodInertialState<T> st = rod_inertial_state(b, loads, n);
-  const Vec3<T> e = b.axis, u = section_reference(e), v = cross(e, u);
+  const Vec3<T> e = b.axis, u = section_reference(e);
   RodProfilePeak<T> peak;
   for (int j = 0; j < n_s; ++j) {
     const SectionResultants<T> q =
@@ -260,14 +280,23 @@ inline RodProfilePeak<T> rod_stress_profile(const RodBody<T>& b, const RodPointL
     out.shear_N[j] = std::sqrt(norm2(q.shear_N));
     out.twist_Nm[j] = q.twist_Nm;
     out.bending_Nm[j] = std::sqrt(norm2(q.bending_Nm));
-    for (int k = 0; k < n_phi; ++k) {
-      const T phi = T(2 * M_PI) * T(k) / T(n_phi);
-      const T sigma = max_abs_principal(surface_stress(q, e, std::cos(phi) * u + std::sin(phi) * v, b.radius_m));
-      out.stress_Pa[std::int64_t(j) * n_phi + k] = sigma;
-      if (sigma > peak.stress_Pa) peak = {sigma, j, k};
-    }
+    const SectionStress<T> c = section_stress(q, e, u, b.radius_m);
+    T* row = out.stress_Pa + std::int64_t(j) * n_phi;
+    for (int k = 0; k < n_phi; ++k) row[k] = max_abs_principal(c.at(cos_sin[2 * k], cos_sin[2 * k + 1]));
+    for (int k = 0; k < n_phi; ++k)
+      if (row[k] > peak.stress_Pa) peak = {row[k], j, k};
   }
   return peak;
+}
+
+template <class T>
+inline void rod_profile_angles(int n_phi, std::vector<T>& cos_sin) {
+  cos_sin.resize(2 * std::size_t(n_phi));
+  for (int k = 0; k < n_phi; ++k) {
+    const double phi = 2 * M_PI * k / n_phi;
+    cos_sin[2 * std::size_t(k)] = T(std::cos(phi));
+    cos_sin[2 * std::size_t(k) + 1] = T(std::sin(phi));
+  }
 }
 
 }  // namespace mixstress

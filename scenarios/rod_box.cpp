@@ -20,6 +20,7 @@
 #include "host/output_check.hpp"
 #include "host/rod_box.hpp"
 #include "host/rod_simulation.hpp"
+#include "host/rod_stress_report.hpp"
 #include "host/simulation.hpp"
 #include "host/state_file.hpp"
 #include "host/text_file.hpp"
@@ -39,6 +40,9 @@ struct Options {
   std::string engine = "rods";
   std::string csv;
   std::string state_path;  // settled-bed cache
+  std::int64_t stress_samples = 0, sample_steps = 100;
+  double tail_quantile = 0.9;
+  RodStressSettings stress;
 };
 
 constexpr const char* kCsvHeader =
@@ -95,6 +99,24 @@ RodSettleReport settled_bed(Sim& sim, const Options& o, double fill_top_m) {
     std::printf("settled bed saved to %s\n", o.state_path.c_str());
   }
   return st;
+}
+
+// The settled bed's internal loads: --stress-samples samples, one every
+// --sample-steps steps, from the settled state, and their tables.
+void sample_stresses(const RodSimulation<double, Model>& settled, const Options& o) {
+  RodSimulation<double, Model> sim = settled;
+  RodStressSampler sampler(o.stress);
+  RodPointLoads<double> rec;
+  const double t0 = now_s();
+  for (std::int64_t k = 1; k <= o.stress_samples * o.sample_steps; ++k) {
+    const bool due = k % o.sample_steps == 0;
+    sim.step(due ? &rec : nullptr);
+    if (due) sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
+  }
+  const RodStressSummary sum = summarize_rod_stresses(sampler, o.tail_quantile);
+  std::printf("\n%s", rod_stress_report(sampler, sum, o.tail_quantile).c_str());
+  std::printf("  (%lld steps sampled every %lld, %.2f s wall)\n", (long long)(o.stress_samples * o.sample_steps), (long long)o.sample_steps,
+              now_s() - t0);
 }
 
 template <class Sim>
@@ -155,6 +177,8 @@ int run(const Options& o) {
     if (first_ke < 0) first_ke = ke;
     row(threads, rate, b.timers);
   }
+  if constexpr (std::is_same_v<Sim, RodSimulation<double, Model>>)
+    if (o.stress_samples > 0) sample_stresses(sim, o);
   if (!o.csv.empty()) {
     write_text_file(o.csv, csv.str());
     std::printf("results written to %s\n", o.csv.c_str());
@@ -197,6 +221,20 @@ void add_flags(CLI::App& app, Options& o) {
       ->check(CLI::IsMember({"rods", "spheres"}))
       ->capture_default_str();
   app.add_option("--csv", o.csv, "results, a row per timed thread count (CSV)")->check(non_empty_path());
+  add_number(app, "--stress-samples", o.stress_samples,
+             "after the bench, sample the rods' internal loads and stresses this many times (0: none; rods engine)",
+             NumberRule{0, 1e7, true, false, ""})
+      ->capture_default_str();
+  add_number(app, "--sample-steps", o.sample_steps, "steps between stress samples", NumberRule{1, 1e8, true, false, ""})
+      ->capture_default_str();
+  add_number(app, "--sections", o.stress.sections, "sections along the cylindrical part, odd (the centre-plane one of them)",
+             NumberRule{1, 1001, true, false, ""})
+      ->capture_default_str();
+  add_number(app, "--angles", o.stress.angles, "points around each section's circumference", NumberRule{1, 3600, true, false, ""})
+      ->capture_default_str();
+  add_number(app, "--weibull-tail-quantile", o.tail_quantile,
+             "the Weibull fit takes the rod-samples' largest stresses above this quantile [-]", NumberRule{0, 0.999, false, false, ""})
+      ->capture_default_str();
   app.add_option("--state", o.state_path, "HDF5 cache of the settled bed: loaded if it matches the inputs, else written")
       ->check(non_empty_path());
 }
@@ -211,6 +249,9 @@ int main(int argc, char** argv) {
   app.add_flag("--overwrite", overwrite, "replace an existing --csv or --state file that this program did not write");
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
+    if (o.engine == "spheres" && o.stress_samples > 0)
+      throw UsageError("--stress-samples needs --engine rods (the sphere engine keeps no rod loads)");
+    o.stress.check();
     if (o.engine == "spheres" && o.spec.aspect_ratio != 1)
       throw UsageError(fmt::format("--engine spheres takes --aspect-ratio 1 only (given {})", o.spec.aspect_ratio));
     if (!o.csv.empty())

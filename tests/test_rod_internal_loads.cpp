@@ -81,9 +81,19 @@ TEST(RodInternalLoads, SimplySupportedCentralLoad) {
   EXPECT_NEAR(surface_stress(mid, kX, -section_reference(kX), kR).sigma_Pa, M * kR / I, 1e-9 * M * kR / I);
   // At the neutral axis, Jourawski's 4 |V| / (3A).
   EXPECT_NEAR(std::abs(surface_stress(cut(b, loads, 1e-3), kX, kY, kR).tau_Pa), 4 * (F / 2) / (3 * M_PI * kR * kR), 1e-6);
-  std::vector<double> axial(21), shear(21), twist(21), bending(21), stress(21 * 16);
-  const RodProfilePeak<double> peak = rod_stress_profile(
-      b, loads.data(), 3, 21, 16, RodProfileOut<double>{axial.data(), shear.data(), twist.data(), bending.data(), stress.data()});
+  std::vector<double> axial(21), shear(21), twist(21), bending(21), stress(21 * 16), cos_sin;
+  rod_profile_angles(16, cos_sin);
+  const RodProfilePeak<double> peak =
+      rod_stress_profile(b, loads.data(), 3, 21, 16, cos_sin.data(),
+                         RodProfileOut<double>{axial.data(), shear.data(), twist.data(), bending.data(), stress.data()});
+  // The profile's stresses are surface_stress's at each angle.
+  const Vec3<double> u = section_reference(kX), v = cross(kX, u);
+  for (int j : {3, 10, 17})
+    for (int k = 0; k < 16; ++k) {
+      const double phi = 2 * M_PI * k / 16, s = rod_section_position(kA, j, 21);
+      EXPECT_NEAR(stress[std::size_t(j * 16 + k)],
+                  max_abs_principal(surface_stress(cut(b, loads, s), kX, std::cos(phi) * u + std::sin(phi) * v, kR)), 1e-9 * M * kR / I);
+    }
   EXPECT_EQ(peak.section, 10);
   EXPECT_TRUE(peak.phi == 0 || peak.phi == 8) << peak.phi;
   EXPECT_NEAR(peak.stress_Pa, M * kR / I, 1e-9 * M * kR / I);
