@@ -20,8 +20,10 @@ namespace mixstress {
 // Adds the vessel (base, wall) and the impeller (one rotating body) to the
 // simulation. Returns the impeller's body index. Materials: `vessel_material`
 // for base and wall, `impeller_material` for hub, shaft and blades.
-template <class T, class Model>
-int add_mixer(Simulation<T, Model>& sim, const MixerGeometry& g, int vessel_material, int impeller_material) {
+// Sim: either engine (Simulation, RodSimulation).
+template <class Sim>
+int add_mixer(Sim& sim, const MixerGeometry& g, int vessel_material, int impeller_material) {
+  using T = typename Sim::Real;
   validate(g);
   sim.add_wall("base", PlaneWall<T>{{0, 0, 0}, {0, 0, 1}}, vessel_material);
   sim.add_wall("vessel wall", CylinderInsideWall<T>{T(g.vessel_radius_m)}, vessel_material);

@@ -72,40 +72,32 @@ inline Vec3<double> random_direction(SplitMix64& rng) {
   return {s * std::cos(phi), s * std::sin(phi), z};
 }
 
-// Random sequential placement in the box [0, L]^2 x [0, H): each rod at a
-// uniform position and orientation, kept if its surface is at least the gap
-// from the walls and from every rod kept before (the exact distance of the
-// axis segments, capsules_within, over a grid of cells of the bounding
-// diameter); H starts at the height of the rods at a solid fraction of 0.15
-// and grows by 10 % whenever 2,000 tries in a row fail. Returns the rods and
-// sets fill_top_m to the layer's height. (A lattice at the bounding
-// diameter, the other way to have no overlaps, is 1 / AR^2 as dense and
-// makes long rods fall from metres.)
-inline std::vector<RodPlacement> place_rods(const RodBoxSpec& s, double& fill_top_m) {
-  const double L = rod_box_side(s), r = s.radius_m(), a = s.half_length_m(), gap = rod_box_gap_m(s);
+// Random sequential placement, the loop of every scene's fill: each rod at
+// a uniform orientation and a position from draw(rng, e, H, centre) (which
+// returns whether that capsule lies in the region up to the height H), kept
+// if its surface is at least the gap from every rod kept before (the exact
+// distance of the axis segments, capsules_within, over a grid of cells of
+// the bounding diameter); H grows by 10 % whenever 2,000 tries in a row
+// fail. (A lattice at the bounding diameter, the other way to have no
+// overlaps, is 1 / AR^2 as dense and makes long rods fall from metres.)
+template <class Draw>
+std::vector<RodPlacement> random_sequential_rods(std::size_t count, double a, double r, double gap, std::uint64_t seed, double& H,
+                                                 Draw&& draw) {
   const double bound = 2 * (a + r) + gap;  // centres farther apart than this cannot be within the gap
-  if (L < 2 * (r + gap) + 1e-9 || L <= 2 * (a + r + gap))
-    throw InputError(
-        fmt::format("the box side {:.4g} mm is too small for rods {:.4g} mm long (it must exceed their length plus 2 gaps of {:.4g} mm)",
-                    L * 1e3, s.rod_length_m() * 1e3, gap * 1e3));
-  double H = std::max(2 * (a + r + gap), double(s.rods) * s.rod_volume_m3() / (0.15 * L * L));
-  SplitMix64 rng(s.seed);
+  SplitMix64 rng(seed);
   std::vector<RodPlacement> rods;
-  rods.reserve(s.rods);
+  rods.reserve(count);
   std::unordered_map<std::int64_t, std::vector<std::int32_t>> cells;
   auto cell_of = [&](double x) { return std::int64_t(std::floor(x / bound)); };
   auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
     return ((k + 1) * (std::int64_t(1) << 20) + j + 1) * (std::int64_t(1) << 20) + i + 1;
   };
   int failures = 0;
-  while (rods.size() < s.rods) {
+  while (rods.size() < count) {
     const Vec3<double> e = random_direction(rng);
-    // The centre's range that keeps the whole capsule (axis +- a e, radius
-    // r) the gap inside the walls and above the base.
-    const double ex = a * std::abs(e.x) + r + gap, ey = a * std::abs(e.y) + r + gap, ez = a * std::abs(e.z) + r + gap;
-    const Vec3<double> c{rng.uniform(ex, L - ex), rng.uniform(ey, L - ey), rng.uniform(ez, std::max(ez, H - ez))};
+    Vec3<double> c;
+    bool clear = draw(rng, e, H, c);
     const std::int64_t ci = cell_of(c.x), cj = cell_of(c.y), ck = cell_of(c.z);
-    bool clear = c.z + ez <= H;
     for (std::int64_t dk = -1; clear && dk <= 1; ++dk)
       for (std::int64_t dj = -1; clear && dj <= 1; ++dj)
         for (std::int64_t di = -1; clear && di <= 1; ++di) {
@@ -130,6 +122,27 @@ inline std::vector<RodPlacement> place_rods(const RodBoxSpec& s, double& fill_to
     cells[key(ci, cj, ck)].push_back(std::int32_t(rods.size()));
     rods.push_back({c, quat_z_to(e)});
   }
+  return rods;
+}
+
+// The box [0, L]^2 x [0, H): H starts at the height of the rods at a solid
+// fraction of 0.15. Returns the rods and sets fill_top_m to the layer's
+// height.
+inline std::vector<RodPlacement> place_rods(const RodBoxSpec& s, double& fill_top_m) {
+  const double L = rod_box_side(s), r = s.radius_m(), a = s.half_length_m(), gap = rod_box_gap_m(s);
+  if (L < 2 * (r + gap) + 1e-9 || L <= 2 * (a + r + gap))
+    throw InputError(
+        fmt::format("the box side {:.4g} mm is too small for rods {:.4g} mm long (it must exceed their length plus 2 gaps of {:.4g} mm)",
+                    L * 1e3, s.rod_length_m() * 1e3, gap * 1e3));
+  double H = std::max(2 * (a + r + gap), double(s.rods) * s.rod_volume_m3() / (0.15 * L * L));
+  std::vector<RodPlacement> rods =
+      random_sequential_rods(s.rods, a, r, gap, s.seed, H, [&](SplitMix64& rng, Vec3<double> e, double h, Vec3<double>& c) {
+        // The centre's range that keeps the whole capsule (axis +- a e,
+        // radius r) the gap inside the walls and above the base.
+        const double ex = a * std::abs(e.x) + r + gap, ey = a * std::abs(e.y) + r + gap, ez = a * std::abs(e.z) + r + gap;
+        c = {rng.uniform(ex, L - ex), rng.uniform(ey, L - ey), rng.uniform(ez, std::max(ez, h - ez))};
+        return c.z + ez <= h;
+      });
   fill_top_m = H;
   return rods;
 }
