@@ -15,3 +15,7 @@ target_link_libraries(render_run PRIVATE mixstress_render CLI11::CLI11 mixstress
 # Rods poured into a box: solid fraction, contacts, order; rod-steps/s.
 add_executable(rod_box rod_box.cpp)
 target_link_libraries(rod_box PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)
+
+# Rods stirred in a vertical-axis mixer: internal loads and beam stresses.
+add_executable(rod_mixer rod_mixer.cpp)
+target_link_libraries(rod_mixer PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)

@@ -1,0 +1,292 @@
+// rod_mixer: rods (sphero-cylinders) in a vertical-axis mixer
+// (../shared/spec/rod-mixer.md; host/rod_mixer.hpp). Fill by mass at
+// random clear of the impeller, settle with the impeller at rest (cached by
+// the inputs' key), spin up until two successive half-revolution mean
+// torques agree, then the measured revolutions: every rod's internal loads
+// and surface stresses sampled (host/rod_stress_sampler.hpp), reported on
+// stdout (profiles against s/L and phi, the distribution of the largest
+// maximum absolute principal stress with its Weibull tail, where in the
+// vessel the high stresses are) and in the run file (HDF5).
+#include <omp.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "host/command_line.hpp"
+#include "host/hdf5_file.hpp"
+#include "host/output_check.hpp"
+#include "host/rod_mixer.hpp"
+#include "host/rod_stress_report.hpp"
+#include "host/state_file.hpp"
+
+using namespace mixstress;
+
+namespace {
+
+using Model = SpringDashpotFriction;
+using Sim = RodSimulation<double, Model>;
+
+struct Options {
+  RodMixerConfig c;
+  double diameter_mm = 3, rpm = 30, fill_kg = 0.16, sample_ms = 1;
+  int threads = 0;
+  std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5";
+  bool overwrite = false;
+};
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+void progress(const char* phase, const Sim& s, double revs, double revs_end, double rate_steps_s, double eta_s) {
+  const bool tty = isatty(STDERR_FILENO);
+  std::fprintf(stderr,
+               tty ? "\r%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s   "
+                   : "%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s\n",
+               phase, s.time_s, revs, revs_end, rate_steps_s, eta_s);
+}
+
+// The settled bed, loaded from the cache if it holds these inputs.
+void settle(Sim& sim, const Options& o) {
+  const std::string key = rod_mixer_settled_key(o.c);
+  if (state_key(o.settled) == key) {
+    load_state(sim, o.settled, key);
+    std::printf("settled bed loaded from %s (t = %.4f s)\n", o.settled.c_str(), sim.time_s);
+    return;
+  }
+  sim.prepare();
+  double top = 0;
+  for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
+  const double t0 = now_s();
+  const RodSettleReport st =
+      settle_rod_box<Sim>(sim, top, o.c.ke_per_rod_J, o.c.settle_max_s, 2000, [&](const Sim& s, double ke, double rate) {
+        std::fprintf(stderr,
+                     isatty(STDERR_FILENO) ? "\rsettle: t = %.4f s, KE/rod = %.3g J, %.0f steps/s   "
+                                           : "settle: t = %.4f s, KE/rod = %.3g J, %.0f steps/s\n",
+                     s.time_s, ke, rate);
+      });
+  std::fprintf(stderr, "\n");
+  std::printf("settled: %.4f s simulated (%s), KE/rod %.3g J, %.1f s wall\n", st.time_s, st.converged ? "below the threshold" : "time cap",
+              st.ke_per_rod_J, now_s() - t0);
+  save_state(sim, o.settled, key);
+  std::printf("settled bed saved to %s\n", o.settled.c_str());
+}
+
+struct Measured {
+  RodStressSampler sampler;
+  std::vector<VesselPlace> places;
+  std::vector<double> torque_t_s, torque_Nm;  // per sample, the mean over the steps since the last
+  double mean_torque_Nm = 0, wall_s = 0;
+};
+
+// Half revolutions until two successive mean torques agree within the
+// tolerance (at least two), or the cap.
+double spin_up(Sim& sim, int body, const Options& o) {
+  const double omega = o.c.geometry.omega_rad_s();
+  const std::int64_t half = std::llround(M_PI / omega / sim.dt());
+  double last = 0, revs = 0;
+  const double t0 = now_s();
+  for (int k = 1;; ++k) {
+    double sum = 0;
+    for (std::int64_t s = 0; s < half; ++s) {
+      sim.step();
+      sum += sim.body_load(body).torque.z;
+    }
+    revs = 0.5 * k;
+    const double mean = sum / double(half), rate = double(half * k) / (now_s() - t0);
+    progress("spin-up", sim, revs, o.c.max_spinup_revolutions, rate, double(half) * (2 * o.c.max_spinup_revolutions - k) / rate);
+    const bool steady = k >= 2 && std::abs(mean - last) <= o.c.torque_tolerance * std::abs(mean);
+    last = mean;
+    if (steady || revs >= o.c.max_spinup_revolutions) {
+      std::fprintf(stderr, "\n");
+      std::printf("spin-up: %.1f rev, mean torque of the last half revolution %.5g N m (%s)\n", revs, mean,
+                  steady ? "steady: within the tolerance of the one before" : "revolution cap: not steady");
+      return revs;
+    }
+  }
+}
+
+Measured measure(Sim& sim, int body, const Options& o) {
+  Measured m{RodStressSampler(o.c.stress), {}, {}, {}, 0, 0};
+  const double omega = o.c.geometry.omega_rad_s();
+  const std::int64_t steps = std::llround(o.c.measured_revolutions * 2 * M_PI / omega / sim.dt());
+  const std::int64_t every = std::max<std::int64_t>(1, std::llround(o.c.sample_interval_s / sim.dt()));
+  RodPointLoads<double> rec;
+  double torque_sum = 0, since = 0;
+  const double t0 = now_s();
+  for (std::int64_t k = 1; k <= steps; ++k) {
+    const bool due = k % every == 0;
+    sim.step(due ? &rec : nullptr);
+    torque_sum += sim.body_load(body).torque.z;
+    since += sim.body_load(body).torque.z;
+    if (!due) continue;
+    const std::size_t first = m.sampler.peaks.size();
+    m.sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
+    const double angle = sim.bodies()[std::size_t(body)].angle_rad;
+    for (std::size_t p = first; p < m.sampler.peaks.size(); ++p)
+      m.places.push_back(vessel_place(m.sampler.peaks[p].position_m, angle, o.c.geometry.blade_count));
+    m.torque_t_s.push_back(sim.time_s);
+    m.torque_Nm.push_back(since / double(every));
+    since = 0;
+    if (m.torque_t_s.size() % 100 == 0) {
+      const double rate = double(k) / (now_s() - t0);
+      progress("measure", sim, double(k) / double(steps) * o.c.measured_revolutions, o.c.measured_revolutions, rate,
+               double(steps - k) / rate);
+    }
+  }
+  std::fprintf(stderr, "\n");
+  m.mean_torque_Nm = torque_sum / double(steps);
+  m.wall_s = now_s() - t0;
+  return m;
+}
+
+void write_run(const Options& o, const Sim& sim, const Measured& m, const RodStressSummary& sum, const std::string& report) {
+  h5::File f = h5::File::create(o.output);
+  f.write_string("rod_mixer", "rod_mixer run v1");
+  f.write_string("report", report);
+  f.write_string("settled_key", rod_mixer_settled_key(o.c));
+  f.group("/rod_stress");
+  const RodStressSampler& s = m.sampler;
+  constexpr std::size_t kCols = 15;
+  std::vector<double> rows;
+  for (std::size_t k = 0; k < s.peaks.size(); ++k) {
+    const RodStressPeak& p = s.peaks[k];
+    const VesselPlace& v = m.places[k];
+    const double r[kCols] = {double(p.rod_id),  p.time_s,           p.stress_Pa,    p.s_over_length, p.phi_rad,
+                             double(p.section), p.centre_stress_Pa, p.position_m.x, p.position_m.y,  p.position_m.z,
+                             p.axis.x,          p.axis.y,           p.axis.z,       v.r_m,           v.ahead_rad};
+    rows.insert(rows.end(), r, r + kCols);
+  }
+  f.write("/rod_stress/peaks", rows.data(), s.peaks.size(), kCols);
+  f.write_string(
+      "/rod_stress/peaks_columns",
+      "rod_id,time_s,stress_Pa,s_over_L,phi_rad,section,centre_stress_Pa,x_m,y_m,z_m,axis_x,axis_y,axis_z,r_m,ahead_of_blade_rad");
+  const int ns = s.settings().sections, nphi = s.settings().angles;
+  std::vector<double> prof;
+  for (int j = 0; j < ns; ++j)
+    for (const std::vector<double>* v : {&s.s_over_length_sum, &s.axial_sum_N, &s.shear_sum_N, &s.twist_sum_Nm, &s.bending_sum_Nm})
+      prof.push_back(s.mean(*v, std::size_t(j)));
+  f.write("/rod_stress/profile", prof.data(), std::size_t(ns), 5);
+  f.write_string("/rod_stress/profile_columns", "s_over_L,N_N,abs_V_N,abs_T_Nm,abs_Mb_Nm (means over rod-samples)");
+  std::vector<double> map(s.stress_sum_Pa.size());
+  for (std::size_t k = 0; k < map.size(); ++k) map[k] = s.mean(s.stress_sum_Pa, k);
+  f.write("/rod_stress/mean_stress_Pa", map.data(), std::size_t(ns), std::size_t(nphi));
+  f.write_scalar("/rod_stress/weibull_shape", sum.weibull.shape_k);
+  f.write_scalar("/rod_stress/weibull_scale_Pa", sum.weibull.scale);
+  f.write_scalar("/rod_stress/weibull_threshold_Pa", sum.weibull.threshold);
+  std::vector<double> torque;
+  for (std::size_t k = 0; k < m.torque_t_s.size(); ++k) torque.insert(torque.end(), {m.torque_t_s[k], m.torque_Nm[k]});
+  f.write("/torque", torque.data(), m.torque_t_s.size(), 2);
+  f.write_scalar("/mean_torque_Nm", m.mean_torque_Nm);
+  f.write_scalar<std::int64_t>("/rods", std::int64_t(sim.particles.size()));
+  f.commit();
+}
+
+int run(Options& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  Sim sim(3);
+  const int body = build_rod_mixer(sim, o.c);
+  const RodMixerConfig& c = o.c;
+  std::printf("rod_mixer: %zu rods of AR %.3g (d = %.3g mm, %.4g kg), vessel R = %.4g mm, %d flat blades, %.4g rpm, %d thread%s\n",
+              sim.particles.size(), c.aspect_ratio, c.diameter_m * 1e3, c.fill_mass_kg, c.geometry.vessel_radius_m * 1e3,
+              c.geometry.blade_count, c.geometry.rpm, omp_get_max_threads(), omp_get_max_threads() > 1 ? "s" : "");
+  for (const std::string& w : clearance_warnings(c.geometry, c.radius_m(), c.rod_length_m())) std::printf("warning: %s\n", w.c_str());
+  settle(sim, o);
+  std::printf("dt = %.4g s (%.3g of the shortest contact time)\n", sim.dt(), c.dt_fraction);
+  double top = 0;
+  for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
+  std::printf("settled bed: highest rod centre %.4g mm\n", top * 1e3);
+  sim.bodies()[std::size_t(body)].omega_rad_s = c.geometry.omega_rad_s();
+  spin_up(sim, body, o);
+  const Measured m = measure(sim, body, o);
+  const RodStressSummary sum = summarize_rod_stresses(m.sampler, c.tail_quantile);
+  std::string report = rod_stress_report(m.sampler, sum, c.tail_quantile);
+  const StressPlaces pl = stress_places(m.sampler.peaks, m.places, sum.weibull.threshold, c.geometry, c.diameter_m);
+  report += fmt::format(
+      "  where: of the {} rod-samples above the tail threshold (of all {}): base layer (centre below one diameter) {:.1f} % ({:.1f} %), "
+      "in front of a blade (first third of its sector ahead) {:.1f} % ({:.1f} %), outer radial third {:.1f} % ({:.1f} %)\n",
+      pl.high, pl.all, 100 * pl.base_high, 100 * pl.base_all, 100 * pl.front_high, 100 * pl.front_all, 100 * pl.outer_high,
+      100 * pl.outer_all);
+  report += fmt::format("  mean impeller torque {:.5g} N m over {:.3g} measured revolutions ({:.1f} s wall)\n", m.mean_torque_Nm,
+                        c.measured_revolutions, m.wall_s);
+  std::printf("\n%s", report.c_str());
+  write_run(o, sim, m, sum, report);
+  std::printf("run written to %s\n", o.output.c_str());
+  return 0;
+}
+
+void add_flags(CLI::App& app, Options& o) {
+  RodMixerConfig& c = o.c;
+  add_number(app, "--aspect-ratio", c.aspect_ratio, "rod length (with caps) / diameter [-], 1 a sphere",
+             NumberRule{1, 20, false, false, ""})
+      ->capture_default_str();
+  add_number(app, "--diameter-mm", o.diameter_mm, "rod diameter [mm]", NumberRule{0.5, 20, false, false, "mm"})->capture_default_str();
+  add_number(app, "--fill-kg", o.fill_kg, "mass of rods [kg]", NumberRule{0, 100, false, true, "kg"})->capture_default_str();
+  add_number(app, "--rpm", o.rpm, "impeller speed, anticlockwise from above [rev/min]", NumberRule{0, 2000, false, true, "rev/min"})
+      ->capture_default_str();
+  add_number(app, "--friction", c.friction_rod, "rod-rod sliding friction [-]", NumberRule{0, 10, false, false, ""})->capture_default_str();
+  add_number(app, "--wall-friction", c.friction_wall, "rod-wall sliding friction [-]", NumberRule{0, 10, false, false, ""})
+      ->capture_default_str();
+  add_number(app, "--blades", c.geometry.blade_count, "number of flat blades", NumberRule{1, 8, true, false, ""})->capture_default_str();
+  add_number(app, "--dt-fraction", c.dt_fraction, "time step / shortest contact time [-]", NumberRule{0, 0.2, false, true, ""})
+      ->capture_default_str();
+  add_number(app, "--settle-max-s", c.settle_max_s, "longest settling, simulated [s]", NumberRule{0, 100, false, true, "s"})
+      ->capture_default_str();
+  add_number(app, "--ke-per-rod-J", c.ke_per_rod_J, "settled below this kinetic energy per rod [J]", NumberRule{0, 1, false, true, "J"})
+      ->capture_default_str();
+  add_number(app, "--max-spinup-rev", c.max_spinup_revolutions, "longest spin-up [rev]", NumberRule{0.5, 100, false, false, "rev"})
+      ->capture_default_str();
+  add_number(app, "--measured-rev", c.measured_revolutions, "measured revolutions [rev]", NumberRule{0, 100, false, true, "rev"})
+      ->capture_default_str();
+  add_number(app, "--sample-ms", o.sample_ms, "interval between stress samples, simulated [ms]", NumberRule{0, 1e4, false, true, "ms"})
+      ->capture_default_str();
+  add_number(app, "--sections", c.stress.sections, "sections along the cylindrical part, odd", NumberRule{1, 1001, true, false, ""})
+      ->capture_default_str();
+  add_number(app, "--angles", c.stress.angles, "points around each section", NumberRule{1, 3600, true, false, ""})->capture_default_str();
+  add_number(app, "--weibull-tail-quantile", c.tail_quantile, "the Weibull fit takes the samples above this quantile [-]",
+             NumberRule{0, 0.999, false, false, ""})
+      ->capture_default_str();
+  add_number(app, "--seed", c.seed, "placement seed", NumberRule{0, 4e9, true, false, ""})->capture_default_str();
+  add_number(app, "--threads", o.threads, "threads (0: OMP_NUM_THREADS or all cores)", NumberRule{0, 256, true, false, ""});
+  app.add_option("--output", o.output, "run file (HDF5)")->check(non_empty_path())->capture_default_str();
+  app.add_option("--settled", o.settled, "cache of the settled bed (HDF5): loaded if it holds these inputs, else written")
+      ->check(non_empty_path())
+      ->capture_default_str();
+  app.add_flag("--overwrite", o.overwrite, "replace an existing --output or --settled file that this program did not write");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rod_mixer: rods stirred in a vertical-axis mixer; their internal loads, moments and beam stresses"};
+  Options o;
+  add_flags(app, o);
+  if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+  try {
+    o.c.diameter_m = o.diameter_mm * 1e-3;
+    o.c.fill_mass_kg = o.fill_kg;
+    o.c.geometry.rpm = o.rpm;
+    o.c.sample_interval_s = o.sample_ms * 1e-3;
+    o.c.stress.check();
+    if (std::filesystem::absolute(o.output) == std::filesystem::absolute(o.settled))
+      throw UsageError("--output and --settled name the same file, " + o.output);
+    check_output_path(
+        "--output", o.output,
+        [](const std::string& p) {
+          try {
+            return h5::File::open(p).has("rod_mixer");
+          } catch (const std::exception&) {
+            return false;
+          }
+        },
+        o.overwrite);
+    check_output_path(
+        "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
+    return run(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rod_mixer: error: %s\n", e.what());
+    return exit_code_of(e);
+  }
+}
