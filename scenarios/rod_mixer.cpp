@@ -11,6 +11,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <filesystem>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -20,6 +23,7 @@
 #include "host/hdf5_file.hpp"
 #include "host/output_check.hpp"
 #include "host/rod_mixer.hpp"
+#include "host/rod_mixer_run.hpp"
 #include "host/rod_stress_report.hpp"
 #include "host/state_file.hpp"
 
@@ -34,19 +38,19 @@ struct Options {
   RodMixerConfig c;
   double diameter_mm = 3, rpm = 30, fill_kg = 0.16, sample_ms = 1;
   int threads = 0;
-  std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5";
+  std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5", resume;
+  double checkpoint_minutes = 30;
+  std::int64_t stop_after_samples = -1;
   bool overwrite = false;
 };
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+std::atomic<int> g_stop{0};
+extern "C" void on_signal(int) { g_stop.store(1); }
 
-void progress(const char* phase, const Sim& s, double revs, double revs_end, double rate_steps_s, double eta_s) {
-  const bool tty = isatty(STDERR_FILENO);
-  std::fprintf(stderr,
-               tty ? "\r%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s   "
-                   : "%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s\n",
-               phase, s.time_s, revs, revs_end, rate_steps_s, eta_s);
-}
+// <output stem>.checkpoint.h5, beside the run file.
+std::string checkpoint_path_of(const Options& o) { return std::filesystem::path(o.output).replace_extension(".checkpoint.h5").string(); }
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // The settled bed, loaded from the cache if it holds these inputs.
 void settle(Sim& sim, const Options& o) {
@@ -74,95 +78,16 @@ void settle(Sim& sim, const Options& o) {
   std::printf("settled bed saved to %s\n", o.settled.c_str());
 }
 
-struct Measured {
-  RodStressSampler sampler;
-  std::vector<VesselPlace> places;
-  std::vector<double> torque_t_s, torque_Nm;  // per sample, the mean over the steps since the last
-  double mean_torque_Nm = 0, wall_s = 0;
-};
-
-// Half revolutions until two successive mean torques agree within the
-// tolerance (at least two), or the cap.
-double spin_up(Sim& sim, int body, const Options& o) {
-  const double omega = o.c.geometry.omega_rad_s();
-  const std::int64_t half = std::llround(M_PI / omega / sim.dt());
-  double last = 0, revs = 0;
-  const double t0 = now_s();
-  for (int k = 1;; ++k) {
-    double sum = 0;
-    for (std::int64_t s = 0; s < half; ++s) {
-      sim.step();
-      sum += sim.body_load(body).torque.z;
-    }
-    revs = 0.5 * k;
-    const double mean = sum / double(half), rate = double(half * k) / (now_s() - t0);
-    progress("spin-up", sim, revs, o.c.max_spinup_revolutions, rate, double(half) * (2 * o.c.max_spinup_revolutions - k) / rate);
-    const bool steady = k >= 2 && std::abs(mean - last) <= o.c.torque_tolerance * std::abs(mean);
-    last = mean;
-    if (steady || revs >= o.c.max_spinup_revolutions) {
-      std::fprintf(stderr, "\n");
-      std::printf("spin-up: %.1f rev, mean torque of the last half revolution %.5g N m (%s)\n", revs, mean,
-                  steady ? "steady: within the tolerance of the one before" : "revolution cap: not steady");
-      return revs;
-    }
-  }
-}
-
-Measured measure(Sim& sim, int body, const Options& o) {
-  Measured m{RodStressSampler(o.c.stress), {}, {}, {}, 0, 0};
-  const double omega = o.c.geometry.omega_rad_s();
-  const std::int64_t steps = std::llround(o.c.measured_revolutions * 2 * M_PI / omega / sim.dt());
-  const std::int64_t every = std::max<std::int64_t>(1, std::llround(o.c.sample_interval_s / sim.dt()));
-  RodPointLoads<double> rec;
-  double torque_sum = 0, since = 0;
-  const double t0 = now_s();
-  for (std::int64_t k = 1; k <= steps; ++k) {
-    const bool due = k % every == 0;
-    sim.step(due ? &rec : nullptr);
-    torque_sum += sim.body_load(body).torque.z;
-    since += sim.body_load(body).torque.z;
-    if (!due) continue;
-    const std::size_t first = m.sampler.peaks.size();
-    m.sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
-    const double angle = sim.bodies()[std::size_t(body)].angle_rad;
-    for (std::size_t p = first; p < m.sampler.peaks.size(); ++p)
-      m.places.push_back(vessel_place(m.sampler.peaks[p].position_m, angle, o.c.geometry.blade_count));
-    m.torque_t_s.push_back(sim.time_s);
-    m.torque_Nm.push_back(since / double(every));
-    since = 0;
-    if (m.torque_t_s.size() % 100 == 0) {
-      const double rate = double(k) / (now_s() - t0);
-      progress("measure", sim, double(k) / double(steps) * o.c.measured_revolutions, o.c.measured_revolutions, rate,
-               double(steps - k) / rate);
-    }
-  }
-  std::fprintf(stderr, "\n");
-  m.mean_torque_Nm = torque_sum / double(steps);
-  m.wall_s = now_s() - t0;
-  return m;
-}
-
-void write_run(const Options& o, const Sim& sim, const Measured& m, const RodStressSummary& sum, const std::string& report) {
+void write_run(const Options& o, const Sim& sim, const RodMixerRunState& st, const RodStressSummary& sum, const std::string& report) {
   h5::File f = h5::File::create(o.output);
   f.write_string("rod_mixer", "rod_mixer run v1");
   f.write_string("report", report);
-  f.write_string("settled_key", rod_mixer_settled_key(o.c));
+  f.write_string("run_key", rod_mixer_run_key(o.c));
   f.group("/rod_stress");
-  const RodStressSampler& s = m.sampler;
-  constexpr std::size_t kCols = 15;
-  std::vector<double> rows;
-  for (std::size_t k = 0; k < s.peaks.size(); ++k) {
-    const RodStressPeak& p = s.peaks[k];
-    const VesselPlace& v = m.places[k];
-    const double r[kCols] = {double(p.rod_id),  p.time_s,           p.stress_Pa,    p.s_over_length, p.phi_rad,
-                             double(p.section), p.centre_stress_Pa, p.position_m.x, p.position_m.y,  p.position_m.z,
-                             p.axis.x,          p.axis.y,           p.axis.z,       v.r_m,           v.ahead_rad};
-    rows.insert(rows.end(), r, r + kCols);
-  }
-  f.write("/rod_stress/peaks", rows.data(), s.peaks.size(), kCols);
-  f.write_string(
-      "/rod_stress/peaks_columns",
-      "rod_id,time_s,stress_Pa,s_over_L,phi_rad,section,centre_stress_Pa,x_m,y_m,z_m,axis_x,axis_y,axis_z,r_m,ahead_of_blade_rad");
+  const RodStressSampler& s = st.sampler;
+  const std::vector<double> rows = peak_rows(s.peaks, st.places);
+  f.write("/rod_stress/peaks", rows.data(), s.peaks.size(), kPeakColumns);
+  f.write_string("/rod_stress/peaks_columns", kPeakColumnNames);
   const int ns = s.settings().sections, nphi = s.settings().angles;
   std::vector<double> prof;
   for (int j = 0; j < ns; ++j)
@@ -177,9 +102,9 @@ void write_run(const Options& o, const Sim& sim, const Measured& m, const RodStr
   f.write_scalar("/rod_stress/weibull_scale_Pa", sum.weibull.scale);
   f.write_scalar("/rod_stress/weibull_threshold_Pa", sum.weibull.threshold);
   std::vector<double> torque;
-  for (std::size_t k = 0; k < m.torque_t_s.size(); ++k) torque.insert(torque.end(), {m.torque_t_s[k], m.torque_Nm[k]});
-  f.write("/torque", torque.data(), m.torque_t_s.size(), 2);
-  f.write_scalar("/mean_torque_Nm", m.mean_torque_Nm);
+  for (std::size_t k = 0; k < st.sample_time_s.size(); ++k) torque.insert(torque.end(), {st.sample_time_s[k], st.sample_torque_Nm[k]});
+  f.write("/torque", torque.data(), st.sample_time_s.size(), 2);
+  f.write_scalar("/mean_torque_Nm", st.torque_sum_Nm / double(std::max<std::int64_t>(st.measured_steps, 1)));
   f.write_scalar<std::int64_t>("/rods", std::int64_t(sim.particles.size()));
   f.commit();
 }
@@ -198,22 +123,41 @@ int run(Options& o) {
   double top = 0;
   for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
   std::printf("settled bed: highest rod centre %.4g mm\n", top * 1e3);
+  RodMixerRunState st{0, 0, 0, 0, 0, 0, {}, {}, RodStressSampler(c.stress), {}};
+  if (!o.resume.empty()) {
+    load_state(sim, o.resume, rod_mixer_run_key(c), [&](const h5::File& f) { detail::read_rod_run_state(f, st); });
+    std::printf("resumed from %s at t = %.4f s (%s)\n", o.resume.c_str(), sim.time_s,
+                st.phase == 0 ? "spinning up" : fmt::format("measuring, {} samples", st.sampler.samples).c_str());
+  }
   sim.bodies()[std::size_t(body)].omega_rad_s = c.geometry.omega_rad_s();
-  spin_up(sim, body, o);
-  const Measured m = measure(sim, body, o);
-  const RodStressSummary sum = summarize_rod_stresses(m.sampler, c.tail_quantile);
-  std::string report = rod_stress_report(m.sampler, sum, c.tail_quantile);
-  const StressPlaces pl = stress_places(m.sampler.peaks, m.places, sum.weibull.threshold, c.geometry, c.diameter_m);
+  RodRunControl ctl;
+  ctl.checkpoint_path = checkpoint_path_of(o);
+  ctl.checkpoint_minutes = o.checkpoint_minutes;
+  ctl.stop_after_samples = o.stop_after_samples;
+  ctl.stop = &g_stop;
+  const double wall0 = now_s();
+  if (!advance_rod_mixer(sim, body, c, st, ctl)) {
+    std::fprintf(stderr, "\nrod_mixer: interrupted: checkpoint written to %s; continue with --resume %s\n", ctl.checkpoint_path.c_str(),
+                 ctl.checkpoint_path.c_str());
+    return kExitInterrupted;
+  }
+  std::printf("spin-up: %.1f rev, mean torque of the last half revolution %.5g N m (%s)\n", 0.5 * st.half_revolutions,
+              st.last_half_torque_Nm, st.steady ? "steady: within the tolerance of the one before" : "revolution cap: not steady");
+  const RodStressSummary sum = summarize_rod_stresses(st.sampler, c.tail_quantile);
+  std::string report = rod_stress_report(st.sampler, sum, c.tail_quantile);
+  const StressPlaces pl = stress_places(st.sampler.peaks, st.places, sum.weibull.threshold, c.geometry, c.diameter_m);
   report += fmt::format(
       "  where: of the {} rod-samples above the tail threshold (of all {}): base layer (centre below one diameter) {:.1f} % ({:.1f} %), "
       "in front of a blade (first third of its sector ahead) {:.1f} % ({:.1f} %), outer radial third {:.1f} % ({:.1f} %)\n",
       pl.high, pl.all, 100 * pl.base_high, 100 * pl.base_all, 100 * pl.front_high, 100 * pl.front_all, 100 * pl.outer_high,
       100 * pl.outer_all);
-  report += fmt::format("  mean impeller torque {:.5g} N m over {:.3g} measured revolutions ({:.1f} s wall)\n", m.mean_torque_Nm,
-                        c.measured_revolutions, m.wall_s);
+  report += fmt::format("  mean impeller torque {:.5g} N m over {:.3g} measured revolutions ({:.1f} s wall since the settled bed{})\n",
+                        st.torque_sum_Nm / double(std::max<std::int64_t>(st.measured_steps, 1)), c.measured_revolutions, now_s() - wall0,
+                        o.resume.empty() ? "" : ", this part");
   std::printf("\n%s", report.c_str());
-  write_run(o, sim, m, sum, report);
+  write_run(o, sim, st, sum, report);
   std::printf("run written to %s\n", o.output.c_str());
+  std::remove(ctl.checkpoint_path.c_str());
   return 0;
 }
 
@@ -254,6 +198,13 @@ void add_flags(CLI::App& app, Options& o) {
   app.add_option("--settled", o.settled, "cache of the settled bed (HDF5): loaded if it holds these inputs, else written")
       ->check(non_empty_path())
       ->capture_default_str();
+  app.add_option("--resume", o.resume, "continue the run from this checkpoint (the same inputs)")->check(CLI::ExistingFile);
+  add_number(app, "--checkpoint-minutes", o.checkpoint_minutes, "wall time between checkpoints [min]",
+             NumberRule{0, 1e6, false, true, "min"})
+      ->capture_default_str();
+  add_number(app, "--stop-after-samples", o.stop_after_samples, "checkpoint and stop after this many samples (tests of the restart)",
+             NumberRule{0, 1e12, true, false, ""})
+      ->group("");
   app.add_flag("--overwrite", o.overwrite, "replace an existing --output or --settled file that this program did not write");
 }
 
@@ -284,6 +235,14 @@ int main(int argc, char** argv) {
         o.overwrite);
     check_output_path(
         "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
+    const std::string ckpt = checkpoint_path_of(o);
+    if (o.resume.empty() && std::filesystem::exists(ckpt) && !o.overwrite)
+      throw UsageError(
+          fmt::format("{} exists (the checkpoint of an unfinished run of this --output, or another file): continue it with "
+                      "--resume {}, or pass --overwrite to replace it",
+                      ckpt, ckpt));
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
     return run(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rod_mixer: error: %s\n", e.what());

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include "host/hdf5_file.hpp"
@@ -95,6 +96,27 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
   std::vector<double> prof(21 * 5);
   fa.read("/rod_stress/profile", prof.data(), 21, 5);
   EXPECT_NEAR(prof[10 * 5], 0, 1e-15);
+  // Stopped after 4 samples (exit 130, the checkpoint beside the output),
+  // resumed: the same rod-samples and torque to the bit; the checkpoint
+  // is removed at the end.
+  const Outcome c = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --stop-after-samples 4", dir);
+  ASSERT_EQ(c.rc, 130) << c.out << c.err;
+  ASSERT_TRUE(std::filesystem::exists(dir / "c.checkpoint.h5"));
+  const Outcome again = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5", dir);
+  EXPECT_NE(again.rc, 0);
+  EXPECT_TRUE(contains(again.err, "--resume c.checkpoint.h5")) << again.err;
+  const Outcome d = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --resume c.checkpoint.h5", dir);
+  ASSERT_EQ(d.rc, 0) << d.out << d.err;
+  EXPECT_TRUE(contains(d.out, "resumed from c.checkpoint.h5")) << d.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "c.checkpoint.h5"));
+  const h5::File fc = h5::File::open((dir / "c.h5").string());
+  ASSERT_EQ(fc.rows("/rod_stress/peaks"), n);
+  std::vector<double> pc(n * 15), ta(samples * 2), tc(samples * 2);
+  fc.read("/rod_stress/peaks", pc.data(), n, 15);
+  EXPECT_EQ(pa, pc);
+  fa.read("/torque", ta.data(), samples, 2);
+  fc.read("/torque", tc.data(), samples, 2);
+  EXPECT_EQ(ta, tc);
 }
 
 TEST(RodMixer, BadFlagsAreRefusedByName) {
