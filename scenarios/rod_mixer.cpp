@@ -24,6 +24,7 @@
 #include "host/output_check.hpp"
 #include "host/rod_mixer.hpp"
 #include "host/rod_mixer_run.hpp"
+#include "host/rod_run_file.hpp"
 #include "host/rod_stress_report.hpp"
 #include "host/state_file.hpp"
 
@@ -78,37 +79,6 @@ void settle(Sim& sim, const Options& o) {
   std::printf("settled bed saved to %s\n", o.settled.c_str());
 }
 
-void write_run(const Options& o, const Sim& sim, const RodMixerRunState& st, const RodStressSummary& sum, const std::string& report) {
-  h5::File f = h5::File::create(o.output);
-  f.write_string("rod_mixer", "rod_mixer run v1");
-  f.write_string("report", report);
-  f.write_string("run_key", rod_mixer_run_key(o.c));
-  f.group("/rod_stress");
-  const RodStressSampler& s = st.sampler;
-  const std::vector<double> rows = peak_rows(s.peaks, st.places);
-  f.write("/rod_stress/peaks", rows.data(), s.peaks.size(), kPeakColumns);
-  f.write_string("/rod_stress/peaks_columns", kPeakColumnNames);
-  const int ns = s.settings().sections, nphi = s.settings().angles;
-  std::vector<double> prof;
-  for (int j = 0; j < ns; ++j)
-    for (const std::vector<double>* v : {&s.s_over_length_sum, &s.axial_sum_N, &s.shear_sum_N, &s.twist_sum_Nm, &s.bending_sum_Nm})
-      prof.push_back(s.mean(*v, std::size_t(j)));
-  f.write("/rod_stress/profile", prof.data(), std::size_t(ns), 5);
-  f.write_string("/rod_stress/profile_columns", "s_over_L,N_N,abs_V_N,abs_T_Nm,abs_Mb_Nm (means over rod-samples)");
-  std::vector<double> map(s.stress_sum_Pa.size());
-  for (std::size_t k = 0; k < map.size(); ++k) map[k] = s.mean(s.stress_sum_Pa, k);
-  f.write("/rod_stress/mean_stress_Pa", map.data(), std::size_t(ns), std::size_t(nphi));
-  f.write_scalar("/rod_stress/weibull_shape", sum.weibull.shape_k);
-  f.write_scalar("/rod_stress/weibull_scale_Pa", sum.weibull.scale);
-  f.write_scalar("/rod_stress/weibull_threshold_Pa", sum.weibull.threshold);
-  std::vector<double> torque;
-  for (std::size_t k = 0; k < st.sample_time_s.size(); ++k) torque.insert(torque.end(), {st.sample_time_s[k], st.sample_torque_Nm[k]});
-  f.write("/torque", torque.data(), st.sample_time_s.size(), 2);
-  f.write_scalar("/mean_torque_Nm", st.torque_sum_Nm / double(std::max<std::int64_t>(st.measured_steps, 1)));
-  f.write_scalar<std::int64_t>("/rods", std::int64_t(sim.particles.size()));
-  f.commit();
-}
-
 int run(Options& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
   Sim sim(3);
@@ -155,7 +125,7 @@ int run(Options& o) {
                         st.torque_sum_Nm / double(std::max<std::int64_t>(st.measured_steps, 1)), c.measured_revolutions, now_s() - wall0,
                         o.resume.empty() ? "" : ", this part");
   std::printf("\n%s", report.c_str());
-  write_run(o, sim, st, sum, report);
+  write_rod_run_file(o.output, o.c, sim, st, sum, report);
   std::printf("run written to %s\n", o.output.c_str());
   std::remove(ctl.checkpoint_path.c_str());
   return 0;
@@ -233,6 +203,9 @@ int main(int argc, char** argv) {
           }
         },
         o.overwrite);
+    check_output_path(
+        "--output (its XDMF sidecar)", std::filesystem::path(o.output).replace_extension(".xmf").string(),
+        [](const std::string& p) { return text_starts_with(p, kRodXdmfHead); }, o.overwrite);
     check_output_path(
         "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
     const std::string ckpt = checkpoint_path_of(o);

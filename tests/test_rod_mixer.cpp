@@ -93,6 +93,15 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
   fb.read("/rod_stress/peaks", pb.data(), n, 15);
   for (std::size_t k = 0; k < n; ++k) EXPECT_TRUE(std::isfinite(pa[k * 15 + 2]) && pa[k * 15 + 2] >= 0) << k;
   EXPECT_EQ(pa, pb);
+  // The sidecar: every DataItem names a dataset of a.h5 with the rods' rows.
+  const std::string xmf = slurp(dir / "a.xmf");
+  std::size_t items = 0;
+  for (std::size_t at = xmf.find("a.h5:"); at != std::string::npos; at = xmf.find("a.h5:", at + 1), ++items) {
+    const std::string path = xmf.substr(at + 5, xmf.find('<', at) - at - 5);
+    ASSERT_TRUE(fa.has(path)) << path;
+    EXPECT_EQ(fa.rows(path), std::size_t(rods)) << path;
+  }
+  EXPECT_EQ(items, 6u);
   std::vector<double> prof(21 * 5);
   fa.read("/rod_stress/profile", prof.data(), 21, 5);
   EXPECT_NEAR(prof[10 * 5], 0, 1e-15);
