@@ -155,19 +155,25 @@ inline WeibullTailFit fit_weibull_tail(const std::vector<double>& samples, doubl
 }
 
 // The Weibull probability plot of the tail: per tail sample (ascending),
-// ln x and ln(-ln(1 - F)) with F the whole sample's empirical CDF at it
-// ((rank - 1/2) / total); the fitted law is the line k (ln x - ln lambda).
+// ln x and ln(-ln(1 - F)) with F the tail's empirical CDF at it
+// ((rank - 1/2) / n); the fitted truncated law is the curve
+// ln((x/lambda)^k - (t/lambda)^k) (weibull_plot_curve), a line of slope k
+// when t = 0.
 struct WeibullPlotPoint {
   double ln_x, ln_ln;
 };
 inline std::vector<WeibullPlotPoint> weibull_plot_points(const std::vector<double>& samples, double threshold) {
-  std::vector<double> s(samples);
-  std::sort(s.begin(), s.end());
+  std::vector<double> tail;
+  for (double x : samples)
+    if (x > threshold && x > 0 && std::isfinite(x)) tail.push_back(x);
+  std::sort(tail.begin(), tail.end());
   std::vector<WeibullPlotPoint> out;
-  const double n = double(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (s[i] > threshold && s[i] > 0) out.push_back({std::log(s[i]), std::log(-std::log1p(-(double(i) + 0.5) / n))});
+  const double n = double(tail.size());
+  for (std::size_t i = 0; i < tail.size(); ++i) out.push_back({std::log(tail[i]), std::log(-std::log1p(-(double(i) + 0.5) / n))});
   return out;
+}
+inline double weibull_plot_curve(const WeibullTailFit& f, double x) {
+  return std::log(std::pow(x / f.scale, f.shape_k) - std::pow(f.threshold / f.scale, f.shape_k));
 }
 
 }  // namespace mixstress

@@ -2,6 +2,10 @@
 
 #include <vtkActor.h>
 #include <vtkCamera.h>
+#include <vtkCapsuleSource.h>
+#include <vtkGlyph3DMapper.h>
+#include <vtkTransform.h>
+#include <vtkTransformPolyDataFilter.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
@@ -71,6 +75,8 @@ struct MixerView::Impl {
   double view_height_m = -1;
   bool camera_set = false, dirty = false;
   std::vector<double> pos, rad, val;  // the particles kept after the cut-away, before culling
+  std::vector<double> axis;           // rods: their unit axes (3 per kept rod)
+  bool rods = false;
   std::size_t drawn = 0;
 
   Impl(const MixerGeometry& geom, const MixerViewOptions& opt) : g(geom), o(opt), window(opt.width_px, opt.height_px) {}
@@ -226,9 +232,60 @@ void MixerView::set_particles(const std::vector<double>& position_m, const std::
   set_view_height_m(top + 0.1 * m.g.vessel_radius_m);
 }
 
+void MixerView::set_rods(const std::vector<double>& position_m, const std::vector<double>& axis, double radius_m, double half_length_m,
+                         const std::vector<double>& value) {
+  Impl& m = *impl_;
+  const std::size_t n = value.size();
+  if (position_m.size() != 3 * n || axis.size() != 3 * n)
+    throw InputError("rod arrays disagree: " + std::to_string(position_m.size()) + " coordinates, " + std::to_string(axis.size()) +
+                     " axis components, " + std::to_string(n) + " values");
+  if (!m.rods) {
+    // The capsule along x (vtkCapsuleSource's axis is y), which the mapper
+    // turns onto each rod's axis.
+    vtkNew<vtkCapsuleSource> capsule;
+    capsule->SetRadius(radius_m);
+    capsule->SetCylinderLength(2 * half_length_m);
+    capsule->SetThetaResolution(16);
+    capsule->SetPhiResolution(8);
+    vtkNew<vtkTransform> turn;
+    turn->RotateZ(-90);
+    vtkNew<vtkTransformPolyDataFilter> along_x;
+    along_x->SetInputConnection(capsule->GetOutputPort());
+    along_x->SetTransform(turn);
+    vtkNew<vtkGlyph3DMapper> gm;
+    gm->SetInputData(m.particles);
+    gm->SetSourceConnection(along_x->GetOutputPort());
+    gm->SetOrientationArray("axis");
+    gm->SetOrientationModeToDirection();
+    gm->ScalingOff();
+    gm->SetLookupTable(m.lut);
+    gm->SetScalarModeToUsePointData();
+    gm->ScalarVisibilityOn();
+    gm->UseLookupTableScalarRangeOn();
+    m.particle_actor->SetMapper(gm);
+    m.rods = true;
+  }
+  double top = 0;
+  m.pos.clear();
+  m.rad.clear();
+  m.val.clear();
+  m.axis.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* p = &position_m[3 * i];
+    top = std::max(top, p[2] + radius_m + half_length_m);
+    if (m.o.cutaway && p[1] < 0) continue;
+    m.pos.insert(m.pos.end(), p, p + 3);
+    m.axis.insert(m.axis.end(), &axis[3 * i], &axis[3 * i] + 3);
+    m.rad.push_back(radius_m + half_length_m);  // the bounding sphere (not culled: rods are not spheres)
+    m.val.push_back(value[i]);
+  }
+  m.dirty = true;
+  set_view_height_m(top + 0.1 * m.g.vessel_radius_m);
+}
+
 void MixerView::Impl::upload() {
   std::vector<std::uint8_t> keep;
-  if (o.cull_hidden) {
+  if (o.cull_hidden && !rods) {
     vtkCamera* cam = ren->GetActiveCamera();
     const double aspect = double(o.width_px) / o.height_px;
     CameraProjection c{};
@@ -274,6 +331,15 @@ void MixerView::Impl::upload() {
   particles->SetVerts(verts);
   particles->GetPointData()->SetScalars(va);
   particles->GetPointData()->AddArray(ra);
+  if (rods) {
+    vtkNew<vtkFloatArray> ax;
+    ax->SetName("axis");
+    ax->SetNumberOfComponents(3);
+    ax->SetNumberOfTuples(k);
+    for (vtkIdType i = 0; i < k; ++i)
+      ax->SetTuple3(i, axis[3 * std::size_t(i)], axis[3 * std::size_t(i) + 1], axis[3 * std::size_t(i) + 2]);
+    particles->GetPointData()->AddArray(ax);
+  }
   pts->Modified();
   particles->Modified();
   drawn = std::size_t(k);

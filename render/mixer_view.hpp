@@ -39,6 +39,12 @@ class MixerView {
   // position_m: 3n; radius_m, value: n. The vessel is drawn up to view_height_m
   // (fixed by the first call when not set: highest particle top + 10 % of R).
   void set_particles(const std::vector<double>& position_m, const std::vector<double>& radius_m, const std::vector<double>& value);
+  // Rods (sphero-cylinders) instead: centres (3n), unit axes (3n) and a
+  // value each, drawn as capsules of one radius and half length (of the
+  // axis segment) by a glyph mapper; the cut-away drops those centred at
+  // y < 0. Replaces the spheres for the life of the view.
+  void set_rods(const std::vector<double>& position_m, const std::vector<double>& axis, double radius_m, double half_length_m,
+                const std::vector<double>& value);
   void set_view_height_m(double h);
   void set_impeller_angle_rad(double a);
   void set_range(double lo, double hi);

@@ -18,4 +18,4 @@ target_link_libraries(rod_box PRIVATE mixstress_host CLI11::CLI11 mixstress_warn
 
 # Rods stirred in a vertical-axis mixer: internal loads and beam stresses.
 add_executable(rod_mixer rod_mixer.cpp)
-target_link_libraries(rod_mixer PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)
+target_link_libraries(rod_mixer PRIVATE mixstress_host mixstress_render CLI11::CLI11 mixstress_warnings)

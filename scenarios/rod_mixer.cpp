@@ -15,6 +15,7 @@
 #include <csignal>
 #include <filesystem>
 #include <chrono>
+#include <map>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "host/rod_run_file.hpp"
 #include "host/rod_stress_report.hpp"
 #include "host/state_file.hpp"
+#include "render/rod_pictures.hpp"
 
 using namespace mixstress;
 
@@ -42,7 +44,8 @@ struct Options {
   std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5", resume;
   double checkpoint_minutes = 30;
   std::int64_t stop_after_samples = -1;
-  bool overwrite = false;
+  bool overwrite = false, no_pictures = false;
+  std::string pictures;
 };
 
 std::atomic<int> g_stop{0};
@@ -77,6 +80,51 @@ void settle(Sim& sim, const Options& o) {
               st.ke_per_rod_J, now_s() - t0);
   save_state(sim, o.settled, key);
   std::printf("settled bed saved to %s\n", o.settled.c_str());
+}
+
+// The run's pictures (render/rod_pictures.hpp) into --pictures; a failure
+// is a warning (the run file holds the data).
+void draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState& st, const RodStressSummary& sum) {
+  try {
+    render::RodPictureData d;
+    d.geometry = o.c.geometry;
+    d.impeller_angle_rad = sim.bodies()[std::size_t(body)].angle_rad;
+    d.radius_m = o.c.radius_m();
+    d.half_length_m = o.c.half_length_m();
+    std::map<std::int32_t, double> largest;
+    for (const RodStressPeak& k : st.sampler.peaks) largest[k.rod_id] = std::max(largest[k.rod_id], k.stress_Pa);
+    for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+      const Vec3<double> x = sim.particles.position[i], e = body_axis(sim.particles.orientation[i]);
+      d.position_m.insert(d.position_m.end(), {x.x, x.y, x.z});
+      d.axis.insert(d.axis.end(), {e.x, e.y, e.z});
+      d.largest_stress_Pa.push_back(largest[sim.particles.id[i]]);
+    }
+    const RodStressSampler& s = st.sampler;
+    for (std::size_t j = 0; j < std::size_t(s.settings().sections); ++j) {
+      d.s_over_length.push_back(s.mean(s.s_over_length_sum, j));
+      d.axial_N.push_back(s.mean(s.axial_sum_N, j));
+      d.shear_N.push_back(s.mean(s.shear_sum_N, j));
+      d.twist_Nm.push_back(s.mean(s.twist_sum_Nm, j));
+      d.bending_Nm.push_back(s.mean(s.bending_sum_Nm, j));
+    }
+    std::vector<double> peak;
+    for (const RodStressPeak& k : s.peaks) peak.push_back(k.stress_Pa);
+    for (const WeibullPlotPoint& p : weibull_plot_points(peak, sum.weibull.threshold)) {
+      d.plot_ln_stress.push_back(p.ln_x);
+      d.plot_ln_ln.push_back(p.ln_ln);
+    }
+    if (sum.weibull.shape_k > 0 && !d.plot_ln_stress.empty())
+      for (int k = 1; k <= 60; ++k) {
+        const double x = sum.weibull.threshold + (std::exp(d.plot_ln_stress.back()) - sum.weibull.threshold) *
+                                                     std::pow(k / 60.0, 3);  // dense near the threshold, where the curve is steep
+        d.fit_ln_stress.push_back(std::log(x));
+        d.fit_ln_ln.push_back(weibull_plot_curve(sum.weibull, x));
+      }
+    const std::string stem = (std::filesystem::path(o.pictures) / std::filesystem::path(o.output).stem()).string();
+    for (const std::string& p : render::write_rod_pictures(d, stem)) std::printf("picture: %s\n", p.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rod_mixer: warning: the pictures could not be drawn: %s\n", e.what());
+  }
 }
 
 int run(Options& o) {
@@ -128,6 +176,7 @@ int run(Options& o) {
   write_rod_run_file(o.output, o.c, sim, st, sum, report);
   std::printf("run written to %s\n", o.output.c_str());
   std::remove(ctl.checkpoint_path.c_str());
+  if (!o.no_pictures) draw_pictures(o, sim, body, st, sum);
   return 0;
 }
 
@@ -175,6 +224,8 @@ void add_flags(CLI::App& app, Options& o) {
   add_number(app, "--stop-after-samples", o.stop_after_samples, "checkpoint and stop after this many samples (tests of the restart)",
              NumberRule{0, 1e12, true, false, ""})
       ->group("");
+  app.add_option("--pictures", o.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
+  app.add_flag("--no-pictures", o.no_pictures, "draw no pictures at the end");
   app.add_flag("--overwrite", o.overwrite, "replace an existing --output or --settled file that this program did not write");
 }
 
@@ -191,6 +242,7 @@ int main(int argc, char** argv) {
     o.c.geometry.rpm = o.rpm;
     o.c.sample_interval_s = o.sample_ms * 1e-3;
     o.c.stress.check();
+    check_rod_mixer(o.c);  // the scene's inputs before any file is touched
     if (std::filesystem::absolute(o.output) == std::filesystem::absolute(o.settled))
       throw UsageError("--output and --settled name the same file, " + o.output);
     check_output_path(
@@ -214,6 +266,10 @@ int main(int argc, char** argv) {
           fmt::format("{} exists (the checkpoint of an unfinished run of this --output, or another file): continue it with "
                       "--resume {}, or pass --overwrite to replace it",
                       ckpt, ckpt));
+    if (o.pictures.empty())
+      o.pictures =
+          (std::filesystem::path(o.output).parent_path() / (std::filesystem::path(o.output).stem().string() + "_pictures")).string();
+    if (!o.no_pictures) check_output_folder("--pictures", o.pictures);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     return run(o);

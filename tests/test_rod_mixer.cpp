@@ -4,7 +4,7 @@
 // to the blades; the fractions of where the high stresses are; and a small
 // run of the binary end to end (its run file holds the rod-samples, the
 // profile and the torque; the settled bed is cached and reused), with bad
-// flags refused by name before any work.
+// flags refused by name before any work; the pictures drawn.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,9 +76,11 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
       "--fill-kg 0.005 --rpm 120 --settle-max-s 0.12 --ke-per-rod-J 1e-7 --max-spinup-rev 0.5 --measured-rev 0.05 --sample-ms 2";
   const Outcome a = run(MIXSTRESS_ROD_MIXER, args + " --output a.h5", dir);
   ASSERT_EQ(a.rc, 0) << a.out << a.err;
+  for (const char* png : {"a_rods.png", "a_rods_top.png", "a_loads.png", "a_weibull.png"})
+    EXPECT_GT(std::filesystem::file_size(dir / "a_pictures" / png), 10000u) << png;
   EXPECT_TRUE(contains(a.out, "settled bed saved to rod_mixer_settled.h5")) << a.out;
   EXPECT_TRUE(contains(a.out, "Weibull fit")) << a.out;
-  const Outcome b = run(MIXSTRESS_ROD_MIXER, args + " --output b.h5", dir);
+  const Outcome b = run(MIXSTRESS_ROD_MIXER, args + " --output b.h5 --no-pictures", dir);
   ASSERT_EQ(b.rc, 0) << b.out << b.err;
   EXPECT_TRUE(contains(b.out, "settled bed loaded from rod_mixer_settled.h5")) << b.out;
   const h5::File fa = h5::File::open((dir / "a.h5").string()), fb = h5::File::open((dir / "b.h5").string());
@@ -108,13 +110,13 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
   // Stopped after 4 samples (exit 130, the checkpoint beside the output),
   // resumed: the same rod-samples and torque to the bit; the checkpoint
   // is removed at the end.
-  const Outcome c = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --stop-after-samples 4", dir);
+  const Outcome c = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --no-pictures --stop-after-samples 4", dir);
   ASSERT_EQ(c.rc, 130) << c.out << c.err;
   ASSERT_TRUE(std::filesystem::exists(dir / "c.checkpoint.h5"));
-  const Outcome again = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5", dir);
+  const Outcome again = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --no-pictures", dir);
   EXPECT_NE(again.rc, 0);
   EXPECT_TRUE(contains(again.err, "--resume c.checkpoint.h5")) << again.err;
-  const Outcome d = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --resume c.checkpoint.h5", dir);
+  const Outcome d = run(MIXSTRESS_ROD_MIXER, args + " --output c.h5 --no-pictures --resume c.checkpoint.h5", dir);
   ASSERT_EQ(d.rc, 0) << d.out << d.err;
   EXPECT_TRUE(contains(d.out, "resumed from c.checkpoint.h5")) << d.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "c.checkpoint.h5"));

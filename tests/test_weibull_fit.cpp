@@ -3,7 +3,7 @@
 // quantile (within 4 of the estimator's standard errors, measured by
 // repeating the fit); the bootstrap p-value of the Kolmogorov-Smirnov
 // distance keeps a sample of the law and rejects one of another law; the
-// probability plot of a Weibull sample is the fitted line.
+// probability plot of a Weibull sample's tail is the fitted curve.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -65,10 +65,10 @@ TEST(WeibullFit, GoodnessOfFitTellsTheLawApart) {
   EXPECT_GT(b.anderson_darling, 5 * g.anderson_darling);
 }
 
-// The plot of a Weibull sample: ln(-ln(1 - F)) against ln x lies on
-// k (ln x - ln lambda) (within 0.05 over the central tail), and a bad
-// threshold is refused by name.
-TEST(WeibullFit, ProbabilityPlotIsTheFittedLine) {
+// The plot of a Weibull sample's tail above its 70th percentile: the
+// points lie on the fitted truncated law's curve (within 0.05 over the
+// central 80 %), and a bad threshold is refused by name.
+TEST(WeibullFit, ProbabilityPlotIsTheFittedCurve) {
   SplitMix64 rng(4);
   const std::vector<double> x = weibull_sample(rng, 50000, 2.0, 3e5);
   const double t = sample_quantile(x, 0.7);
@@ -77,8 +77,8 @@ TEST(WeibullFit, ProbabilityPlotIsTheFittedLine) {
   ASSERT_EQ(std::int64_t(pts.size()), w.tail);
   double worst = 0;
   for (std::size_t i = pts.size() / 10; i < pts.size() * 9 / 10; ++i)
-    worst = std::max(worst, std::abs(pts[i].ln_ln - w.shape_k * (pts[i].ln_x - std::log(w.scale))));
-  std::printf("plot: %zu points, k %.4f, lambda %.1f, largest distance from the line %.4f\n", pts.size(), w.shape_k, w.scale, worst);
+    worst = std::max(worst, std::abs(pts[i].ln_ln - weibull_plot_curve(w, std::exp(pts[i].ln_x))));
+  std::printf("plot: %zu points, k %.4f, lambda %.1f, largest distance from the curve %.4f\n", pts.size(), w.shape_k, w.scale, worst);
   EXPECT_LT(worst, 0.05);
   try {
     fit_weibull_tail(x, -1.0);
