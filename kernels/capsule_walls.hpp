@@ -237,7 +237,16 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const Prism<T, Shape>& w, V
     return w.signed_distance(c + s * e, n);
   };
   T s = T(0);
-  if (a > T(0)) golden_minimum(f, -a, a, s);
+  if (a > T(0)) {
+    // f is convex, and outside the piece its slope along e is e.n (n the
+    // unit normal from the nearest point): f(s) >= f(0) - a |e.n| over the
+    // axis, so a rod that cannot reach the piece skips the search (most of
+    // those marked near a blade; they would give no touching point).
+    Vec3<T> n0;
+    const T f0 = w.signed_distance(c, n0);
+    if (f0 > T(0) && f0 - a * std::abs(dot(e, n0)) >= r * (T(1) + T(64) * std::numeric_limits<T>::epsilon())) return out;
+    golden_minimum(f, -a, a, s);
+  }
   support_slots(out, w, f, c, e, a, r, s);
   return out;
 }
