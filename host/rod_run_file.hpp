@@ -1,7 +1,7 @@
 #pragma once
 // The run file of a rod mixer run (HDF5) and its XDMF sidecar: the report
-// as text; /rod_stress: a row per rod and sample (peaks, columns named in
-// peaks_columns), the profile against s/L, the mean stress map (section x
+// as text; /rod_stress: a row per rod and sample (peaks, float, columns
+// named in peaks_columns), the profile against s/L, the mean stress map (section x
 // angle), the Weibull fit; /torque per sample; /rods_final: the rods at the
 // end (centre, axis, half length, radius, id, and each rod's largest stress
 // over the run), which the sidecar shows to ParaView as points with the
@@ -89,8 +89,11 @@ void write_rod_run_file(const std::string& path, const RodMixerConfig& c, const 
   f.write_string("run_key", rod_mixer_run_key(c));
   f.group("/rod_stress");
   const RodStressSampler& s = st.sampler;
+  // Single precision: a reference run has 7.5 million rod-samples (the
+  // checkpoint keeps them in double, so a resumed run writes these bits).
   const std::vector<double> rows = peak_rows(s.peaks, st.places);
-  f.write("/rod_stress/peaks", rows.data(), s.peaks.size(), kPeakColumns);
+  const std::vector<float> rows_f(rows.begin(), rows.end());
+  f.write("/rod_stress/peaks", rows_f.data(), s.peaks.size(), kPeakColumns);
   f.write_string("/rod_stress/peaks_columns", kPeakColumnNames);
   const int ns = s.settings().sections, nphi = s.settings().angles;
   std::vector<double> prof;

@@ -43,7 +43,9 @@ TEST(WeibullFit, RecoversKnownParameters) {
     std::printf("tail above q = %.1f (%lld samples): k %.4f +- %.4f, lambda %.1f +- %.1f\n", q, (long long)tail, mk, mk_sd, ml, ml_sd);
     EXPECT_NEAR(mk, k, 4 * mk_sd / std::sqrt(double(fits)));
     EXPECT_NEAR(ml, scale, 4 * ml_sd / std::sqrt(double(fits)));
-    if (q == 0) EXPECT_NEAR(mk_sd, 0.78 * k / std::sqrt(20000.0), 0.3 * 0.78 * k / std::sqrt(20000.0));
+    if (q == 0) {
+      EXPECT_NEAR(mk_sd, 0.78 * k / std::sqrt(20000.0), 0.3 * 0.78 * k / std::sqrt(20000.0));
+    }
     EXPECT_LT(mk_sd, 0.05 * k);
   }
 }
