@@ -71,12 +71,7 @@ inline void write_rods_xdmf(const std::string& part_path, const std::string& h5n
       "Format=\"HDF\">{}:/rods_final/id</DataItem></Attribute>\n",
       n, h5name);
   x << "</Grid>\n</Domain>\n</Xdmf>\n";
-  x.close();
-  if (!x) {
-    const std::string why = std::strerror(errno);
-    std::remove(part_path.c_str());
-    throw IoError("cannot write " + part_path + ": " + why);
-  }
+  run_file_detail::close_sidecar(x, part_path);
 }
 }  // namespace detail
 

@@ -80,6 +80,17 @@ inline void write_series_group(h5::File& f, const TimeSeries& run_series) {
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("timeseries/") + name, v); });
 }
 
+// Closes a sidecar being written at part_path; on a failed write (a full
+// disk) removes it and throws IoError.
+inline void close_sidecar(std::ofstream& x, const std::string& part_path) {
+  x.close();
+  if (!x) {
+    const std::string why = std::strerror(errno);
+    std::remove(part_path.c_str());
+    throw IoError("cannot write " + part_path + ": " + why);
+  }
+}
+
 // The XDMF sidecar at part_path, pointing into the run file h5name; removed
 // again if it cannot be written.
 inline void write_xdmf(const std::string& part_path, const std::string& h5name, const std::vector<Snapshot>& snapshots) {
@@ -107,12 +118,7 @@ inline void write_xdmf(const std::string& part_path, const std::string& h5name, 
     x << "</Grid>\n";
   }
   x << "</Grid>\n</Domain>\n</Xdmf>\n";
-  x.close();
-  if (!x) {
-    const std::string why = std::strerror(errno);
-    std::remove(part_path.c_str());
-    throw IoError("cannot write " + part_path + ": " + why);
-  }
+  close_sidecar(x, part_path);
 }
 
 // The sidecar goes with the run file: neither is left when either fails.
