@@ -104,16 +104,20 @@ TEST(RodInternalLoads, SimplySupportedCentralLoad) {
 // No contacts: under gravity, in any orientation and spinning about its
 // own axis, every internal load is zero (to rounding of the loads' scale
 // m g L).
+// The same in any uniform field of acceleration (a body force per unit
+// mass in any direction, 50 m/s^2 across the rod or along it).
 TEST(RodInternalLoads, FreeFallCarriesNoLoad) {
   const Vec3<double> e = (1 / std::sqrt(14.0)) * Vec3<double>{1, 2, 3};
-  const RodBody<double> b = rod(e, 40.0 * e, {0, 0, -9.81});
-  const double scale = b.mass_kg * 9.81 * 2 * (kA + kR);
-  for (double s : {-kA, -1e-3, 0.0, 2e-3, kA}) {
-    const SectionResultants<double> q = cut(b, {}, s);
-    EXPECT_NEAR(q.axial_N, 0, 1e-14 * b.mass_kg * 9.81);
-    EXPECT_NEAR(norm(q.shear_N), 0, 1e-14 * b.mass_kg * 9.81);
-    EXPECT_NEAR(norm(q.bending_Nm), 0, 1e-14 * scale);
-    EXPECT_NEAR(q.twist_Nm, 0, 1e-14 * scale);
+  for (const Vec3<double> g : {Vec3<double>{0, 0, -9.81}, 50.0 * e, Vec3<double>{50, -20, 5}}) {
+    const RodBody<double> b = rod(e, 40.0 * e, g);
+    const double load = b.mass_kg * std::sqrt(norm2(g)), scale = load * 2 * (kA + kR);
+    for (double s : {-kA, -1e-3, 0.0, 2e-3, kA}) {
+      const SectionResultants<double> q = cut(b, {}, s);
+      EXPECT_NEAR(q.axial_N, 0, 1e-14 * load);
+      EXPECT_NEAR(norm(q.shear_N), 0, 1e-14 * load);
+      EXPECT_NEAR(norm(q.bending_Nm), 0, 1e-14 * scale);
+      EXPECT_NEAR(q.twist_Nm, 0, 1e-14 * scale);
+    }
   }
 }
 
