@@ -20,13 +20,14 @@
 namespace mixstress::testing {
 namespace {
 
-TEST(RodMixer, ReferenceFillIsClearOfEverything) {
-  RodMixerConfig c;
+void expect_clear_fill(const RodMixerConfig& c) {
   double top = 0;
   const std::vector<RodPlacement> rods = place_rods_in_vessel(c, top);
   const double r = c.radius_m(), a = c.half_length_m(), gap = 0.05 * c.diameter_m, R = c.geometry.vessel_radius_m;
-  std::printf("%zu rods of %.4g kg (fill %.4g kg), layer up to %.1f mm\n", rods.size(), c.rod_mass_kg(), c.fill_mass_kg, top * 1e3);
-  EXPECT_EQ(rods.size(), std::size_t(1886));  // 0.16 kg / (1500 kg/m^3 x 5.655e-8 m^3)
+  std::printf("AR %.0f: %zu rods of %.4g kg (fill %.4g kg), layer up to %.1f mm\n", c.aspect_ratio, rods.size(), c.rod_mass_kg(),
+              c.fill_mass_kg, top * 1e3);
+  EXPECT_EQ(rods.size(), c.rod_count());
+  if (c.aspect_ratio == 3) EXPECT_EQ(rods.size(), std::size_t(1886));  // 0.16 kg / (1500 kg/m^3 x 5.655e-8 m^3)
   int bad = 0, overlaps = 0;
   for (std::size_t i = 0; i < rods.size(); ++i) {
     const Vec3<double> e = rotate(rods[i].orientation, Vec3<double>{0, 0, 1});
@@ -40,8 +41,18 @@ TEST(RodMixer, ReferenceFillIsClearOfEverything) {
       overlaps += capsules_within(rods[i].centre, e, a, r, rods[j].centre, rotate(rods[j].orientation, Vec3<double>{0, 0, 1}), a, r,
                                   gap * (1 - 1e-9));
   }
-  EXPECT_EQ(bad, 0);
-  EXPECT_EQ(overlaps, 0);
+  EXPECT_EQ(bad, 0) << c.aspect_ratio;
+  EXPECT_EQ(overlaps, 0) << c.aspect_ratio;
+}
+
+// The reference fill, the sphere check (AR 1) and the longest rods of the
+// study (AR 6).
+TEST(RodMixer, FillIsClearOfEverything) {
+  for (double ar : {3.0, 1.0, 6.0}) {
+    RodMixerConfig c;
+    c.aspect_ratio = ar;
+    expect_clear_fill(c);
+  }
 }
 
 // Blade 1's face on +x at impeller angle 0: a rod just anticlockwise of it
