@@ -27,7 +27,9 @@ void expect_clear_fill(const RodMixerConfig& c) {
   std::printf("AR %.0f: %zu rods of %.4g kg (fill %.4g kg), layer up to %.1f mm\n", c.aspect_ratio, rods.size(), c.rod_mass_kg(),
               c.fill_mass_kg, top * 1e3);
   EXPECT_EQ(rods.size(), c.rod_count());
-  if (c.aspect_ratio == 3) EXPECT_EQ(rods.size(), std::size_t(1886));  // 0.16 kg / (1500 kg/m^3 x 5.655e-8 m^3)
+  if (c.aspect_ratio == 3) {
+    EXPECT_EQ(rods.size(), std::size_t(1886));  // 0.16 kg / (1500 kg/m^3 x 5.655e-8 m^3)
+  }
   int bad = 0, overlaps = 0;
   for (std::size_t i = 0; i < rods.size(); ++i) {
     const Vec3<double> e = rotate(rods[i].orientation, Vec3<double>{0, 0, 1});
