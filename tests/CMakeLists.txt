@@ -3,6 +3,11 @@ find_package(tomlplusplus REQUIRED)
 
 # One helper registers every test: each test binary sets its own thread
 # count (tests/test_support.hpp), and ctest runs them one at a time per core.
+# OMP_WAIT_POLICY=PASSIVE: two tests on 2 threads each share the 2 cores
+# under ctest -j2, and libgomp's default spin-wait at each barrier then
+# burns the time slice the other test's thread needs (test_rod_restart and
+# test_rod_motion together: 91 s spinning against 7 s passive, and past the
+# 600 s timeout on a CI machine).
 # `mixstress_test(name LABELS long)`: a test that runs whole binaries, long
 # scenes or VTK; the sanitizer build builds (target unit_tests) and runs the
 # others (ctest -LE long, .ci/run).
@@ -12,7 +17,7 @@ function(mixstress_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE mixstress_host GTest::gtest GTest::gtest_main mixstress_warnings tomlplusplus::tomlplusplus)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 600)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE" TIMEOUT 600)
   if(arg_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${arg_LABELS}")
   else()
@@ -78,6 +83,7 @@ target_link_libraries(test_render_link_order PRIVATE mixstress_host OpenGL::Open
                       ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main mixstress_warnings)
 target_link_options(test_render_link_order PRIVATE "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/render/glx_exports.list")
 add_test(NAME test_render_link_order COMMAND test_render_link_order)
+set_tests_properties(test_render_link_order PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 set_tests_properties(test_render_link_order PROPERTIES LABELS long)
 
 # The binary refuses bad flags with a message naming the flag, and leaves no
