@@ -4,6 +4,7 @@
 // every digit), and parsing that ends with the usage exit code and the
 // message on stderr.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 
 #include "errors.hpp"
 #include "number_check.hpp"
@@ -34,6 +35,13 @@ inline int parse_command_line(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
     return -1;
+  } catch (const CLI::ConfigError& e) {
+    // CLI11 says "INI was not able to parse KEY" of a key that is no option.
+    const std::string what = e.what(), stock = "INI was not able to parse ";
+    if (what.rfind(stock, 0) != 0) return app.exit(e) == 0 ? 0 : kExitUsage;
+    std::fprintf(stderr, "%s: unknown key '%s' (the keys are the flags' names without the dashes: see --help)\n",
+                 app.get_config_ptr() ? app.get_config_ptr()->as<std::string>().c_str() : "scene file", what.substr(stock.size()).c_str());
+    return kExitUsage;
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }

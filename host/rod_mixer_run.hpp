@@ -34,6 +34,11 @@ struct RodMixerRunState {
   std::vector<double> sample_time_s, sample_torque_Nm;  // per sample: the mean since the last
   RodStressSampler sampler;
   std::vector<VesselPlace> places;  // per rod-sample, with sampler.peaks
+  // Wall time [s] after settling (all parts of a resumed run) and, of it, in
+  // the sampled steps of the measured phase (their force pass with the
+  // recording, and the sampler): what the sampling costs.
+  double wall_s = 0, measured_wall_s = 0, sampled_steps_wall_s = 0;
+  double settled_top_m = 0;  // the settled bed's highest rod centre
 };
 
 struct RodRunControl {
@@ -85,6 +90,10 @@ inline void write_rod_run_state(h5::File& f, const RodMixerRunState& s) {
   f.write_scalar("run/steady", s.steady);
   f.write_scalar("run/measured_steps", s.measured_steps);
   f.write_scalar("run/torque_sum_Nm", s.torque_sum_Nm);
+  f.write_scalar("run/wall_s", s.wall_s);
+  f.write_scalar("run/measured_wall_s", s.measured_wall_s);
+  f.write_scalar("run/sampled_steps_wall_s", s.sampled_steps_wall_s);
+  f.write_scalar("run/settled_top_m", s.settled_top_m);
   f.write("run/sample_time_s", s.sample_time_s);
   f.write("run/sample_torque_Nm", s.sample_torque_Nm);
   const RodStressSampler& m = s.sampler;
@@ -107,6 +116,12 @@ inline void read_rod_run_state(const h5::File& f, RodMixerRunState& s) {
   s.steady = f.read_scalar<std::int32_t>("run/steady");
   s.measured_steps = f.read_scalar<std::int64_t>("run/measured_steps");
   s.torque_sum_Nm = f.read_scalar<double>("run/torque_sum_Nm");
+  if (f.has("run/wall_s")) {  // not in the checkpoints of the first version
+    s.wall_s = f.read_scalar<double>("run/wall_s");
+    s.measured_wall_s = f.read_scalar<double>("run/measured_wall_s");
+    s.sampled_steps_wall_s = f.read_scalar<double>("run/sampled_steps_wall_s");
+    s.settled_top_m = f.read_scalar<double>("run/settled_top_m");
+  }
   const auto vec = [&](const std::string& name, std::vector<double>& v) {
     v.resize(f.rows(name));
     f.read(name, v.data(), v.size());
@@ -148,13 +163,20 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
   using clock = std::chrono::steady_clock;
   const double omega = c.geometry.omega_rad_s();
   const auto wall0 = clock::now();
-  auto last_checkpoint = wall0;
+  auto last_checkpoint = wall0, last_wall = wall0;
+  const auto since_s = [](clock::time_point& t) {  // seconds since t, and t moved to now
+    const auto now = clock::now();
+    const double s = std::chrono::duration<double>(now - t).count();
+    t = now;
+    return s;
+  };
   std::int64_t steps_run = 0;
   const auto rate = [&] { return double(steps_run) / std::max(1e-9, std::chrono::duration<double>(clock::now() - wall0).count()); };
   // At a boundary: a checkpoint if one is due; true if the run stops here.
   const auto boundary = [&](bool test_stop) {
     const bool stop = test_stop || (ctl.stop && ctl.stop->load() != 0);
     const bool due = std::chrono::duration<double>(clock::now() - last_checkpoint).count() > 60 * ctl.checkpoint_minutes;
+    st.wall_s += since_s(last_wall);
     if ((stop || due) && !ctl.checkpoint_path.empty()) {
       save_state(sim, ctl.checkpoint_path, rod_mixer_run_key(c), [&](h5::File& f) { detail::write_rod_run_state(f, st); });
       last_checkpoint = clock::now();
@@ -182,9 +204,11 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(c.sample_interval_s / sim.dt()));
   RodPointLoads<double> rec;
   double since = 0;
+  auto measured_since = clock::now();
   while (st.phase == 1 && st.measured_steps < steps) {
     const std::int64_t k = ++st.measured_steps;
     const bool due = k % every == 0;
+    const auto t_step = due ? clock::now() : clock::time_point{};
     sim.step(due ? &rec : nullptr);
     ++steps_run;
     st.torque_sum_Nm += sim.body_load(body).torque.z;
@@ -195,6 +219,8 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     const double angle = sim.bodies()[std::size_t(body)].angle_rad;
     for (std::size_t p = first; p < st.sampler.peaks.size(); ++p)
       st.places.push_back(vessel_place(st.sampler.peaks[p].position_m, angle, c.geometry.blade_count));
+    st.sampled_steps_wall_s += std::chrono::duration<double>(clock::now() - t_step).count();
+    st.measured_wall_s += since_s(measured_since);
     st.sample_time_s.push_back(sim.time_s);
     st.sample_torque_Nm.push_back(since / double(every));
     since = 0;
@@ -203,6 +229,8 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
                            double(steps - k) / rate());
     if (boundary(ctl.stop_after_samples >= 0 && st.sampler.samples == ctl.stop_after_samples)) return false;
   }
+  st.measured_wall_s += since_s(measured_since);
+  st.wall_s += since_s(last_wall);
   st.phase = 2;
   std::fprintf(stderr, "\n");
   return true;

@@ -18,6 +18,8 @@
 
 #include "hdf5_file.hpp"
 #include "rod_mixer_run.hpp"
+#include "rod_run_summary.hpp"
+#include "rod_stress_map.hpp"
 #include "rod_stress_report.hpp"
 #include "run_file.hpp"
 
@@ -73,6 +75,15 @@ inline void write_rods_xdmf(const std::string& part_path, const std::string& h5n
   x << "</Grid>\n</Domain>\n</Xdmf>\n";
   run_file_detail::close_sidecar(x, part_path);
 }
+inline void write_stress_map(h5::File& f, const std::string& name, const RodStressMap& m) {
+  f.group(name);
+  f.write_string(name + "/x_name", m.x_name);
+  f.write_string(name + "/y_name", m.y_name);
+  f.write(name + "/x_edges", m.x_edges);
+  f.write(name + "/y_edges", m.y_edges);
+  f.write(name + "/all", m.all.data(), m.ny(), m.nx());
+  f.write(name + "/high", m.high.data(), m.ny(), m.nx());
+}
 }  // namespace detail
 
 template <class Sim>
@@ -112,6 +123,11 @@ void write_rod_run_file(const std::string& path, const RodMixerConfig& c, const 
   f.write_scalar("/mean_torque_Nm", st.torque_sum_Nm / double(std::max<std::int64_t>(st.measured_steps, 1)));
   f.write_scalar<std::int64_t>("/rods", std::int64_t(sim.particles.size()));
   detail::write_rods_final(f, sim, st);
+  const double tail = sum.weibull.threshold;
+  const StressPlaces pl = stress_places(s.peaks, st.places, tail, c.geometry, c.diameter_m);
+  write_rod_run_summary(f, rod_run_summary(c, sim.particles.size(), st, sum, pl));
+  detail::write_stress_map(f, "/rod_stress/vessel_map", vessel_stress_map(s.peaks, st.places, tail, c.geometry, c.diameter_m));
+  detail::write_stress_map(f, "/rod_stress/base_map", base_stress_map(s.peaks, st.places, tail, c.geometry, c.diameter_m));
   const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
   detail::write_rods_xdmf(xmf + ".part", std::filesystem::path(path).filename().string(), sim.particles.size(), sim.time_s);
   run_file_detail::commit_with_sidecar(f, xmf);

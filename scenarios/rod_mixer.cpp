@@ -26,33 +26,25 @@
 #include "host/rod_mixer.hpp"
 #include "host/rod_mixer_run.hpp"
 #include "host/rod_run_file.hpp"
+#include "host/rod_run_summary.hpp"
+#include "host/rod_stress_map.hpp"
 #include "host/rod_stress_report.hpp"
 #include "host/state_file.hpp"
 #include "render/rod_pictures.hpp"
+#include "scenarios/rod_mixer_cli.hpp"
 
 using namespace mixstress;
+using namespace mixstress::rod_mixer_cli;
 
-namespace {
-
-using Model = SpringDashpotFriction;
-using Sim = RodSimulation<double, Model>;
-
-struct Options {
-  RodMixerConfig c;
-  double diameter_mm = 3, rpm = 30, fill_kg = 0.16, sample_ms = 1;
-  int threads = 0;
-  std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5", resume;
-  double checkpoint_minutes = 30;
-  std::int64_t stop_after_samples = -1;
-  bool overwrite = false, no_pictures = false;
-  std::string pictures;
-};
-
-std::atomic<int> g_stop{0};
-extern "C" void on_signal(int) { g_stop.store(1); }
+namespace mixstress::rod_mixer_cli {
 
 // <output stem>.checkpoint.h5, beside the run file.
 std::string checkpoint_path_of(const Options& o) { return std::filesystem::path(o.output).replace_extension(".checkpoint.h5").string(); }
+
+namespace {
+
+std::atomic<int> g_stop{0};
+extern "C" void on_signal(int) { g_stop.store(1); }
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -127,6 +119,8 @@ void draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState&
   }
 }
 
+}  // namespace
+
 int run(Options& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
   Sim sim(3);
@@ -142,6 +136,7 @@ int run(Options& o) {
   for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
   std::printf("settled bed: highest rod centre %.4g mm\n", top * 1e3);
   RodMixerRunState st{0, 0, 0, 0, 0, 0, {}, {}, RodStressSampler(c.stress), {}};
+  st.settled_top_m = top;
   if (!o.resume.empty()) {
     load_state(sim, o.resume, rod_mixer_run_key(c), [&](const h5::File& f) { detail::read_rod_run_state(f, st); });
     std::printf("resumed from %s at t = %.4f s (%s)\n", o.resume.c_str(), sim.time_s,
@@ -169,9 +164,19 @@ int run(Options& o) {
       "in front of a blade (first third of its sector ahead) {:.1f} % ({:.1f} %), outer radial third {:.1f} % ({:.1f} %)\n",
       pl.high, pl.all, 100 * pl.base_high, 100 * pl.base_all, 100 * pl.front_high, 100 * pl.front_all, 100 * pl.outer_high,
       100 * pl.outer_all);
-  report += fmt::format("  mean impeller torque {:.5g} N m over {:.3g} measured revolutions ({:.1f} s wall since the settled bed{})\n",
-                        st.torque_sum_Nm / double(std::max<std::int64_t>(st.measured_steps, 1)), c.measured_revolutions, now_s() - wall0,
-                        o.resume.empty() ? "" : ", this part");
+  report += stress_map_table(vessel_stress_map(st.sampler.peaks, st.places, sum.weibull.threshold, c.geometry, c.diameter_m), "vessel map");
+  report += stress_map_table(base_stress_map(st.sampler.peaks, st.places, sum.weibull.threshold, c.geometry, c.diameter_m),
+                             "base-layer map (centres below one diameter)");
+  const RodRunSummary head = rod_run_summary(c, sim.particles.size(), st, sum, pl);
+  report += fmt::format("  the largest rod-sample: {:.4g} Pa at s/L = {:.3f}, r = {:.4g} mm, z = {:.4g} mm, {:.3g} deg ahead of a blade\n",
+                        head.max_Pa, head.max_s_over_L, head.max_r_m * 1e3, head.max_z_m * 1e3, head.max_ahead_deg);
+  report +=
+      fmt::format("  mean impeller torque {:.5g} N m over {:.3g} measured revolutions\n", head.mean_torque_Nm, c.measured_revolutions);
+  report += fmt::format(
+      "  wall time {:.1f} s after settling ({:.1f} s this part), {:.1f} s per measured revolution on {} thread{}; the sampling "
+      "takes {:.1f} % of the measured phase's wall time\n",
+      head.wall_s, now_s() - wall0, head.wall_s_per_revolution, omp_get_max_threads(), omp_get_max_threads() > 1 ? "s" : "",
+      100 * head.sampling_share);
   std::printf("\n%s", report.c_str());
   write_rod_run_file(o.output, o.c, sim, st, sum, report);
   std::printf("run written to %s\n", o.output.c_str());
@@ -227,51 +232,69 @@ void add_flags(CLI::App& app, Options& o) {
   app.add_option("--pictures", o.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
   app.add_flag("--no-pictures", o.no_pictures, "draw no pictures at the end");
   app.add_flag("--overwrite", o.overwrite, "replace an existing --output or --settled file that this program did not write");
+  // The scene file sets the same options as the flags, by the same names and
+  // units, through the same checks; a key that is no flag is an error.
+  app.set_config("--scene", "",
+                 "scene file (TOML): keys are the flags' names without the dashes, e.g. fill-kg = 0.24; flags given "
+                 "on the command line override it")
+      ->check(CLI::ExistingFile);
+  app.allow_config_extras(CLI::config_extras_mode::error);
 }
 
-}  // namespace
+// The config's fields from the flags' units.
+void derive_inputs(Options& o) {
+  o.c.diameter_m = o.diameter_mm * 1e-3;
+  o.c.fill_mass_kg = o.fill_kg;
+  o.c.geometry.rpm = o.rpm;
+  o.c.sample_interval_s = o.sample_ms * 1e-3;
+}
+
+void prepare(Options& o) {
+  derive_inputs(o);
+  o.c.stress.check();
+  check_rod_mixer(o.c);  // the scene's inputs before any file is touched
+  if (std::filesystem::absolute(o.output) == std::filesystem::absolute(o.settled))
+    throw UsageError("--output and --settled name the same file, " + o.output);
+  check_output_path(
+      "--output", o.output,
+      [](const std::string& p) {
+        try {
+          return h5::File::open(p).has("rod_mixer");
+        } catch (const std::exception&) {
+          return false;
+        }
+      },
+      o.overwrite);
+  check_output_path(
+      "--output (its XDMF sidecar)", std::filesystem::path(o.output).replace_extension(".xmf").string(),
+      [](const std::string& p) { return text_starts_with(p, kRodXdmfHead); }, o.overwrite);
+  check_output_path(
+      "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
+  const std::string ckpt = checkpoint_path_of(o);
+  if (o.resume.empty() && std::filesystem::exists(ckpt) && !o.overwrite)
+    throw UsageError(
+        fmt::format("{} exists (the checkpoint of an unfinished run of this --output, or another file): continue it with "
+                    "--resume {}, or pass --overwrite to replace it",
+                    ckpt, ckpt));
+  if (o.pictures.empty())
+    o.pictures = (std::filesystem::path(o.output).parent_path() / (std::filesystem::path(o.output).stem().string() + "_pictures")).string();
+  if (!o.no_pictures) check_output_folder("--pictures", o.pictures);
+}
+
+}  // namespace mixstress::rod_mixer_cli
 
 int main(int argc, char** argv) {
   CLI::App app{"rod_mixer: rods stirred in a vertical-axis mixer; their internal loads, moments and beam stresses"};
   Options o;
   add_flags(app, o);
+  StudyFlags study;
+  add_study_flags(app, study);
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
-    o.c.diameter_m = o.diameter_mm * 1e-3;
-    o.c.fill_mass_kg = o.fill_kg;
-    o.c.geometry.rpm = o.rpm;
-    o.c.sample_interval_s = o.sample_ms * 1e-3;
-    o.c.stress.check();
-    check_rod_mixer(o.c);  // the scene's inputs before any file is touched
-    if (std::filesystem::absolute(o.output) == std::filesystem::absolute(o.settled))
-      throw UsageError("--output and --settled name the same file, " + o.output);
-    check_output_path(
-        "--output", o.output,
-        [](const std::string& p) {
-          try {
-            return h5::File::open(p).has("rod_mixer");
-          } catch (const std::exception&) {
-            return false;
-          }
-        },
-        o.overwrite);
-    check_output_path(
-        "--output (its XDMF sidecar)", std::filesystem::path(o.output).replace_extension(".xmf").string(),
-        [](const std::string& p) { return text_starts_with(p, kRodXdmfHead); }, o.overwrite);
-    check_output_path(
-        "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
-    const std::string ckpt = checkpoint_path_of(o);
-    if (o.resume.empty() && std::filesystem::exists(ckpt) && !o.overwrite)
-      throw UsageError(
-          fmt::format("{} exists (the checkpoint of an unfinished run of this --output, or another file): continue it with "
-                      "--resume {}, or pass --overwrite to replace it",
-                      ckpt, ckpt));
-    if (o.pictures.empty())
-      o.pictures =
-          (std::filesystem::path(o.output).parent_path() / (std::filesystem::path(o.output).stem().string() + "_pictures")).string();
-    if (!o.no_pictures) check_output_folder("--pictures", o.pictures);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    if (!study.file.empty()) return run_study(app, study, o);
+    prepare(o);
     return run(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rod_mixer: error: %s\n", e.what());

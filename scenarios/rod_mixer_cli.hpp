@@ -1,0 +1,40 @@
+#pragma once
+// rod_mixer's options and the steps of one run, shared by the single run
+// (rod_mixer.cpp) and the parametric study (rod_mixer_study.cpp), which
+// runs each case through the same flags, checks and run.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+#include "host/rod_mixer.hpp"
+#include "host/rod_simulation.hpp"
+
+namespace mixstress::rod_mixer_cli {
+
+using Model = SpringDashpotFriction;
+using Sim = RodSimulation<double, Model>;
+
+struct Options {
+  RodMixerConfig c;
+  double diameter_mm = 3, rpm = 30, fill_kg = 0.16, sample_ms = 1;
+  int threads = 0;
+  std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5", resume;
+  double checkpoint_minutes = 30;
+  std::int64_t stop_after_samples = -1;
+  bool overwrite = false, no_pictures = false;
+  std::string pictures;
+};
+
+void add_flags(CLI::App& app, Options& o);
+void derive_inputs(Options& o);  // the config's fields from the flags' units
+void prepare(Options& o);        // the derived inputs and every check, before any file is touched
+int run(Options& o);             // 0, or kExitInterrupted (the checkpoint holds the run)
+std::string checkpoint_path_of(const Options& o);
+
+struct StudyFlags {
+  std::string file, dir;
+};
+void add_study_flags(CLI::App& app, StudyFlags& f);
+int run_study(const CLI::App& app, const StudyFlags& f, const Options& given);
+
+}  // namespace mixstress::rod_mixer_cli

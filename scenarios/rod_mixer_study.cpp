@@ -1,0 +1,178 @@
+// rod_mixer --study FILE: the parametric study (host/rod_study.hpp). Each
+// case runs through rod_mixer's own flags, checks and run (rod_mixer_cli.hpp)
+// with its files in the study's folder; finished cases are read back,
+// interrupted ones resumed; at the end the table (stdout, study.md,
+// study.csv) and per factor the plots of the headline numbers against it.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "host/errors.hpp"
+#include "host/hdf5_file.hpp"
+#include "host/rod_mixer_run.hpp"
+#include "host/rod_study.hpp"
+#include "host/text_file.hpp"
+#include "render/plots.hpp"
+#include "scenarios/rod_mixer_cli.hpp"
+
+namespace mixstress::rod_mixer_cli {
+
+void add_study_flags(CLI::App& app, StudyFlags& f) {
+  app.add_option("--study", f.file,
+                 "run the parametric study of this file (TOML: [reference] flags over the defaults, [factors] flag = [values], one "
+                 "factor at a time); run again to resume it")
+      ->check(CLI::ExistingFile)
+      ->group("Study");
+  app.add_option("--study-dir", f.dir, "folder of the study's runs, table and plots [default: <study file stem>_runs]")->group("Study");
+}
+
+namespace {
+
+// The flags a study manages itself, or that would make its cases differ from
+// what its file says.
+bool study_owns(const std::string& flag) {
+  return flag == "output" || flag == "settled" || flag == "resume" || flag == "scene" || flag == "study" || flag == "study-dir" ||
+         flag == "overwrite" || flag == "pictures" || flag == "stop-after-samples";
+}
+
+// The case's options: its flags parsed as on a command line, with its files.
+Options case_options(const RodStudyCase& c, const std::string& dir, const std::string& settled, const Options& given) {
+  std::vector<std::string> args = c.args;
+  args.push_back("--output=" + (std::filesystem::path(dir) / (c.name + ".h5")).string());
+  args.push_back("--settled=" + settled);
+  if (given.threads > 0) args.push_back(fmt::format("--threads={}", given.threads));
+  args.push_back(fmt::format("--checkpoint-minutes={}", given.checkpoint_minutes));
+  if (given.no_pictures) args.push_back("--no-pictures");
+  const std::string ckpt = (std::filesystem::path(dir) / (c.name + ".checkpoint.h5")).string();
+  if (std::filesystem::exists(ckpt)) args.push_back("--resume=" + ckpt);  // an interrupted case goes on
+  CLI::App app;
+  Options o;
+  add_flags(app, o);
+  std::reverse(args.begin(), args.end());  // CLI11 takes a vector last-first
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(fmt::format("study case {}: {}", c.name, e.what()));
+  }
+  derive_inputs(o);
+  return o;
+}
+
+// The finished case's headline numbers, if its run file holds this case.
+bool read_finished(const Options& o, RodRunSummary& s) {
+  if (!std::filesystem::exists(o.output)) return false;
+  try {
+    const h5::File f = h5::File::open(o.output);
+    if (!f.has("rod_mixer") || !f.has("summary") || f.read_string("run_key") != rod_mixer_run_key(o.c)) return false;
+    s = read_rod_run_summary(f);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows, const std::string& dir) {
+  for (const std::string& factor : plan.factors) {
+    std::vector<const RodStudyRow*> pts;
+    for (const RodStudyRow& r : rows)
+      if (r.c->factor == factor || r.c->factor.empty()) pts.push_back(&r);
+    const auto x_of = [&](const RodStudyRow* r) { return r->c->factor.empty() ? plan.reference_value.at(factor) : r->c->value; };
+    std::sort(pts.begin(), pts.end(), [&](auto* a, auto* b) { return x_of(a) < x_of(b); });
+    const auto series = [&](const std::string& name, double (*y)(const RodRunSummary&), double r, double g, double b, bool right) {
+      render::PlotSeries s{name, {}, {}, r, g, b, false, right};
+      for (const RodStudyRow* p : pts) s.x.push_back(x_of(p)), s.y.push_back(y(p->s));
+      return s;
+    };
+    render::PlotSpec stress;
+    stress.title = "rod mixer study: the largest stress per rod-sample against " + factor;
+    stress.x_title = factor, stress.y_title = "stress [Pa]", stress.y_right_title = "Weibull k [-]";
+    stress.series = {series(
+                         "mean", [](const RodRunSummary& s) { return s.mean_Pa; }, 0.1, 0.3, 0.8, false),
+                     series(
+                         "99th percentile", [](const RodRunSummary& s) { return s.p99_Pa; }, 0.8, 0.2, 0.1, false),
+                     series(
+                         "Weibull scale", [](const RodRunSummary& s) { return s.weibull_scale_Pa; }, 0.2, 0.6, 0.2, false),
+                     series(
+                         "Weibull shape k (right)", [](const RodRunSummary& s) { return s.weibull_shape; }, 0.5, 0.5, 0.5, true)};
+    render::PlotSpec torque;
+    torque.title = "rod mixer study: mean impeller torque against " + factor;
+    torque.x_title = factor, torque.y_title = "torque [N m]", torque.y_right_title = "tail in front of a blade [%]";
+    torque.series = {
+        series(
+            "mean torque", [](const RodRunSummary& s) { return s.mean_torque_Nm; }, 0.1, 0.3, 0.8, false),
+        series(
+            "tail in front of a blade (right)", [](const RodRunSummary& s) { return 100 * s.front_high; }, 0.8, 0.2, 0.1, true)};
+    for (auto* spec : {&stress, &torque}) {
+      const std::string path =
+          (std::filesystem::path(dir) / fmt::format("study_{}_{}.png", factor, spec == &stress ? "stress" : "torque")).string();
+      try {
+        render::write_plot(*spec, path);
+        std::printf("picture: %s\n", path.c_str());
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "rod_mixer: warning: %s not drawn: %s\n", path.c_str(), e.what());
+      }
+    }
+  }
+}
+
+}  // namespace
+
+int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
+  for (const CLI::Option* opt : app.get_options())
+    if (opt->count() > 0 && !opt->get_lnames().empty()) {
+      const std::string n = opt->get_lnames().front();
+      if (n != "study" && n != "study-dir" && n != "threads" && n != "checkpoint-minutes" && n != "no-pictures")
+        throw UsageError(fmt::format("--{} with --study: a study's flags go in its file's [reference] (or [factors])", n));
+    }
+  const RodStudyPlan plan = read_rod_study(f.file, [&](const std::string& k) {
+    if (study_owns(k)) throw InputError(fmt::format("--study {}: {} is set by the study itself", f.file, k));
+    try {
+      return app.get_option("--" + k)->get_default_str();
+    } catch (const CLI::OptionNotFound&) {
+      throw InputError(fmt::format("--study {}: unknown key '{}' (the keys are rod_mixer's flags without the dashes)", f.file, k));
+    }
+  });
+  const std::string dir = f.dir.empty() ? std::filesystem::path(f.file).stem().string() + "_runs" : f.dir;
+  std::map<std::string, std::string> settled_of_key;  // cases that settle alike share the bed
+  std::vector<Options> opts;
+  for (const RodStudyCase& c : plan.cases) {  // every case's flags checked before the folder is made
+    const Options o = case_options(c, dir, "", given);
+    const std::string key = rod_mixer_settled_key(o.c);
+    if (!settled_of_key.count(key)) settled_of_key[key] = (std::filesystem::path(dir) / (c.name + "_settled.h5")).string();
+    opts.push_back(case_options(c, dir, settled_of_key[key], given));
+  }
+  std::filesystem::create_directories(dir);
+  for (Options probe : opts) prepare(probe);  // and their scenes and files before the first runs
+  std::printf("study %s: %zu cases in %s\n", f.file.c_str(), plan.cases.size(), dir.c_str());
+  std::vector<RodStudyRow> rows;
+  for (std::size_t k = 0; k < plan.cases.size(); ++k) {
+    const RodStudyCase& c = plan.cases[k];
+    Options o = opts[k];
+    prepare(o);
+    RodRunSummary s;
+    if (read_finished(o, s)) {
+      std::printf("case %zu/%zu %s: finished, read back from %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.output.c_str());
+    } else {
+      std::printf("\ncase %zu/%zu %s: %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.resume.empty() ? "running" : "resuming");
+      if (const int rc = run(o); rc != 0) {
+        std::fprintf(stderr, "rod_mixer: study interrupted in case %s; run the same command again to resume it\n", c.name.c_str());
+        return rc;
+      }
+      if (!read_finished(o, s)) throw InputError(fmt::format("study case {}: {} was not written", c.name, o.output));
+    }
+    rows.push_back({&c, s});
+  }
+  const std::string table = rod_study_table(rows);
+  std::printf("\nstudy %s, %zu cases:\n%s", f.file.c_str(), rows.size(), table.c_str());
+  write_text_file((std::filesystem::path(dir) / "study.md").string(), table);
+  write_text_file((std::filesystem::path(dir) / "study.csv").string(), rod_study_csv(rows));
+  if (!given.no_pictures) study_plots(plan, rows, dir);
+  return 0;
+}
+
+}  // namespace mixstress::rod_mixer_cli
