@@ -28,6 +28,8 @@ struct RodMixerRunState {
   std::int32_t phase = 0;  // 0 spin-up, 1 measuring, 2 done
   std::int32_t half_revolutions = 0;
   double last_half_torque_Nm = 0;
+  std::int64_t half_steps = 0;  // into the current spin-up half revolution, and its torque sum
+  double half_torque_sum_Nm = 0;
   std::int32_t steady = 0;  // the spin-up ended on the tolerance (else the cap)
   std::int64_t measured_steps = 0;
   double torque_sum_Nm = 0;                             // over the measured steps
@@ -44,8 +46,9 @@ struct RodMixerRunState {
 struct RodRunControl {
   std::string checkpoint_path;  // "": none
   double checkpoint_minutes = 30;
-  std::int64_t stop_after_samples = -1;    // >= 0: checkpoint and stop there (the restart's tests)
-  const std::atomic<int>* stop = nullptr;  // set by a signal: checkpoint and stop
+  std::int64_t stop_after_samples = -1;       // >= 0: checkpoint and stop there (the restart's tests)
+  std::int64_t stop_after_spinup_steps = -1;  // >= 0: the same, at the first poll of the spin-up past this step
+  const std::atomic<int>* stop = nullptr;     // set by a signal: checkpoint and stop
 };
 
 // Every input that shapes the run after settling, for its checkpoint's key.
@@ -87,6 +90,8 @@ inline void write_rod_run_state(h5::File& f, const RodMixerRunState& s) {
   f.write_scalar("run/phase", s.phase);
   f.write_scalar("run/half_revolutions", s.half_revolutions);
   f.write_scalar("run/last_half_torque_Nm", s.last_half_torque_Nm);
+  f.write_scalar("run/half_steps", s.half_steps);
+  f.write_scalar("run/half_torque_sum_Nm", s.half_torque_sum_Nm);
   f.write_scalar("run/steady", s.steady);
   f.write_scalar("run/measured_steps", s.measured_steps);
   f.write_scalar("run/torque_sum_Nm", s.torque_sum_Nm);
@@ -117,6 +122,8 @@ inline void read_rod_run_state(const h5::File& f, RodMixerRunState& s) {
   s.measured_steps = f.read_scalar<std::int64_t>("run/measured_steps");
   s.torque_sum_Nm = f.read_scalar<double>("run/torque_sum_Nm");
   if (f.has("run/wall_s")) {  // not in the checkpoints of the first version
+    s.half_steps = f.read_scalar<std::int64_t>("run/half_steps");
+    s.half_torque_sum_Nm = f.read_scalar<double>("run/half_torque_sum_Nm");
     s.wall_s = f.read_scalar<double>("run/wall_s");
     s.measured_wall_s = f.read_scalar<double>("run/measured_wall_s");
     s.sampled_steps_wall_s = f.read_scalar<double>("run/sampled_steps_wall_s");
@@ -184,15 +191,26 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     return stop;
   };
   const std::int64_t half = std::llround(M_PI / omega / sim.dt());
+  // A stop or a due checkpoint is looked at every kPoll steps (a half
+  // revolution can take many minutes); the checkpoint then holds the part
+  // of the half revolution done.
+  constexpr std::int64_t kPoll = 2000;
   while (st.phase == 0) {
-    double sum = 0;
-    for (std::int64_t s = 0; s < half; ++s) {
+    while (st.half_steps < half) {
       sim.step();
-      sum += sim.body_load(body).torque.z;
+      st.half_torque_sum_Nm += sim.body_load(body).torque.z;
+      ++st.half_steps, ++steps_run;
+      if (st.half_steps % kPoll != 0 || st.half_steps == half) continue;
+      if (st.half_steps % (25 * kPoll) == 0)
+        detail::rod_progress("spin-up", sim.time_s, 0.5 * (st.half_revolutions + double(st.half_steps) / double(half)),
+                             c.max_spinup_revolutions, rate(),
+                             double(half) * (2 * c.max_spinup_revolutions - st.half_revolutions) / rate());
+      const std::int64_t into = std::int64_t(st.half_revolutions) * half + st.half_steps;
+      if (boundary(ctl.stop_after_spinup_steps >= 0 && into >= ctl.stop_after_spinup_steps)) return false;
     }
-    steps_run += half;
     const int k = ++st.half_revolutions;
-    const double mean = sum / double(half);
+    const double mean = st.half_torque_sum_Nm / double(half);
+    st.half_steps = 0, st.half_torque_sum_Nm = 0;
     const bool steady = k >= 2 && std::abs(mean - st.last_half_torque_Nm) <= c.torque_tolerance * std::abs(mean);
     st.last_half_torque_Nm = mean;
     detail::rod_progress("spin-up", sim.time_s, 0.5 * k, c.max_spinup_revolutions, rate(),
@@ -213,7 +231,7 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     ++steps_run;
     st.torque_sum_Nm += sim.body_load(body).torque.z;
     since += sim.body_load(body).torque.z;
-    if (!due) continue;
+    if (!due) continue;  // (a stop or checkpoint waits for the next sample)
     const std::size_t first = st.sampler.peaks.size();
     st.sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
     const double angle = sim.bodies()[std::size_t(body)].angle_rad;

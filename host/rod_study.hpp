@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -66,8 +67,14 @@ inline RodStudyPlan read_rod_study(const std::string& path, const std::function<
     const std::string sec(section.str());
     if (!t || (sec != "reference" && sec != "factors"))
       throw InputError(fmt::format("--study {}: '{}' is neither [reference] nor [factors]", path, sec));
-    for (const auto& [key, v] : *t) {
-      const std::string k(key.str()), where = fmt::format("--study {}: {}.{}", path, sec, k);
+    // toml++ iterates keys sorted; the cases follow the file's order.
+    std::vector<std::pair<std::string, const toml::node*>> items;
+    for (const auto& [key, v] : *t) items.emplace_back(std::string(key.str()), &v);
+    std::stable_sort(items.begin(), items.end(),
+                     [](const auto& a, const auto& b) { return a.second->source().begin.line < b.second->source().begin.line; });
+    for (const auto& [k, node_ptr] : items) {
+      const toml::node& v = *node_ptr;
+      const std::string where = fmt::format("--study {}: {}.{}", path, sec, k);
       default_of(k);  // an unknown flag throws, naming it
       if (sec == "reference") {
         ref[k] = detail::toml_value_text(v, where);

@@ -1,5 +1,6 @@
 #include "rod_pictures.hpp"
 
+#include "cell_map.hpp"
 #include "mixer_view.hpp"
 #include "plots.hpp"
 
@@ -45,6 +46,11 @@ std::vector<std::string> write_rod_pictures(const RodPictureData& d, const std::
   w.series.push_back({"rod-samples above the threshold", d.plot_ln_stress, d.plot_ln_ln, 0.1, 0.3, 0.8, true});
   if (!d.fit_ln_stress.empty()) w.series.push_back({"fitted truncated Weibull", d.fit_ln_stress, d.fit_ln_ln, 0.8, 0.2, 0.1});
   write_plot(w, out[3]);
+  for (const auto& [map, name] : {std::pair{&d.vessel_map, "_vessel_map.png"}, {&d.base_map, "_base_map.png"}})
+    if (!map->values.empty()) {
+      out.push_back(stem + name);
+      write_grid_map(*map, 1600, 1200, out.back());
+    }
   return out;
 }
 

@@ -4,10 +4,11 @@
 // largest maximum absolute principal stress (cut away, oblique), the same
 // seen from above, the loads and moments against s/L, and the Weibull
 // probability plot of the rod-samples' largest stresses with the fitted
-// line.
+// line, and the maps of where the high stresses are (vessel, base layer).
 #include <string>
 #include <vector>
 
+#include "cell_map.hpp"
 #include "host/mixer_geometry.hpp"
 
 namespace mixstress::render {
@@ -20,10 +21,12 @@ struct RodPictureData {
   std::vector<double> s_over_length, axial_N, shear_N, twist_Nm, bending_Nm;  // per section (means)
   std::vector<double> plot_ln_stress, plot_ln_ln;                             // the Weibull plot's points (host/weibull_fit.hpp)
   std::vector<double> fit_ln_stress, fit_ln_ln;                               // the fitted truncated law's curve in the same coordinates
+  GridMap vessel_map, base_map;  // where the high stresses are (host/rod_stress_map.hpp); drawn if they have values
 };
 
 // Writes <stem>_rods.png, <stem>_rods_top.png, <stem>_loads.png,
-// <stem>_weibull.png; returns their paths.
+// <stem>_weibull.png, <stem>_vessel_map.png, <stem>_base_map.png; returns
+// their paths.
 std::vector<std::string> write_rod_pictures(const RodPictureData& d, const std::string& stem);
 
 }  // namespace mixstress::render

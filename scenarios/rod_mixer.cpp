@@ -112,6 +112,22 @@ void draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState&
         d.fit_ln_stress.push_back(std::log(x));
         d.fit_ln_ln.push_back(weibull_plot_curve(sum.weibull, x));
       }
+    const auto grid = [&](const RodStressMap& m, const std::string& what) {
+      render::GridMap g;
+      g.x_edges = m.x_edges, g.y_edges = m.y_edges, g.values = m.high_fraction();
+      for (double& v : g.values) v *= 100;
+      g.x_title = m.x_name, g.y_title = m.y_name, g.bar_title = "above the tail [%]";
+      g.title = fmt::format(
+          "{}: per cent of the rod-samples in each bin above the tail threshold ({:.4g} Pa; {:.3g} % of all)\n"
+          "grey: fewer than 50 rod-samples",
+          what, sum.weibull.threshold, 100 * (1 - o.c.tail_quantile));
+      g.cell_labels = m.nx() * m.ny() <= 200;
+      return g;
+    };
+    const double tail = sum.weibull.threshold;
+    d.vessel_map = grid(vessel_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m), "vessel map, r-z (all angles)");
+    d.base_map = grid(base_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m),
+                      "base layer (rod centres below one diameter): angle ahead of the blade - r");
     const std::string stem = (std::filesystem::path(o.pictures) / std::filesystem::path(o.output).stem()).string();
     for (const std::string& p : render::write_rod_pictures(d, stem)) std::printf("picture: %s\n", p.c_str());
   } catch (const std::exception& e) {
@@ -135,7 +151,7 @@ int run(Options& o) {
   double top = 0;
   for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
   std::printf("settled bed: highest rod centre %.4g mm\n", top * 1e3);
-  RodMixerRunState st{0, 0, 0, 0, 0, 0, {}, {}, RodStressSampler(c.stress), {}};
+  RodMixerRunState st{0, 0, 0, 0, 0, 0, 0, 0, {}, {}, RodStressSampler(c.stress), {}};
   st.settled_top_m = top;
   if (!o.resume.empty()) {
     load_state(sim, o.resume, rod_mixer_run_key(c), [&](const h5::File& f) { detail::read_rod_run_state(f, st); });
@@ -147,6 +163,7 @@ int run(Options& o) {
   ctl.checkpoint_path = checkpoint_path_of(o);
   ctl.checkpoint_minutes = o.checkpoint_minutes;
   ctl.stop_after_samples = o.stop_after_samples;
+  ctl.stop_after_spinup_steps = o.stop_after_spinup_steps;
   ctl.stop = &g_stop;
   const double wall0 = now_s();
   if (!advance_rod_mixer(sim, body, c, st, ctl)) {
@@ -227,6 +244,9 @@ void add_flags(CLI::App& app, Options& o) {
              NumberRule{0, 1e6, false, true, "min"})
       ->capture_default_str();
   add_number(app, "--stop-after-samples", o.stop_after_samples, "checkpoint and stop after this many samples (tests of the restart)",
+             NumberRule{0, 1e12, true, false, ""})
+      ->group("");
+  add_number(app, "--stop-after-spinup-steps", o.stop_after_spinup_steps, "checkpoint and stop in the spin-up past this step (tests)",
              NumberRule{0, 1e12, true, false, ""})
       ->group("");
   app.add_option("--pictures", o.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");

@@ -4,12 +4,18 @@
 // to the blades; the fractions of where the high stresses are; and a small
 // run of the binary end to end (its run file holds the rod-samples, the
 // profile and the torque; the settled bed is cached and reused), with bad
-// flags refused by name before any work; the pictures drawn.
+// flags refused by name before any work; the pictures drawn; the run's
+// headline numbers and maps; the scene file and the parametric study (an
+// interrupted case resumed, finished ones read back).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <numeric>
 #include <vector>
 
 #include "host/hdf5_file.hpp"
@@ -79,6 +85,38 @@ TEST(RodMixer, VesselPlaceIsAheadOfTheBladeBehind) {
   EXPECT_DOUBLE_EQ(s.outer_all, 0.5);
 }
 
+std::vector<double> peaks_of(const std::filesystem::path& p) {
+  const h5::File f = h5::File::open(p.string());
+  std::vector<double> v(f.rows("/rod_stress/peaks") * 15);
+  f.read("/rod_stress/peaks", v.data(), v.size() / 15, 15);
+  return v;
+}
+
+// The headline numbers agree with the rod-samples (stored in single
+// precision), and the maps hold every rod-sample (the vessel) and those of
+// the base layer.
+void expect_summary_and_maps(const h5::File& f, const std::vector<double>& rows, std::size_t n) {
+  double largest = 0;
+  std::int64_t base = 0;
+  for (std::size_t k = 0; k < n; ++k) largest = std::max(largest, rows[k * 15 + 2]), base += rows[k * 15 + 9] < 3e-3;
+  EXPECT_NEAR(f.read_scalar<double>("/summary/max_stress_Pa"), largest, 1e-6 * largest);
+  EXPECT_EQ(f.read_scalar<std::int64_t>("/summary/rod_samples"), std::int64_t(n));
+  const double share = f.read_scalar<double>("/summary/sampling_share");
+  EXPECT_TRUE(share > -0.05 && share < 0.5) << share;  // a difference of wall times: noise can make it slightly negative
+  EXPECT_GT(f.read_scalar<double>("/summary/wall_s_per_revolution"), 0);
+  EXPECT_NEAR(f.read_scalar<double>("/summary/settled_top_m"), 8.8e-3, 3e-3);
+  const auto total = [&](const std::string& name) {
+    const std::size_t rows_n = f.rows(name);
+    std::vector<std::int64_t> v(rows_n * (f.rows(name.substr(0, name.rfind('/')) + "/x_edges") - 1));
+    f.read(name, v.data(), v.size());
+    return std::accumulate(v.begin(), v.end(), std::int64_t(0));
+  };
+  EXPECT_EQ(total("/rod_stress/vessel_map/all"), std::int64_t(n));
+  EXPECT_EQ(total("/rod_stress/base_map/all"), base);
+  const std::int64_t high = total("/rod_stress/vessel_map/high");
+  EXPECT_NEAR(double(high), 0.1 * double(n), 0.02 * double(n));  // above the 0.9 quantile
+}
+
 // 59 rods, fast and short: the run file's rod-samples are the rods times
 // the samples, every stress finite and >= 0, the profile's centre-plane
 // row at s/L = 0; a second run reuses the settled bed and gives the same
@@ -89,7 +127,7 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
       "--fill-kg 0.005 --rpm 120 --settle-max-s 0.12 --ke-per-rod-J 1e-7 --max-spinup-rev 0.5 --measured-rev 0.05 --sample-ms 2";
   const Outcome a = run(MIXSTRESS_ROD_MIXER, args + " --output a.h5", dir);
   ASSERT_EQ(a.rc, 0) << a.out << a.err;
-  for (const char* png : {"a_rods.png", "a_rods_top.png", "a_loads.png", "a_weibull.png"})
+  for (const char* png : {"a_rods.png", "a_rods_top.png", "a_loads.png", "a_weibull.png", "a_vessel_map.png", "a_base_map.png"})
     EXPECT_GT(std::filesystem::file_size(dir / "a_pictures" / png), 10000u) << png;
   EXPECT_TRUE(contains(a.out, "settled bed saved to rod_mixer_settled.h5")) << a.out;
   EXPECT_TRUE(contains(a.out, "Weibull fit")) << a.out;
@@ -120,6 +158,7 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
   std::vector<double> prof(21 * 5);
   fa.read("/rod_stress/profile", prof.data(), 21, 5);
   EXPECT_NEAR(prof[10 * 5], 0, 1e-15);
+  expect_summary_and_maps(fa, pa, n);
   // Stopped after 4 samples (exit 130, the checkpoint beside the output),
   // resumed: the same rod-samples and torque to the bit; the checkpoint
   // is removed at the end.
@@ -141,6 +180,72 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
   fa.read("/torque", ta.data(), samples, 2);
   fc.read("/torque", tc.data(), samples, 2);
   EXPECT_EQ(ta, tc);
+  // Stopped inside the spin-up's half revolution, resumed: the same bits.
+  const Outcome e = run(MIXSTRESS_ROD_MIXER, args + " --output e.h5 --no-pictures --stop-after-spinup-steps 5000", dir);
+  ASSERT_EQ(e.rc, 130) << e.out << e.err;
+  const Outcome e2 = run(MIXSTRESS_ROD_MIXER, args + " --output e.h5 --no-pictures --resume e.checkpoint.h5", dir);
+  ASSERT_EQ(e2.rc, 0) << e2.out << e2.err;
+  EXPECT_TRUE(contains(e2.out, "resumed from e.checkpoint.h5 at t = ")) << e2.out;
+  EXPECT_EQ(peaks_of(dir / "e.h5"), pa);
+  const std::size_t at = a.out.find("spin-up: ");  // the half revolution's torque, summed across the stop
+  ASSERT_NE(at, std::string::npos) << a.out;
+  EXPECT_TRUE(contains(e2.out, a.out.substr(at, a.out.find('\n', at) - at))) << a.out << e2.out;
+}
+
+constexpr const char* kTinyScene =
+    "fill-kg = 0.005\nrpm = 120\nsettle-max-s = 0.12\nke-per-rod-J = 1e-7\nmax-spinup-rev = 0.5\nmeasured-rev = 0.05\nsample-ms = 2\n";
+
+// A study of two cases: its reference case, interrupted beforehand, is
+// resumed and gives the bits of a single run of the same scene (given as a
+// scene file); the rpm case reuses the reference's settled bed; run again,
+// both are read back and the table is the same.
+TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
+  const auto dir = scratch_dir("rod_mixer_study");
+  std::ofstream(dir / "scene.toml") << kTinyScene;
+  std::ofstream(dir / "study.toml") << "[reference]\n" << kTinyScene << "[factors]\nrpm = [120, 160]\n";
+  std::filesystem::create_directories(dir / "s");
+  const Outcome cut =
+      run(MIXSTRESS_ROD_MIXER,
+          "--scene scene.toml --output s/reference.h5 --settled s/reference_settled.h5 --no-pictures --stop-after-samples 4", dir);
+  ASSERT_EQ(cut.rc, 130) << cut.out << cut.err;
+  const Outcome st = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
+  ASSERT_EQ(st.rc, 0) << st.out << st.err;
+  EXPECT_TRUE(contains(st.out, "case 1/2 reference: resuming")) << st.out;
+  EXPECT_TRUE(contains(st.out, "case 2/2 rpm_160: running")) << st.out;
+  EXPECT_TRUE(contains(st.out, "settled bed loaded from s/reference_settled.h5")) << st.out;
+  const std::string table = slurp(dir / "s" / "study.md");
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 4) << table;
+  const Outcome one = run(MIXSTRESS_ROD_MIXER, "--scene scene.toml --output one.h5 --settled s/reference_settled.h5 --no-pictures", dir);
+  ASSERT_EQ(one.rc, 0) << one.out << one.err;
+  EXPECT_EQ(peaks_of(dir / "one.h5"), peaks_of(dir / "s" / "reference.h5"));
+  EXPECT_NE(peaks_of(dir / "s" / "rpm_160.h5"), peaks_of(dir / "s" / "reference.h5"));
+  const Outcome again = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
+  ASSERT_EQ(again.rc, 0) << again.out << again.err;
+  EXPECT_TRUE(contains(again.out, "case 1/2 reference: finished, read back")) << again.out;
+  EXPECT_TRUE(contains(again.out, "case 2/2 rpm_160: finished, read back")) << again.out;
+  EXPECT_EQ(slurp(dir / "s" / "study.md"), table);
+}
+
+// Scene and study files: a key that is no flag, a value out of range, a
+// flag the study sets itself, a flag beside --study: refused by name, and
+// no file made.
+TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
+  const auto dir = scratch_dir("rod_mixer_bad_files");
+  for (const auto& [file, text, args, needle] : std::vector<std::array<std::string, 4>>{
+           {"a.toml", "bogus = 1\n", "--scene a.toml", "unknown key 'bogus'"},
+           {"b.toml", "fill-kg = -1\n", "--scene b.toml", "--fill-kg: -1 kg is out of range"},
+           {"c.toml", "[reference]\nbogus = 1\n[factors]\nrpm = [60]\n", "--study c.toml", "unknown key 'bogus'"},
+           {"d.toml", "[reference]\noutput = \"x.h5\"\n[factors]\nrpm = [60]\n", "--study d.toml", "output is set by the study"},
+           {"e.toml", "[factors]\nrpm = [-1]\n", "--study e.toml", "--rpm: -1 rev/min is out of range"},
+           {"f.toml", "[factors]\nrpm = 60\n", "--study f.toml", "rpm must be a non-empty array"},
+           {"g.toml", "[factors]\nrpm = [60]\n", "--study g.toml --fill-kg 0.1", "--fill-kg with --study"}}) {
+    std::ofstream(dir / file) << text;
+    const Outcome o = run(MIXSTRESS_ROD_MIXER, args, dir);
+    EXPECT_NE(o.rc, 0) << args;
+    EXPECT_TRUE(contains(o.out + o.err, needle)) << args << ": " << o.out << o.err;
+    std::filesystem::remove(dir / file);
+    EXPECT_EQ(files_left(dir), 0) << args;
+  }
 }
 
 TEST(RodMixer, BadFlagsAreRefusedByName) {
