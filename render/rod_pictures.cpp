@@ -6,9 +6,7 @@
 
 namespace mixstress::render {
 
-namespace {
-
-void rod_view(const RodPictureData& d, bool top, const std::string& path) {
+void write_rod_view(const RodPictureData& d, bool top, const std::string& path) {
   MixerViewOptions o;
   o.cutaway = !top;
   o.base_map = top;
@@ -23,12 +21,10 @@ void rod_view(const RodPictureData& d, bool top, const std::string& path) {
   v.write_png(path);
 }
 
-}  // namespace
-
 std::vector<std::string> write_rod_pictures(const RodPictureData& d, const std::string& stem) {
   std::vector<std::string> out{stem + "_rods.png", stem + "_rods_top.png", stem + "_loads.png", stem + "_weibull.png"};
-  rod_view(d, false, out[0]);
-  rod_view(d, true, out[1]);
+  write_rod_view(d, false, out[0]);
+  write_rod_view(d, true, out[1]);
   PlotSpec loads;
   loads.title = "internal loads along the rod (means over rods and samples)";
   loads.x_title = "s / L";

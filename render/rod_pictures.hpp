@@ -27,6 +27,9 @@ struct RodPictureData {
 // Writes <stem>_rods.png, <stem>_rods_top.png, <stem>_loads.png,
 // <stem>_weibull.png, <stem>_vessel_map.png, <stem>_base_map.png; returns
 // their paths.
+// One view of the rods: cut away and oblique, or from above (`top`).
+void write_rod_view(const RodPictureData& d, bool top, const std::string& path);
+
 std::vector<std::string> write_rod_pictures(const RodPictureData& d, const std::string& stem);
 
 }  // namespace mixstress::render

@@ -135,6 +135,38 @@ void draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState&
   }
 }
 
+// --bench-steps: from the settled bed with the impeller turning, blocks of
+// one sample interval's steps, every other block ending in a sample (the
+// bed changes as the impeller starts, so the two kinds alternate): the
+// step rate without and with the sampling, what a measured revolution
+// costs; printed, nothing written.
+int bench(Sim& sim, int body, const Options& o) {
+  const RodMixerConfig& c = o.c;
+  sim.bodies()[std::size_t(body)].omega_rad_s = c.geometry.omega_rad_s();
+  const std::int64_t every = std::max<std::int64_t>(1, std::llround(c.sample_interval_s / sim.dt()));
+  const std::int64_t blocks = std::max<std::int64_t>(2, 2 * (o.bench_steps / (2 * every)));
+  const double steps_per_rev = 2 * M_PI / c.geometry.omega_rad_s() / sim.dt();
+  for (int k = 0; k < 200; ++k) sim.step();  // the lists built, the buffers grown
+  RodStressSampler sampler(c.stress);
+  RodPointLoads<double> rec;
+  double wall[2] = {0, 0};
+  for (std::int64_t b = 0; b < blocks; ++b) {
+    const bool sampled = b % 2 == 1;
+    const double t0 = now_s();
+    for (std::int64_t k = 1; k < every; ++k) sim.step();
+    sim.step(sampled ? &rec : nullptr);
+    if (sampled) sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
+    wall[sampled] += now_s() - t0;
+  }
+  const double steps = double(blocks / 2 * every), plain = wall[0] / steps, with = wall[1] / steps;
+  std::printf(
+      "bench: %zu rods, %d thread%s, %lld blocks of %lld steps: %.0f steps/s without the sampling, %.0f steps/s with a sample "
+      "per block (%.3g ms per sample); a revolution (%.4g steps) %.0f s of wall time, the sampling %.1f %% of it\n",
+      sim.particles.size(), omp_get_max_threads(), omp_get_max_threads() > 1 ? "s" : "", (long long)blocks, (long long)every, 1 / plain,
+      1 / with, 1e3 * (wall[1] - wall[0]) / double(blocks / 2), steps_per_rev, steps_per_rev * with, 100 * (1 - plain / with));
+  return 0;
+}
+
 }  // namespace
 
 int run(Options& o) {
@@ -147,6 +179,7 @@ int run(Options& o) {
               c.geometry.blade_count, c.geometry.rpm, omp_get_max_threads(), omp_get_max_threads() > 1 ? "s" : "");
   for (const std::string& w : clearance_warnings(c.geometry, c.radius_m(), c.rod_length_m())) std::printf("warning: %s\n", w.c_str());
   settle(sim, o);
+  if (o.bench_steps > 0) return bench(sim, body, o);
   std::printf("dt = %.4g s (%.3g of the shortest contact time)\n", sim.dt(), c.dt_fraction);
   double top = 0;
   for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
@@ -246,6 +279,9 @@ void add_flags(CLI::App& app, Options& o) {
   add_number(app, "--stop-after-samples", o.stop_after_samples, "checkpoint and stop after this many samples (tests of the restart)",
              NumberRule{0, 1e12, true, false, ""})
       ->group("");
+  add_number(app, "--bench-steps", o.bench_steps,
+             "benchmark: time this many steps from the settled bed without and with the sampling, print, write nothing",
+             NumberRule{0, 1e9, true, false, ""});
   add_number(app, "--stop-after-spinup-steps", o.stop_after_spinup_steps, "checkpoint and stop in the spin-up past this step (tests)",
              NumberRule{0, 1e12, true, false, ""})
       ->group("");
