@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hdf5_file.hpp"
@@ -161,6 +162,21 @@ inline void rod_progress(const char* phase, double time_s, double revs, double r
                                      : "%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s\n",
                phase, time_s, revs, revs_end, rate_steps_s, eta_s);
 }
+
+// The sample of the step just made: the rods' stresses from its recorded
+// loads, where each rod is relative to the blades, the mean torque since
+// the last sample.
+template <class Sim>
+void take_rod_sample(Sim& sim, int body, const RodMixerConfig& c, const RodPointLoads<double>& rec, double mean_torque_Nm,
+                     RodMixerRunState& st) {
+  const std::size_t first = st.sampler.peaks.size();
+  st.sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
+  const double angle = sim.bodies()[std::size_t(body)].angle_rad;
+  for (std::size_t p = first; p < st.sampler.peaks.size(); ++p)
+    st.places.push_back(vessel_place(st.sampler.peaks[p].position_m, angle, c.geometry.blade_count));
+  st.sample_time_s.push_back(sim.time_s);
+  st.sample_torque_Nm.push_back(mean_torque_Nm);
+}
 }  // namespace detail
 
 // Runs the phases from where `st` is to the end, or to a stop (returns
@@ -172,10 +188,8 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
   const auto wall0 = clock::now();
   auto last_checkpoint = wall0, last_wall = wall0;
   const auto since_s = [](clock::time_point& t) {  // seconds since t, and t moved to now
-    const auto now = clock::now();
-    const double s = std::chrono::duration<double>(now - t).count();
-    t = now;
-    return s;
+    const auto t0 = std::exchange(t, clock::now());
+    return std::chrono::duration<double>(t - t0).count();
   };
   std::int64_t steps_run = 0;
   const auto rate = [&] { return double(steps_run) / std::max(1e-9, std::chrono::duration<double>(clock::now() - wall0).count()); };
@@ -232,16 +246,10 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     st.torque_sum_Nm += sim.body_load(body).torque.z;
     since += sim.body_load(body).torque.z;
     if (!due) continue;  // (a stop or checkpoint waits for the next sample)
-    const std::size_t first = st.sampler.peaks.size();
-    st.sampler.sample(sim.particles, rec, sim.settings().gravity_m_s2, sim.time_s);
-    const double angle = sim.bodies()[std::size_t(body)].angle_rad;
-    for (std::size_t p = first; p < st.sampler.peaks.size(); ++p)
-      st.places.push_back(vessel_place(st.sampler.peaks[p].position_m, angle, c.geometry.blade_count));
+    detail::take_rod_sample(sim, body, c, rec, since / double(every), st);
+    since = 0;
     st.sampled_steps_wall_s += std::chrono::duration<double>(clock::now() - t_step).count();
     st.measured_wall_s += since_s(measured_since);
-    st.sample_time_s.push_back(sim.time_s);
-    st.sample_torque_Nm.push_back(since / double(every));
-    since = 0;
     if (st.sample_time_s.size() % 100 == 0)
       detail::rod_progress("measure", sim.time_s, double(k) / double(steps) * c.measured_revolutions, c.measured_revolutions, rate(),
                            double(steps - k) / rate());
