@@ -23,3 +23,7 @@ target_link_libraries(rod_mixer PRIVATE mixstress_host mixstress_render CLI11::C
 # Wall time of the rods' pictures (capsule glyphs), e.g. 10,000 rods.
 add_executable(bench_rod_render bench_rod_render.cpp)
 target_link_libraries(bench_rod_render PRIVATE mixstress_host mixstress_render CLI11::CLI11 mixstress_warnings)
+
+# The largest stable time step at the extremes of the contact law.
+add_executable(stability_map stability_map.cpp)
+target_link_libraries(stability_map PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)
