@@ -124,6 +124,8 @@ void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows,
 }  // namespace
 
 int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
+  if (app.get_option("--scene")->count() > 0)  // (its keys would count as flags given, below)
+    throw UsageError("--scene with --study: a study's flags go in its file's [reference] (or [factors])");
   for (const CLI::Option* opt : app.get_options())
     if (opt->count() > 0 && !opt->get_lnames().empty()) {
       const std::string n = opt->get_lnames().front();

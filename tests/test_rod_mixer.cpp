@@ -238,7 +238,8 @@ TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
            {"d.toml", "[reference]\noutput = \"x.h5\"\n[factors]\nrpm = [60]\n", "--study d.toml", "output is set by the study"},
            {"e.toml", "[factors]\nrpm = [-1]\n", "--study e.toml", "--rpm: -1 rev/min is out of range"},
            {"f.toml", "[factors]\nrpm = 60\n", "--study f.toml", "rpm must be a non-empty array"},
-           {"g.toml", "[factors]\nrpm = [60]\n", "--study g.toml --fill-kg 0.1", "--fill-kg with --study"}}) {
+           {"g.toml", "[factors]\nrpm = [60]\n", "--study g.toml --fill-kg 0.1", "--fill-kg with --study"},
+           {"h.toml", "rpm = 60\n", "--study h.toml --scene h.toml", "--scene with --study"}}) {
     std::ofstream(dir / file) << text;
     const Outcome o = run(MIXSTRESS_ROD_MIXER, args, dir);
     EXPECT_NE(o.rc, 0) << args;
