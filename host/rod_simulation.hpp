@@ -262,6 +262,7 @@ class RodSimulation : public SceneSetup<T> {
       r_min = std::min(r_min, particles.radius[i]);
       a_max = std::max(a_max, particles.half_length[i]);
     }
+    check_precision(lo_, hi_, r_min);
     if (!(parallel_tolerance.enter > 0))
       parallel_tolerance = a_max > 0 ? parallel_tolerance_for(T(0.01) * r_min, T(2) * a_max) : ParallelTolerance<T>{T(0), T(0)};
     // Twice the spheres' default skin (0.4 r): the travel bound is of the

@@ -4,7 +4,9 @@
 // settings. Each refusal names the value and its limit.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdint>
 #include <stdexcept>
 
@@ -81,6 +83,25 @@ class SceneSetup {
   Vec3<T> lo_{0, 0, 0}, hi_{0, 0, 0};
   bool has_domain_ = false, prepared_ = false;
 };
+
+// The precision's resolution where the scene is: the spacing of T at the
+// domain's farthest coordinate from the origin must be at most 5e-4 of the
+// smallest radius. A pile of 0.9-1.1 mm spheres in float (docs/stability.md)
+// keeps its energy bounded up to 3.9 m from the origin (spacing 2.6e-4 of
+// the smallest radius; the energy rises by 9 % of its bound) and goes
+// unstable 10 m from it (1.1e-3): its overlaps are no longer resolved.
+template <class T>
+void check_precision(Vec3<T> lo, Vec3<T> hi, T smallest_radius_m) {
+  using std::abs;
+  const T far = std::max({abs(lo.x), abs(lo.y), abs(lo.z), abs(hi.x), abs(hi.y), abs(hi.z)});
+  const T spacing = std::nextafter(far, std::numeric_limits<T>::infinity()) - far;
+  if (spacing > T(5e-4) * smallest_radius_m)
+    throw InputError(
+        fmt::format("{} precision: the domain reaches {:.4g} m from the origin, where its numbers are {:.3g} m apart, more than "
+                    "5e-4 of the smallest radius ({:.4g} m): contact overlaps are not resolved there; use double precision or "
+                    "place the scene near the origin",
+                    sizeof(T) == 4 ? "single" : "double", double(far), double(spacing), double(smallest_radius_m)));
+}
 
 // The lists' settings; a rod scene needs two history slots per pair.
 inline void check_list_settings(const SimulationSettings& s, int min_history_slots) {

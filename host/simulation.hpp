@@ -268,8 +268,9 @@ class Simulation : public SceneSetup<T> {
     check_list_settings(settings_, 1);
     contact_time_ = contact_time();
     dt_ = choose_time_step(settings_, contact_time_);
-    T r_max = 0;
-    for (T r : particles.radius) r_max = std::max(r_max, r);
+    T r_max = 0, r_min = std::numeric_limits<T>::infinity();
+    for (T r : particles.radius) r_max = std::max(r_max, r), r_min = std::min(r_min, r);
+    check_precision(lo_, hi_, r_min);
     const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.2) * r_max;
     lists_.configure(lo_, hi_, r_max, skin_m, T(settings_.near_shell_fraction) * skin_m, settings_.history_slots);
     walls_.configure(particles.size());

@@ -24,6 +24,7 @@ namespace mixstress {
 struct StabilityCase {
   double restitution = 0.42, stiffness_scale = 1, friction = 0.5, rolling_friction = 0.1;
   double kn_N_m = 1.2e5;  // particle-particle at stiffness_scale 1; the walls 4.5e5
+  double offset_m = 0;    // the scene raised this far from the origin (precision far from it)
 };
 
 struct StabilityOutcome {
@@ -62,8 +63,9 @@ void stability_scene(Simulation<T, SpringDashpotFrictionRolling>& s, const Stabi
   s.table.set(0, 0, detail::stability_pair(k, c.restitution, c.friction, c.rolling_friction));
   s.table.set(0, 1, detail::stability_pair(kw, c.restitution, c.friction, c.rolling_friction));
   s.table.set(1, 1, detail::stability_pair(kw, c.restitution, 0, 0));
-  s.set_domain({-R - 0.001, -R - 0.001, -0.001}, {R + 0.001, R + 0.001, 0.03});
-  s.add_wall("base", PlaneWall<T>{{0, 0, 0}, {0, 0, 1}}, 1);
+  const double o = c.offset_m;
+  s.set_domain({-R - 0.001, -R - 0.001, o - 0.001}, {R + 0.001, R + 0.001, o + 0.03});
+  s.add_wall("base", PlaneWall<T>{{0, 0, T(o)}, {0, 0, 1}}, 1);
   s.add_wall("side", CylinderInsideWall<T>{T(R)}, 1);
 }
 
@@ -98,7 +100,8 @@ StabilityOutcome probe_stability(const StabilityCase& c, double dt_over_tc, std:
   using Sim = Simulation<T, SpringDashpotFrictionRolling>;
   Sim s(2);
   stability_scene(s, c);
-  for (const PileSphere& p : settled_stability_pile()) s.add_sphere(p.x, {0, 0, 0}, {0, 0, 0}, p.r, 1300, 0);
+  for (const PileSphere& p : settled_stability_pile())
+    s.add_sphere(p.x + Vec3<double>{0, 0, c.offset_m}, {0, 0, 0}, {0, 0, 0}, p.r, 1300, 0);
   SimulationSettings& set = s.edit_settings();
   set.dt_fraction_of_contact_time = dt_over_tc;
   set.force_dt = true;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "host/stability_probe.hpp"
+#include "test_support.hpp"
 
 namespace mixstress::testing {
 namespace {
@@ -42,6 +43,24 @@ TEST(Stability, FrictionRollingAndSinglePrecisionBoundedAtTheRefusalLimit) {
   const StabilityOutcome f = probe_stability<float>(StabilityCase{}, kRefusalLimit, kSteps);
   EXPECT_TRUE(f.stable) << "float: energy rise " << f.energy_rise;
   EXPECT_FALSE(probe_stability<float>(StabilityCase{}, 0.9, kSteps).stable);
+}
+
+// Single precision far from the origin: 3.9 m away (float spacing 2.6e-4
+// of the smallest radius) the pile keeps its energy bounded; 10 m away
+// (1.1e-3, where it went unstable before the check) the scene is refused
+// by name before a step, and double precision there is stable.
+TEST(Stability, SinglePrecisionFarFromTheOriginBoundedOrRefused) {
+  omp_set_num_threads(1);
+  StabilityCase c;
+  c.offset_m = 3.9;
+  const StabilityOutcome near = probe_stability<float>(c, kRefusalLimit, kSteps);
+  EXPECT_TRUE(near.stable) << near.energy_rise;
+  EXPECT_LT(near.energy_rise, 0.2);
+  c.offset_m = 10;
+  const std::string msg = message_of<InputError>([&] { probe_stability<float>(c, kRefusalLimit, kSteps); });
+  EXPECT_NE(msg.find("single precision: the domain reaches 10.03 m from the origin"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("5e-4 of the smallest radius"), std::string::npos) << msg;
+  EXPECT_TRUE(probe_stability<double>(c, kRefusalLimit, kSteps).stable);
 }
 
 }  // namespace
