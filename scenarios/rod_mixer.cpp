@@ -340,6 +340,7 @@ void prepare(Options& o) {
 }  // namespace mixstress::rod_mixer_cli
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // a long run's or study's log, redirected to a file, is read as it grows
   CLI::App app{"rod_mixer: rods stirred in a vertical-axis mixer; their internal loads, moments and beam stresses"};
   Options o;
   add_flags(app, o);

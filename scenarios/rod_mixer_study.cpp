@@ -150,7 +150,10 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     opts.push_back(case_options(c, dir, settled_of_key[key], given));
   }
   std::filesystem::create_directories(dir);
-  for (Options probe : opts) prepare(probe);  // and their scenes and files before the first runs
+  for (Options probe : opts) {  // and their scenes and files before the first runs
+    probe.no_pictures = true;   // (a case's pictures folder is made when it runs)
+    prepare(probe);
+  }
   std::printf("study %s: %zu cases in %s\n", f.file.c_str(), plan.cases.size(), dir.c_str());
   std::vector<RodStudyRow> rows;
   for (std::size_t k = 0; k < plan.cases.size(); ++k) {
