@@ -14,6 +14,7 @@
 #include "bed_run_state.hpp"
 #include "bed_run_types.hpp"
 #include "bed_stirring.hpp"
+#include "hare_materials.hpp"
 #include "settled_bed.hpp"
 #include "snapshot_file.hpp"
 #include "state_file.hpp"
@@ -57,6 +58,33 @@ std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, c
   return measurement_state;
 }
 
+// A Hertz contact is the shorter the faster the impact (t_c ~ v^(-1/5)),
+// and the blade tip strikes at its own speed: when the tip is faster than
+// the speed the contact time was estimated at, the step's fraction of a tip
+// impact's contact time is larger by (v_tip / v0)^(1/5). Past the limit
+// refused (unless forced); below it said, as a warning.
+template <class Model>
+std::optional<std::string> check_tip_impact(const BedConfig& c, const Simulation<double, Model>& sim) {
+  if constexpr (!is_hertz_model<Model>) {
+    return std::nullopt;
+  } else {
+    const double v0 = c.contacts.impact_velocity_m_s, v_tip = c.geometry.rpm * 2 * M_PI / 60 * c.geometry.tip_radius_m;
+    if (!(v_tip > v0)) return std::nullopt;
+    const double tc_s = sim.contact_time_report().contact_time_s * std::pow(v0 / v_tip, 0.2);
+    const double fraction = sim.dt() / tc_s, limit = sim.settings().max_dt_fraction;
+    const std::string what = fmt::format(
+        "the blade tip moves at {:.3g} m/s (impeller.rpm = {:g}), faster than contact.impact_velocity_m_s = {:g} m/s: a tip "
+        "impact's Hertz contact time is {:.3g} s, and dt = {:.3g} s is {:.3f} of it",
+        v_tip, c.geometry.rpm, v0, tc_s, sim.dt(), fraction);
+    if (fraction > limit && c.force_dt == 0)
+      throw InputError(
+          fmt::format("{}, above the stability limit {:g}: set contact.impact_velocity_m_s to the tip speed (a "
+                      "shorter step) or force it",
+                      what, limit));
+    return what;
+  }
+}
+
 // Checks that need the time step, known only once the bed is ready.
 template <class Model>
 void check_with_time_step(const BedConfig& c, const Simulation<double, Model>& sim) {
@@ -89,6 +117,10 @@ BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model>& ctl) 
   res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
   res.contact_time_pair = sim.contact_time_report().pair;
   check_with_time_step(c, sim);
+  if (const auto w = check_tip_impact(c, sim)) {
+    res.warnings.push_back(*w);
+    if (ctl.warn) ctl.warn(*w);
+  }
   BedStirring<Model> stirring(c, ctl, sim, res, std::move(*measurement_state), wall0);
   stirring.stir();
   stirring.finish();

@@ -66,9 +66,31 @@ struct RodMixerConfig {
   std::size_t rod_count() const { return std::size_t(std::llround(fill_mass_kg / rod_mass_kg())); }
 };
 
+// The loose fill's top: the rods are placed above the blades up to where
+// they would have a solid fraction of 0.15 (place_rods_in_vessel).
+inline double loose_fill_top_m(const RodMixerConfig& c) {
+  const MixerGeometry& g = c.geometry;
+  const double r = c.radius_m(), a = c.half_length_m(), gap = 0.05 * c.diameter_m, R = g.vessel_radius_m;
+  const double r_in = g.shaft_radius_m, z_lo = g.blade_top_m + gap;
+  return z_lo + std::max(2 * (a + r + gap), double(c.rod_count()) * capsule_volume(r, a) / (0.15 * M_PI * (R * R - r_in * r_in)));
+}
+
+// Beyond this, memory and hours a step: refused before the placing.
+inline constexpr double kMaxMixerRods = 2e6;
+
 inline void check_rod_mixer(const RodMixerConfig& c) {
   validate(c.geometry);
-  if (c.rod_count() < 1) throw InputError(fmt::format("fill mass {} kg is less than one rod ({:.4g} kg)", c.fill_mass_kg, c.rod_mass_kg()));
+  if (c.rod_count() < 1) throw InputError(fmt::format("--fill-kg {} kg is less than one rod ({:.4g} kg)", c.fill_mass_kg, c.rod_mass_kg()));
+  if (double(c.rod_count()) > kMaxMixerRods)
+    throw InputError(fmt::format("--fill-kg {:g} kg makes {} rods, more than the {:g} this program takes: larger rods or less fill",
+                                 c.fill_mass_kg, c.rod_count(), kMaxMixerRods));
+  // An overfilled vessel: rods placed so high cannot settle in the time allowed.
+  const double top_m = loose_fill_top_m(c), fall_s = std::sqrt(2 * top_m / 9.81);
+  if (fall_s > 0.8 * c.settle_max_s)
+    throw InputError(
+        fmt::format("--fill-kg {:g} kg: the loose fill of {} rods reaches {:.3g} m, and a fall from there takes {:.2g} s, "
+                    "too long for --settle-max-s {:g} s: less fill, or a longer settling",
+                    c.fill_mass_kg, c.rod_count(), top_m, fall_s, c.settle_max_s));
   const double annulus = c.geometry.vessel_radius_m - std::max(c.geometry.hub_radius_m, c.geometry.shaft_radius_m);
   if (c.rod_length_m() + 2 * 0.05 * c.diameter_m >= annulus)
     throw InputError(fmt::format("rods {:.4g} mm long do not fit in the {:.4g} mm between the shaft and the vessel wall",
@@ -83,7 +105,7 @@ inline std::vector<RodPlacement> place_rods_in_vessel(const RodMixerConfig& c, d
   const double r = c.radius_m(), a = c.half_length_m(), gap = 0.05 * c.diameter_m, R = g.vessel_radius_m;
   const double r_in = g.shaft_radius_m, z_lo = g.blade_top_m + gap;
   const std::size_t n = c.rod_count();
-  double H = z_lo + std::max(2 * (a + r + gap), double(n) * capsule_volume(r, a) / (0.15 * M_PI * (R * R - r_in * r_in)));
+  double H = loose_fill_top_m(c);  // (raised if the rods do not fit)
   std::vector<RodPlacement> rods =
       random_sequential_rods(n, a, r, gap, c.seed, H, [&](SplitMix64& rng, Vec3<double> e, double h, Vec3<double>& x) {
         const double ez = a * std::abs(e.z) + r + gap;

@@ -174,9 +174,10 @@ int run(Options& o) {
   Sim sim(3);
   const int body = build_rod_mixer(sim, o.c);
   const RodMixerConfig& c = o.c;
-  std::printf("rod_mixer: %zu rods of AR %.3g (d = %.3g mm, %.4g kg), vessel R = %.4g mm, %d flat blades, %.4g rpm, %d thread%s\n",
-              sim.particles.size(), c.aspect_ratio, c.diameter_m * 1e3, c.fill_mass_kg, c.geometry.vessel_radius_m * 1e3,
-              c.geometry.blade_count, c.geometry.rpm, omp_get_max_threads(), omp_get_max_threads() > 1 ? "s" : "");
+  std::printf("rod_mixer: %zu rod%s of AR %.3g (d = %.3g mm, %.4g kg), vessel R = %.4g mm, %d flat blades, %.4g rpm, %d thread%s\n",
+              sim.particles.size(), sim.particles.size() == 1 ? "" : "s", c.aspect_ratio, c.diameter_m * 1e3, c.fill_mass_kg,
+              c.geometry.vessel_radius_m * 1e3, c.geometry.blade_count, c.geometry.rpm, omp_get_max_threads(),
+              omp_get_max_threads() > 1 ? "s" : "");
   for (const std::string& w : clearance_warnings(c.geometry, c.radius_m(), c.rod_length_m())) std::printf("warning: %s\n", w.c_str());
   settle(sim, o);
   if (o.bench_steps > 0) return bench(sim, body, o);

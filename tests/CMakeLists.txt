@@ -108,3 +108,8 @@ target_link_libraries(test_rod_internal_loads PRIVATE Eigen3::Eigen)
 mixstress_test(test_rod_mixer LABELS long)
 target_compile_definitions(test_rod_mixer PRIVATE MIXSTRESS_ROD_MIXER="$<TARGET_FILE:rod_mixer>")
 add_dependencies(test_rod_mixer rod_mixer)
+mixstress_test(test_extremes LABELS long)
+target_compile_definitions(test_extremes PRIVATE MIXSTRESS_AGITATED_BED="$<TARGET_FILE:agitated_bed>"
+                           MIXSTRESS_ROD_MIXER="$<TARGET_FILE:rod_mixer>")
+add_dependencies(test_extremes agitated_bed rod_mixer)
+mixstress_test(test_energy_drift LABELS long)
