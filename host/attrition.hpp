@@ -22,15 +22,19 @@ inline double shear_cell_attrition(const AttritionLaw& law, double tau_Pa, doubl
 
 // W for one revolution: K_N sum_c sum_n chi_cn (tau_cn/tau_ref)^beta
 // [G_cn^(phi beta) - G_c(n-1)^(phi beta)], G_cn the strain of cell c summed
-// over intervals 1..n. Arrays are interval-major: entry n * cells + c.
+// over intervals 1..n. Arrays are interval-major: entry n * cells + c. The
+// sum is cumulative in the strain (phi beta < 1 weights the first intervals
+// more), so it depends on which interval is first: `origin` (0: the first
+// array row) names it, and the rows are taken from there round the
+// revolution.
 inline double attrition_one_revolution(const AttritionLaw& law, int cells, int intervals, std::span<const double> mass_fraction,
-                                       std::span<const double> tau_Pa, std::span<const double> strain) {
+                                       std::span<const double> tau_Pa, std::span<const double> strain, int origin = 0) {
   const double pb = law.phi * law.beta;
   double w = 0;
   for (int c = 0; c < cells; ++c) {
     double accumulated = 0, previous_power = 0;
     for (int n = 0; n < intervals; ++n) {
-      const std::size_t e = std::size_t(n) * cells + c;
+      const std::size_t e = std::size_t((n + origin) % intervals) * cells + c;
       accumulated += strain[e];
       const double power = std::pow(accumulated, pb);
       if (mass_fraction[e] > 0 && tau_Pa[e] > 0)

@@ -88,7 +88,9 @@ class MeasurementRecorder {
   MeasurementRecorder(std::vector<MeasurementSystem> systems, double interval_deg) : systems_(std::move(systems)) {
     intervals_ = static_cast<int>(std::lround(360 / interval_deg));
     interval_rad_ = 2 * M_PI / intervals_;
+    origin_rad_ = systems_.empty() ? 0 : systems_[0].centre_deg * M_PI / 180;
     for (const auto& s : systems_) {
+      if (s.centre_deg != systems_[0].centre_deg) throw InputError("measurement: every system's sectors share one centre line");
       offset_.push_back(total_cells_);
       grids_.push_back(s.cells());
       total_cells_ += s.cells().cells();
@@ -100,10 +102,17 @@ class MeasurementRecorder {
   const std::vector<MeasurementSystem>& systems() const { return systems_; }
   int intervals() const { return intervals_; }
   double interval_rad() const { return interval_rad_; }
+  // Where the measurement began (for the record: the intervals do not
+  // depend on it).
   void start(double impeller_angle_rad) { start_angle_rad_ = impeller_angle_rad; }
   double start_angle_rad() const { return start_angle_rad_; }
+  // Interval k holds theta_imp in [k, k + 1) interval angles, theta_imp the
+  // impeller angle from the instant blade 1's tip lies on the sectors'
+  // centre line (the method's theta_imp = 0): a property of the bed's
+  // cycle, not of when the measurement began.
   int interval_of(double impeller_angle_rad) const {
-    const double turned = std::fmod(impeller_angle_rad - start_angle_rad_, 2 * M_PI);
+    double turned = std::fmod(impeller_angle_rad - origin_rad_, 2 * M_PI);
+    if (turned < 0) turned += 2 * M_PI;
     return std::min(intervals_ - 1, std::max(0, static_cast<int>(turned / interval_rad_)));
   }
 
@@ -157,7 +166,7 @@ class MeasurementRecorder {
   std::vector<SectorCells> grids_;
   std::vector<int> offset_;
   int total_cells_ = 0, intervals_ = 0;
-  double interval_rad_ = 0, start_angle_rad_ = 0;
+  double interval_rad_ = 0, start_angle_rad_ = 0, origin_rad_ = 0;
   std::vector<CellSums> sums_, instant_, scratch_;
   std::vector<double> samples_;
   double reduction_s_ = 0;  // wall time of the reductions (not checkpointed)
@@ -174,8 +183,11 @@ struct SystemResult {
   std::vector<std::int32_t> empty;  // 1: no particle in the cell during the interval
   // Per cell, over the revolution: means over the intervals, strain summed.
   std::vector<double> cell_tau_D_Pa, cell_sqrt_J2_Pa, cell_strain_per_rev, cell_particles_mean;
-  double particles_per_cell_mean = 0;  // N_p,ave
-  double W_one_revolution_percent = 0;
+  double particles_per_cell_mean = 0;   // N_p,ave
+  double W_one_revolution_percent = 0;  // intervals counted from theta_imp = 0
+  // W_I=1 with the attrition sum begun at interval o instead (o = 0..intervals-1):
+  // how much the cumulative form depends on the origin.
+  std::vector<double> W_by_origin_percent;
   int empty_cell_intervals = 0;  // of the sampled intervals
   int sampled_intervals = 0;
   std::size_t cells() const { return std::size_t(system.divisions) * system.divisions; }
@@ -197,8 +209,7 @@ inline SystemResult analyse(const MeasurementRecorder& rec, int s, double omega_
   const double c = std::cos(sys.centre_deg * M_PI / 180), sn = std::sin(sys.centre_deg * M_PI / 180);
   const double dt_interval = omega_rad_s > 0 ? rec.interval_rad() / omega_rad_s : 0;
   for (int k = 0; k < ni; ++k) {
-    const double mid_deg = (rec.start_angle_rad() + (k + 0.5) * rec.interval_rad()) * 180 / M_PI - sys.centre_deg;
-    out.theta_imp_deg.push_back(mid_deg - 360 * std::floor(mid_deg / 360));
+    out.theta_imp_deg.push_back((k + 0.5) * rec.interval_rad() * 180 / M_PI);
     const double samples = rec.samples(k);
     if (samples > 0) ++out.sampled_intervals;
     double sector_mass = 0;
@@ -235,6 +246,8 @@ inline SystemResult analyse(const MeasurementRecorder& rec, int s, double omega_
     }
   }
   out.W_one_revolution_percent = attrition_one_revolution(law, cells, ni, out.mass_fraction, out.tau_D_Pa, out.strain);
+  for (int o = 0; o < ni; ++o)
+    out.W_by_origin_percent.push_back(attrition_one_revolution(law, cells, ni, out.mass_fraction, out.tau_D_Pa, out.strain, o));
   out.cell_tau_D_Pa.assign(cells, 0);
   out.cell_sqrt_J2_Pa.assign(cells, 0);
   out.cell_strain_per_rev.assign(cells, 0);

@@ -56,6 +56,7 @@ inline void write_measurement(h5::File& f, const std::vector<SystemResult>& syst
     f.write(g + "/cell_strain_per_rev", r.cell_strain_per_rev);
     f.write(g + "/cell_particles_mean", r.cell_particles_mean);
     f.write(g + "/theta_imp_deg", r.theta_imp_deg);
+    f.write(g + "/W_I1_by_origin_percent", r.W_by_origin_percent);
     const std::size_t rows = r.intervals, cols = std::size_t(s.divisions) * s.divisions;
     for (auto [name, v] : interval_tables(r)) f.write(g + "/" + name, v->data(), rows, cols);
     f.write(g + "/empty", r.empty.data(), rows, cols);
@@ -94,6 +95,9 @@ inline std::vector<SystemResult> read_measurement(const h5::File& f) {
     const std::size_t ni = f.rows(g + "theta_imp_deg");
     r.intervals = static_cast<int>(ni);
     read("theta_imp_deg", r.theta_imp_deg, ni, 1);
+    // (none in files before run key v2, nor from a writer that computed none)
+    if (f.has(g + "W_I1_by_origin_percent") && f.rows(g + "W_I1_by_origin_percent") > 0)
+      read("W_I1_by_origin_percent", r.W_by_origin_percent, ni, 1);
     for (auto [name, v] : interval_tables(r)) read(name, *v, ni, nc);
     r.empty.resize(ni * nc);
     f.read(g + "empty", r.empty.data(), ni, nc);

@@ -2,6 +2,7 @@
 // The measurement systems' results as readable tables (stdout of the bed run).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -18,11 +19,20 @@ inline std::string measurement_tables(const std::vector<SystemResult>& systems, 
                    first.system.centre_deg, first.system.height_m * 1e3, first.sampled_intervals, first.intervals, 360.0 / first.intervals);
   s += fmt::format("attrition per revolution (K_N {:g}, tau_ref {:g} MPa, phi {:g}, beta {:g}; W_I = W_1 I^{:.4f}):\n", law.K_N,
                    law.tau_ref_Pa / 1e6, law.phi, law.beta, law.phi * law.beta);
-  s += "  theta_sec(deg)  n_d  N_p,ave  W_I=1(%)    W_I=10(%)   W_I=100(%)  empty cell-intervals\n";
-  for (const auto& r : systems)
-    s += fmt::format("  {:14g}  {:3d}  {:7.1f}  {:10.4g}  {:10.4g}  {:10.4g}  {}\n", r.system.sector_deg, r.system.divisions,
-                     r.particles_per_cell_mean, r.W_one_revolution_percent, attrition_after(law, r.W_one_revolution_percent, 10),
-                     attrition_after(law, r.W_one_revolution_percent, 100), r.empty_cell_intervals);
+  s += fmt::format(
+      "  (intervals from theta_imp = 0, blade 1's tip on the centre line; origins: W_I=1 summed from each of the {} interval\n"
+      "  boundaries instead, least-largest; spread = (largest - least) / W_I=1)\n",
+      first.intervals);
+  s += "  theta_sec(deg)  n_d  N_p,ave  W_I=1(%)    W_I=10(%)   W_I=100(%)  origins min-max(%)     spread  empty cell-intervals\n";
+  for (const auto& r : systems) {
+    const auto [lo, hi] = std::minmax_element(r.W_by_origin_percent.begin(), r.W_by_origin_percent.end());
+    const bool has = lo != r.W_by_origin_percent.end();
+    const double w = r.W_one_revolution_percent;
+    s += fmt::format("  {:14g}  {:3d}  {:7.1f}  {:10.4g}  {:10.4g}  {:10.4g}  {:>21}  {:>6}  {}\n", r.system.sector_deg, r.system.divisions,
+                     r.particles_per_cell_mean, w, attrition_after(law, w, 10), attrition_after(law, w, 100),
+                     has ? fmt::format("{:.4g}-{:.4g}", *lo, *hi) : std::string("-"),
+                     has && w > 0 ? fmt::format("{:.1f}%", 100 * (*hi - *lo) / w) : std::string("-"), r.empty_cell_intervals);
+  }
   for (const auto& r : systems) {
     const auto re = r.system.r_edges(), ze = r.system.z_edges();
     const int n = r.system.divisions;

@@ -3,6 +3,7 @@
 // scene files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -88,6 +89,12 @@ void expect_run_file(const BedConfig& c, const BedResult& a, const fs::path& dir
     EXPECT_EQ(f.rows(g + "/tau_D_Pa"), 72u);
     EXPECT_DOUBLE_EQ(f.read_scalar<double>(g + "/W_I1_percent"), a.systems[k].W_one_revolution_percent);
     EXPECT_GT(a.systems[k].W_one_revolution_percent, 0);
+    // W begun at each interval boundary: the first is W_I=1 itself.
+    std::vector<double> by_origin(72);
+    ASSERT_EQ(f.rows(g + "/W_I1_by_origin_percent"), 72u);
+    f.read(g + "/W_I1_by_origin_percent", by_origin.data(), 72);
+    EXPECT_EQ(by_origin[0], a.systems[k].W_one_revolution_percent);
+    EXPECT_GT(*std::max_element(by_origin.begin(), by_origin.end()), 0);
     EXPECT_GT(a.systems[k].particles_per_cell_mean, 0.5);
     EXPECT_GT(a.systems[k].cell_tau_D_Pa[0], 0);
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -86,7 +87,7 @@ TEST(MeasurementCells, IsotropicForcesHaveNoDeviatoricStress) {
       for (double sign : {1.0, -1.0}) add_outer(s, e * (-sign * F), e * (sign * a));  // compressive: f = -F n, l = a n
     cloud.add(cyl(0.005 + 0.04 * rng.uniform(), centre + 0.2 * (rng.uniform() - 0.5), 0.05 * rng.uniform()), {0, 0, 0}, s);
   }
-  cloud.sample_into(rec, 0.01);
+  cloud.sample_into(rec, centre + 0.01);  // blade 1's tip just past the centre line: interval 0
   const SystemResult r = analyse(rec, 0, 1.0, AttritionLaw{});
   const double pressure = 6 * F * a * 50 / r.system.cell_volume_m3();  // order of the cell's mean stress
   for (int c = 0; c < 4; ++c) {
@@ -244,6 +245,60 @@ TEST(MeasurementCells, EmptyCellsAreFlaggedAndNeverNaN) {
     EXPECT_EQ(r.empty[cells - 1], 1);  // the top-outer cell never did
     EXPECT_EQ(r.empty_cell_intervals, 2 * (cells - 1));
   }
+}
+
+// The intervals are counted from theta_imp = 0 (blade 1's tip on the
+// sectors' centre line, here 30 deg): two measurements of the same cycle
+// that begin at different impeller angles (one before the origin, one
+// half a revolution on) bin every instant alike and give the same W, bit
+// for bit. (Counted from the start, as before, the second's tables are
+// rotated by 25 intervals and its W differs.) W by origin: row o is the
+// attrition sum begun at interval o, the same arithmetic as the arrays
+// rotated by hand; the cumulative form makes it vary.
+TEST(MeasurementCells, IntervalsCountFromTheImpellerAngleNotTheStart) {
+  const double centre_deg = 30, step = 2 * M_PI / 144;  // two instants per 5 deg interval
+  auto cloud_at = [&](int j) {                          // the bed at instant j of the cycle: stress and shear vary with the angle
+    Cloud c;
+    const double theta = (j + 0.5) * step, a = 1 + 0.8 * std::cos(theta) + 0.3 * std::sin(3 * theta);
+    for (int i = 0; i < 6; ++i) {
+      Mat3<double> s{};
+      add_outer(s, Vec3<double>{0.2, 0.1 * i, -a}, Vec3<double>{0, 0, -0.001});
+      c.add(cyl(0.006 + 0.007 * i, centre_deg * M_PI / 180, 0.004 + 0.007 * i), {0, a * 0.01 * i, 0}, s);
+    }
+    return c;
+  };
+  std::vector<double> w;
+  std::vector<std::vector<double>> tables;
+  for (int first : {-20, 50}) {  // before the origin (impeller angles below 30 deg), and 25 intervals on
+    MeasurementConfig m;
+    m.centre_deg = centre_deg;
+    MeasurementRecorder rec(measurement_systems(m, 0.047, 0.05), m.interval_deg);
+    const double origin = centre_deg * M_PI / 180;
+    rec.start(origin + first * step);
+    for (int j = first; j < first + 144; ++j) cloud_at((j + 144) % 144).sample_into(rec, origin + (j + 0.5) * step);
+    const SystemResult r = analyse(rec, 4, 8.17, m.law);
+    w.push_back(r.W_one_revolution_percent);
+    tables.push_back(r.tau_D_Pa);
+    tables.back().insert(tables.back().end(), r.strain.begin(), r.strain.end());
+    EXPECT_EQ(r.sampled_intervals, 72);
+    EXPECT_DOUBLE_EQ(r.theta_imp_deg[0], 2.5);
+    ASSERT_EQ(r.W_by_origin_percent.size(), 72u);
+    EXPECT_EQ(r.W_by_origin_percent[0], r.W_one_revolution_percent);
+    // Origin 25 by hand: the interval tables rotated by 25 rows.
+    const int cells = 9, o = 25;
+    std::vector<double> chi(r.mass_fraction.size()), tau(chi.size()), g(chi.size());
+    for (int k = 0; k < 72; ++k)
+      for (int c = 0; c < cells; ++c) {
+        const std::size_t from = std::size_t((k + o) % 72) * cells + c, to = std::size_t(k) * cells + c;
+        chi[to] = r.mass_fraction[from], tau[to] = r.tau_D_Pa[from], g[to] = r.strain[from];
+      }
+    EXPECT_EQ(r.W_by_origin_percent[o], attrition_one_revolution(m.law, cells, 72, chi, tau, g));
+    const auto [lo, hi] = std::minmax_element(r.W_by_origin_percent.begin(), r.W_by_origin_percent.end());
+    EXPECT_GT(*hi - *lo, 0.01 * r.W_one_revolution_percent);
+  }
+  EXPECT_GT(w[0], 0);
+  EXPECT_EQ(w[0], w[1]);
+  EXPECT_TRUE(same_bits(tables[0], tables[1]));
 }
 
 // Everything the analysis reports is bitwise the same on 1, 2 and 4 threads.
