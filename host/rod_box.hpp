@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -269,6 +270,7 @@ double build_rod_box(Sim& sim, const RodBoxSpec& s) {
 struct RodSettleReport {
   double time_s = 0, ke_per_rod_J = 0;
   bool converged = false;
+  bool interrupted = false;  // *stop was set (a signal): not settled, nothing to save
 };
 
 // Runs `check_steps` steps at a time until the kinetic energy per rod is
@@ -277,7 +279,8 @@ struct RodSettleReport {
 // max_time_s; progress(sim, ke per rod, steps per second) after each check.
 template <class Sim>
 RodSettleReport settle_rod_box(Sim& sim, double fill_top_m, double ke_per_rod_J, double max_time_s, std::int64_t check_steps,
-                               const std::function<void(const Sim&, double, double)>& progress = nullptr) {
+                               const std::function<void(const Sim&, double, double)>& progress = nullptr,
+                               const std::atomic<int>* stop = nullptr) {
   const double t_land = 1.2 * std::sqrt(2 * fill_top_m / 9.81), n = double(sim.particles.size());
   RodSettleReport r;
   for (;;) {
@@ -286,6 +289,10 @@ RodSettleReport settle_rod_box(Sim& sim, double fill_top_m, double ke_per_rod_J,
     const double rate = double(check_steps) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.ke_per_rod_J = sim.kinetic_energy() / n;
     if (progress) progress(sim, r.ke_per_rod_J, rate);
+    if (stop && stop->load() != 0) {
+      r.interrupted = true;
+      break;
+    }
     if (sim.time_s > t_land && r.ke_per_rod_J < ke_per_rod_J) {
       r.converged = true;
       break;

@@ -48,30 +48,39 @@ extern "C" void on_signal(int) { g_stop.store(1); }
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// The settled bed, loaded from the cache if it holds these inputs.
-void settle(Sim& sim, const Options& o) {
+// The settled bed, loaded from the cache if it holds these inputs; false
+// if a signal stopped the settling (nothing is saved: a settling resumes
+// by settling anew).
+bool settle(Sim& sim, const Options& o) {
   const std::string key = rod_mixer_settled_key(o.c);
   if (state_key(o.settled) == key) {
     load_state(sim, o.settled, key);
     std::printf("settled bed loaded from %s (t = %.4f s)\n", o.settled.c_str(), sim.time_s);
-    return;
+    return true;
   }
   sim.prepare();
   double top = 0;
   for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
   const double t0 = now_s();
-  const RodSettleReport st =
-      settle_rod_box<Sim>(sim, top, o.c.ke_per_rod_J, o.c.settle_max_s, 2000, [&](const Sim& s, double ke, double rate) {
+  const RodSettleReport st = settle_rod_box<Sim>(
+      sim, top, o.c.ke_per_rod_J, o.c.settle_max_s, 2000,
+      [&](const Sim& s, double ke, double rate) {
         std::fprintf(stderr,
                      isatty(STDERR_FILENO) ? "\rsettle: t = %.4f s, KE/rod = %.3g J, %.0f steps/s   "
                                            : "settle: t = %.4f s, KE/rod = %.3g J, %.0f steps/s\n",
                      s.time_s, ke, rate);
-      });
+      },
+      &g_stop);
   std::fprintf(stderr, "\n");
+  if (st.interrupted) {
+    std::fprintf(stderr, "rod_mixer: interrupted while settling (t = %.4f s): nothing saved; the same command settles anew\n", st.time_s);
+    return false;
+  }
   std::printf("settled: %.4f s simulated (%s), KE/rod %.3g J, %.1f s wall\n", st.time_s, st.converged ? "below the threshold" : "time cap",
               st.ke_per_rod_J, now_s() - t0);
   save_state(sim, o.settled, key);
   std::printf("settled bed saved to %s\n", o.settled.c_str());
+  return true;
 }
 
 // The run's pictures (render/rod_pictures.hpp) into --pictures; a failure
@@ -179,7 +188,7 @@ int run(Options& o) {
               c.geometry.vessel_radius_m * 1e3, c.geometry.blade_count, c.geometry.rpm, omp_get_max_threads(),
               omp_get_max_threads() > 1 ? "s" : "");
   for (const std::string& w : clearance_warnings(c.geometry, c.radius_m(), c.rod_length_m())) std::printf("warning: %s\n", w.c_str());
-  settle(sim, o);
+  if (!settle(sim, o)) return kExitInterrupted;
   if (o.bench_steps > 0) return bench(sim, body, o);
   std::printf("dt = %.4g s (%.3g of the shortest contact time)\n", sim.dt(), c.dt_fraction);
   double top = 0;

@@ -3,9 +3,11 @@
 // refused, naming the value and the limit, with a non-zero exit and no run
 // file left. Impeller speed from 5 to 1000 rpm (and a Hertz scene whose
 // blade tip outruns the contact-time estimate), a single particle, an
-// overfilled vessel; the rod mixer's single rod and overfilled vessel.
+// overfilled vessel; the rod mixer's single rod and overfilled vessel, and
+// a signal while it settles.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -133,6 +135,22 @@ TEST_F(Extremes, RodMixerSingleRodAndOverfilledVessel) {
     EXPECT_TRUE(contains(o.err, says)) << o.err;
     EXPECT_FALSE(fs::exists(dir / "big.h5"));
   }
+}
+
+// A signal while the rod mixer settles a large fill (23,600 rods) stops it
+// at the next poll (every 2,000 steps) with the interrupted exit code and
+// nothing saved; before, the settling ignored it (a 50 kg fill ran on for
+// two hours after SIGTERM).
+TEST_F(Extremes, RodMixerSettlingStopsOnASignal) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Outcome o = run(MIXSTRESS_ROD_MIXER, "--fill-kg 2 --threads 1 --no-pictures --output big.h5 --settled big_settled.h5", dir,
+                        "timeout --preserve-status -s TERM 3 ");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(o.rc, kExitInterrupted) << o.err;
+  EXPECT_TRUE(contains(o.err, "interrupted while settling")) << o.err;
+  EXPECT_LT(wall_s, 120);
+  EXPECT_FALSE(fs::exists(dir / "big.h5"));
+  EXPECT_FALSE(fs::exists(dir / "big_settled.h5"));
 }
 
 }  // namespace
