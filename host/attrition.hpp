@@ -45,6 +45,24 @@ inline double attrition_one_revolution(const AttritionLaw& law, int cells, int i
   return law.K_N * w;
 }
 
+// The other reading of the method's Eq. 6, term by term: a sum of per-interval
+// powers K_N sum_c sum_n chi_cn (tau_cn/tau_ref)^beta Gamma_cn^(phi beta),
+// Gamma_cn the strain of interval n alone. Independent of the origin, but
+// it grows with the number of intervals (as N^(1 - phi beta) for a steady
+// cell), where the cumulative form does not.
+inline double attrition_interval_powers(const AttritionLaw& law, int cells, int intervals, std::span<const double> mass_fraction,
+                                        std::span<const double> tau_Pa, std::span<const double> strain) {
+  const double pb = law.phi * law.beta;
+  double w = 0;
+  for (int c = 0; c < cells; ++c)
+    for (int n = 0; n < intervals; ++n) {
+      const std::size_t e = std::size_t(n) * cells + c;
+      if (mass_fraction[e] > 0 && tau_Pa[e] > 0)
+        w += mass_fraction[e] * std::pow(tau_Pa[e] / law.tau_ref_Pa, law.beta) * std::pow(strain[e], pb);
+    }
+  return law.K_N * w;
+}
+
 // Cyclic steady state: attrition after I revolutions.
 inline double attrition_after(const AttritionLaw& law, double w_one_revolution, double revolutions) {
   return w_one_revolution * std::pow(revolutions, law.phi * law.beta);

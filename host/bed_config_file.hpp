@@ -39,6 +39,12 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
         cfg.contacts.model = *s;
         continue;
       }
+      if (const EstimatorOption* o = estimator_option_of(name)) {
+        const auto s = value.value<std::string>();
+        if (!s) throw InputError(fmt::format("{}: {} must be a string, {}", path, name, o->choices()));
+        o->apply(cfg.measurement.estimator, *s, path + ": " + name);
+        continue;
+      }
       if (name == "impeller.blade" || name == "output.path" || name == "output.settled_dir") {
         const auto s = value.value<std::string>();
         if (!s) throw InputError(fmt::format("{}: {} must be a string", path, name));

@@ -14,7 +14,7 @@ namespace mixstress {
 
 inline std::string run_key(const BedConfig& c) {
   // v2: the measurement intervals counted from theta_imp = 0 (a v1 run's sums are binned otherwise).
-  std::string key = "agitated-bed run v2" + model_key(c);
+  std::string key = "agitated-bed run v3" + model_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (applies(p, c) && p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard")

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "../kernels/contact_model.hpp"
-#include "measurement.hpp"
+#include "measurement_estimators.hpp"
 #include "simulation.hpp"
 #include "snapshot_file.hpp"
 
@@ -105,8 +105,9 @@ struct BedResult {
   std::int64_t particles_lost = 0;  // a particle leaving the vessel is an error, so 0 on success
   std::vector<Vec3<double>> final_position, final_velocity;
   std::vector<std::int32_t> final_id;
-  MeasurementRecorder measurement;    // sums of every measurement system
-  std::vector<SystemResult> systems;  // their reports
+  MeasurementRecorder measurement;       // sums of every measurement system
+  std::vector<SystemResult> systems;     // their reports (by the headline's estimators)
+  std::vector<EstimatorRow> estimators;  // every estimator's W, largest tau_D and strain, headline first
   // Wall time of the measured steps, with and without a sampling instant
   // (stress recording + cell sums), to report what the measurement costs.
   double plain_step_s = 0, sampled_step_s = 0;

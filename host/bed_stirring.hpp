@@ -35,6 +35,8 @@ class BedStirring {
     res.measurement =
         MeasurementRecorder(measurement_systems(c.measurement, c.geometry.vessel_radius_m, cell_height_m), c.measurement.interval_deg);
     if (!measurement_state.empty()) res.measurement.restore(measurement_state);
+    // The per-face stress estimator's faces are the cells' (r, theta, z).
+    sim.stress_face_basis = {std::cos(c.measurement.centre_deg * M_PI / 180), std::sin(c.measurement.centre_deg * M_PI / 180)};
     smallest_radius_m_ = sim.smallest_radius_m();
   }
 
@@ -130,8 +132,10 @@ class BedStirring {
       return false;
     }
     if (sample_now)
-      res_.measurement.sample(sim_.bodies()[0].angle_rad, std::int64_t(sim_.particles.size()), sim_.particles.position.data(),
-                              sim_.particles.velocity.data(), sim_.particles.inv_mass.data(), sim_.contact_stress.data());
+      res_.measurement.sample(
+          sim_.bodies()[0].angle_rad,
+          CellInputs<double>{std::int64_t(sim_.particles.size()), sim_.particles.position.data(), sim_.particles.velocity.data(),
+                             sim_.particles.inv_mass.data(), sim_.contact_stress.data(), sim_.contact_stress_alternatives.data()});
     if (measuring) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count();
       (sample_now ? res_.sampled_step_s : res_.plain_step_s) += secs;
@@ -277,7 +281,7 @@ class BedStirring {
 
   void analyse_systems() {
     for (int s = 0; s < int(res_.measurement.systems().size()); ++s) {
-      res_.systems.push_back(analyse(res_.measurement, s, omega_, c_.measurement.law));
+      res_.systems.push_back(analyse(res_.measurement, s, omega_, c_.measurement.law, c_.measurement.estimator));
       const SystemResult& r = res_.systems.back();
       if (std::all_of(r.cell_particles_mean.begin(), r.cell_particles_mean.end(), [](double particles) { return particles == 0; }))
         warn(
@@ -285,6 +289,7 @@ class BedStirring {
                         "high; measurement.height_mm)",
                         s, r.system.sector_deg, r.system.divisions, r.system.height_m * 1e3));
     }
+    res_.estimators = estimator_rows(res_.measurement, omega_, c_.measurement.law, c_.measurement.estimator);
   }
 
   // Keeps what was computed if the run file cannot be written: the end

@@ -10,7 +10,7 @@
 
 #include "errors.hpp"
 #include "hdf5_file.hpp"
-#include "measurement.hpp"
+#include "measurement_estimators.hpp"
 
 namespace mixstress {
 
@@ -104,6 +104,48 @@ inline std::vector<SystemResult> read_measurement(const h5::File& f) {
     out.push_back(std::move(r));
   }
   return out;
+}
+
+// /measurement/estimators/NN: each estimator row (host/measurement_estimators.hpp),
+// its values per system in the order of /measurement/NN.
+inline void write_estimators(h5::File& f, const std::vector<EstimatorRow>& rows) {
+  if (!f.has("measurement")) f.group("measurement");
+  f.group("measurement/estimators");
+  f.write_scalar<std::int32_t>("measurement/estimators/count", static_cast<std::int32_t>(rows.size()));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const EstimatorRow& r = rows[k];
+    const std::string g = fmt::format("measurement/estimators/{:02d}", k);
+    f.group(g);
+    f.write_string(g + "/name", r.name);
+    for (const auto& o : estimator_options()) f.write_string(g + "/" + o.key, o.value(r.choice));
+    f.write_scalar<double>(g + "/interval_deg", r.interval_deg);
+    f.write(g + "/W_I1_percent", r.W_percent);
+    f.write(g + "/cell_tau_D_max_Pa", r.cell_tau_D_max_Pa);
+    f.write(g + "/cell_strain_per_rev_max", r.cell_strain_per_rev_max);
+    f.write(g + "/cell_strain_per_rev_mean", r.cell_strain_per_rev_mean);
+  }
+}
+
+inline std::vector<EstimatorRow> read_estimators(const h5::File& f) {
+  std::vector<EstimatorRow> rows;
+  if (!f.has("measurement/estimators/count")) return rows;
+  const int count = f.read_scalar<std::int32_t>("measurement/estimators/count");
+  for (int k = 0; k < count; ++k) {
+    const std::string g = fmt::format("measurement/estimators/{:02d}/", k);
+    EstimatorRow r;
+    r.name = f.read_string(g + "name");
+    for (const auto& o : estimator_options()) o.apply(r.choice, f.read_string(g + o.key), f.path() + ": " + g + o.key);
+    r.interval_deg = f.read_scalar<double>(g + "interval_deg");
+    for (auto [name, v] : {std::pair{"W_I1_percent", &r.W_percent},
+                           {"cell_tau_D_max_Pa", &r.cell_tau_D_max_Pa},
+                           {"cell_strain_per_rev_max", &r.cell_strain_per_rev_max},
+                           {"cell_strain_per_rev_mean", &r.cell_strain_per_rev_mean}}) {
+      v->resize(f.rows(g + name));
+      f.read(g + name, v->data(), v->size());
+    }
+    rows.push_back(std::move(r));
+  }
+  return rows;
 }
 
 }  // namespace mixstress

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "measurement.hpp"
+#include "measurement_estimators.hpp"
 
 namespace mixstress {
 
@@ -56,6 +56,30 @@ inline std::string measurement_tables(const std::vector<SystemResult>& systems, 
     }
     s += fmt::format("  {:6.1f}\n", first.theta_imp_deg[k]);
   }
+  return s;
+}
+
+// Every estimator's W_I=1, largest cell tau_D and strain per revolution,
+// one table each: rows the estimators (the headline first), columns the systems.
+inline std::string estimator_tables(const std::vector<EstimatorRow>& rows, const std::vector<SystemResult>& systems) {
+  if (rows.empty() || systems.empty()) return {};
+  std::string s = fmt::format("estimators (headline: {}, {:g} deg intervals; each other row changes one choice;\n",
+                              estimator_name(rows[0].choice), rows[0].interval_deg);
+  s += "  docs/measurement.md, estimators):\n";
+  auto table = [&](const char* title, auto value) {
+    s += fmt::format("  {:<52}", title);
+    for (const auto& r : systems) s += fmt::format("  {:>4g}/{:<3d}", r.system.sector_deg, r.system.divisions);
+    s += "\n";
+    for (const auto& row : rows) {
+      s += fmt::format("  {:<52}", row.name);
+      for (std::size_t k = 0; k < systems.size() && k < row.W_percent.size(); ++k) s += fmt::format("  {:8.4g}", value(row, k));
+      s += "\n";
+    }
+  };
+  table("W_I=1 (%)                  theta_sec(deg)/n_d:", [](const EstimatorRow& r, std::size_t k) { return r.W_percent[k]; });
+  table("largest cell tau_D (kPa)", [](const EstimatorRow& r, std::size_t k) { return r.cell_tau_D_max_Pa[k] / 1e3; });
+  table("largest cell strain per revolution", [](const EstimatorRow& r, std::size_t k) { return r.cell_strain_per_rev_max[k]; });
+  table("mean cell strain per revolution", [](const EstimatorRow& r, std::size_t k) { return r.cell_strain_per_rev_mean[k]; });
   return s;
 }
 

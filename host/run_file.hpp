@@ -35,6 +35,7 @@ inline void write_config_group(h5::File& f, const BedConfig& cfg) {
   for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
   f.write_string("config/impeller.blade", cfg.blade);
   f.write_string("config/contact.model", cfg.contacts.model);
+  for (const auto& o : estimator_options()) f.write_string(std::string("config/measurement.") + o.key, o.value(cfg.measurement.estimator));
   f.write("config/measurement.sectors_deg", cfg.measurement.sectors_deg);
   f.write("config/measurement.divisions", cfg.measurement.divisions);
 }
@@ -146,6 +147,7 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   write_provenance_group(f, cfg, r);
   write_results_group(f, r);
   write_measurement(f, r.systems, cfg.measurement.law);
+  write_estimators(f, r.estimators);
   write_series_group(f, r.run.series);
   write_snapshots(f, "snapshots", r.snapshots);
   // XDMF sidecar next to the file (written first, renamed with it).

@@ -46,6 +46,9 @@ class RunFileReader {
       throw InputError(path() + ": config/impeller.blade = '" + c.blade + "' (expected retreat or flat)");
     // (Files of before the choice of law hold no model: the linear one.)
     if (file_.has("config/contact.model")) c.contacts.model = file_.read_string("config/contact.model");
+    for (const auto& o : estimator_options())
+      if (const std::string name = std::string("config/measurement.") + o.key; file_.has(name))
+        o.apply(c.measurement.estimator, file_.read_string(name), path() + ": " + name);
     return c;
   }
 
@@ -79,6 +82,8 @@ class RunFileReader {
 
   // The measurement systems (empty if the file has none).
   std::vector<SystemResult> measurement() const { return read_measurement(file_); }
+  // Every estimator's W, largest tau_D and strain (empty in files before them).
+  std::vector<EstimatorRow> estimators() const { return read_estimators(file_); }
 
  private:
   static constexpr const char* kSnapshots = "snapshots";

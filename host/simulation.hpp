@@ -65,6 +65,10 @@ class Simulation : public SceneSetup<T> {
   // Per-particle contact stress sum_c f (x) l (N m) of the last step that
   // asked for it (StepUse::record_stress).
   std::vector<Mat3<T>> contact_stress;
+  // With it, the other estimators' sums (kernels/stress_estimators.hpp), the
+  // per-face one in this basis (the measurement cells').
+  std::vector<StressAlternatives<T>> contact_stress_alternatives;
+  FaceBasis<T> stress_face_basis{};
   // Time the finish pass's phases block by block into timers.finish_phase_s
   // (a clock read per phase and block, host/openmp/cycle_clock.hpp; no
   // measurable cost, docs/performance.md).
@@ -302,7 +306,10 @@ class Simulation : public SceneSetup<T> {
     WallPass<T> pass = walls_.pass(motion);
     if (record_stress) {
       contact_stress.assign(particles.size(), Mat3<T>{});
+      contact_stress_alternatives.assign(particles.size(), StressAlternatives<T>{});
       pass.stress = contact_stress.data();
+      pass.alternatives = contact_stress_alternatives.data();
+      pass.face_basis = stress_face_basis;
     }
     const ForcePassTimes ft =
         force_pass<Model, End>(particles, lists_.near_list(), table, lists_.buffers(), pass, clock, cast<T>(settings_.gravity_m_s2), lo_,
@@ -323,7 +330,8 @@ class Simulation : public SceneSetup<T> {
       largest_overlap_m = std::max(largest_overlap_m, double(load[k].largest_overlap_m));
     }
     if (record_stress)
-      add_pair_contact_stress(particles, lists_.neighbor_list(), lists_.near_list(), lists_.buffers(), contact_stress.data());
+      add_pair_contact_stress(particles, lists_.neighbor_list(), lists_.near_list(), lists_.buffers(), contact_stress.data(),
+                              contact_stress_alternatives.data(), stress_face_basis);
     return ft.drift;
   }
 

@@ -13,7 +13,11 @@
 // each side; at an end of the line the next two inward) the derivative is
 // that of the parabola through them, exact for quadratics on any spacing;
 // with two filled cells it is their slope; with one it is zero. An empty cell
-// gets gamma_dot = 0. docs/measurement.md states the rule with its tests.
+// gets gamma_dot = 0. The two-point stencil (an estimator to compare with,
+// `--strain-stencil two-point`) takes instead the chord between the nearest
+// filled neighbours on each side (at an end, the cell and the next one
+// inward): exact for linear fields, and for quadratics on an even spacing.
+// docs/measurement.md states the rules with their tests.
 #include <algorithm>
 #include <cmath>
 #include <span>
@@ -31,9 +35,12 @@ inline double parabola_slope(const double x[3], const double f[3], double x0) {
   return d;
 }
 
+enum class StrainStencil { parabola, two_point };
+
 // Derivative at every filled point of a line of n points, entries `stride`
 // apart in x, f, filled and out; empty points get 0.
-inline void line_slopes(int n, const double* x, const double* f, const unsigned char* filled, int stride, double* out) {
+inline void line_slopes(int n, const double* x, const double* f, const unsigned char* filled, int stride, double* out,
+                        StrainStencil stencil = StrainStencil::parabola) {
   int idx[64], m = 0;
   for (int k = 0; k < n; ++k) {
     out[k * stride] = 0;
@@ -43,6 +50,11 @@ inline void line_slopes(int n, const double* x, const double* f, const unsigned 
     const int k = idx[p];
     if (m == 2) {
       const int a = idx[0] * stride, b = idx[1] * stride;
+      out[k * stride] = (f[b] - f[a]) / (x[b] - x[a]);
+      continue;
+    }
+    if (stencil == StrainStencil::two_point) {
+      const int a = idx[std::max(p - 1, 0)] * stride, b = idx[std::min(p + 1, m - 1)] * stride;
       out[k * stride] = (f[b] - f[a]) / (x[b] - x[a]);
       continue;
     }
@@ -64,17 +76,17 @@ struct StrainRate {
 // Cells k = layer * n + annulus (n <= 64); r, z = mass centre, v_theta and
 // filled per cell.
 inline StrainRate strain_rate(int n, std::span<const double> r, std::span<const double> z, std::span<const double> v_theta,
-                              std::span<const unsigned char> filled) {
+                              std::span<const unsigned char> filled, StrainStencil stencil = StrainStencil::parabola) {
   const int cells = n * n;
   std::vector<double> omega(cells, 0.0), d_dr(cells), d_dz(cells);
   for (int k = 0; k < cells; ++k)
     if (filled[k] && r[k] > 0) omega[k] = v_theta[k] / r[k];
   for (int layer = 0; layer < n; ++layer) {
     const int o = layer * n;
-    line_slopes(n, r.data() + o, v_theta.data() + o, filled.data() + o, 1, d_dr.data() + o);
+    line_slopes(n, r.data() + o, v_theta.data() + o, filled.data() + o, 1, d_dr.data() + o, stencil);
   }
   for (int annulus = 0; annulus < n; ++annulus)
-    line_slopes(n, z.data() + annulus, omega.data() + annulus, filled.data() + annulus, n, d_dz.data() + annulus);
+    line_slopes(n, z.data() + annulus, omega.data() + annulus, filled.data() + annulus, n, d_dz.data() + annulus, stencil);
   StrainRate out{std::vector<double>(cells, 0.0), std::vector<double>(cells, 0.0), std::vector<double>(cells, 0.0)};
   for (int k = 0; k < cells; ++k) {
     if (!filled[k]) continue;

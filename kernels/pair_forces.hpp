@@ -18,6 +18,7 @@
 #include "particle_store.hpp"
 #include "simd.hpp"
 #include "sphere_contact.hpp"
+#include "stress_estimators.hpp"
 
 namespace mixstress {
 
@@ -147,26 +148,34 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::i
 }
 
 // Adds the particle-particle part of particle i's contact stress sum
-// sum_c f_c (x) l_c (f: force on the particle, l: centre to contact point), from
-// the forces of the last evaluation. Diagnostic: run on sampling steps only
-// (host/openmp/contact_stress.hpp runs it over the particles).
+// sum_c f_c (x) l_c (f: force on the particle, l: centre to contact point), and
+// if alt is set the other estimators' sums (kernels/stress_estimators.hpp),
+// from the forces of the last evaluation. Diagnostic: run on sampling steps
+// only (host/openmp/contact_stress.hpp runs it over the particles).
 template <class T>
 MIXSTRESS_INLINE void add_pair_contact_stress_of(const ParticleView<T>& p, const PairView<T>& buf, const NeighborList& nl,
-                                                 const NearList<T>& near, Mat3<T>* stress, std::int64_t i) {
+                                                 const NearList<T>& near, Mat3<T>* stress, StressAlternatives<T>* alt, FaceBasis<T> basis,
+                                                 std::int64_t i) {
   Mat3<T> s = stress[i];
+  StressAlternatives<T> a = alt ? alt[i] : StressAlternatives<T>{};
+  auto add = [&](Vec3<T> f, Vec3<T> l) {
+    add_outer(s, f, l);
+    if (alt) add_contact_alternatives(a, f, l, basis);
+  };
   for (std::int32_t q = near.upper_offset[i]; q < near.upper_offset[i + 1]; ++q) {
     if (!buf.touching[q]) continue;
     const std::int32_t j = near.partner[q];
     const ContactGeometry<T> g = sphere_sphere_geometry(p.position[i], p.radius[i], p.position[j], p.radius[j]);
-    add_outer(s, -buf.force_j[near.share[q]], g.branch_i);
+    add(-buf.force_j[near.share[q]], g.branch_i);
   }
   for (std::int32_t k = near.lower_offset[i]; k < near.lower_offset[i + 1]; ++k) {
     if (!buf.share_touching[k]) continue;
     const std::int32_t o = nl.owner[nl.lower[near.lower[k]]];
     const ContactGeometry<T> g = sphere_sphere_geometry(p.position[o], p.radius[o], p.position[i], p.radius[i]);
-    add_outer(s, buf.force_j[k], g.branch_j);
+    add(buf.force_j[k], g.branch_j);
   }
   stress[i] = s;
+  if (alt) alt[i] = a;
 }
 
 }  // namespace mixstress

@@ -14,6 +14,7 @@
 #include "parallel.hpp"
 #include "contact_model.hpp"
 #include "particle_store.hpp"
+#include "stress_estimators.hpp"
 #include "wall_geometry.hpp"
 #include "wall_lanes.hpp"
 
@@ -60,12 +61,14 @@ template <class T>
 struct WallPass {
   const WallGroups<T>* groups;
   int pieces;
-  const RigidMotionZ<T>* motion;  // per piece
-  Vec3<T>* history;               // n x pieces, m
-  std::uint32_t* touching;        // n, bit k: touched piece k last step
-  const std::uint32_t* near;      // n, bit k: piece k within the near shell since the last near build
-  WallLaneStorage<T>* lanes;      // per thread
-  Mat3<T>* stress = nullptr;      // n, if set: add f (x) l of every wall contact (sampling steps)
+  const RigidMotionZ<T>* motion;                  // per piece
+  Vec3<T>* history;                               // n x pieces, m
+  std::uint32_t* touching;                        // n, bit k: touched piece k last step
+  const std::uint32_t* near;                      // n, bit k: piece k within the near shell since the last near build
+  WallLaneStorage<T>* lanes;                      // per thread
+  Mat3<T>* stress = nullptr;                      // n, if set: add f (x) l of every wall contact (sampling steps)
+  StressAlternatives<T>* alternatives = nullptr;  // n, if set (with stress): the other estimators' sums
+  FaceBasis<T> face_basis{};                      // their per-face basis
 };
 
 // Lists the contacts of one piece with the block's particles that have it
@@ -149,7 +152,11 @@ MIXSTRESS_INLINE void add_wall_lanes(const WallLanes<T>& l, std::int64_t count, 
     load[piece].contacts += 1;
     load[piece].largest_overlap_m = std::max(load[piece].largest_overlap_m, l.overlap()[k]);
     if constexpr (History) w.history[std::size_t(first + o) * w.pieces + piece] = {l.hx()[k], l.hy()[k], l.hz()[k]};
-    if (w.stress) add_outer(w.stress[first + o], f, wall_branch(Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]}, l.overlap()[k], l.radius()[k]));
+    if (w.stress) {
+      const Vec3<T> branch = wall_branch(Vec3<T>{l.nx()[k], l.ny()[k], l.nz()[k]}, l.overlap()[k], l.radius()[k]);
+      add_outer(w.stress[first + o], f, branch);
+      if (w.alternatives) add_contact_alternatives(w.alternatives[first + o], f, branch, w.face_basis);
+    }
   }
 }
 

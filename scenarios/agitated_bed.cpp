@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -139,6 +140,7 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
   std::printf("largest overlap while stirred: %.4g mm, %.4f of the smallest radius\n", r.largest_overlap_m * 1e3,
               r.largest_overlap_m / r.smallest_radius_m);
   std::printf("%s", measurement_tables(r.systems, cfg.measurement.law, int(cfg.measurement.report_cell)).c_str());
+  std::printf("%s", estimator_tables(r.estimators, r.systems).c_str());
   std::printf("measurement cost: %.2f %% of a step (a sampling instant every %g steps, %lld instants, cell sums %.0f us each)\n",
               100 * r.measurement_cost_fraction(), cfg.measurement.sample_steps, static_cast<long long>(r.measurement.sample_count()),
               r.measurement.sample_count() > 0 ? 1e6 * r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
@@ -159,6 +161,7 @@ struct Flags {
   std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures;
   bool force_dt = false, overwrite = false, no_pictures = false;
   std::vector<double> sectors, divisions, sweep_d_med_mm;
+  std::array<std::string, 4> estimator;  // estimator_options(), in order
   std::vector<double> given = std::vector<double>(bed_params().size(), 0);
 };
 
@@ -190,6 +193,14 @@ void add_flags(CLI::App& app, Flags& f) {
                  "radial = vertical divisions of the cell grids (default 2,3,4; file key measurement.divisions)")
       ->delimiter(',')
       ->check(number_validator({1, 20, true, false, ""}));
+  for (std::size_t k = 0; k < estimator_options().size(); ++k) {
+    const EstimatorOption& o = estimator_options()[k];
+    std::vector<std::string> names(o.names.begin(), o.names.begin() + o.count());
+    app.add_option(o.flag, f.estimator[k],
+                   fmt::format("{} [default: {}; file key measurement.{}; the others are reported beside it]", o.help,
+                               o.value(EstimatorChoice{}), o.key))
+        ->check(CLI::IsMember(names));
+  }
   BedConfig defaults;  // (ref() gives a reference into it)
   for (std::size_t k = 0; k < bed_params().size(); ++k) {
     const BedParam& p = bed_params()[k];
@@ -210,7 +221,8 @@ std::string scene_file_keys() {
          "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
          "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
          "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
-         "  sector angle with every division count is one measurement system, all evaluated in the same run\n";
+         "  sector angle with every division count is one measurement system, all evaluated in the same run\n"
+         "  [measurement] stress_estimator, strain_velocity, strain_stencil, attrition_sum (strings; the flags' values)\n";
 }
 
 // The scene file, then the flags given on the command line over it.
@@ -227,6 +239,8 @@ BedConfig config_of(const Flags& f, const CLI::App& app) {
   if (f.force_dt) cfg.force_dt = 1;
   if (!f.sectors.empty()) cfg.measurement.sectors_deg = f.sectors;
   if (!f.divisions.empty()) cfg.measurement.divisions = f.divisions;
+  for (std::size_t k = 0; k < estimator_options().size(); ++k)
+    if (!f.estimator[k].empty()) estimator_options()[k].apply(cfg.measurement.estimator, f.estimator[k], estimator_options()[k].flag);
   return cfg;
 }
 

@@ -40,6 +40,33 @@ BedConfig small_bed(const fs::path& dir) {
   return c;
 }
 
+// Every estimator beside the headline, in the run file as in the result:
+// the headline row is the systems' W; the stress estimators see the real
+// contacts (the normal-only sum differs from the full one by the friction).
+void expect_estimators(const h5::File& f, const BedResult& a) {
+  const std::vector<EstimatorRow> rows = read_estimators(f);
+  ASSERT_EQ(rows.size(), 8u);  // headline, 2 stress, velocity, stencil, sum; 15 deg with both sums
+  ASSERT_EQ(rows.size(), a.estimators.size());
+  const auto named = [&](const std::string& name) {
+    for (const auto& r : rows)
+      if (r.name == name) return r;
+    ADD_FAILURE() << "no estimator row " << name;
+    return rows[0];
+  };
+  const EstimatorRow normal = named("stress_estimator normal-only"), face = named("stress_estimator per-face");
+  for (std::size_t k = 0; k < a.systems.size(); ++k) {
+    EXPECT_EQ(rows[0].W_percent[k], a.systems[k].W_one_revolution_percent);
+    EXPECT_EQ(rows[0].W_percent[k], a.estimators[0].W_percent[k]);
+    EXPECT_NE(normal.cell_tau_D_max_Pa[k], rows[0].cell_tau_D_max_Pa[k]);
+    EXPECT_GT(normal.cell_tau_D_max_Pa[k], 0.3 * rows[0].cell_tau_D_max_Pa[k]);
+    EXPECT_LT(normal.cell_tau_D_max_Pa[k], 3 * rows[0].cell_tau_D_max_Pa[k]);
+    EXPECT_GT(face.W_percent[k], 0);
+    EXPECT_EQ(named("strain_stencil two-point").cell_tau_D_max_Pa[k], rows[0].cell_tau_D_max_Pa[k]);
+  }
+  EXPECT_EQ(named("interval 15 deg").interval_deg, 15);
+  EXPECT_EQ(f.read_string("config/measurement.stress_estimator"), "full");
+}
+
 // The run file of run a: its results, configuration, snapshots (inside the
 // vessel, the bed's mass, compressive contact stresses) and the nine
 // measurement systems.
@@ -98,6 +125,7 @@ void expect_run_file(const BedConfig& c, const BedResult& a, const fs::path& dir
     EXPECT_GT(a.systems[k].particles_per_cell_mean, 0.5);
     EXPECT_GT(a.systems[k].cell_tau_D_Pa[0], 0);
   }
+  expect_estimators(f, a);
 }
 
 // The sweep reads a finished case back from its run file (and only with the

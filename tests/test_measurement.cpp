@@ -19,14 +19,16 @@ struct Cloud {
   std::vector<Vec3<double>> x, v;
   std::vector<double> inv_mass;
   std::vector<Mat3<double>> stress;
-  void add(Vec3<double> p, Vec3<double> vel, Mat3<double> s = {}, double mass = 1) {
+  std::vector<StressAlternatives<double>> alternatives;
+  void add(Vec3<double> p, Vec3<double> vel, Mat3<double> s = {}, double mass = 1, StressAlternatives<double> a = {}) {
     x.push_back(p);
     v.push_back(vel);
     inv_mass.push_back(1 / mass);
     stress.push_back(s);
+    alternatives.push_back(a);
   }
   void sample_into(MeasurementRecorder& rec, double angle) const {
-    rec.sample(angle, std::int64_t(x.size()), x.data(), v.data(), inv_mass.data(), stress.data());
+    rec.sample(angle, CellInputs<double>{std::int64_t(x.size()), x.data(), v.data(), inv_mass.data(), stress.data(), alternatives.data()});
   }
 };
 

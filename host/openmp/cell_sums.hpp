@@ -16,15 +16,13 @@ namespace mixstress {
 // Per-cell sums for every system (cells of system s start at offset[s]) of one
 // instant. scratch holds one block's worth of cells per particle block.
 template <class T>
-void sum_cells(std::span<const SectorCells> systems, std::span<const int> offset, std::int64_t n, const Vec3<T>* position,
-               const Vec3<T>* velocity, const T* inv_mass, const Mat3<T>* contact_stress, std::vector<CellSums>& scratch,
+void sum_cells(std::span<const SectorCells> systems, std::span<const int> offset, const CellInputs<T>& in, std::vector<CellSums>& scratch,
                std::span<CellSums> out) {
   const std::size_t cells = out.size();
-  const std::int64_t blocks = block_count(n);
+  const std::int64_t n = in.n, blocks = block_count(n);
   scratch.assign(std::size_t(blocks) * cells, CellSums{});
 #pragma omp parallel for schedule(static) if (n >= kParallelMinParticles)
-  for (std::int64_t b = 0; b < blocks; ++b)
-    sum_cell_block(systems, offset, n, position, velocity, inv_mass, contact_stress, b, scratch.data() + std::size_t(b) * cells);
+  for (std::int64_t b = 0; b < blocks; ++b) sum_cell_block(systems, offset, in, b, scratch.data() + std::size_t(b) * cells);
   add_cell_blocks(scratch, blocks, out);
 }
 
