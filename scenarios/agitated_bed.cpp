@@ -20,6 +20,7 @@
 #include "host/measurement_report.hpp"
 #include "host/output_check.hpp"
 #include "host/run_file.hpp"
+#include "host/static_stress.hpp"
 #include "host/sweep.hpp"
 #include "render/pictures.hpp"
 
@@ -156,10 +157,26 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
   if (cfg.contacts.model == kHertzMindlinModel) return run_case_as<HertzMindlinRolling>(cfg, resume, no_pictures, pictures_dir);
   return run_case_as<BedModel>(cfg, resume, no_pictures, pictures_dir);
 }
+// The settled bed (settled or read back from --settled-dir) with its
+// impeller at rest: every layer's cell stresses by each estimator against
+// the overburden and Janssen's solution, on stdout; no run file.
+template <class Model>
+int static_check_as(const BedConfig& cfg) {
+  Simulation<double, Model> sim(3);
+  build_bed_scene(sim, cfg);
+  const SettledBed bed = settled_bed(sim, cfg);
+  if (bed.interrupted) return 130;
+  for (const auto& w : bed.warnings) spdlog::warn("{}", w);
+  std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", bed.height_m * 1e3, bed.solid_fraction,
+              bed.reused ? "read back" : "settled now");
+  std::printf("%s", static_profile_table(static_stress_profile(sim, cfg, bed.height_m)).c_str());
+  return 0;
+}
+
 // Every flag's value; `given` holds the table's numbers (bed_params()).
 struct Flags {
   std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures;
-  bool force_dt = false, overwrite = false, no_pictures = false;
+  bool force_dt = false, overwrite = false, no_pictures = false, static_check = false;
   std::vector<double> sectors, divisions, sweep_d_med_mm;
   std::array<std::string, 4> estimator;  // estimator_options(), in order
   std::vector<double> given = std::vector<double>(bed_params().size(), 0);
@@ -178,6 +195,9 @@ void add_flags(CLI::App& app, Flags& f) {
                "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
   app.add_option("--pictures", f.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]")
       ->check(non_empty_path());
+  app.add_flag("--static-check", f.static_check,
+               "settle (or read back) the bed and, with the impeller at rest, print every layer's cell stresses by each estimator "
+               "against the overburden and Janssen's solution; then exit (no run file)");
   app.add_flag("--no-pictures", f.no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
   app.add_option("--log-level", f.log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
@@ -306,6 +326,8 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (!f.sweep_d_med_mm.empty()) return run_sweep(cfg, f);
+    if (f.static_check)
+      return cfg.contacts.model == kHertzMindlinModel ? static_check_as<HertzMindlinRolling>(cfg) : static_check_as<BedModel>(cfg);
     if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
       throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));
     check_case_outputs(cfg, f.resume, f.overwrite, f.no_pictures, f.pictures);

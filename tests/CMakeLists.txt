@@ -66,6 +66,7 @@ mixstress_test(test_file_errors)
 mixstress_test(test_agitated_bed LABELS long)
 mixstress_test(test_measurement)
 mixstress_test(test_estimators)
+mixstress_test(test_static_stress)
 mixstress_test(test_refusals LABELS long)
 target_compile_definitions(test_refusals PRIVATE MIXSTRESS_AGITATED_BED="$<TARGET_FILE:agitated_bed>"
                            MIXSTRESS_BENCH_MIXER="$<TARGET_FILE:bench_mixer>" MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")

@@ -14,6 +14,7 @@
 #include "host/sweep.hpp"
 #include "flip_bytes.hpp"
 #include "scratch_dir.hpp"
+#include "small_bed.hpp"
 #include "test_support.hpp"
 
 namespace mixstress::testing {
@@ -24,18 +25,11 @@ namespace fs = std::filesystem;
 // About 2,000 spheres of 4 mm in the spec's vessel, a coarse step and a short
 // run: a few thousand steps after settling.
 BedConfig small_bed(const fs::path& dir) {
-  BedConfig c;
-  c.bed_mass_kg = 0.087;
-  c.sizes.median_diameter_m = 0.004;
-  c.dt_s = 0;
-  c.dt_over_tc = 0.1;
-  c.settle_ke_J = 1e-7;
-  c.settle_max_s = 0.3;
+  BedConfig c = testing::small_bed_config(dir);
   c.max_spinup_revolutions = 0.03;
   c.revolutions = 0.02;
   c.snapshot_interval_rev = 0.01;
   c.sample_interval_s = 2e-4;
-  c.settled_dir = dir.string();
   c.output = (dir / "run.h5").string();
   return c;
 }
