@@ -47,7 +47,9 @@ TEST(StaticStress, SettledBedLayersCarryTheirOverburden) {
     EXPECT_NEAR(L.sigma_zz_Pa[1], L.sigma_zz_Pa[0], 0.1 * L.sigma_zz_Pa[0]) << "layer " << k;
     EXPECT_GT(L.sigma_zz_Pa[2], 0.5 * L.sigma_zz_Pa[0]) << "layer " << k;
     EXPECT_LT(L.sigma_zz_Pa[2], 0.95 * L.sigma_zz_Pa[0]) << "layer " << k;
-    if (k > 0) EXPECT_LT(L.sigma_zz_Pa[0], p.layers[k - 1].sigma_zz_Pa[0]) << "sigma_zz grows with depth";
+    if (k > 0) {
+      EXPECT_LT(L.sigma_zz_Pa[0], p.layers[k - 1].sigma_zz_Pa[0]) << "sigma_zz grows with depth";
+    }
   }
   // The stress ratio of a poured bed in the annulus.
   EXPECT_GT(p.K_janssen, 0.3);
