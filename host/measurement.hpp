@@ -40,18 +40,24 @@ struct SystemResult {
 
 namespace detail {
 
-// tau_D and sqrt(J2) of a cell's sums over `samples` instants, by the estimator.
-inline std::pair<double, double> cell_stress_measures(const CellSums& sum, double samples, double volume, double c, double sn,
-                                                      StressEstimator estimator) {
+// A cell's mean stress over `samples` instants by the estimator, in the
+// cells' (r, theta, z) basis (c, sn: of the sectors' centre angle).
+inline Mat3<double> cell_stress(const CellSums& sum, double samples, double volume, double c, double sn, StressEstimator estimator) {
   Mat3<double> sigma{};
   if (estimator == StressEstimator::per_face) {
-    // Already in the cells' (r, theta, z) basis, diagonal only.
+    // Already in that basis, diagonal only.
     for (int q = 0; q < 3; ++q) sigma.m[4 * q] = sum.face_stress_Nm[q] / (samples * volume);
-    return {tau_deviatoric_diagonal(sigma), sqrt_j2(sigma)};
+    return sigma;
   }
   const double* lab = estimator == StressEstimator::full ? sum.stress_Nm : sum.normal_stress_Nm;
   for (int q = 0; q < 9; ++q) sigma.m[q] = lab[q] / (samples * volume);
-  const Mat3<double> cyl = to_cylindrical(sigma, c, sn);
+  return to_cylindrical(sigma, c, sn);
+}
+
+// tau_D and sqrt(J2) of that stress.
+inline std::pair<double, double> cell_stress_measures(const CellSums& sum, double samples, double volume, double c, double sn,
+                                                      StressEstimator estimator) {
+  const Mat3<double> cyl = cell_stress(sum, samples, volume, c, sn, estimator);
   return {tau_deviatoric_diagonal(cyl), sqrt_j2(cyl)};
 }
 

@@ -108,14 +108,7 @@ StaticProfile static_stress_profile(Simulation<double, Model>& sim, const BedCon
       double rr = 0, zz = 0, tau = 0;
       for (int a = 0; a < layers; ++a) {
         const CellSums& sum = rec.sums(0, 0, layer * layers + a);
-        Mat3<double> sigma{};
-        if (kStressEstimators[e] == StressEstimator::per_face) {
-          for (int q = 0; q < 3; ++q) sigma.m[4 * q] = sum.face_stress_Nm[q] / (samples * sys.cell_volume_m3());
-        } else {
-          const double* lab = kStressEstimators[e] == StressEstimator::full ? sum.stress_Nm : sum.normal_stress_Nm;
-          for (int q = 0; q < 9; ++q) sigma.m[q] = lab[q] / (samples * sys.cell_volume_m3());
-          sigma = to_cylindrical(sigma, c0, s0);
-        }
+        const Mat3<double> sigma = detail::cell_stress(sum, samples, sys.cell_volume_m3(), c0, s0, kStressEstimators[e]);
         rr += sigma.m[0] / layers;
         zz += sigma.m[8] / layers;
         tau += tau_deviatoric_diagonal(sigma) / layers;
