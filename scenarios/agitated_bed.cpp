@@ -326,8 +326,10 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (!f.sweep_d_med_mm.empty()) return run_sweep(cfg, f);
-    if (f.static_check)
+    if (f.static_check) {
+      check_output_folder("--settled-dir", cfg.settled_dir);  // the settled bed's cache: checked before any work, as for a run
       return cfg.contacts.model == kHertzMindlinModel ? static_check_as<HertzMindlinRolling>(cfg) : static_check_as<BedModel>(cfg);
+    }
     if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
       throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));
     check_case_outputs(cfg, f.resume, f.overwrite, f.no_pictures, f.pictures);
