@@ -55,6 +55,8 @@ std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, c
   st.start_angle_rad = sim.bodies()[0].angle_rad;
   st.settled_height_m = res.settled.height_m;
   st.settled_solid_fraction = res.settled.solid_fraction;
+  st.settle_time_s = res.settled.settle_time_s;
+  st.settled_bed_reused = res.settled.reused;
   return measurement_state;
 }
 

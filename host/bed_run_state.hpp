@@ -40,6 +40,10 @@ inline void write_run_state(h5::File& f, const BedRunState& s) {
                          {"settled_solid_fraction", s.settled_solid_fraction}})
     f.write_scalar<double>(std::string("run/") + name, v);
   f.write("run/half_rev_torque", s.half_rev_torque);
+  f.write("run/phase_wall_s", std::vector<double>(s.phase_wall_s.begin(), s.phase_wall_s.end()));
+  f.write_scalar<double>("run/settle_time_s", s.settle_time_s);
+  f.write_scalar<double>("run/measure_start_time_s", s.measure_start_time_s);
+  f.write_scalar<std::int32_t>("run/settled_bed_reused", s.settled_bed_reused ? 1 : 0);
   f.group("run/series");
   TimeSeries series = s.series;
   series.for_each([&](const char* name, std::vector<double>& v) { f.write(std::string("run/series/") + name, v); });
@@ -59,6 +63,12 @@ inline void read_run_state(const h5::File& f, BedRunState& s) {
     *v = f.read_scalar<double>(std::string("run/") + name);
   s.half_rev_torque.resize(f.rows("run/half_rev_torque"));
   f.read("run/half_rev_torque", s.half_rev_torque.data(), s.half_rev_torque.size());
+  if (f.has("run/phase_wall_s") && f.rows("run/phase_wall_s") == s.phase_wall_s.size()) {  // (not in older checkpoints)
+    f.read("run/phase_wall_s", s.phase_wall_s.data(), s.phase_wall_s.size());
+    s.settle_time_s = f.read_scalar<double>("run/settle_time_s");
+    s.measure_start_time_s = f.read_scalar<double>("run/measure_start_time_s");
+    s.settled_bed_reused = f.read_scalar<std::int32_t>("run/settled_bed_reused") != 0;
+  }
   s.series.for_each([&](const char* name, std::vector<double>& v) {
     const std::string path = std::string("run/series/") + name;
     v.resize(f.rows(path));

@@ -2,6 +2,7 @@
 // What an agitated-bed run keeps and returns: its phases, time series and
 // run state (what a checkpoint holds beside the simulation), the settled
 // bed it started from, how the caller controls it, and its result.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -52,6 +53,13 @@ struct BedRunState {
   double next_sample_s = 0, next_snapshot_rev = 0;
   double settled_height_m = 0, settled_solid_fraction = 0;  // of the bed this run started from
   double earlier_wall_s = 0;  // wall time of the invocations before a resume (0 in checkpoints of older versions)
+  // What the report says of the phases (across resumes; 0 in checkpoints of
+  // older versions): wall time of settling (with the fill; 0 for a reused
+  // bed), spin-up and measurement; simulated settling time and when the
+  // measurement began.
+  std::array<double, 3> phase_wall_s{};
+  double settle_time_s = 0, measure_start_time_s = 0;
+  bool settled_bed_reused = false;
   TimeSeries series;
 };
 
@@ -89,6 +97,7 @@ struct BedResult {
   BedRunState run;
   std::vector<Snapshot> snapshots;
   double wall_s = 0;
+  double end_time_s = 0;  // simulated time at the end of the run
   double dt_s = 0, dt_over_tc = 0;
   std::string contact_time_pair;
   std::size_t particles = 0;

@@ -43,7 +43,10 @@ class BedStirring {
   // Steps until the measurement is done, a stop was asked for (then a
   // checkpoint is written) or a physics error stopped the run.
   void stir() {
-    last_checkpoint_ = last_progress_ = std::chrono::steady_clock::now();
+    last_checkpoint_ = last_progress_ = phase_clock_ = std::chrono::steady_clock::now();
+    // A fresh run's time so far went into the fill and settling (a resumed
+    // run's, into reading its checkpoint).
+    if (ctl_.resume_path.empty()) st_.phase_wall_s[0] += std::chrono::duration<double>(phase_clock_ - wall0_).count();
     steps_at_progress_ = sim_.step_count;
     while (st_.phase != BedPhase::done) {
       const bool stop = (ctl_.stop && ctl_.stop->load()) || sim_.step_count == ctl_.stop_at_step;
@@ -70,6 +73,7 @@ class BedStirring {
     res_.mean_torque_measured_Nm = n > 0 ? sum / n : 0;
     res_.largest_overlap_m = sim_.largest_overlap_m;
     res_.smallest_radius_m = sim_.smallest_radius_m();
+    res_.end_time_s = sim_.time_s;
     if (res_.measurement.sample_count() > 0) analyse_systems();  // (none when a physics error stopped the run before measuring)
     // Wall time of the whole run, across resumes.
     res_.wall_s = st_.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
@@ -147,6 +151,7 @@ class BedStirring {
   // What follows a step: the overlap guard, the steady-state test, the time
   // series, the phase changes and snapshots, checkpoints, progress.
   void after_step() {
+    const BedPhase stepped = st_.phase;  // the phase the step's wall time belongs to
     const double tz = sim_.body_load(0).torque.z;
     const double rev = revolution();
     if (sim_.largest_overlap_m > c_.overlap_warning * smallest_radius_m_) guard_overlap();
@@ -165,6 +170,8 @@ class BedStirring {
       if (rev >= st_.measure_start_rev + c_.revolutions) st_.phase = BedPhase::done;
     }
     const auto now = std::chrono::steady_clock::now();
+    st_.phase_wall_s[stepped == BedPhase::spin_up ? 1 : 2] += std::chrono::duration<double>(now - phase_clock_).count();
+    phase_clock_ = now;
     checkpoint_if_due(now);
     if (ctl_.progress && std::chrono::duration<double>(now - last_progress_).count() >= 1.0) {
       const double rate = double(sim_.step_count - steps_at_progress_) / std::chrono::duration<double>(now - last_progress_).count();
@@ -208,6 +215,7 @@ class BedStirring {
   void begin_measuring(double rev) {
     st_.phase = BedPhase::measure;
     st_.measure_start_rev = rev;
+    st_.measure_start_time_s = sim_.time_s;
     st_.next_snapshot_rev = rev;
     res_.measurement.start(sim_.bodies()[0].angle_rad);
   }
@@ -328,6 +336,7 @@ class BedStirring {
   double smallest_radius_m_ = 0;
   const std::chrono::steady_clock::time_point wall0_;  // when this invocation began
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
+  std::chrono::steady_clock::time_point phase_clock_;  // where the phases' wall time was last charged
   std::int64_t steps_at_progress_ = 0;
   bool snapshot_now_ = false;  // the step just taken ends in a snapshot
   bool overlap_warned_ = false, overlap_stop_due_ = false;

@@ -14,6 +14,7 @@
 
 #include "bed_run.hpp"
 #include "hdf5_file.hpp"
+#include "machine.hpp"
 #include "measurement_file.hpp"
 
 #ifndef MIXSTRESS_GIT_REVISION
@@ -47,6 +48,7 @@ inline void write_provenance_group(h5::File& f, const BedConfig& cfg, const BedR
   f.write_string("provenance/build_type", MIXSTRESS_BUILD_TYPE);
   f.write_string("provenance/run_key", run_key(cfg));
   f.write_scalar<std::int32_t>("provenance/threads", omp_get_max_threads());
+  f.write_string("provenance/machine", machine_description());
   f.write_scalar<double>("provenance/wall_time_s", r.wall_s);
 }
 
@@ -59,6 +61,12 @@ inline void write_results_group(h5::File& f, const BedResult& r) {
   f.write_scalar<double>("results/dt_s", r.dt_s);
   f.write_scalar<double>("results/dt_over_tc", r.dt_over_tc);
   f.write_scalar<double>("results/steady_state_revolution", r.run.steady_revolution);
+  // The phases (simulated and wall time; the wall times across resumes).
+  f.write_scalar<std::int32_t>("results/settled_bed_reused", r.run.settled_bed_reused ? 1 : 0);
+  f.write_scalar<double>("results/settle_time_s", r.run.settle_time_s);
+  f.write_scalar<double>("results/measure_start_time_s", r.run.measure_start_time_s);
+  f.write_scalar<double>("results/end_time_s", r.end_time_s);
+  f.write("results/phase_wall_s", std::vector<double>(r.run.phase_wall_s.begin(), r.run.phase_wall_s.end()));
   f.write_scalar<double>("results/mean_impeller_torque_z_Nm", r.mean_torque_measured_Nm);
   f.write_scalar<std::int64_t>("results/particles_lost", r.particles_lost);
   // Empty for a run that ended well; else the physics error that stopped it
@@ -107,7 +115,10 @@ inline void write_xdmf(const std::string& part_path, const std::string& h5name, 
         "<Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" "
         "Format=\"HDF\">{}:/{}/position_m</DataItem></Geometry>\n",
         n, h5name, g);
-    for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}, {"contact_stress_Nm", 9}})
+    for (auto [name, dims] : {std::pair{"velocity_m_s", 3}, {"angular_velocity_rad_s", 3}, {"radius_m", 1}, {"contact_stress_Nm", 9}}) {
+      // A snapshot without contact stresses (its contact_stress empty, the
+      // dataset 0 x 9) has no such attribute: N x 9 would not be its shape.
+      if (dims == 9 && snapshots[k].contact_stress.size() != n) continue;
       x << fmt::format(
           "<Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\"><DataItem Dimensions=\"{}{}\" "
           "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}/{}</DataItem></Attribute>\n",
@@ -116,6 +127,7 @@ inline void write_xdmf(const std::string& part_path, const std::string& h5name, 
           : dims == 9 ? "Tensor"
                       : "Scalar",
           n, dims == 1 ? "" : fmt::format(" {}", dims), h5name, g, name);
+    }
     x << "</Grid>\n";
   }
   x << "</Grid>\n</Domain>\n</Xdmf>\n";

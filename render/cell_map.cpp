@@ -199,9 +199,9 @@ void write_cell_map(const SystemResult& m, int system_index, CellQuantity q, int
   g.x_title = "r [mm]", g.y_title = "z [mm]", g.bar_title = names.bar_title;
   g.numbered_cells = true;
   g.title = fmt::format(
-      "measurement system {:02d}: {:.3g} deg sector centred at {:.3g} deg, {}x{} cells, {:.3g} deg intervals\n"
+      "theta_sec = {:.3g} deg (centred at {:.3g} deg), n_d = {} ({}x{} cells), {:.3g} deg intervals\n"
       "{}; W(I=1) = {:.3g} %, N_p,ave = {:.3g} particles per cell",
-      system_index, m.system.sector_deg, m.system.centre_deg, m.system.divisions, m.system.divisions, 360.0 / m.intervals, names.what,
+      m.system.sector_deg, m.system.centre_deg, m.system.divisions, m.system.divisions, m.system.divisions, 360.0 / m.intervals, names.what,
       m.W_one_revolution_percent, m.particles_per_cell_mean);
   write_grid_map(g, width_px, height_px, path);
 }

@@ -34,13 +34,18 @@ void mixer_picture(const MixerGeometry& g, const ParticleFrame& f, std::size_t s
 // lowest layer, centres below one median diameter; thickness NaN: d_med).
 void base_map_picture(const RunData& run, std::size_t snapshot, double slice_z_m, double thickness_m, const PictureSettings& s,
                       const std::string& path);
-// system < 0: every system. Returns the files written (tau_D and strain maps).
+// A system as the picture names call it: "theta25_nd3" (sector, divisions).
+std::string system_label(const MeasurementSystem& m);
+// system < 0: every system. Returns the files written (tau_D and strain
+// maps, cells_tau_D_theta25_nd3.png).
 std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir);
 void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path);
 // cell: the 1-based number shown on the maps.
 // The non-empty cell with the highest time-averaged tau_D (1-based number).
 int hottest_cell(const SystemResult& m);
 void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSettings& s, const std::string& path);
+// W(I) = W(I=1) I^(phi beta) of every system, I = 1..1000 (log-log).
+void w_vs_revolutions_plot(const RunData& run, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path);
 void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const std::string& path);

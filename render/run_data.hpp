@@ -23,6 +23,7 @@ class RunData {
  public:
   explicit RunData(const std::string& path);  // InputError if missing or not a run file
   const std::string& path() const { return reader_.path(); }
+  const h5::File& file() const { return reader_.file(); }  // for what the report reads beyond the pictures' needs
   const BedConfig& config() const { return config_; }
   const MixerGeometry& geometry() const { return geometry_; }
   std::size_t snapshot_count() const { return reader_.snapshot_count(); }

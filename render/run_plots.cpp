@@ -19,8 +19,26 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Columns of a CSV file by header name.
-std::map<std::string, std::vector<double>> read_csv(const std::string& path, const std::vector<std::string>& needed) {
+// A CSV file's columns by header name, as text; numbers() converts one.
+struct CsvTable {
+  std::string path;
+  std::map<std::string, std::vector<std::string>> columns;
+  bool has(const std::string& name) const { return columns.count(name) > 0; }
+  std::vector<double> numbers(const std::string& name) const {
+    std::vector<double> out;
+    const auto& col = columns.at(name);
+    for (std::size_t i = 0; i < col.size(); ++i) {
+      try {
+        out.push_back(col[i].empty() ? std::nan("") : std::stod(col[i]));  // an empty field is a missing value
+      } catch (const std::exception&) {
+        throw InputError(fmt::format("{}: row {}, column '{}': '{}' is not a number", path, i + 2, name, col[i]));
+      }
+    }
+    return out;
+  }
+};
+
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& needed) {
   std::ifstream in(path);
   if (!in) throw InputError("cannot open CSV file " + path);
   std::string line;
@@ -32,24 +50,17 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path, con
   }
   for (const auto& n : needed)
     if (std::find(names.begin(), names.end(), n) == names.end()) throw InputError(path + ": no column '" + n + "' in the header");
-  std::map<std::string, std::vector<double>> cols;
-  int row = 1;
+  CsvTable t{path, {}};
   while (std::getline(in, line)) {
-    ++row;
     if (line.empty()) continue;
     std::stringstream ss(line);
     std::size_t i = 0;
-    for (std::string c; std::getline(ss, c, ','); ++i) {
-      if (i >= names.size()) break;
-      try {
-        cols[names[i]].push_back(c.empty() ? std::nan("") : std::stod(c));  // an empty field is a missing value
-      } catch (const std::exception&) {
-        throw InputError(fmt::format("{}: row {}, column '{}': '{}' is not a number", path, row, names[i], c));
-      }
-    }
+    for (std::string c; std::getline(ss, c, ',') && i < names.size(); ++i) t.columns[names[i]].push_back(c);
+    for (; i < names.size(); ++i) t.columns[names[i]].push_back("");  // a short row: the rest missing
   }
-  if (cols.empty()) throw InputError(path + " has a header but no rows");
-  return cols;
+  if (t.columns.empty()) throw InputError(path + " has a header but no rows");
+  for (const auto& n : needed) t.numbers(n);  // a bad number is refused before any drawing
+  return t;
 }
 
 const SystemResult& system_at(const std::vector<SystemResult>& ms, int system, const std::string& path) {
@@ -61,6 +72,8 @@ const SystemResult& system_at(const std::vector<SystemResult>& ms, int system, c
 
 }  // namespace
 
+std::string system_label(const MeasurementSystem& m) { return fmt::format("theta{:g}_nd{}", m.sector_deg, m.divisions); }
+
 std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir) {
   const auto ms = run.measurement();
   std::vector<std::string> out;
@@ -70,7 +83,7 @@ std::vector<std::string> cell_map_pictures(const RunData& run, int system, const
   if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
   for (int k = first; k <= last; ++k) {
     for (auto [q, name] : {std::pair{CellQuantity::tau_D, "tau_D"}, {CellQuantity::strain_per_rev, "strain"}}) {
-      const std::string p = (fs::path(dir) / fmt::format("cells_{}_system_{:02d}.png", name, k)).string();
+      const std::string p = (fs::path(dir) / fmt::format("cells_{}_{}.png", name, system_label(ms[std::size_t(k)].system))).string();
       write_cell_map(ms[std::size_t(k)], k, q, s.width_px, s.height_px, p);
       out.push_back(p);
     }
@@ -78,23 +91,57 @@ std::vector<std::string> cell_map_pictures(const RunData& run, int system, const
   return out;
 }
 
+// Centred running mean of y over a window of `width` in x (x ascending).
+std::vector<double> running_mean(const std::vector<double>& x, const std::vector<double>& y, double width) {
+  std::vector<double> out(y.size());
+  std::size_t lo = 0, hi = 0;
+  double sum = 0;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    while (hi < y.size() && x[hi] <= x[i] + 0.5 * width) sum += y[hi++];
+    while (x[lo] < x[i] - 0.5 * width) sum -= y[lo++];
+    out[i] = sum / double(hi - lo);
+  }
+  return out;
+}
+
 void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path) {
   const RunSeries ts = run.series();
   if (ts.time_s.empty()) throw InputError(run.path() + ": the time series is empty");
-  PlotSeries spin{"spin-up", {}, {}, 0.6, 0.6, 0.6}, meas{"measurement", {}, {}, 0.1, 0.3, 0.8};
+  PlotSeries spin{"spin-up", {}, {}, 0.65, 0.65, 0.65}, meas{"measurement", {}, {}, 0.55, 0.7, 0.95};
+  // The range is the steady signal's: the measured part, or (a run stopped
+  // before measuring) all after the first half revolution, so the start-up
+  // spike does not squeeze the steady torque into a tenth of the plot.
+  double lo = INFINITY, hi = -INFINITY, all_lo = INFINITY;
+  const bool measured = std::any_of(ts.phase.begin(), ts.phase.end(), [](double p) { return p >= 1; });
   for (std::size_t i = 0; i < ts.time_s.size(); ++i) {
-    PlotSeries& p = (!ts.phase.empty() && ts.phase[i] >= 1) ? meas : spin;
+    const bool in_measurement = !ts.phase.empty() && ts.phase[i] >= 1;
+    PlotSeries& p = in_measurement ? meas : spin;
     p.x.push_back(ts.time_s[i]);
     p.y.push_back(ts.torque_z_Nm[i]);
+    all_lo = std::min(all_lo, ts.torque_z_Nm[i]);
+    if (measured ? in_measurement : (ts.revolution.size() == ts.time_s.size() && ts.revolution[i] >= 0.5)) {
+      lo = std::min(lo, ts.torque_z_Nm[i]);
+      hi = std::max(hi, std::max(ts.torque_z_Nm[i], 0.0));
+    }
   }
+  PlotSeries mean{"running mean over half a revolution", ts.time_s, ts.torque_z_Nm, 0.05, 0.15, 0.5};
+  if (ts.revolution.size() == ts.time_s.size() && ts.revolution.back() > ts.revolution.front())
+    mean.y = running_mean(ts.revolution, ts.torque_z_Nm, 0.5);
   PlotSpec spec;
   spec.title = "Impeller torque";
   spec.x_title = "time [s]";
   spec.y_title = "impeller torque T_z [N m]";
   spec.width_px = s.width_px;
   spec.height_px = s.height_px;
+  if (hi >= lo) {
+    const double pad = 0.08 * std::max(hi - lo, 1e-12);
+    spec.y_min = lo - pad;
+    spec.y_max = hi + 3 * pad;  // room for the legend
+    if (all_lo < spec.y_min) spec.title += fmt::format(" (axis from the steady part; the start-up spike to {:.3g} N m is clipped)", all_lo);
+  }
   if (!spin.x.empty()) spec.series.push_back(spin);
   if (!meas.x.empty()) spec.series.push_back(meas);
+  if (mean.y.size() > 1 && mean.y != ts.torque_z_Nm) spec.series.push_back(mean);
   write_plot(spec, path);
 }
 
@@ -138,8 +185,8 @@ void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSe
     }
   }
   PlotSpec spec;
-  spec.title = fmt::format("tau_D in cell {} of system {:02d} ({:.3g} deg sector, {}x{} cells) against the impeller angle", cell, system,
-                           m.system.sector_deg, m.system.divisions, m.system.divisions);
+  spec.title = fmt::format("tau_D in cell {} (theta_sec = {:.3g} deg, n_d = {}) against the impeller angle", cell, m.system.sector_deg,
+                           m.system.divisions);
   spec.x_title = "impeller angle (blade 1) at the middle of the interval [deg]";
   spec.y_title = "tau_D [Pa]";
   spec.width_px = s.width_px;
@@ -148,75 +195,153 @@ void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSe
   write_plot(spec, path);
 }
 
-static void w_vs_np(std::map<std::string, PlotSeries> groups, const std::string& title, const PictureSettings& s, const std::string& path) {
+namespace {
+
+struct WPoint {
+  double sector_deg, divisions, Np, W_percent;
+  std::string line;  // points with the same key are joined, in N_p order
+};
+
+// In the style of the method's figure: log N_p, one marker and colour per
+// sector, a line per n_d (and d_med in a sweep).
+void w_vs_np(std::vector<WPoint> pts, const std::string& title, const PictureSettings& s, const std::string& path) {
   static const double colours[][3] = {{0.1, 0.3, 0.8}, {0.8, 0.2, 0.1}, {0.1, 0.6, 0.2}, {0.6, 0.2, 0.7}, {0.9, 0.6, 0.0}};
+  std::sort(pts.begin(), pts.end(), [](const WPoint& a, const WPoint& b) { return a.Np < b.Np; });
+  std::map<double, PlotSeries> sectors;  // by angle, so the colours go in angle order
+  std::map<std::string, PlotSeries> lines;
+  for (const auto& p : pts) {
+    sectors[p.sector_deg].x.push_back(p.Np);
+    sectors[p.sector_deg].y.push_back(p.W_percent);
+    lines[p.line].x.push_back(p.Np);
+    lines[p.line].y.push_back(p.W_percent);
+  }
   PlotSpec spec;
   spec.title = title;
   spec.x_title = "N_p,ave: mean particles per measurement cell [-]";
   spec.y_title = "W(I=1) [%]";
   spec.width_px = s.width_px;
   spec.height_px = s.height_px;
-  spec.log_x = true;
+  spec.log_x = std::all_of(pts.begin(), pts.end(), [](const WPoint& p) { return p.Np > 0; });
+  for (auto& [key, l] : lines) {
+    l.r = l.g = l.b = 0.55;
+    if (l.x.size() > 1) spec.series.push_back(l);  // unnamed: no legend entry
+  }
   int c = 0;
-  for (auto& [name, p] : groups) {
-    p.name = name;
+  for (auto& [sector, p] : sectors) {
+    p.name = fmt::format("{:.3g} deg sector", sector);
     p.points = true;
+    p.marker = c;
     p.r = colours[c % 5][0];
     p.g = colours[c % 5][1];
     p.b = colours[c % 5][2];
     ++c;
     spec.series.push_back(p);
   }
-  for (const auto& p : spec.series)
-    for (double x : p.x)
-      if (!(x > 0)) spec.log_x = false;
+  write_plot(spec, path);
+}
+
+}  // namespace
+
+void w_vs_revolutions_plot(const RunData& run, const PictureSettings& s, const std::string& path) {
+  static const double colours[][3] = {{0.1, 0.3, 0.8}, {0.8, 0.2, 0.1}, {0.1, 0.6, 0.2}, {0.6, 0.2, 0.7}, {0.9, 0.6, 0.0}};
+  const auto ms = run.measurement();
+  if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
+  const double pb = run.file().read_scalar<double>("measurement/attrition_exponent_phi_beta");
+  PlotSpec spec;
+  spec.title = fmt::format("Attrition after I revolutions: W(I) = W(I=1) I^{:.3g}", pb);
+  spec.x_title = "revolutions I [-]";
+  spec.y_title = "W(I) [% of the bed mass]";
+  spec.width_px = s.width_px;
+  spec.height_px = s.height_px;
+  spec.log_x = true;
+  std::map<double, int> sector_colour;
+  for (const auto& m : ms) sector_colour.emplace(m.system.sector_deg, int(sector_colour.size()));
+  spec.log_y = std::all_of(ms.begin(), ms.end(), [](const SystemResult& m) { return m.W_one_revolution_percent > 0; });
+  for (const auto& m : ms) {
+    const int c = sector_colour[m.system.sector_deg] % 5;
+    PlotSeries p{fmt::format("theta_sec {:g} deg, n_d {}", m.system.sector_deg, m.system.divisions),
+                 {},
+                 {},
+                 colours[c][0],
+                 colours[c][1],
+                 colours[c][2]};
+    for (double i = 1; i <= 1000.0 * (1 + 1e-12); i *= std::pow(10.0, 0.25)) {
+      p.x.push_back(i);
+      p.y.push_back(m.W_one_revolution_percent * std::pow(i, pb));
+    }
+    p.markers = true;
+    p.marker = m.system.divisions;
+    spec.series.push_back(p);
+  }
   write_plot(spec, path);
 }
 
 void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path) {
   const auto ms = run.measurement();
   if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
-  std::map<std::string, PlotSeries> g;
-  for (const auto& m : ms) {
-    PlotSeries& p = g[fmt::format("{:.3g} deg sector", m.system.sector_deg)];
-    p.x.push_back(m.particles_per_cell_mean);
-    p.y.push_back(m.W_one_revolution_percent);
-  }
-  w_vs_np(g,
-          fmt::format("W(I=1) against particles per cell: {} measurement systems of one run (d_med {:.3g} mm)", ms.size(),
+  std::vector<WPoint> pts;
+  for (const auto& m : ms)
+    pts.push_back({m.system.sector_deg, double(m.system.divisions), m.particles_per_cell_mean, m.W_one_revolution_percent,
+                   std::to_string(m.system.divisions)});
+  w_vs_np(pts,
+          fmt::format("W(I=1) against particles per cell: {} measurement systems, lines join equal n_d (d_med {:.3g} mm)", ms.size(),
                       run.config().sizes.median_diameter_m * 1e3),
           s, path);
 }
 
 void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path) {
-  auto cols = read_csv(csv, {"d_med_mm", "sector_deg", "divisions", "W_I1_percent", "Np_ave"});
-  std::map<std::string, PlotSeries> g;
-  for (std::size_t i = 0; i < cols["Np_ave"].size(); ++i) {
-    PlotSeries& p = g[fmt::format("d_med {:.3g} mm", cols["d_med_mm"][i])];
-    p.x.push_back(cols["Np_ave"][i]);
-    p.y.push_back(cols["W_I1_percent"][i]);
-  }
-  w_vs_np(g, "W(I=1) against particles per cell (sweep " + fs::path(csv).filename().string() + ")", s, path);
+  const CsvTable t = read_csv(csv, {"d_med_mm", "sector_deg", "divisions", "W_I1_percent", "Np_ave"});
+  const auto d = t.numbers("d_med_mm"), sector = t.numbers("sector_deg"), nd = t.numbers("divisions"), w = t.numbers("W_I1_percent"),
+             np = t.numbers("Np_ave");
+  std::vector<WPoint> pts;
+  for (std::size_t i = 0; i < np.size(); ++i) pts.push_back({sector[i], nd[i], np[i], w[i], fmt::format("{}/{}", sector[i], nd[i])});
+  w_vs_np(pts,
+          "W(I=1) against particles per cell (sweep " + fs::path(csv).filename().string() + "; lines join the d_med of one sector and n_d)",
+          s, path);
 }
 
+// Left: the particle-steps/s measured (medians, min-max of the repeats as
+// error bars); right: speed-up (and the ideal) and efficiency.
 void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const std::string& path) {
-  auto cols = read_csv(csv, {"threads", "speedup", "efficiency"});
-  PlotSeries speed{"speed-up", cols["threads"], cols["speedup"], 0.1, 0.3, 0.8};
-  PlotSeries ideal{"ideal speed-up", cols["threads"], cols["threads"], 0.6, 0.6, 0.6};
-  PlotSeries eff{"parallel efficiency (right axis)", cols["threads"], cols["efficiency"], 0.8, 0.2, 0.1};
-  eff.right_axis = true;
+  const CsvTable t = read_csv(csv, {"threads", "particle_steps_per_s", "speedup", "efficiency"});
+  const auto threads = t.numbers("threads");
+  auto millions = [&](const std::string& name) {
+    auto v = t.numbers(name);
+    for (double& x : v) x *= 1e-6;
+    return v;
+  };
+  PlotSeries rate{
+      "particle-steps/s (left axis; bars: least and most of the repeats)", threads, millions("particle_steps_per_s"), 0.1, 0.5, 0.2};
+  if (t.has("rate_min") && t.has("rate_max")) {
+    rate.y_low = millions("rate_min");
+    rate.y_high = millions("rate_max");
+  }
+  PlotSeries speed{"speed-up over 1 thread", threads, t.numbers("speedup"), 0.1, 0.3, 0.8};
+  PlotSeries ideal{"ideal speed-up", threads, threads, 0.6, 0.6, 0.6};
+  PlotSeries eff{"parallel efficiency", threads, t.numbers("efficiency"), 0.8, 0.2, 0.1};
+  rate.markers = speed.markers = eff.markers = true;
+  speed.marker = 1;
+  eff.marker = 2;
+  speed.right_axis = ideal.right_axis = eff.right_axis = true;
   PlotSpec spec;
-  spec.title = "Thread scaling (" + fs::path(csv).filename().string() + ")";
+  const std::string scene = t.has("scene") ? t.columns.at("scene").front() : "",
+                    machine = t.has("machine") ? t.columns.at("machine").front() : "";
+  spec.title = "Thread scaling: " + (scene.empty() ? fs::path(csv).filename().string() : scene) + (machine.empty() ? "" : " on " + machine);
   spec.x_title = "threads";
-  spec.y_title = "speed-up over 1 thread [-]";
-  spec.y_right_title = "parallel efficiency [-]";
-  spec.y_right_min = 0;
-  spec.y_right_max = 1.1;
+  spec.integer_x = true;
+  spec.y_title = "particle-steps/s [million]";
+  spec.y_right_title = "speed-up, parallel efficiency [-]";
   spec.y_min = 0;
-  spec.y_max = 1.05 * *std::max_element(cols["threads"].begin(), cols["threads"].end());
+  spec.y_right_min = 0;
+  spec.y_right_max = 1.15 * std::max(1.0, *std::max_element(threads.begin(), threads.end()));
+  double top = 0;
+  for (const auto* v : {&rate.y, &rate.y_high})
+    for (double x : *v)
+      if (std::isfinite(x)) top = std::max(top, x);
+  if (top > 0) spec.y_max = 1.25 * top;
   spec.width_px = s.width_px;
   spec.height_px = s.height_px;
-  spec.series = {ideal, speed, eff};
+  spec.series = {rate, ideal, speed, eff};
   write_plot(spec, path);
 }
 

@@ -22,7 +22,9 @@
 #include "host/run_file.hpp"
 #include "host/static_stress.hpp"
 #include "host/sweep.hpp"
+#include "render/html_page.hpp"
 #include "render/pictures.hpp"
+#include "render/run_report.hpp"
 
 using namespace mixstress;
 
@@ -50,6 +52,9 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
   check_output_path(
       "--output (its XDMF sidecar)", xmf, [](const std::string& p) { return text_starts_with(p, "<?xml version=\"1.0\" ?>\n<Xdmf"); },
       overwrite, &notes);
+  check_output_path(
+      "--output (its report)", render::default_report_path(cfg.output),
+      [](const std::string& p) { return text_starts_with(p, render::kHtmlPageHead); }, overwrite, &notes);
   const std::string ckpt = checkpoint_path_of(cfg);
   if (resume != ckpt && std::filesystem::exists(ckpt) && !overwrite) {
     const std::string key = stored_scene_key(ckpt);
@@ -123,8 +128,9 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
     spdlog::error("the run stopped; what was computed until then is in {} (results/stopped_by)", cfg.output);
     return {kExitPhysics};
   }
-  if (!no_pictures)
-    render::write_default_pictures_or_warn(cfg.output, pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
+  const std::string pictures = pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir;
+  if (!no_pictures) render::write_default_pictures_or_warn(cfg.output, pictures);
+  render::write_run_report_or_warn(cfg.output, pictures);
   std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
               r.contact_time_pair.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,

@@ -17,6 +17,7 @@
 
 #include "host/bed_config.hpp"
 #include "host/command_line.hpp"
+#include "host/machine.hpp"
 #include "host/mixer_scene.hpp"
 #include "host/output_check.hpp"
 #include "host/state_file.hpp"
@@ -56,7 +57,7 @@ using Model = SpringDashpotFrictionRolling;
 constexpr const char* kCsvHeader =
     "threads,steps,particles,seconds,particle_steps_per_s,speedup,efficiency,sort_s,neighbour_list_s,pair_forces_s,"
     "gather_walls_kick_s,kick_drift_s,mean_torque_z_Nm,contacts_per_particle,neighbour_builds,runs,rate_min,rate_max,"
-    "gather_s,walls_s,integrate_s\n";
+    "gather_s,walls_s,integrate_s,scene,machine\n";
 
 // Settling ends below this kinetic energy per particle, checked every
 // kSettleCheckSteps steps; stirring runs in chunks of kStirChunkSteps.
@@ -156,8 +157,9 @@ std::vector<std::vector<Segment>> time_rounds(const Sim& sim, const Options& o, 
 }
 
 // The scaling table (per thread count, the medians), as CSV.
+// scene: one line without commas, for the plot's title.
 std::string scaling_csv(const Options& o, std::size_t particles, const std::vector<int>& counts, const std::vector<Segment>& med,
-                        const std::vector<std::vector<Segment>>& runs, double base_rate) {
+                        const std::vector<std::vector<Segment>>& runs, double base_rate, const std::string& scene) {
   std::ostringstream csv;
   csv << kCsvHeader;
   for (std::size_t c = 0; c < counts.size(); ++c) {
@@ -171,7 +173,7 @@ std::string scaling_csv(const Options& o, std::size_t particles, const std::vect
     csv << ',' << std::setprecision(17) << m.torque_sum / double(o.steps) << std::setprecision(6);
     csv << ',' << m.contacts_per_particle << ',' << m.builds << ',' << runs[c].size() << ',' << m.rate_min << ',' << m.rate_max;
     for (double x : m.timers.finish_phase_s) csv << ',' << x;
-    csv << '\n';
+    csv << ',' << scene << ',' << machine_description() << '\n';
   }
   return csv.str();
 }
@@ -211,7 +213,10 @@ int run(const Options& o, const MixerScene& scene) {
       std::printf("\n");
     }
   }
-  write_text_file(o.csv, scaling_csv(o, sim.particles.size(), counts, med, runs, base_rate));
+  char scene_line[200];
+  std::snprintf(scene_line, sizeof scene_line, "%zu spheres of %.3g mm; %s blades; %.4g rpm; %s", sim.particles.size(), o.diameter_mm,
+                geom.blade == BladeShape::flat ? "flat" : "retreat-curve", geom.rpm, sizeof(T) == 8 ? "double" : "float");
+  write_text_file(o.csv, scaling_csv(o, sim.particles.size(), counts, med, runs, base_rate, scene_line));
   std::printf("table written to %s\n", o.csv.c_str());
   std::printf("particle-steps/s: %.6g\n", med.back().rate);
   return 0;

@@ -9,7 +9,9 @@
 #include "host/command_line.hpp"
 #include "host/output_check.hpp"
 #include "render/offscreen_window.hpp"
+#include "render/html_page.hpp"
 #include "render/pictures.hpp"
+#include "render/run_report.hpp"
 #include "render/style.hpp"
 #include "render/synthetic_bed.hpp"
 
@@ -81,7 +83,7 @@ struct Options {
   long snapshot = -1;
   int system = -1, cell = 0, frames = 10;
   double range_lo = std::nan(""), range_hi = std::nan(""), slice_z_mm = std::nan(""), slice_mm = std::nan(""), every_deg = 5;
-  bool cutaway = false, bench = false, log_colour = false, no_cull = false;
+  bool cutaway = false, bench = false, log_colour = false, no_cull = false, report = false;
   std::size_t bench_particles = 100000;
 };
 
@@ -119,6 +121,8 @@ void add_options(CLI::App& app, Options& o) {
   app.add_option("--mapper", o.mapper,
                  "particle drawing: sphere (vtkOpenGLSphereMapper impostors) or gaussian (vtkPointGaussianMapper) [default: sphere]");
   app.add_flag("--no-cull", o.no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
+  app.add_flag("--report", o.report,
+               "draw the standard set and write the run's report page, <stem>_report.html beside the run file (links the pictures)");
   app.add_flag("--benchmark", o.bench, "time a synthetic mixer view and sequence frames (no run file needed)");
   add_number(app, "--particles", o.bench_particles, "benchmark: particle count [default: 100000]", NumberRule{1, 1e7, true, false, ""});
   add_number(app, "--frames", o.frames, "benchmark: sequence frames timed after the first view [default: 10]",
@@ -170,11 +174,10 @@ std::string draw_picture(const std::string& p, const Options& o, const RunData* 
   } else if (p == "tau-angle") {
     const int sys = o.system < 0 ? 0 : o.system;
     int c = o.cell;
-    if (c == 0) {
-      const auto ms = run->measurement();
-      c = std::size_t(sys) < ms.size() ? hottest_cell(ms[std::size_t(sys)]) : 1;  // else the plot names the problem
-    }
-    what = file(fmt::format("tau_D_vs_angle_system_{:02d}_cell_{}.png", sys, c));
+    const auto ms = run->measurement();
+    const bool known = std::size_t(sys) < ms.size();  // else the plot names the problem
+    if (c == 0) c = known ? hottest_cell(ms[std::size_t(sys)]) : 1;
+    what = file(fmt::format("tau_D_vs_angle_{}_cell_{}.png", known ? system_label(ms[std::size_t(sys)].system) : "system", c));
     tau_vs_angle_plot(*run, sys, c, s, what);
   } else if (p == "w-np") {
     what = file("W_vs_Np.png");
@@ -217,9 +220,18 @@ int render_pictures(Options& o) {
   if (!o.run_path.empty() && !fs::is_regular_file(o.run_path)) throw InputError("file not found: " + o.run_path);
   if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
   check_output_folder("--out", o.out);
+  if (o.report && !default_set) throw UsageError("--report draws the standard set: give no --picture with it (or --picture all)");
+  const std::string report = o.report ? default_report_path(o.run_path) : "";
+  if (o.report)  // a page that is not ours is never replaced
+    check_output_path(
+        "--report", report, [](const std::string& p) { return text_starts_with(p, kHtmlPageHead); }, false, nullptr);
   if (default_set) {
     const auto files = write_default_pictures(o.run_path, o.out, s);
     for (const auto& f : files) std::printf("%s\n", f.c_str());
+    if (o.report) {
+      write_run_report(o.run_path, o.out, report);
+      std::printf("%s\n", report.c_str());
+    }
     return 0;
   }
   std::unique_ptr<RunData> run;

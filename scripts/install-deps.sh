@@ -10,6 +10,7 @@ packages=(
   libvtk9-dev libosmesa6-dev libglew-dev
   libgtest-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev libspdlog-dev
+  python3-h5py python3-numpy hdf5-tools
 )
 
 missing=()

@@ -63,7 +63,12 @@ set_source_files_properties(test_capsule_geometry.cpp test_capsule_walls.cpp PRO
 mixstress_test(test_scene_keys)
 mixstress_test(test_restart)
 mixstress_test(test_file_errors)
+mixstress_test(test_xdmf)
+mixstress_test(test_ticks)
 mixstress_test(test_agitated_bed LABELS long)
+# Debian's python3 (not a python3 earlier on PATH), with h5py from scripts/install-deps.sh.
+target_compile_definitions(test_agitated_bed PRIVATE MIXSTRESS_PYTHON3="/usr/bin/python3"
+                                                     MIXSTRESS_READ_RUN_PY="${PROJECT_SOURCE_DIR}/scripts/examples/read_run.py")
 mixstress_test(test_measurement)
 mixstress_test(test_estimators)
 mixstress_test(test_static_stress)

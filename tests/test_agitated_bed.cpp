@@ -16,6 +16,7 @@
 #include "scratch_dir.hpp"
 #include "small_bed.hpp"
 #include "test_support.hpp"
+#include "xdmf_check.hpp"
 
 namespace mixstress::testing {
 namespace {
@@ -69,6 +70,11 @@ void expect_run_file(const BedConfig& c, const BedResult& a, const fs::path& dir
   ASSERT_TRUE(fs::exists(c.output));
   EXPECT_FALSE(fs::exists(c.output + ".part"));
   EXPECT_TRUE(fs::exists(dir / "run.xmf"));
+  // The sidecar resolves: every snapshot's geometry and its 4 attributes
+  // (contact stresses in each: a snapshot's step records them).
+  const XdmfReport xmf = check_xdmf_file(dir / "run.xmf");
+  EXPECT_TRUE(xmf.ok()) << xmf.text();
+  EXPECT_EQ(xmf.data_items, 5 * int(a.snapshots.size()));
   const h5::File f = h5::File::open(c.output);
   EXPECT_EQ(f.read_scalar<std::int64_t>("results/particle_count"), static_cast<std::int64_t>(a.particles));
   EXPECT_DOUBLE_EQ(f.read_scalar<double>("results/bed_mass_kg"), a.bed_mass_kg);
@@ -237,6 +243,36 @@ void expect_bitwise_resume(const BedConfig& c, const BedResult& a, const fs::pat
 
 // One expensive run a, checked in parts (each helper's ASSERTs end the test
 // as they did inline: ASSERT_NO_FATAL_FAILURE).
+#ifdef MIXSTRESS_READ_RUN_PY
+// The data path to Python (scripts/examples/read_run.py, h5py): the script
+// prints the W table and recomputes one system's W(I=1) from the stored
+// interval tables with the method's formula; both agree with the C++ to
+// 1e-12.
+void expect_python_reads(const BedConfig& c, const BedResult& a) {
+  const std::size_t k = 4;  // theta_sec 25 deg, n_d 3
+  ASSERT_GT(a.systems.size(), k);
+  const std::string cmd = std::string(MIXSTRESS_PYTHON3) + " " + MIXSTRESS_READ_RUN_PY + " " + c.output + " --system 4 2>&1";
+  std::FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  ASSERT_EQ(pclose(p), 0) << cmd << "\n" << out;
+  const std::size_t at = out.find("W(I=1) recomputed ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const double recomputed = std::stod(out.substr(at + 18));
+  const std::size_t st = out.find("stored ", at);
+  ASSERT_NE(st, std::string::npos) << out;
+  const double stored = std::stod(out.substr(st + 7));
+  const double w = a.systems[k].W_one_revolution_percent;
+  ASSERT_GT(w, 0);
+  EXPECT_EQ(stored, w);
+  EXPECT_NEAR(recomputed, w, 1e-12 * w) << out;
+  // The table's row of the same system (5 significant digits).
+  EXPECT_NE(out.find(fmt::format("{:12.5g}", w)), std::string::npos) << out;
+}
+#endif
+
 TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   omp_set_num_threads(1);  // one thread: robust when ctest runs other tests beside it (thread counts: test_determinism)
   const fs::path dir = scratch_dir("bed");
@@ -256,6 +292,9 @@ TEST(AgitatedBed, RunFileReusedBedAndRestart) {
   ASSERT_GE(a.snapshots.size(), 2u);
   ASSERT_NO_FATAL_FAILURE(expect_run_file(c, a, dir));
   ASSERT_NO_FATAL_FAILURE(expect_sweep_reads(c, a, dir));
+#ifdef MIXSTRESS_READ_RUN_PY
+  ASSERT_NO_FATAL_FAILURE(expect_python_reads(c, a));
+#endif
   // The sampled intervals are those the impeller turned through while measuring.
   EXPECT_GE(a.systems[0].sampled_intervals, 1);
   EXPECT_LE(a.systems[0].sampled_intervals, int(c.revolutions * 72) + 2);

@@ -15,7 +15,9 @@
 #include "host/bed_run.hpp"
 #include "host/measurement_file.hpp"
 #include "host/hdf5_file.hpp"
+#include "render/html_page.hpp"
 #include "render/pictures.hpp"
+#include "render/run_report.hpp"
 #include "render/synthetic_bed.hpp"
 #include "scratch_dir.hpp"
 
@@ -266,11 +268,44 @@ TEST_F(RenderFile, InMemorySnapshotAsInTheFile) {
 
 TEST_F(RenderFile, DefaultSet) {
   const auto files = write_default_pictures(run.string(), (dir / "default").string(), s);
-  // 4 mixer views, base layer, torque, 2 x 2 cell maps, tau_D vs angle, W vs N_p.
-  EXPECT_EQ(files.size(), 12u);
+  // 4 mixer views, base layer, torque, 2 x 2 cell maps, tau_D vs angle, W vs N_p, W vs revolutions.
+  EXPECT_EQ(files.size(), 13u);
   for (const auto& f : files) expect_png(f, 640, 480);
   EXPECT_TRUE(write_default_pictures_or_warn(run.string(), (dir / "default2").string()));
   EXPECT_FALSE(write_default_pictures_or_warn((dir / "missing.h5").string(), (dir / "default3").string()));
+}
+
+// The run's report page: the answer of the headline system, the systems'
+// table, and every picture linked relative to the page, found where the
+// link says; no scripts or outside links. Without pictures, still a page.
+TEST_F(RenderFile, ReportLinksThePicturesAndGivesTheAnswer) {
+  const fs::path pictures = dir / "run_pictures";
+  write_default_pictures(run.string(), pictures.string(), s);
+  const std::string page_path = default_report_path(run.string());
+  EXPECT_EQ(fs::path(page_path), dir / "run_report.html");
+  write_run_report(run.string(), pictures.string(), page_path);
+  EXPECT_FALSE(fs::exists(page_path + ".part"));
+  std::ifstream in(page_path);
+  const std::string page((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(page.rfind(kHtmlPageHead, 0), 0u);
+  // Headline: the system nearest theta_sec 25 deg, n_d 3 (here 20 deg, W 2.5 %).
+  EXPECT_NE(page.find("W(I=1) = 2.5 % of the bed mass per revolution at theta_sec = 20 deg, n_d = 3"), std::string::npos) << page;
+  EXPECT_NE(page.find("<td>theta_sec = 10 deg, n_d = 3</td><td>20</td><td>1.5</td>"), std::string::npos);
+  int images = 0;
+  for (std::size_t at = page.find("<img src=\""); at != std::string::npos; at = page.find("<img src=\"", at + 1), ++images) {
+    const std::size_t from = at + 10, to = page.find('"', from);
+    const std::string src = page.substr(from, to - from);
+    EXPECT_EQ(src.rfind("run_pictures/", 0), 0u) << src;
+    EXPECT_TRUE(fs::exists(dir / src)) << src;
+  }
+  EXPECT_EQ(images, 13);  // the standard set, each once
+  EXPECT_EQ(page.find("<script"), std::string::npos);
+  EXPECT_EQ(page.find("http"), std::string::npos);
+  write_run_report(run.string(), (dir / "none").string(), (dir / "bare.html").string());
+  std::ifstream bare(dir / "bare.html");
+  const std::string b((std::istreambuf_iterator<char>(bare)), {});
+  EXPECT_NE(b.find("No pictures were found"), std::string::npos);
+  EXPECT_EQ(b.find("<img"), std::string::npos);
 }
 
 TEST_F(RenderFile, BadInputsNameTheValueAndLeaveNoPicture) {

@@ -22,6 +22,7 @@
 #include "host/rod_mixer.hpp"
 #include "run_binary.hpp"
 #include "scratch_dir.hpp"
+#include "xdmf_check.hpp"
 
 namespace mixstress::testing {
 namespace {
@@ -146,15 +147,12 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
   fb.read("/rod_stress/peaks", pb.data(), n, 15);
   for (std::size_t k = 0; k < n; ++k) EXPECT_TRUE(std::isfinite(pa[k * 15 + 2]) && pa[k * 15 + 2] >= 0) << k;
   EXPECT_EQ(pa, pb);
-  // The sidecar: every DataItem names a dataset of a.h5 with the rods' rows.
-  const std::string xmf = slurp(dir / "a.xmf");
-  std::size_t items = 0;
-  for (std::size_t at = xmf.find("a.h5:"); at != std::string::npos; at = xmf.find("a.h5:", at + 1), ++items) {
-    const std::string path = xmf.substr(at + 5, xmf.find('<', at) - at - 5);
-    ASSERT_TRUE(fa.has(path)) << path;
-    EXPECT_EQ(fa.rows(path), std::size_t(rods)) << path;
-  }
-  EXPECT_EQ(items, 6u);
+  // The sidecar: every DataItem names a dataset of a.h5 of its shape and
+  // type, the rods' rows (tests/xdmf_check.hpp).
+  const XdmfReport xmf = check_xdmf_file(dir / "a.xmf");
+  EXPECT_TRUE(xmf.ok()) << xmf.text();
+  EXPECT_EQ(xmf.data_items, 6);
+  EXPECT_TRUE(contains(slurp(dir / "a.xmf"), fmt::format("NumberOfElements=\"{}\"", rods)));
   std::vector<double> prof(21 * 5);
   fa.read("/rod_stress/profile", prof.data(), 21, 5);
   EXPECT_NEAR(prof[10 * 5], 0, 1e-15);
