@@ -40,8 +40,9 @@ class HtmlPage {
   explicit HtmlPage(std::string title) : title_(std::move(title)) {}
 
   void heading(const std::string& text, int level = 2) {
-    const std::string h = "h" + std::to_string(level);
-    body_ += "<" + h + ">" + html_escape(text) + "</" + h + ">\n";
+    // (appended piece by piece: GCC 12 warns falsely on "literal" + std::string&&, -Wrestrict)
+    const std::string h = std::to_string(level);
+    body_.append("<h").append(h).append(">").append(html_escape(text)).append("</h").append(h).append(">\n");
   }
   void paragraph(const std::string& text, const std::string& css_class = "") {
     body_ += (css_class.empty() ? "<p>" : "<p class=\"" + css_class + "\">") + html_escape(text) + "</p>\n";

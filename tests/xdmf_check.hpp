@@ -169,9 +169,9 @@ inline std::optional<std::vector<hsize_t>> dimensions(const std::string& s) {
 }
 
 inline std::string dims_text(const std::vector<hsize_t>& d) {
-  std::string t;
-  for (hsize_t x : d) t += (t.empty() ? "" : " ") + std::to_string(x);
-  return "[" + t + "]";
+  std::string t = "[";  // (appended: GCC 12 warns falsely on "literal" + std::string&&, -Wrestrict)
+  for (std::size_t i = 0; i < d.size(); ++i) t.append(i ? " " : "").append(std::to_string(d[i]));
+  return t.append("]");
 }
 
 // "float64", "int32", "uint8" ... of an HDF5 type, or of an XDMF pair.
