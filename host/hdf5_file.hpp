@@ -47,6 +47,9 @@ hid_t native_type() {
 // Compact datasets (in the checksummed object header) up to this size;
 // larger ones in chunks of about kChunkBytes (Integrity, above).
 inline constexpr std::size_t kCompactBytes = 16 * 1024;
+// Strings (with their NUL) up to this size are compact: an object header
+// holds at most 64 KiB.
+inline constexpr std::size_t kCompactStringBytes = 60 * 1024;
 inline constexpr std::size_t kChunkBytes = 1024 * 1024;
 
 class Handle {
@@ -296,18 +299,22 @@ class File {
     return v;
   }
 
-  // A fixed-length string, stored compact (in its object header, which
-  // HDF5 limits to 64 KiB: keys and names, not bulk text).
+  // A fixed-length string (scalar dataset).
   void write_string(const std::string& name, const std::string& value) {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
     if (type.get() < 0 || H5Tset_size(type.get(), value.size() + 1) < 0) write_failed("create dataset " + name + " in");
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
     if (space.get() < 0) write_failed("create dataset " + name + " in");
+    // Short strings inside the object header (its 64 KiB limit); a longer
+    // one (a report of many sections) contiguous with a digest of its bytes.
+    const bool compact = value.size() + 1 <= kCompactStringBytes;
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    if (dcpl.get() < 0 || H5Pset_layout(dcpl.get(), H5D_COMPACT) < 0) write_failed("create dataset " + name + " in");
+    if (dcpl.get() < 0 || H5Pset_layout(dcpl.get(), compact ? H5D_COMPACT : H5D_CONTIGUOUS) < 0)
+      write_failed("create dataset " + name + " in");
     Handle ds(H5Dcreate2(id(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
     if (ds.get() < 0) write_failed("create dataset " + name + " in");
     if (H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, value.c_str()) < 0) write_failed("write dataset " + name + " to");
+    if (!compact) write_digest(ds.get(), name, fnv1a(value.c_str(), value.size() + 1));
     if (ds.close() < 0) write_failed("write dataset " + name + " to");
   }
   std::string read_string(const std::string& name) const {
@@ -319,6 +326,7 @@ class File {
       throw InputError(path() + ": dataset " + name + " is not a fixed-length string");
     std::string s(H5Tget_size(type.get()), '\0');
     if (H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, s.data()) < 0) read_failed("dataset " + name);
+    check_digest(ds.get(), type.get(), name, s.data(), s.size());
     s.resize(std::strlen(s.c_str()));
     return s;
   }

@@ -53,6 +53,7 @@ class HtmlPage {
     for (const auto& i : items) body_ += "<li>" + html_escape(i) + "</li>\n";
     body_ += "</ul>\n";
   }
+  void preformatted(const std::string& text) { body_.append("<pre>").append(html_escape(text)).append("</pre>\n"); }
   // First column left-aligned (names), the others right-aligned (numbers).
   void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows, const std::string& caption = "") {
     body_ += "<table>\n";

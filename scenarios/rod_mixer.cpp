@@ -30,7 +30,11 @@
 #include "host/rod_stress_map.hpp"
 #include "host/rod_stress_report.hpp"
 #include "host/state_file.hpp"
+#include "host/machine.hpp"
+#include "render/html_page.hpp"
 #include "render/rod_pictures.hpp"
+#include "render/rod_report.hpp"
+#include "render/run_report.hpp"
 #include "scenarios/rod_mixer_cli.hpp"
 
 using namespace mixstress;
@@ -85,7 +89,7 @@ bool settle(Sim& sim, const Options& o) {
 
 // The run's pictures (render/rod_pictures.hpp) into --pictures; a failure
 // is a warning (the run file holds the data).
-void draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState& st, const RodStressSummary& sum) {
+std::vector<std::string> draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState& st, const RodStressSummary& sum) {
   try {
     render::RodPictureData d;
     d.geometry = o.c.geometry;
@@ -138,9 +142,29 @@ void draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState&
     d.base_map = grid(base_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m),
                       "base layer (rod centres below one diameter): angle ahead of the blade - r");
     const std::string stem = (std::filesystem::path(o.pictures) / std::filesystem::path(o.output).stem()).string();
-    for (const std::string& p : render::write_rod_pictures(d, stem)) std::printf("picture: %s\n", p.c_str());
+    const std::vector<std::string> files = render::write_rod_pictures(d, stem);
+    for (const std::string& p : files) std::printf("picture: %s\n", p.c_str());
+    return files;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rod_mixer: warning: the pictures could not be drawn: %s\n", e.what());
+    return {};
+  }
+}
+
+// The run's page (render/rod_report.hpp) beside the run file; a failure is a warning.
+void write_report(const Options& o, const RodRunSummary& head, const std::string& tables, const std::vector<std::string>& pictures) {
+  try {
+    render::RodReportData d{o.output, render::rod_headline(head), tables, pictures, {}};
+    d.provenance = {{"version", kVersion},
+                    {"git revision", MIXSTRESS_GIT_REVISION},
+                    {"build type", MIXSTRESS_BUILD_TYPE},
+                    {"threads", std::to_string(omp_get_max_threads())},
+                    {"machine", machine_description()},
+                    {"run key", rod_mixer_run_key(o.c)}};
+    render::write_rod_report(d, render::default_report_path(o.output));
+    std::printf("report: %s\n", render::default_report_path(o.output).c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rod_mixer: warning: the report could not be written: %s\n", e.what());
   }
 }
 
@@ -241,7 +265,8 @@ int run(Options& o) {
   write_rod_run_file(o.output, o.c, sim, st, sum, report);
   std::printf("run written to %s\n", o.output.c_str());
   std::remove(ctl.checkpoint_path.c_str());
-  if (!o.no_pictures) draw_pictures(o, sim, body, st, sum);
+  const std::vector<std::string> pictures = o.no_pictures ? std::vector<std::string>{} : draw_pictures(o, sim, body, st, sum);
+  write_report(o, head, report, pictures);
   return 0;
 }
 
@@ -334,6 +359,9 @@ void prepare(Options& o) {
   check_output_path(
       "--output (its XDMF sidecar)", std::filesystem::path(o.output).replace_extension(".xmf").string(),
       [](const std::string& p) { return text_starts_with(p, kRodXdmfHead); }, o.overwrite);
+  check_output_path(
+      "--output (its report)", render::default_report_path(o.output),
+      [](const std::string& p) { return text_starts_with(p, render::kHtmlPageHead); }, o.overwrite);
   check_output_path(
       "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
   const std::string ckpt = checkpoint_path_of(o);

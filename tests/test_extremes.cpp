@@ -63,6 +63,16 @@ TEST_F(Extremes, ImpellerFrom5To1000RpmKeepsEveryParticleAndBoundsTheOverlap) {
     EXPECT_GT(overlap, 0) << rpm << " rpm";
     EXPECT_LT(overlap, 0.5) << rpm << " rpm";
     EXPECT_TRUE(std::isfinite(scalar(f, "results/mean_impeller_torque_z_Nm"))) << rpm;
+    // The phases' wall times (fill and settle, spin-up, measurement) and the
+    // page beside the run file, written without pictures too.
+    std::vector<double> wall(3);
+    h5::File::open(f.string()).read("results/phase_wall_s", wall.data(), 3);
+    for (double w : wall) EXPECT_GT(w, 0) << rpm;
+    EXPECT_LT(wall[0] + wall[1] + wall[2], 1.01 * scalar(f, "provenance/wall_time_s")) << rpm;
+    EXPECT_GT(scalar(f, "results/end_time_s"), scalar(f, "results/measure_start_time_s")) << rpm;
+    const std::string page = slurp(dir / (std::string("r") + rpm + "_report.html"));
+    EXPECT_TRUE(contains(page, "The answer: attrition per revolution")) << rpm;
+    EXPECT_TRUE(contains(page, "No pictures were found")) << rpm;
   }
 }
 

@@ -229,6 +229,37 @@ TEST(FileErrors, DatasetReadAsAnotherTypeIsConverted) {
   EXPECT_EQ(as_double, v);
 }
 
+// A string past an object header's 64 KiB (a rod report of many sections)
+// is written and read back whole, and a damaged byte of it is refused.
+TEST(FileErrors, LongStringIsWrittenWholeAndChecked) {
+  const fs::path path = scratch_dir("long_string") / "text.h5";
+  std::string text;
+  for (int k = 0; text.size() < 200000; ++k) text += "line " + std::to_string(k) + " of the report\n";
+  {
+    h5::File f = h5::File::create(path.string());
+    f.write_string("short", "key");
+    f.write_string("report", text);
+    f.commit();
+  }
+  {
+    const h5::File f = h5::File::open(path.string());
+    EXPECT_EQ(f.read_string("short"), "key");
+    EXPECT_EQ(f.read_string("report"), text);
+  }
+  // The text's bytes lie in the file as written: damage one of its lines.
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t at = bytes.find("line 4000 of the report");
+  ASSERT_NE(at, std::string::npos);
+  flip_bytes(path, std::streamoff(at + 5), 1);
+  const h5::File f = h5::File::open(path.string());
+  const Failure m = failure_of<InputError>([&] { f.read_string("report"); });
+  EXPECT_TRUE(contains(m.message, "dataset report fails its checksum: the file is corrupt")) << m.message;
+}
+
 // A state written before the checksums (no integrity marker) is not a cache
 // (state_key is empty) and is refused by load_state, saying why.
 TEST(FileErrors, StateWithoutChecksumsIsRefused) {

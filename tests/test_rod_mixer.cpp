@@ -132,9 +132,16 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
     EXPECT_GT(std::filesystem::file_size(dir / "a_pictures" / png), 10000u) << png;
   EXPECT_TRUE(contains(a.out, "settled bed saved to rod_mixer_settled.h5")) << a.out;
   EXPECT_TRUE(contains(a.out, "Weibull fit")) << a.out;
+  // The run's page beside it: the headline, the tables, the six pictures linked into a_pictures/.
+  const std::string page = slurp(dir / "a_report.html");
+  EXPECT_TRUE(contains(page, "largest stress per rod-sample: 99th percentile")) << page;
+  EXPECT_TRUE(contains(page, "Weibull fit of the tail")) << page;
+  for (const char* png : {"a_rods.png", "a_weibull.png", "a_base_map.png"})
+    EXPECT_TRUE(contains(page, std::string("<img src=\"a_pictures/") + png + "\"")) << png;
   const Outcome b = run(MIXSTRESS_ROD_MIXER, args + " --output b.h5 --no-pictures", dir);
   ASSERT_EQ(b.rc, 0) << b.out << b.err;
   EXPECT_TRUE(contains(b.out, "settled bed loaded from rod_mixer_settled.h5")) << b.out;
+  EXPECT_TRUE(contains(slurp(dir / "b_report.html"), "No pictures were drawn"));
   const h5::File fa = h5::File::open((dir / "a.h5").string()), fb = h5::File::open((dir / "b.h5").string());
   const std::int64_t rods = fa.read_scalar<std::int64_t>("/rods");
   const std::size_t samples = fa.rows("/torque"), n = fa.rows("/rod_stress/peaks");
