@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <sstream>
 
+#include "host/bed_checks.hpp"
 #include "host/measurement_file.hpp"
+#include "host/time_step_policy.hpp"
 #include "host/text_file.hpp"
 #include "html_page.hpp"
 #include "pictures.hpp"
@@ -180,7 +182,16 @@ void scene_section(HtmlPage& page, const ReportContext& c) {
                          num(c.scalar("results/bed_mass_kg")), num(1e3 * c.scalar("results/settled_bed_height_m")),
                          num(c.scalar("results/settled_solid_fraction"), 3)),
              fmt::format("Blade: {}; contact law: {}.", cfg.blade, cfg.contacts.model)});
-  std::vector<std::string> warnings;
+  // The inputs' warnings (gaps that pinch, friction that locks; printed
+  // before the run, not stored), the time step's place against its limit,
+  // then what the run itself warned of.
+  std::vector<std::string> warnings = scene_warnings(cfg);
+  const double dt_tc = c.scalar("results/dt_over_tc"), limit = SimulationSettings{}.max_dt_fraction;
+  if (dt_tc > 0.75 * limit)
+    warnings.push_back(
+        fmt::format("dt = {:.3g} of the shortest contact time, near the limit {:g} above which a run is refused "
+                    "(docs/stability.md)",
+                    dt_tc, limit));
   std::istringstream w(c.text("results/warnings"));
   for (std::string line; std::getline(w, line);)
     if (!line.empty()) warnings.push_back(line);

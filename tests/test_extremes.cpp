@@ -5,6 +5,7 @@
 // blade tip outruns the contact-time estimate), a single particle, an
 // overfilled vessel; the rod mixer's single rod and overfilled vessel, and
 // a signal while it settles.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -73,6 +74,12 @@ TEST_F(Extremes, ImpellerFrom5To1000RpmKeepsEveryParticleAndBoundsTheOverlap) {
     const std::string page = slurp(dir / (std::string("r") + rpm + "_report.html"));
     EXPECT_TRUE(contains(page, "The answer: attrition per revolution")) << rpm;
     EXPECT_TRUE(contains(page, "No pictures were found")) << rpm;
+    // The W table holds the run file's numbers (4 significant digits), the headline system's first.
+    const double w4 = scalar(f, "measurement/04/W_I1_percent");
+    EXPECT_TRUE(contains(page, fmt::format("W(I=1) = {:.4g} % of the bed mass per revolution at theta_sec = 25 deg, n_d = 3", w4))) << rpm;
+    EXPECT_TRUE(contains(page, fmt::format("<td>theta_sec = 40 deg, n_d = 4</td><td>{:.4g}</td><td>{:.4g}</td>",
+                                           scalar(f, "measurement/08/Np_ave"), scalar(f, "measurement/08/W_I1_percent"))))
+        << rpm;
   }
 }
 

@@ -299,6 +299,10 @@ TEST_F(RenderFile, ReportLinksThePicturesAndGivesTheAnswer) {
     EXPECT_TRUE(fs::exists(dir / src)) << src;
   }
   EXPECT_EQ(images, 13);  // the standard set, each once
+  // Every input of the run, by its scene-file key, with its unit.
+  const BedConfig cfg = RunData(run.string()).config();
+  for (const auto& p : bed_params())
+    if (applies(p, cfg)) EXPECT_NE(page.find("<td>" + p.section + "." + p.key + "</td>"), std::string::npos) << p.key;
   EXPECT_EQ(page.find("<script"), std::string::npos);
   EXPECT_EQ(page.find("http"), std::string::npos);
   write_run_report(run.string(), (dir / "none").string(), (dir / "bare.html").string());

@@ -66,6 +66,27 @@ TEST(Xdmf, BedRunFileSidecarResolves) {
   EXPECT_EQ(f.rows("snapshots/00001/contact_stress_Nm"), 0u);
 }
 
+// A dataset renamed in the HDF5 file after the sidecar was written: the
+// check fails, naming the DataItem's path.
+TEST(Xdmf, DatasetRenamedInTheFileFailsTheCheck) {
+  const fs::path dir = scratch_dir("xdmf_renamed");
+  BedResult r;
+  r.particles = 4;
+  r.snapshots = {snapshot_of(4, 0.1, true)};
+  r.run.series.time_s = {0.0, 0.1};
+  write_run_file((dir / "run.h5").string(), BedConfig{}, r);
+  ASSERT_TRUE(check_xdmf_file(dir / "run.xmf").ok());
+  {
+    const hid_t f = H5Fopen((dir / "run.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Lmove(f, "snapshots/00000/velocity_m_s", f, "snapshots/00000/speed", H5P_DEFAULT, H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  const XdmfReport x = check_xdmf_file(dir / "run.xmf");
+  EXPECT_FALSE(x.ok());
+  EXPECT_TRUE(contains(x.text(), "snapshots/00000/velocity_m_s")) << x.text();
+}
+
 TEST(Xdmf, RodRunFileSidecarResolves) {
   const fs::path dir = scratch_dir("xdmf_rods");
   RodSimulation<double, SpringDashpotFriction> sim(1);
