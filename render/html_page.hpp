@@ -2,6 +2,7 @@
 // A static HTML page built from headings, paragraphs, tables and figures:
 // what the run reports are written with (one page, relative links, no
 // scripts, styles inline), so every scene's report looks the same.
+#include <cctype>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,15 @@ class HtmlPage {
   void heading(const std::string& text, int level = 2) {
     // (appended piece by piece: GCC 12 warns falsely on "literal" + std::string&&, -Wrestrict)
     const std::string h = std::to_string(level);
-    body_.append("<h").append(h).append(">").append(html_escape(text)).append("</h").append(h).append(">\n");
+    body_.append("<h")
+        .append(h)
+        .append(" id=\"")
+        .append(anchor(text))
+        .append("\">")
+        .append(html_escape(text))
+        .append("</h")
+        .append(h)
+        .append(">\n");
   }
   void paragraph(const std::string& text, const std::string& css_class = "") {
     body_ += (css_class.empty() ? "<p>" : "<p class=\"" + css_class + "\">") + html_escape(text) + "</p>\n";
@@ -55,12 +64,16 @@ class HtmlPage {
   }
   void preformatted(const std::string& text) { body_.append("<pre>").append(html_escape(text)).append("</pre>\n"); }
   // First column left-aligned (names), the others right-aligned (numbers).
-  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows, const std::string& caption = "") {
-    body_ += "<table>\n";
+  // An empty header: no header row. css_class "text" left-aligns every column.
+  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows, const std::string& caption = "",
+             const std::string& css_class = "") {
+    body_ += css_class.empty() ? "<table>\n" : "<table class=\"" + css_class + "\">\n";
     if (!caption.empty()) body_ += "<caption>" + html_escape(caption) + "</caption>\n";
-    body_ += "<tr>";
-    for (const auto& h : header) body_ += "<th>" + html_escape(h) + "</th>";
-    body_ += "</tr>\n";
+    if (!header.empty()) {
+      body_ += "<tr>";
+      for (const auto& h : header) body_ += "<th>" + html_escape(h) + "</th>";
+      body_ += "</tr>\n";
+    }
     for (const auto& r : rows) {
       body_ += "<tr>";
       for (const auto& c : r) body_ += "<td>" + html_escape(c) + "</td>";
@@ -82,6 +95,18 @@ class HtmlPage {
     body_ += "</div>\n";
   }
 
+  // A heading's id, to link to: its words in lower case joined by '-'
+  // ("The run" -> "the-run"), up to a ':'.
+  static std::string anchor(const std::string& text) {
+    std::string id;
+    for (char c : text.substr(0, text.find(':'))) {
+      if (std::isalnum(static_cast<unsigned char>(c))) id += char(std::tolower(static_cast<unsigned char>(c)));
+      else if (!id.empty() && id.back() != '-') id += '-';
+    }
+    while (!id.empty() && id.back() == '-') id.pop_back();
+    return id;
+  }
+
   std::string str() const {
     return std::string(kHtmlPageHead) + "<head>\n<meta charset=\"utf-8\">\n<title>" + html_escape(title_) + "</title>\n<style>\n" +
            "body { font-family: sans-serif; max-width: 1500px; margin: 1em auto; padding: 0 1em; color: #222; }\n"
@@ -89,6 +114,7 @@ class HtmlPage {
            "table { border-collapse: collapse; margin: 0.6em 0; } caption { text-align: left; font-style: italic; }\n"
            "td, th { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }\n"
            "td:first-child, th:first-child { text-align: left; } th { background: #f0f0f0; }\n"
+           "table.text td, table.text th { text-align: left; }\n"
            ".answer { font-size: 1.3em; } .warning { color: #a00; }\n"
            ".figures { display: flex; flex-wrap: wrap; gap: 1em; } figure { margin: 0; }\n"
            "figcaption { font-size: 0.9em; max-width: 480px; }\n</style>\n</head>\n<body>\n<h1>" +

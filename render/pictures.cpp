@@ -201,8 +201,9 @@ std::vector<std::string> write_default_pictures(const std::string& run_path, con
   const auto ms = run.measurement();
   if (!ms.empty()) {
     for (auto& p : cell_map_pictures(run, -1, s, dir)) out.push_back(p);
-    const int hot = hottest_cell(ms[0]);
-    tau_vs_angle_plot(run, 0, hot, s, at(fmt::format("tau_D_vs_angle_{}_cell_{}.png", system_label(ms[0].system), hot)));
+    const std::size_t head = headline_system(ms);
+    const int hot = hottest_cell(ms[head]);
+    tau_vs_angle_plot(run, int(head), hot, s, at(fmt::format("tau_D_vs_angle_{}_cell_{}.png", system_label(ms[head].system), hot)));
     if (ms.size() > 1) w_vs_np_plot_from_run(run, s, at("W_vs_Np.png"));
     w_vs_revolutions_plot(run, s, at("W_vs_revolutions.png"));
   }

@@ -40,6 +40,9 @@ std::string system_label(const MeasurementSystem& m);
 // maps, cells_tau_D_theta25_nd3.png).
 std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir);
 void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path);
+// The system the method's headline is given for (theta_sec 25 deg, n_d 3),
+// or the nearest there is (0 if none).
+std::size_t headline_system(const std::vector<SystemResult>& ms);
 // cell: the 1-based number shown on the maps.
 // The non-empty cell with the highest time-averaged tau_D (1-based number).
 int hottest_cell(const SystemResult& m);
@@ -63,7 +66,8 @@ struct SequenceResult {
 SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, const PictureSettings& s, const std::string& dir);
 
 // The standard set (mixer views, base layer, torque, cell maps, tau_D of the
-// hottest cell, W vs N_p,ave). Returns the files written.
+// headline system's hottest cell, W vs N_p,ave, W vs revolutions). Returns
+// the files written.
 std::vector<std::string> write_default_pictures(const std::string& run_path, const std::string& dir, const PictureSettings& s = {});
 // "<dir of run>/<stem of run>_pictures".
 std::string default_picture_dir(const std::string& run_path);

@@ -67,7 +67,7 @@ void write_rod_report(const RodReportData& d, const std::string& report_path) {
   page.heading("Provenance");
   rows.clear();
   for (const auto& [what, value] : d.provenance) rows.push_back({what, value});
-  page.table({"", ""}, rows);
+  page.table({}, rows);
   write_text_file(report_path, page.str());
 }
 

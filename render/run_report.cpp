@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -52,18 +53,6 @@ struct ReportContext {
 };
 
 std::string system_name(const MeasurementSystem& m) { return fmt::format("theta_sec = {:g} deg, n_d = {}", m.sector_deg, m.divisions); }
-
-// The system the method's headline is given for (theta_sec 25 deg, n_d 3),
-// or the nearest there is.
-std::size_t headline_system(const std::vector<SystemResult>& ms) {
-  std::size_t best = 0;
-  double score = INFINITY;
-  for (std::size_t k = 0; k < ms.size(); ++k) {
-    const double s = std::abs(ms[k].system.sector_deg - 25) + 10.0 * std::abs(ms[k].system.divisions - 3);
-    if (s < score) score = s, best = k;
-  }
-  return best;
-}
 
 std::pair<double, double> origin_range(const SystemResult& m) {
   if (m.W_by_origin_percent.empty()) return {m.W_one_revolution_percent, m.W_one_revolution_percent};
@@ -205,7 +194,7 @@ void scene_section(HtmlPage& page, const ReportContext& c) {
     if (applies(p, cfg)) rows.push_back({p.section + "." + p.key, num(p.ref(copy) / p.scale, 6), p.unit, p.help});
   for (const auto& o : estimator_options())
     rows.push_back({std::string("measurement.") + o.key, o.value(cfg.measurement.estimator), "", ""});
-  page.table({"input (scene-file key)", "value", "unit", "meaning"}, rows, "Every input of the run");
+  page.table({"input (scene-file key)", "value", "unit", "meaning"}, rows, "Every input of the run", "text");
 }
 
 void provenance_section(HtmlPage& page, const ReportContext& c, const std::string& run_path) {
@@ -213,14 +202,14 @@ void provenance_section(HtmlPage& page, const ReportContext& c, const std::strin
   const std::time_t now = std::time(nullptr);
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  page.table({"", ""}, {{"run file", fs::path(run_path).filename().string()},
-                        {"version", c.text("provenance/version")},
-                        {"git revision", c.text("provenance/git_revision")},
-                        {"build type", c.text("provenance/build_type")},
-                        {"threads", num(c.scalar("provenance/threads"))},
-                        {"machine", c.f.has("provenance/machine") ? c.text("provenance/machine") : "-"},
-                        {"wall time [s]", num(c.scalar("provenance/wall_time_s"))},
-                        {"report written", when}});
+  page.table({}, {{"run file", fs::path(run_path).filename().string()},
+                  {"version", c.text("provenance/version")},
+                  {"git revision", c.text("provenance/git_revision")},
+                  {"build type", c.text("provenance/build_type")},
+                  {"threads", num(c.scalar("provenance/threads"))},
+                  {"machine", c.f.has("provenance/machine") ? c.text("provenance/machine") : "-"},
+                  {"wall time [s]", num(c.scalar("provenance/wall_time_s"))},
+                  {"report written", when}});
 }
 
 }  // namespace
@@ -260,8 +249,10 @@ void write_run_report(const std::string& run_path, const std::string& pictures_d
 bool write_run_report_or_warn(const std::string& run_path, const std::string& pictures_dir) {
   try {
     const std::string path = default_report_path(run_path);
+    const auto t0 = std::chrono::steady_clock::now();
     write_run_report(run_path, pictures_dir, path);
-    std::fprintf(stderr, "report: %s\n", path.c_str());
+    std::fprintf(stderr, "report: %s (%.0f kB, %.2f s)\n", path.c_str(), double(fs::file_size(path)) / 1e3,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return true;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "report not written (%s); redraw it with render_run %s --report\n", e.what(), run_path.c_str());

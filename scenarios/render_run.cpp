@@ -229,8 +229,9 @@ int render_pictures(Options& o) {
     const auto files = write_default_pictures(o.run_path, o.out, s);
     for (const auto& f : files) std::printf("%s\n", f.c_str());
     if (o.report) {
+      const auto t0 = std::chrono::steady_clock::now();
       write_run_report(o.run_path, o.out, report);
-      std::printf("%s\n", report.c_str());
+      std::printf("%s  [%.2f s, %.0f kB]\n", report.c_str(), seconds_since(t0), double(fs::file_size(report)) / 1e3);
     }
     return 0;
   }
@@ -251,7 +252,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
       "With no --picture, writes the standard set (mixer views, base layer, torque, cell maps, tau_D of the\n"
-      "hottest cell, W vs N_p,ave). PNG files are written as NAME.part and renamed when complete."};
+      "hottest cell of the theta_sec 25 deg, n_d 3 system, W vs N_p,ave, W vs revolutions); --report also the\n"
+      "run's page. PNG files are written as NAME.part and renamed when complete."};
   app.set_help_flag("-h,--help", "print this help and exit");
   Options o;
   add_options(app, o);
