@@ -12,19 +12,9 @@
 
 namespace mixstress {
 
-inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
-  // An empty file or a folder would parse as an empty scene and start the
-  // reference case: surely not what was meant.
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("--scene {}: no such file", path));
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("--scene {}: not a file (a folder?)", path));
-  if (std::filesystem::file_size(path, ec) == 0) throw InputError(fmt::format("--scene {}: the file is empty", path));
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}: {} (line {})", path, e.description(), e.source().begin.line));
-  }
+// The sections of a scene (a scene file's, or a study variant's); `path`
+// is what the messages name it by.
+inline void apply_scene_table(const toml::table& root, const std::string& path, BedConfig& cfg) {
   std::vector<const BedParam*> model_keys;  // given keys of one contact model only
   for (const auto& [section, node] : root) {
     const toml::table* t = node.as_table();
@@ -90,6 +80,22 @@ inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
     if (!applies(*p, cfg))
       throw InputError(fmt::format("{}: {}.{} applies to contact.model = \"{}\" only (this scene's is \"{}\")", path, p->section, p->key,
                                    p->model, cfg.contacts.model));
+}
+
+inline void apply_scene_file(const std::string& path, BedConfig& cfg) {
+  // An empty file or a folder would parse as an empty scene and start the
+  // reference case: surely not what was meant.
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("--scene {}: no such file", path));
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("--scene {}: not a file (a folder?)", path));
+  if (std::filesystem::file_size(path, ec) == 0) throw InputError(fmt::format("--scene {}: the file is empty", path));
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}: {} (line {})", path, e.description(), e.source().begin.line));
+  }
+  apply_scene_table(root, path, cfg);
 }
 
 }  // namespace mixstress

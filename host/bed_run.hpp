@@ -30,10 +30,12 @@ std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, c
   BedRunState& st = res.run;
   std::vector<double> measurement_state;
   if (!ctl.resume_path.empty()) {
-    load_state(sim, ctl.resume_path, run_key(c), [&](const h5::File& f) {
+    const bool from_steady_state = !ctl.resume_key.empty();
+    load_state(sim, ctl.resume_path, from_steady_state ? ctl.resume_key : run_key(c), [&](const h5::File& f) {
       detail::read_run_state(f, st);
       read_snapshots(f, "run/snapshots", res.snapshots);
       st.earlier_wall_s = f.has("run/wall_s") ? f.read_scalar<double>("run/wall_s") : 0.0;
+      if (from_steady_state) return;  // the variant's measurement begins empty, by its own settings
       measurement_state.resize(f.rows("run/measurement_state"));
       f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
     });

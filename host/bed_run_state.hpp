@@ -24,6 +24,27 @@ inline std::string run_key(const BedConfig& c) {
   return key + " blade=" + c.blade;
 }
 
+// Whether an input shapes the run's state when the measurement begins (the
+// bed, the impeller, the contacts, the time step, settling and spin-up), or
+// only what is measured and recorded from there (measurement, attrition,
+// output, guards, the measured revolutions, threads).
+inline bool shapes_the_steady_state(const BedParam& p) {
+  for (const char* s : {"measurement", "attrition", "output", "guard", "run"})
+    if (p.section == s) return false;
+  return !(p.section == "time" && p.key == "revolutions");
+}
+
+// The key of a study's common steady state (BedRunControl::steady_state_path):
+// the inputs that shape it, so every variant that only measures otherwise
+// may start from it.
+inline std::string steady_state_key(const BedConfig& c) {
+  std::string key = "agitated-bed steady state v1" + model_key(c);
+  BedConfig copy = c;
+  for (const auto& p : bed_params())
+    if (applies(p, c) && shapes_the_steady_state(p)) key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));
+  return key + " blade=" + c.blade;
+}
+
 namespace detail {
 inline void write_run_state(h5::File& f, const BedRunState& s) {
   f.group("run");

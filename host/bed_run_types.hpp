@@ -78,8 +78,13 @@ struct BedResult;
 
 template <class Model = BedModel>
 struct BedRunControl {
-  std::string resume_path;                  // continue from this checkpoint
-  std::string checkpoint_path;              // where checkpoints go
+  std::string resume_path;      // continue from this checkpoint
+  std::string checkpoint_path;  // where checkpoints go
+  // A study (agitated_bed --study): the reference writes the state at the
+  // start of its measurement here (the variants' common steady state); a
+  // variant resumes from it with resume_key (the steady state's key, not
+  // its own run's) and measures with its own settings from there.
+  std::string steady_state_path, resume_key;
   std::int64_t checkpoint_every_steps = 0;  // > 0: also checkpoint on this step schedule (tests)
   std::int64_t stop_at_step = -1;           // >= 0: checkpoint and stop at this step (tests of the restart)
   const std::atomic<int>* stop = nullptr;   // set by a signal: checkpoint and return

@@ -35,6 +35,8 @@ class BedStirring {
     res.measurement =
         MeasurementRecorder(measurement_systems(c.measurement, c.geometry.vessel_radius_m, cell_height_m), c.measurement.interval_deg);
     if (!measurement_state.empty()) res.measurement.restore(measurement_state);
+    // (From a study's common steady state: measuring begins here.)
+    else if (st_.phase == BedPhase::measure) res.measurement.start(sim.bodies()[0].angle_rad);
     // The per-face stress estimator's faces are the cells' (r, theta, z).
     sim.stress_face_basis = {std::cos(c.measurement.centre_deg * M_PI / 180), std::sin(c.measurement.centre_deg * M_PI / 180)};
     smallest_radius_m_ = sim.smallest_radius_m();
@@ -114,8 +116,18 @@ class BedStirring {
                          c_.revolutions <= 2 * rev_step;
     const bool read = stop || checkpoint_waiting_ || overlap_stop_due_ || after == ctl_.stop_at_step ||
                       (ctl_.checkpoint_every_steps > 0 && after % ctl_.checkpoint_every_steps == 0) ||
-                      sim_.time_s + sim_.dt() >= st_.next_sample_s || end_due;
+                      sim_.time_s + sim_.dt() >= st_.next_sample_s || end_due || spin_up_may_end();
     return {.read_particles = read, .record_stress = sample_now || snapshot_now};
+  }
+
+  // The steady state is saved where it begins (a study's): the steps that
+  // may end the spin-up (a half revolution's end, the spin-up cap) finish
+  // whole, so the state after them is a state to continue from. A step
+  // that reads needlessly costs a pass, not a result.
+  bool spin_up_may_end() const {
+    if (ctl_.steady_state_path.empty() || st_.phase != BedPhase::spin_up) return false;
+    const double rev = revolution_after_step() + 1e-9;
+    return rev >= 0.5 * double(st_.half_rev_torque.size() + 1) || rev >= c_.max_spinup_revolutions;
   }
 
   // One step with its measurement sample; false if a physics error stopped it.
@@ -169,6 +181,7 @@ class BedStirring {
       }
       if (rev >= st_.measure_start_rev + c_.revolutions) st_.phase = BedPhase::done;
     }
+    if (stepped == BedPhase::spin_up && st_.phase != BedPhase::spin_up && !ctl_.steady_state_path.empty()) save_steady_state();
     const auto now = std::chrono::steady_clock::now();
     st_.phase_wall_s[stepped == BedPhase::spin_up ? 1 : 2] += std::chrono::duration<double>(now - phase_clock_).count();
     phase_clock_ = now;
@@ -222,7 +235,19 @@ class BedStirring {
 
   void checkpoint() {
     if (ctl_.checkpoint_path.empty()) return;
-    save_state(sim_, ctl_.checkpoint_path, key_, [&](h5::File& f) {
+    save_run_state(ctl_.checkpoint_path, key_);
+  }
+
+  // The state where the measurement begins, for a study's variants (under
+  // the steady state's key: any variant that measures differently may
+  // continue from it). The step that began it finished whole (spin_up_may_end).
+  void save_steady_state() {
+    if (sim_.drift_ahead()) throw RunError("internal: the steady state is not at a step's end; it cannot be saved for the study");
+    save_run_state(ctl_.steady_state_path, steady_state_key(c_));
+  }
+
+  void save_run_state(const std::string& path, const std::string& key) {
+    save_state(sim_, path, key, [&](h5::File& f) {
       detail::write_run_state(f, st_);
       write_snapshots(f, "run/snapshots", res_.snapshots);
       f.write("run/measurement_state", res_.measurement.state());

@@ -10,11 +10,14 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <thread>
 #include <cstdio>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "host/bed_config_file.hpp"
+#include "host/bed_study.hpp"
+#include "host/bed_study_table.hpp"
 #include "host/bed_run.hpp"
 #include "host/command_line.hpp"
 #include "host/measurement_report.hpp"
@@ -78,10 +81,46 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
 // One run: progress on stderr, the run file, its pictures (unless
 // no_pictures; into pictures_dir, default beside the run file), the report on
 // stdout; with the scene's contact model.
+// The finished run's answers on stdout.
+void print_case_summary(const BedConfig& cfg, const BedResult& r) {
+  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
+              r.contact_time_pair.c_str());
+  std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
+              r.settled.reused      ? "reused"
+              : r.settled.continued ? "settled now, continuing an interrupted settling"
+                                    : "settled now");
+  if (r.run.steady_revolution >= 0)
+    std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
+                100 * cfg.steady_tolerance);
+  else
+    std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n",
+                -r.run.steady_revolution);
+  std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
+  std::printf("largest overlap while stirred: %.4g mm, %.4f of the smallest radius\n", r.largest_overlap_m * 1e3,
+              r.largest_overlap_m / r.smallest_radius_m);
+  std::printf("%s", measurement_tables(r.systems, cfg.measurement.law, int(cfg.measurement.report_cell)).c_str());
+  std::printf("%s", estimator_tables(r.estimators, r.systems).c_str());
+  std::printf("measurement cost: %.2f %% of a step (a sampling instant every %g steps, %lld instants, cell sums %.0f us each)\n",
+              100 * r.measurement_cost_fraction(), cfg.measurement.sample_steps, static_cast<long long>(r.measurement.sample_count()),
+              r.measurement.sample_count() > 0 ? 1e6 * r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
+  std::printf("particles lost: %lld; wall time %.1f s; output %s (%.2f MB)\n", static_cast<long long>(r.particles_lost), r.wall_s,
+              cfg.output.c_str(), double(std::filesystem::file_size(cfg.output)) / 1e6);
+  if (!r.warnings.empty()) std::printf("warnings: %zu (on stderr, and in the run file's results/warnings)\n", r.warnings.size());
+}
+
+// study: a study's run (the reference writes the common steady state, a
+// variant resumes from it).
+struct StudyRole {
+  std::string steady_state_path, resume_key;
+};
+
 template <class Model>
-CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir) {
+CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir,
+                        const StudyRole& study) {
   BedRunControl<Model> ctl;
   ctl.resume_path = resume;
+  ctl.steady_state_path = study.steady_state_path;
+  ctl.resume_key = study.resume_key;
   ctl.checkpoint_path = checkpoint_path_of(cfg);
   ctl.stop = &g_stop;
   const bool tty = isatty(STDERR_FILENO);
@@ -131,37 +170,16 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
   const std::string pictures = pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir;
   if (!no_pictures) render::write_default_pictures_or_warn(cfg.output, pictures);
   render::write_run_report_or_warn(cfg.output, pictures);
-  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
-              r.contact_time_pair.c_str());
-  std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
-              r.settled.reused      ? "reused"
-              : r.settled.continued ? "settled now, continuing an interrupted settling"
-                                    : "settled now");
-  if (r.run.steady_revolution >= 0)
-    std::printf("steady state after %.2f revolutions (half-revolution mean torques within %.0f %%)\n", r.run.steady_revolution,
-                100 * cfg.steady_tolerance);
-  else
-    std::printf("steady state NOT reached within %.2f revolutions (time.max_spinup_revolutions); measured anyway\n",
-                -r.run.steady_revolution);
-  std::printf("mean impeller torque over %.3g measured revolution(s): %.4f N m\n", cfg.revolutions, r.mean_torque_measured_Nm);
-  std::printf("largest overlap while stirred: %.4g mm, %.4f of the smallest radius\n", r.largest_overlap_m * 1e3,
-              r.largest_overlap_m / r.smallest_radius_m);
-  std::printf("%s", measurement_tables(r.systems, cfg.measurement.law, int(cfg.measurement.report_cell)).c_str());
-  std::printf("%s", estimator_tables(r.estimators, r.systems).c_str());
-  std::printf("measurement cost: %.2f %% of a step (a sampling instant every %g steps, %lld instants, cell sums %.0f us each)\n",
-              100 * r.measurement_cost_fraction(), cfg.measurement.sample_steps, static_cast<long long>(r.measurement.sample_count()),
-              r.measurement.sample_count() > 0 ? 1e6 * r.measurement.reduction_seconds() / double(r.measurement.sample_count()) : 0.0);
-  std::printf("particles lost: %lld; wall time %.1f s; output %s (%.2f MB)\n", static_cast<long long>(r.particles_lost), r.wall_s,
-              cfg.output.c_str(), double(std::filesystem::file_size(cfg.output)) / 1e6);
-  if (!r.warnings.empty()) std::printf("warnings: %zu (on stderr, and in the run file's results/warnings)\n", r.warnings.size());
+  print_case_summary(cfg, r);
   std::fflush(stdout);
   std::remove(ctl.checkpoint_path.c_str());
   return {0};
 }
 
-CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {}) {
-  if (cfg.contacts.model == kHertzMindlinModel) return run_case_as<HertzMindlinRolling>(cfg, resume, no_pictures, pictures_dir);
-  return run_case_as<BedModel>(cfg, resume, no_pictures, pictures_dir);
+CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {},
+                     const StudyRole& study = {}) {
+  if (cfg.contacts.model == kHertzMindlinModel) return run_case_as<HertzMindlinRolling>(cfg, resume, no_pictures, pictures_dir, study);
+  return run_case_as<BedModel>(cfg, resume, no_pictures, pictures_dir, study);
 }
 // The settled bed (settled or read back from --settled-dir) with its
 // impeller at rest: every layer's cell stresses by each estimator against
@@ -183,6 +201,7 @@ int static_check_as(const BedConfig& cfg) {
 struct Flags {
   std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures;
   bool force_dt = false, overwrite = false, no_pictures = false, static_check = false;
+  std::string study, study_dir = "study";
   std::vector<double> sectors, divisions, sweep_d_med_mm;
   std::array<std::string, 4> estimator;  // estimator_options(), in order
   std::vector<double> given = std::vector<double>(bed_params().size(), 0);
@@ -207,6 +226,11 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_flag("--no-pictures", f.no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
   app.add_option("--log-level", f.log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--study", f.study,
+                 "trade study (TOML: [study] revolutions, [[variant]] name + scene-file keys): the scene given is the reference; "
+                 "variants that only measure otherwise start from its steady state; files in --study-dir, the table study.csv / study.md")
+      ->check(CLI::ExistingFile);
+  app.add_option("--study-dir", f.study_dir, "folder of the study's runs and tables [default: study]")->check(non_empty_path());
   app.add_option("--sweep-d-med-mm", f.sweep_d_med_mm,
                  "sweep: one run per median diameter [mm] (e.g. 2,3,4), files <output stem>_d<d>mm.h5 and <stem>_sweep.csv; "
                  "finished cases are read back, interrupted ones resume")
@@ -309,6 +333,8 @@ int run_sweep(const BedConfig& cfg, const Flags& f) {
               csv.c_str());
   return 0;
 }
+#include "agitated_bed_study.hpp"  // run_study, on the case runner above
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -332,6 +358,7 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (!f.sweep_d_med_mm.empty()) return run_sweep(cfg, f);
+    if (!f.study.empty()) return run_study(cfg, f);
     if (f.static_check) {
       check_output_folder("--settled-dir", cfg.settled_dir);  // the settled bed's cache: checked before any work, as for a run
       return cfg.contacts.model == kHertzMindlinModel ? static_check_as<HertzMindlinRolling>(cfg) : static_check_as<BedModel>(cfg);

@@ -1,0 +1,84 @@
+// The trade study's driver (agitated_bed --study FILE, host/bed_study.hpp):
+// included by agitated_bed.cpp after its case runner (run_case,
+// check_case_outputs, Flags), inside its anonymous namespace.
+//
+// Each variant is an ordinary run into <study dir>/<name>.h5: a finished
+// one (its run file of the same inputs) is read back, an interrupted one
+// continues from its checkpoint. Under mpirun the variants are shared out
+// by rank (k % size); a variant that starts from the common steady state
+// waits for the reference to write it; rank 0 writes the table when every
+// run file is there (the file system is the only channel: no MPI library).
+
+bool study_case_done(const BedConfig& c) { return std::filesystem::exists(c.output) && RunFileReader(c.output).run_key() == run_key(c); }
+
+void wait_for_file(const std::string& path, const std::string& what) {
+  for (int k = 0; !std::filesystem::exists(path); ++k) {
+    if (k % 12 == 0) spdlog::info("study: waiting for {} ({})", what, path);
+    std::this_thread::sleep_for(std::chrono::seconds(5));
+  }
+}
+
+// One variant's run (or its reading back); the exit code of the run.
+int run_study_case(const BedStudyVariant& v, bool is_reference, const std::string& steady, const std::string& steady_key, bool overwrite) {
+  if (study_case_done(v.cfg)) {
+    spdlog::info("study: {} is done ({}), read back", v.name, v.cfg.output);
+    if (is_reference && !std::filesystem::exists(steady))
+      throw InputError(
+          fmt::format("study: the common steady state {} is missing: remove {} to run the reference again", steady, v.cfg.output));
+    return 0;
+  }
+  const std::string ckpt = checkpoint_path_of(v.cfg);
+  std::string resume = state_key(ckpt) == run_key(v.cfg) ? ckpt : std::string();
+  StudyRole role;
+  if (is_reference) role.steady_state_path = steady;
+  if (resume.empty() && v.from_steady_state) {
+    wait_for_file(steady, "the reference's steady state");
+    resume = steady;
+    role.resume_key = steady_key;
+  }
+  spdlog::info("study: {} -> {} ({}{})", v.name, v.cfg.output,
+               is_reference ? "the reference" : (v.from_steady_state ? "from the common steady state" : "its own settling and spin-up"),
+               v.changes.empty() ? "" : "; " + v.changes);
+  check_case_outputs(v.cfg, resume == steady ? std::string() : resume, overwrite, true, {});
+  return run_case(v.cfg, resume, true, {}, role).exit_code;
+}
+
+int run_study(const BedConfig& cfg, const Flags& f) {
+  check_output_folder("--study-dir", f.study_dir);
+  const std::vector<BedStudyVariant> plan = read_bed_study(f.study, cfg, f.study_dir);
+  const StudyRank me = study_rank();
+  const std::string steady = (std::filesystem::path(f.study_dir) / "reference_steady_state.h5").string();
+  const std::string steady_key = steady_state_key(plan[0].cfg);
+  const std::string csv = (std::filesystem::path(f.study_dir) / "study.csv").string();
+  const std::string md = (std::filesystem::path(f.study_dir) / "study.md").string();
+  if (me.rank == 0) {
+    check_output_path(
+        "--study-dir (the study's table)", csv, [](const std::string& p) { return text_starts_with(p, kStudyCsvHeader); }, f.overwrite);
+    check_output_path(
+        "--study-dir (the study's table)", md, [](const std::string& p) { return text_starts_with(p, "| variant | changes |"); },
+        f.overwrite);
+  }
+  for (std::size_t k = 0; k < plan.size(); ++k)
+    spdlog::info("study: {:<24} {:<34} {}{}", plan[k].name,
+                 k == 0                      ? "the reference"
+                 : plan[k].from_steady_state ? "from the common steady state"
+                                             : "own settling and spin-up",
+                 plan[k].changes, me.size > 1 ? fmt::format(" [rank {}]", int(k) % me.size) : "");
+  for (std::size_t k = 0; k < plan.size(); ++k)
+    if (int(k) % me.size == me.rank)
+      if (const int rc = run_study_case(plan[k], k == 0, steady, steady_key, f.overwrite); rc != 0) return rc;
+  if (me.rank != 0) return 0;
+  std::vector<BedStudyRow> rows;
+  std::vector<std::string> changes;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    if (!study_case_done(plan[k].cfg)) wait_for_file(plan[k].cfg.output, "variant " + plan[k].name + " of another rank");
+    while (!study_case_done(plan[k].cfg)) std::this_thread::sleep_for(std::chrono::seconds(5));
+    rows.push_back(bed_study_row(plan[k].name, k > 0 && plan[k].from_steady_state, plan[k].cfg.output, plan[0].cfg.output));
+    changes.push_back(plan[k].changes);
+  }
+  write_text_file(csv, bed_study_csv(rows));
+  write_text_file(md, bed_study_markdown(rows, changes));
+  std::printf("%s", bed_study_markdown(rows, changes).c_str());
+  std::printf("study: %zu variants; tables %s, %s\n", plan.size(), csv.c_str(), md.c_str());
+  return 0;
+}

@@ -1,0 +1,133 @@
+// The trade study (agitated_bed --study, host/bed_study.hpp) on a small bed:
+// a variant that changes nothing the bed does (a guard) starts from the
+// reference's steady state and reproduces its answers to the bit (the
+// common state is exact); one that measures otherwise starts there too; one
+// that changes the physics spins up on its own. A second invocation reads
+// every run back; two ranks (Open MPI's environment) share the variants and
+// give the same table; bad study files are refused naming the variant and
+// the key, before any work.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "host/bed_study.hpp"
+#include "host/bed_study_table.hpp"
+#include "host/run_file_reader.hpp"
+#include "run_binary.hpp"
+#include "scratch_dir.hpp"
+
+namespace mixstress::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kScene =
+    "[bed]\nmass_kg = 0.087\nmedian_diameter_mm = 4\n[time]\ndt_s = 0\ndt_over_tc = 0.1\nmax_spinup_revolutions = 0.03\n"
+    "[settle]\nke_per_particle_J = 1e-7\nmax_time_s = 0.3\n[output]\nsnapshot_interval_rev = 0.01\nsample_interval_s = 5e-5\n";
+constexpr const char* kStudy =
+    "[study]\nrevolutions = 0.02\n"
+    "[[variant]]\nname = \"same_physics\"\nguard.overlap_warning = 0.06\n"
+    "[[variant]]\nname = \"interval_15\"\nmeasurement.interval_deg = 15\n"
+    "[[variant]]\nname = \"rpm_100\"\nimpeller.rpm = 100\n";
+
+struct BedStudy : ::testing::Test {
+  fs::path dir = scratch_dir("bed_study");
+  void SetUp() override {
+    std::ofstream(dir / "scene.toml") << kScene;
+    std::ofstream(dir / "study.toml") << kStudy;
+  }
+  Outcome study(const fs::path& cwd, const std::string& runs, const std::string& prefix = "") {
+    fs::create_directories(cwd);
+    return run(MIXSTRESS_AGITATED_BED,
+               fmt::format("--scene {} --study {} --study-dir {} --settled-dir {} --threads 1", (dir / "scene.toml").string(),
+                           (dir / "study.toml").string(), (dir / runs).string(), (dir / "settled").string()),
+               cwd, prefix);
+  }
+  std::vector<SystemResult> systems(const std::string& runs, const std::string& name) {
+    return RunFileReader((dir / runs / (name + ".h5")).string()).measurement();
+  }
+  double torque(const std::string& runs, const std::string& name) {
+    return h5::File::open((dir / runs / (name + ".h5")).string()).read_scalar<double>("results/mean_impeller_torque_z_Nm");
+  }
+};
+
+TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
+  const Outcome a = study(dir / "one", "runs");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  EXPECT_TRUE(contains(a.err, "same_physics -> ")) << a.err;
+  EXPECT_TRUE(contains(a.err, "(from the common steady state; guard.overlap_warning=0.06)")) << a.err;
+  EXPECT_TRUE(contains(a.err, "(its own settling and spin-up; impeller.rpm=100)")) << a.err;
+  // The common steady state is exact: the same bed measured the same way gives the same bits.
+  const auto ref = systems("runs", "reference"), same = systems("runs", "same_physics"), rpm = systems("runs", "rpm_100");
+  ASSERT_EQ(ref.size(), 9u);
+  ASSERT_EQ(same.size(), 9u);
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    EXPECT_GT(ref[k].W_one_revolution_percent, 0) << k;
+    EXPECT_EQ(same[k].W_one_revolution_percent, ref[k].W_one_revolution_percent) << k;
+    EXPECT_EQ(same[k].cell_tau_D_Pa, ref[k].cell_tau_D_Pa) << k;
+    EXPECT_NE(rpm[k].W_one_revolution_percent, ref[k].W_one_revolution_percent) << k;
+  }
+  EXPECT_EQ(torque("runs", "same_physics"), torque("runs", "reference"));
+  EXPECT_EQ(systems("runs", "interval_15")[0].intervals, 24);
+  const std::string csv = slurp(dir / "runs" / "study.csv");
+  EXPECT_EQ(csv.rfind(kStudyCsvHeader, 0), 0u);
+  EXPECT_TRUE(contains(csv, "\nsame_physics,steady state,")) << csv;
+  EXPECT_TRUE(contains(csv, "\ninterval_15,steady state,")) << csv;
+  EXPECT_TRUE(contains(csv, "\nrpm_100,own spin-up,")) << csv;
+  EXPECT_TRUE(contains(slurp(dir / "runs" / "study.md"), "| same_physics | guard.overlap_warning=0.06 | steady state |"));
+  // Again: every run is read back, nothing simulated, the same table.
+  const Outcome b = study(dir / "one", "runs");
+  ASSERT_EQ(b.rc, 0) << b.err;
+  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100"})
+    EXPECT_TRUE(contains(b.err, fmt::format("study: {} is done", name))) << b.err;
+  EXPECT_FALSE(contains(b.err, "agitated bed: ")) << b.err;
+  EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
+  // Two ranks share the variants (k % 2); rank 0 writes the same table
+  // (the wall-time columns aside).
+  Outcome r1;
+  std::thread other([&] { r1 = study(dir / "rank1", "ranks", "OMPI_COMM_WORLD_RANK=1 OMPI_COMM_WORLD_SIZE=2 "); });
+  const Outcome r0 = study(dir / "rank0", "ranks", "OMPI_COMM_WORLD_RANK=0 OMPI_COMM_WORLD_SIZE=2 ");
+  other.join();
+  ASSERT_EQ(r0.rc, 0) << r0.err;
+  ASSERT_EQ(r1.rc, 0) << r1.err;
+  EXPECT_TRUE(contains(r1.err, "same_physics -> ")) << r1.err;
+  EXPECT_FALSE(contains(r1.err, "interval_15 -> ")) << r1.err;
+  EXPECT_TRUE(contains(r0.err, "interval_15 -> ")) << r0.err;
+  EXPECT_TRUE(contains(r0.out, "study: 4 variants")) << r0.out;
+  const auto columns = [](const std::string& text) {
+    std::string out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
+    return out;
+  };
+  EXPECT_EQ(columns(slurp(dir / "ranks" / "study.csv")), columns(csv));
+}
+
+TEST_F(BedStudy, BadStudyFilesAreRefusedByVariantAndKey) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"[[variant]]\nname = \"a\"\nimpeller.speed = 5\n", "variant 1 (a): unknown key impeller.speed"},
+      {"[[variant]]\nname = \"a\"\nimpeller.rpm = -5\n", "impeller.rpm"},
+      {"[[variant]]\nname = \"a\"\nimpeller.rpm = 90\n[[variant]]\nname = \"a\"\nimpeller.rpm = 80\n",
+       "variant 2: the name \"a\" is taken"},
+      {"[[variant]]\nimpeller.rpm = 90\n", "variant 1: needs name = \"...\""},
+      {"[[variant]]\nname = \"../x\"\nimpeller.rpm = 90\n", "variant 1: needs name"},
+      {"[[variant]]\nname = \"a\"\nimpeller.rpm = 78\n", "variant 1 (a): changes nothing of the reference"},
+      {"[study]\nrevolutions = 0\n[[variant]]\nname = \"a\"\nimpeller.rpm = 90\n", "study.revolutions = 0 out of (0, 100] rev"},
+      {"[study]\nwindow = 1\n", "unknown key study.window"},
+      {"[study]\nrevolutions = 1\n", "no [[variant]]"},
+      {"[variants]\n", "unknown top-level key 'variants'"}};
+  for (const auto& [text, message] : cases) {
+    std::ofstream(dir / "study.toml", std::ios::trunc) << text;
+    const Outcome o = study(dir / "bad", "bad_runs");
+    EXPECT_EQ(o.rc, 3) << text << o.err;
+    EXPECT_TRUE(contains(o.err, message)) << text << "\n" << o.err;
+    EXPECT_FALSE(fs::exists(dir / "bad_runs" / "reference.h5")) << text;
+  }
+}
+
+}  // namespace
+}  // namespace mixstress::testing
