@@ -51,6 +51,8 @@ void tau_vs_angle_plot(const RunData& run, int system, int cell, const PictureSe
 void w_vs_revolutions_plot(const RunData& run, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_run(const RunData& run, const PictureSettings& s, const std::string& path);
 void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, const std::string& path);
+// The trade study's table (agitated_bed --study: DIR/study.csv), one point per variant.
+void pareto_plot(const std::string& csv, const PictureSettings& s, const std::string& path);
 void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const std::string& path);
 
 struct SequenceOptions {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cell_map.hpp"
+#include "csv_table.hpp"
 #include "pictures.hpp"
 #include "plots.hpp"
 
@@ -18,50 +19,6 @@ namespace mixstress::render {
 namespace fs = std::filesystem;
 
 namespace {
-
-// A CSV file's columns by header name, as text; numbers() converts one.
-struct CsvTable {
-  std::string path;
-  std::map<std::string, std::vector<std::string>> columns;
-  bool has(const std::string& name) const { return columns.count(name) > 0; }
-  std::vector<double> numbers(const std::string& name) const {
-    std::vector<double> out;
-    const auto& col = columns.at(name);
-    for (std::size_t i = 0; i < col.size(); ++i) {
-      try {
-        out.push_back(col[i].empty() ? std::nan("") : std::stod(col[i]));  // an empty field is a missing value
-      } catch (const std::exception&) {
-        throw InputError(fmt::format("{}: row {}, column '{}': '{}' is not a number", path, i + 2, name, col[i]));
-      }
-    }
-    return out;
-  }
-};
-
-CsvTable read_csv(const std::string& path, const std::vector<std::string>& needed) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open CSV file " + path);
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(path + " is empty");
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
-  for (const auto& n : needed)
-    if (std::find(names.begin(), names.end(), n) == names.end()) throw InputError(path + ": no column '" + n + "' in the header");
-  CsvTable t{path, {}};
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    std::size_t i = 0;
-    for (std::string c; std::getline(ss, c, ',') && i < names.size(); ++i) t.columns[names[i]].push_back(c);
-    for (; i < names.size(); ++i) t.columns[names[i]].push_back("");  // a short row: the rest missing
-  }
-  if (t.columns.empty()) throw InputError(path + " has a header but no rows");
-  for (const auto& n : needed) t.numbers(n);  // a bad number is refused before any drawing
-  return t;
-}
 
 const SystemResult& system_at(const std::vector<SystemResult>& ms, int system, const std::string& path) {
   if (ms.empty()) throw InputError(path + " has no /measurement data");

@@ -78,7 +78,8 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
 
 // The command line, as parsed (NaN and -1: the documented defaults).
 struct Options {
-  std::string run_path, out, measure = "sqrt_j2", camera = "oblique", mapper = "sphere", size = "1600x1200", sweep_csv, bench_csv;
+  std::string run_path, out, measure = "sqrt_j2", camera = "oblique", mapper = "sphere", size = "1600x1200", sweep_csv, bench_csv,
+                             study_csv;
   std::vector<std::string> pictures;
   long snapshot = -1;
   int system = -1, cell = 0, frames = 10;
@@ -89,9 +90,10 @@ struct Options {
 
 void add_options(CLI::App& app, Options& o) {
   app.add_option("run", o.run_path, "run file (HDF5) written by agitated_bed");
-  app.add_option("--picture", o.pictures,
-                 "picture(s) to draw (repeatable): mixer, base, cells, torque, tau-angle, w-np, scaling, sequence, all [default: all = "
-                 "the standard set]");
+  app.add_option(
+      "--picture", o.pictures,
+      "picture(s) to draw (repeatable): mixer, base, cells, torque, tau-angle, w-np, scaling, pareto, sequence, all [default: all = "
+      "the standard set]");
   add_number(app, "--snapshot", o.snapshot, "snapshot index 0.. for mixer and base [default: the last]",
              NumberRule{0, 1e9, true, false, ""});
   app.add_option("--measure", o.measure, "particle colour: sqrt_j2 [Pa], von_mises [Pa], pressure [Pa] or speed [m/s] [default: sqrt_j2]");
@@ -113,6 +115,7 @@ void add_options(CLI::App& app, Options& o) {
              NumberRule{1, 400, true, false, ""});
   app.add_option("--sweep-csv", o.sweep_csv,
                  "w-np: sweep CSV (d_med_mm,sector_deg,divisions,W_I1_percent,Np_ave) instead of the run's systems");
+  app.add_option("--study-csv", o.study_csv, "pareto: the trade study's table (agitated_bed --study) [default: study/study.csv]");
   app.add_option("--bench-csv", o.bench_csv, "scaling: thread-scaling CSV written by bench_mixer [default: bench_mixer.csv]");
   add_number(app, "--every-deg", o.every_deg,
              "sequence: one revolution of the impeller in steps of this many degrees, particles from the nearest snapshot; 0: one "
@@ -179,6 +182,9 @@ std::string draw_picture(const std::string& p, const Options& o, const RunData* 
     if (c == 0) c = known ? hottest_cell(ms[std::size_t(sys)]) : 1;
     what = file(fmt::format("tau_D_vs_angle_{}_cell_{}.png", known ? system_label(ms[std::size_t(sys)].system) : "system", c));
     tau_vs_angle_plot(*run, sys, c, s, what);
+  } else if (p == "pareto") {
+    what = file("study_pareto.png");
+    pareto_plot(o.study_csv.empty() ? "study/study.csv" : o.study_csv, s, what);
   } else if (p == "w-np") {
     what = file("W_vs_Np.png");
     if (!o.sweep_csv.empty()) w_vs_np_plot_from_csv(o.sweep_csv, s, what);
@@ -208,15 +214,15 @@ int render_pictures(Options& o) {
     throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", o.every_deg,
                                  360 / o.every_deg));
   const auto& pictures = o.pictures;
-  const bool only_scaling = pictures.size() == 1 && pictures[0] == "scaling";
+  const bool only_scaling = pictures.size() == 1 && (pictures[0] == "scaling" || pictures[0] == "pareto");  // (no run file needed)
   if (o.run_path.empty() && !only_scaling) throw InputError("no run file given (render_run RUN.h5 ...; see --help)");
   const bool default_set = pictures.empty() || (pictures.size() == 1 && pictures[0] == "all");
   if (!default_set)
     for (const auto& p : pictures)
       if (p != "mixer" && p != "base" && p != "cells" && p != "torque" && p != "tau-angle" && p != "w-np" && p != "scaling" &&
-          p != "sequence")
+          p != "pareto" && p != "sequence")
         throw UsageError("--picture: unknown picture '" + p +
-                         "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, sequence or all)");
+                         "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, pareto, sequence or all)");
   if (!o.run_path.empty() && !fs::is_regular_file(o.run_path)) throw InputError("file not found: " + o.run_path);
   if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
   check_output_folder("--out", o.out);

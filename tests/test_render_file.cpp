@@ -229,6 +229,21 @@ TEST_F(RenderFile, EveryPictureType) {
   }
   thread_scaling_plot((dir / "bench.csv").string(), s, (dir / "scaling.png").string());
   expect_png(dir / "scaling.png", 640, 480);
+  {
+    std::ofstream csv(dir / "study.csv");
+    csv << "variant,start,W_max_rel_err,wall_s_per_rev\nreference,own spin-up,0,600\ninterval_15,steady state,0.04,590\n"
+           "dt_0.1,own spin-up,0.12,250\n";
+  }
+  pareto_plot((dir / "study.csv").string(), s, (dir / "pareto.png").string());
+  expect_png(dir / "pareto.png", 640, 480);
+  {
+    std::ofstream csv(dir / "study_bad.csv");
+    csv << "variant,start,W_max_rel_err,wall_s_per_rev\nreference,own spin-up,0,600s\n";
+  }
+  EXPECT_NE(expect_input_error([&] {
+              pareto_plot((dir / "study_bad.csv").string(), s, (dir / "bad_pareto.png").string());
+            }).find("column 'wall_s_per_rev': '600s' is not a finite number"),
+            std::string::npos);
   // A revolution in 90 deg steps (4 frames), and one frame per snapshot.
   SequenceOptions so;
   so.every_deg = 90;
