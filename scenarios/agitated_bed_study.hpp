@@ -53,6 +53,9 @@ int run_study(const BedConfig& cfg, const Flags& f) {
   const std::string md = (std::filesystem::path(f.study_dir) / "study.md").string();
   if (me.rank == 0) {
     check_output_path(
+        "--study-dir (the common steady state)", steady,
+        [](const std::string& p) { return state_key(p).rfind("agitated-bed steady state", 0) == 0; }, f.overwrite);
+    check_output_path(
         "--study-dir (the study's table)", csv, [](const std::string& p) { return text_starts_with(p, kStudyCsvHeader); }, f.overwrite);
     check_output_path(
         "--study-dir (the study's table)", md, [](const std::string& p) { return text_starts_with(p, "| variant | changes |"); },
