@@ -87,11 +87,11 @@ inline void check_output_path(const std::string& what, const std::string& path, 
 inline void check_output_folder(const std::string& what, const std::string& dir) {
   namespace fs = std::filesystem;
   if (dir.empty()) throw UsageError(what + ": an empty path is not a folder name");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir, ec))
+  std::error_code made, ec;
+  fs::create_directories(dir, made);
+  if (!fs::is_directory(dir, ec))  // (the reason is the create's: a later call would overwrite it)
     throw IoError(
-        fmt::format("{} {}: cannot create the folder{}", what, dir, ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
+        fmt::format("{} {}: cannot create the folder{}", what, dir, made ? ": " + made.message() : std::string(" (a file is in the way)")));
   const std::string probe = (fs::path(dir) / ".mixstress-write-probe").string();
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(errno)));

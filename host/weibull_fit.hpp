@@ -34,6 +34,11 @@ struct WeibullTailFit {
   double ks_p_value = -1;  // bootstrap; -1 if not computed
 };
 
+// The shape's search range: a fit at either end found no root (the tail is
+// no Weibull tail there), and says so where it is reported.
+inline constexpr double kWeibullShapeMin = 0.05, kWeibullShapeMax = 500;
+inline bool weibull_at_bound(double k) { return !(k > kWeibullShapeMin * (1 + 1e-9) && k < kWeibullShapeMax * (1 - 1e-9)); }
+
 namespace detail {
 // The profile likelihood's slope dl/dk / n = 1/k + mean(ln y) - S'/S and
 // its derivative, S(k) = sum (y^k - tau^k) over the tail y scaled so that
@@ -55,7 +60,7 @@ inline WeibullSlope weibull_slope(const std::vector<double>& log_y, double log_t
 }
 
 // (k, lambda) of the tail x (all > t, not empty): the root of the slope in
-// k in [0.05, 500] (the first sign change of a scan of ln k, then Newton
+// k in [kWeibullShapeMin, kWeibullShapeMax] (the first sign change of a scan of ln k, then Newton
 // kept inside that bracket, bisecting where a step leaves it).
 inline void weibull_mle(const std::vector<double>& x, double t, double& k_out, double& scale_out) {
   const double c = *std::max_element(x.begin(), x.end());
@@ -65,12 +70,12 @@ inline void weibull_mle(const std::vector<double>& x, double t, double& k_out, d
   for (std::size_t i = 0; i < x.size(); ++i) mean += (log_y[i] = std::log(x[i] / c));
   mean /= double(x.size());
   const auto slope = [&](double k) { return weibull_slope(log_y, log_tau, mean, k); };
-  double lo = 0.05, hi = 500;
+  double lo = kWeibullShapeMin, hi = kWeibullShapeMax;
   for (int g = 1; g <= 24; ++g) {
     const double k = lo * std::pow(hi / lo, g / 24.0);
     if (slope(k).g < 0) {
       hi = k;
-      lo = g > 1 ? 0.05 * std::pow(500 / 0.05, (g - 1) / 24.0) : lo;
+      lo = g > 1 ? kWeibullShapeMin * std::pow(kWeibullShapeMax / kWeibullShapeMin, (g - 1) / 24.0) : lo;
       break;
     }
   }

@@ -49,6 +49,11 @@ inline CsvTable read_csv(const std::string& path, const std::vector<std::string>
   if (!in) throw InputError("cannot open CSV file " + path);
   std::string line;
   if (!std::getline(in, line)) throw InputError(path + " is empty");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
+  const auto chomp = [](std::string& l) {
+    if (!l.empty() && l.back() == '\r') l.pop_back();  // Windows line ends
+  };
+  chomp(line);
   std::vector<std::string> names;
   {
     std::stringstream ss(line);
@@ -59,6 +64,7 @@ inline CsvTable read_csv(const std::string& path, const std::vector<std::string>
       if (std::find(names.begin(), names.end(), n) == names.end()) throw InputError(path + ": no column '" + n + "' in the header");
   CsvTable t{path, {}};
   while (std::getline(in, line)) {
+    chomp(line);
     if (line.empty()) continue;
     std::stringstream ss(line);
     std::size_t i = 0;

@@ -2,6 +2,8 @@
 // A static HTML page built from headings, paragraphs, tables and figures:
 // what the run reports are written with (one page, relative links, no
 // scripts, styles inline), so every scene's report looks the same.
+#include <fmt/format.h>
+
 #include <cctype>
 #include <string>
 #include <vector>
@@ -33,6 +35,20 @@ inline std::string html_escape(const std::string& s) {
         out += c;
     }
   }
+  return out;
+}
+
+// A relative path as a link: every byte but the unreserved ones and '/'
+// percent-encoded ('#', '?', '%', ' ' would end or change the path), and
+// "./" before a first segment with ':' (else read as a URL scheme).
+inline std::string url_path(const std::string& path) {
+  std::string out;
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~' || c == '/') out += char(c);
+    else out += fmt::format("%{:02X}", c);
+  }
+  const std::size_t colon = path.find(':'), slash = path.find('/');
+  if (colon != std::string::npos && (slash == std::string::npos || colon < slash)) out = "./" + out;
   return out;
 }
 
@@ -89,9 +105,8 @@ class HtmlPage {
     if (figs.empty()) return;
     body_ += "<div class=\"figures\">\n";
     for (const auto& f : figs)
-      body_ += "<figure><a href=\"" + html_escape(f.src) + "\"><img src=\"" + html_escape(f.src) + "\" width=\"" +
-               std::to_string(width_px) + "\" alt=\"" + html_escape(f.caption) + "\"></a><figcaption>" + html_escape(f.caption) +
-               "</figcaption></figure>\n";
+      body_ += "<figure><a href=\"" + url_path(f.src) + "\"><img src=\"" + url_path(f.src) + "\" width=\"" + std::to_string(width_px) +
+               "\" alt=\"" + html_escape(f.caption) + "\"></a><figcaption>" + html_escape(f.caption) + "</figcaption></figure>\n";
     body_ += "</div>\n";
   }
 

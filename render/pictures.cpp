@@ -215,10 +215,11 @@ std::string default_picture_dir(const std::string& run_path) {
   return (p.parent_path() / (p.stem().string() + "_pictures")).string();
 }
 
-bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir) {
+bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir, std::vector<std::string>* written) {
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const auto files = write_default_pictures(run_path, dir);
+    if (written) *written = files;
     std::fprintf(stderr, "pictures: %zu PNG files in %s (%.1f s)\n", files.size(), dir.c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return true;

@@ -74,6 +74,7 @@ std::vector<std::string> write_default_pictures(const std::string& run_path, con
 // "<dir of run>/<stem of run>_pictures".
 std::string default_picture_dir(const std::string& run_path);
 // For the end of a simulation: never throws, reports on stderr, true on success.
-bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir);
+// files: the pictures written (empty if none).
+bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir, std::vector<std::string>* files = nullptr);
 
 }  // namespace mixstress::render

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "host/text_file.hpp"
+#include "host/weibull_fit.hpp"
 #include "html_page.hpp"
 
 namespace mixstress::render {
@@ -40,7 +41,10 @@ std::vector<std::pair<std::string, std::string>> rod_headline(const RodRunSummar
       {"at the centre-plane: mean; 99th percentile", pa(s.centre_mean_Pa) + "; " + pa(s.centre_p99_Pa)},
       {"rod-samples whose largest stress is at the centre-plane", fmt::format("{:.1f} %", 100 * s.centre_peak_fraction)},
       {"Weibull tail: threshold; shape k; scale",
-       fmt::format("{}; {:.3g}; {}", pa(s.weibull_threshold_Pa), s.weibull_shape, pa(s.weibull_scale_Pa))},
+       weibull_at_bound(s.weibull_shape)
+           ? fmt::format("{}; NO FIT (the shape reached its search bound, {:g}: the tail is not a Weibull tail)",
+                         pa(s.weibull_threshold_Pa), s.weibull_shape)
+           : fmt::format("{}; {:.3g}; {}", pa(s.weibull_threshold_Pa), s.weibull_shape, pa(s.weibull_scale_Pa))},
       {"Weibull fit: Kolmogorov-Smirnov bootstrap p", fmt::format("{:.3g}", s.weibull_ks_p)},
       {"where the largest sits", fmt::format("s/L = {:.3f}, r = {:.4g} mm, z = {:.4g} mm, {:.3g} deg ahead of a blade", s.max_s_over_L,
                                              s.max_r_m * 1e3, s.max_z_m * 1e3, s.max_ahead_deg)},
@@ -56,10 +60,10 @@ void write_rod_report(const RodReportData& d, const std::string& report_path) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& [what, value] : d.headline) rows.push_back({what, value});
   page.table({"quantity", "value"}, rows);
-  const fs::path page_dir = fs::absolute(fs::path(report_path)).parent_path();
+  const fs::path page_dir = fs::absolute(fs::path(report_path)).lexically_normal().parent_path();
   std::vector<HtmlPage::Figure> figs;
   for (const auto& p : d.pictures)
-    if (fs::exists(p)) figs.push_back({fs::relative(fs::absolute(p), page_dir).generic_string(), caption_of(p)});
+    if (fs::exists(p)) figs.push_back({fs::absolute(p).lexically_normal().lexically_relative(page_dir).generic_string(), caption_of(p)});
   if (figs.empty()) page.paragraph("No pictures were drawn (--no-pictures, or they failed: see the run's messages).", "warning");
   page.figures(figs);
   page.heading("The run's tables");

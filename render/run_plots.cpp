@@ -94,7 +94,8 @@ void torque_plot(const RunData& run, const PictureSettings& s, const std::string
     const double pad = 0.08 * std::max(hi - lo, 1e-12);
     spec.y_min = lo - pad;
     spec.y_max = hi + 3 * pad;  // room for the legend
-    if (all_lo < spec.y_min) spec.title += fmt::format(" (axis from the steady part; the start-up spike to {:.3g} N m is clipped)", all_lo);
+    if (all_lo < spec.y_min)
+      spec.title += fmt::format(" (axis from the steady part: spin-up values below it, down to {:.3g} N m, are clipped)", all_lo);
   }
   if (!spin.x.empty()) spec.series.push_back(spin);
   if (!meas.x.empty()) spec.series.push_back(meas);
@@ -189,9 +190,11 @@ void w_vs_np(std::vector<WPoint> pts, const std::string& title, const PictureSet
   spec.width_px = s.width_px;
   spec.height_px = s.height_px;
   spec.log_x = std::all_of(pts.begin(), pts.end(), [](const WPoint& p) { return p.Np > 0; });
+  int shade = 0;
   for (auto& [key, l] : lines) {
-    l.r = l.g = l.b = 0.55;
-    if (l.x.size() > 1) spec.series.push_back(l);  // unnamed: no legend entry
+    l.r = l.g = l.b = 0.25 + 0.2 * (shade++ % 3);  // one grey per line, named in the legend
+    l.name = "n_d = " + key;
+    if (l.x.size() > 1) spec.series.push_back(l);
   }
   int c = 0;
   for (auto& [sector, p] : sectors) {
@@ -215,7 +218,7 @@ void w_vs_revolutions_plot(const RunData& run, const PictureSettings& s, const s
   if (ms.empty()) throw InputError(run.path() + " has no /measurement data");
   const double pb = run.file().read_scalar<double>("measurement/attrition_exponent_phi_beta");
   PlotSpec spec;
-  spec.title = fmt::format("Attrition after I revolutions: W(I) = W(I=1) I^{:.3g}", pb);
+  spec.title = fmt::format("Attrition after I revolutions, extrapolated from the measured W(I=1): W(I) = W(I=1) I^{:.3g}", pb);
   spec.x_title = "revolutions I [-]";
   spec.y_title = "W(I) [% of the bed mass]";
   spec.width_px = s.width_px;
@@ -236,9 +239,7 @@ void w_vs_revolutions_plot(const RunData& run, const PictureSettings& s, const s
       p.x.push_back(i);
       p.y.push_back(m.W_one_revolution_percent * std::pow(i, pb));
     }
-    p.markers = true;
-    p.marker = m.system.divisions;
-    spec.series.push_back(p);
+    spec.series.push_back(p);  // a line of the law, not measured points
   }
   write_plot(spec, path);
 }
@@ -261,7 +262,8 @@ void w_vs_np_plot_from_csv(const std::string& csv, const PictureSettings& s, con
   const auto d = t.numbers("d_med_mm"), sector = t.numbers("sector_deg"), nd = t.numbers("divisions"), w = t.numbers("W_I1_percent"),
              np = t.numbers("Np_ave");
   std::vector<WPoint> pts;
-  for (std::size_t i = 0; i < np.size(); ++i) pts.push_back({sector[i], nd[i], np[i], w[i], fmt::format("{}/{}", sector[i], nd[i])});
+  for (std::size_t i = 0; i < np.size(); ++i)
+    pts.push_back({sector[i], nd[i], np[i], w[i], fmt::format("{:g} (theta_sec {:g} deg)", nd[i], sector[i])});
   w_vs_np(pts,
           "W(I=1) against particles per cell (sweep " + fs::path(csv).filename().string() + "; lines join the d_med of one sector and n_d)",
           s, path);
@@ -277,9 +279,11 @@ void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const
     for (double& x : v) x *= 1e-6;
     return v;
   };
-  PlotSeries rate{
-      "particle-steps/s (left axis; bars: least and most of the repeats)", threads, millions("particle_steps_per_s"), 0.1, 0.5, 0.2};
+  for (double n : threads)
+    if (!(n >= 1)) throw InputError(fmt::format("{}: threads = {:g}: a thread count is at least 1", csv, n));
+  PlotSeries rate{"particle-steps/s (left axis)", threads, millions("particle_steps_per_s"), 0.1, 0.5, 0.2};
   if (t.has("rate_min") && t.has("rate_max")) {
+    rate.name = "particle-steps/s (left axis; bars: least and most of the repeats)";
     rate.y_low = millions("rate_min");
     rate.y_high = millions("rate_max");
   }
@@ -300,7 +304,11 @@ void thread_scaling_plot(const std::string& csv, const PictureSettings& s, const
   spec.y_right_title = "speed-up, parallel efficiency [-]";
   spec.y_min = 0;
   spec.y_right_min = 0;
-  spec.y_right_max = 1.15 * std::max(1.0, *std::max_element(threads.begin(), threads.end()));
+  double right_top = *std::max_element(threads.begin(), threads.end());
+  for (const auto* v : {&speed.y, &eff.y})
+    for (double x : *v)
+      if (std::isfinite(x)) right_top = std::max(right_top, x);  // a superlinear speed-up stays on the plot
+  spec.y_right_max = 1.15 * std::max(1.0, right_top);
   double top = 0;
   for (const auto* v : {&rate.y, &rate.y_high})
     for (double x : *v)

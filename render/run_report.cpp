@@ -31,18 +31,26 @@ struct ReportContext {
   const h5::File& f;
   std::vector<SystemResult> systems;
   double phi_beta = 0;
-  std::string pictures_rel;  // the picture folder, relative to the page
-  fs::path pictures_dir;
+  std::vector<std::string> pictures;  // this run's, as drawn (other files in their folder are not linked)
+  fs::path page_dir;
 
   double scalar(const std::string& name, double fallback = std::nan("")) const {
     return f.has(name) ? f.read_scalar<double>(name) : fallback;
   }
   std::string text(const std::string& name) const { return f.has(name) ? f.read_string(name) : std::string(); }
-  // The picture's relative link, if it was drawn.
+  // The link to the drawn picture whose file name is `name` (or begins
+  // with it, for a prefix ending in '_'), relative to the page; false if
+  // none was drawn. (Lexically: a folder reached through a symbolic link
+  // keeps the path it was given by.)
   bool picture(const std::string& name, std::string& src) const {
-    if (pictures_dir.empty() || !fs::exists(pictures_dir / name)) return false;
-    src = pictures_rel.empty() ? name : pictures_rel + "/" + name;
-    return true;
+    for (const auto& p : pictures) {
+      const std::string file = fs::path(p).filename().string();
+      if (file == name || (name.back() == '_' && file.rfind(name, 0) == 0)) {
+        src = fs::absolute(p).lexically_normal().lexically_relative(page_dir).generic_string();
+        return true;
+      }
+    }
+    return false;
   }
   void figures(HtmlPage& page, const std::vector<std::pair<std::string, std::string>>& named, int width_px = 480) const {
     std::vector<HtmlPage::Figure> figs;
@@ -89,13 +97,7 @@ void answer_section(HtmlPage& page, const ReportContext& c) {
   c.figures(page, {{"W_vs_revolutions.png", "W against the number of revolutions"},
                    {"W_vs_Np.png", "W(I=1) against the mean particles per cell"},
                    {"torque.png", "Impeller torque: spin-up and measurement"}});
-  std::vector<std::pair<std::string, std::string>> angle;
-  if (!c.pictures_dir.empty())
-    for (const auto& e : fs::directory_iterator(c.pictures_dir))
-      if (e.path().filename().string().rfind("tau_D_vs_angle_", 0) == 0)
-        angle.push_back({e.path().filename().string(), "tau_D against impeller angle"});
-  std::sort(angle.begin(), angle.end());
-  c.figures(page, angle);
+  c.figures(page, {{"tau_D_vs_angle_", fmt::format("tau_D of the hottest cell of {} against the impeller angle", system_name(h.system))}});
 }
 
 void estimator_section(HtmlPage& page, const ReportContext& c) {
@@ -219,21 +221,18 @@ std::string default_report_path(const std::string& run_path) {
   return (p.parent_path() / (p.stem().string() + "_report.html")).string();
 }
 
-void write_run_report(const std::string& run_path, const std::string& pictures_dir, const std::string& report_path) {
+void write_run_report(const std::string& run_path, const std::vector<std::string>& pictures, const std::string& report_path) {
   const RunData run(run_path);
-  ReportContext c{run, run.file(), run.measurement(), 0, "", pictures_dir};
+  ReportContext c{run, run.file(), run.measurement(), 0, pictures, fs::absolute(fs::path(report_path)).lexically_normal().parent_path()};
   c.phi_beta = c.scalar("measurement/attrition_exponent_phi_beta", 0);
-  c.pictures_rel = fs::relative(fs::absolute(pictures_dir), fs::absolute(fs::path(report_path)).parent_path()).generic_string();
-  if (!fs::is_directory(c.pictures_dir)) c.pictures_dir = fs::path();  // no pictures: the page says what it can without them
   HtmlPage page("Agitated bed: " + fs::path(run_path).filename().string());
-  if (!c.pictures_dir.empty()) {
-    answer_section(page, c);
-    estimator_section(page, c);
-    cell_map_section(page, c);
-  } else {
-    page.paragraph("No pictures were found in " + pictures_dir + " (draw them with render_run " + run_path + " --report).", "warning");
-    answer_section(page, c);
-  }
+  if (pictures.empty())
+    page.paragraph("No pictures were found for this run (--no-pictures, or they could not be drawn): render_run " + run_path +
+                       " --report draws them and this page.",
+                   "warning");
+  answer_section(page, c);
+  estimator_section(page, c);
+  if (!pictures.empty()) cell_map_section(page, c);
   run_section(page, c);
   scene_section(page, c);
   page.heading("The bed");
@@ -246,11 +245,11 @@ void write_run_report(const std::string& run_path, const std::string& pictures_d
   write_text_file(report_path, page.str());
 }
 
-bool write_run_report_or_warn(const std::string& run_path, const std::string& pictures_dir) {
+bool write_run_report_or_warn(const std::string& run_path, const std::vector<std::string>& pictures) {
   try {
     const std::string path = default_report_path(run_path);
     const auto t0 = std::chrono::steady_clock::now();
-    write_run_report(run_path, pictures_dir, path);
+    write_run_report(run_path, pictures, path);
     std::fprintf(stderr, "report: %s (%.0f kB, %.2f s)\n", path.c_str(), double(fs::file_size(path)) / 1e3,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return true;

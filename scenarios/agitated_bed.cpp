@@ -168,8 +168,9 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
     return {kExitPhysics};
   }
   const std::string pictures = pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir;
-  if (!no_pictures) render::write_default_pictures_or_warn(cfg.output, pictures);
-  render::write_run_report_or_warn(cfg.output, pictures);
+  std::vector<std::string> drawn;
+  if (!no_pictures) render::write_default_pictures_or_warn(cfg.output, pictures, &drawn);
+  render::write_run_report_or_warn(cfg.output, drawn);
   print_case_summary(cfg, r);
   std::fflush(stdout);
   std::remove(ctl.checkpoint_path.c_str());
@@ -294,6 +295,12 @@ BedConfig config_of(const Flags& f, const CLI::App& app) {
   return cfg;
 }
 
+// The case's checkpoint if it holds this very run (an interrupted case).
+std::string own_checkpoint(const BedConfig& c) {
+  const std::string ckpt = checkpoint_path_of(c);
+  return state_key(ckpt) == run_key(c) ? ckpt : std::string();
+}
+
 // The sweep: one run per median diameter (everything else as given), each
 // into its own file; a case whose file exists with the same inputs is read
 // back, one with a checkpoint continues from it.
@@ -303,26 +310,35 @@ int run_sweep(const BedConfig& cfg, const Flags& f) {
   const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
   check_output_path(
       "--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); }, f.overwrite);
+  std::vector<BedConfig> runs;
   std::vector<SweepCase> cases;
   for (double d_mm : f.sweep_d_med_mm) {
     BedConfig one = cfg;
     one.sizes.median_diameter_m = d_mm * 1e-3;
     validate_bed_config(one);
     one.output = (out.parent_path() / fmt::format("{}_d{:g}mm.h5", out.stem().string(), d_mm)).string();
-    SweepCase sc{d_mm, one.output, {}, 0, 0};
+    runs.push_back(one);
+    cases.push_back({d_mm, one.output, {}, 0, 0});
+  }
+  // Every case's files before the first runs (a refusal in the third case
+  // would otherwise come hours in).
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (SweepCase probe = cases[k]; !read_sweep_case(runs[k].output, run_key(runs[k]), probe))
+      check_case_outputs(runs[k], own_checkpoint(runs[k]), f.overwrite, f.no_pictures, {});
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const BedConfig& one = runs[k];
+    SweepCase& sc = cases[k];
     if (read_sweep_case(one.output, run_key(one), sc)) {
-      spdlog::info("sweep: d_med {:g} mm already done ({}), read back", d_mm, one.output);
+      spdlog::info("sweep: d_med {:g} mm already done ({}), read back", sc.d_med_mm, one.output);
     } else {
-      spdlog::info("sweep: d_med {:g} mm -> {}", d_mm, one.output);
+      spdlog::info("sweep: d_med {:g} mm -> {}", sc.d_med_mm, one.output);
       for (const auto& w : scene_warnings(one)) spdlog::warn("{}", w);
-      const std::string ckpt = checkpoint_path_of(one);
-      const std::string resume_case = state_key(ckpt) == run_key(one) ? ckpt : std::string();
+      const std::string resume_case = own_checkpoint(one);
       check_case_outputs(one, resume_case, f.overwrite, f.no_pictures, {});
       const CaseOutcome o = run_case(one, resume_case, f.no_pictures);
       if (o.exit_code != 0) return o.exit_code;
       if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
     }
-    cases.push_back(sc);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   write_sweep_csv(csv, cases);

@@ -27,8 +27,7 @@ int run_study_case(const BedStudyVariant& v, bool is_reference, const std::strin
           fmt::format("study: the common steady state {} is missing: remove {} to run the reference again", steady, v.cfg.output));
     return 0;
   }
-  const std::string ckpt = checkpoint_path_of(v.cfg);
-  std::string resume = state_key(ckpt) == run_key(v.cfg) ? ckpt : std::string();
+  std::string resume = own_checkpoint(v.cfg);
   StudyRole role;
   if (is_reference) role.steady_state_path = steady;
   if (resume.empty() && v.from_steady_state) {
@@ -67,6 +66,11 @@ int run_study(const BedConfig& cfg, const Flags& f) {
                  : plan[k].from_steady_state ? "from the common steady state"
                                              : "own settling and spin-up",
                  plan[k].changes, me.size > 1 ? fmt::format(" [rank {}]", int(k) % me.size) : "");
+  // Every case's outputs before any case runs: a refusal hours in would
+  // leave a study half done for a file that was there from the start.
+  for (std::size_t k = 0; k < plan.size(); ++k)
+    if (int(k) % me.size == me.rank && !study_case_done(plan[k].cfg))
+      check_case_outputs(plan[k].cfg, own_checkpoint(plan[k].cfg), f.overwrite, true, {});
   for (std::size_t k = 0; k < plan.size(); ++k)
     if (int(k) % me.size == me.rank)
       if (const int rc = run_study_case(plan[k], k == 0, steady, steady_key, f.overwrite); rc != 0) return rc;

@@ -10,6 +10,7 @@
 #include "host/output_check.hpp"
 #include "render/offscreen_window.hpp"
 #include "render/html_page.hpp"
+#include "render/csv_table.hpp"
 #include "render/pictures.hpp"
 #include "render/run_report.hpp"
 #include "render/style.hpp"
@@ -84,7 +85,7 @@ struct Options {
   long snapshot = -1;
   int system = -1, cell = 0, frames = 10;
   double range_lo = std::nan(""), range_hi = std::nan(""), slice_z_mm = std::nan(""), slice_mm = std::nan(""), every_deg = 5;
-  bool cutaway = false, bench = false, log_colour = false, no_cull = false, report = false;
+  bool cutaway = false, bench = false, log_colour = false, no_cull = false, report = false, overwrite = false;
   std::size_t bench_particles = 100000;
 };
 
@@ -126,6 +127,7 @@ void add_options(CLI::App& app, Options& o) {
   app.add_flag("--no-cull", o.no_cull, "draw every sphere, also those hidden behind others (same picture, slower; for comparison)");
   app.add_flag("--report", o.report,
                "draw the standard set and write the run's report page, <stem>_report.html beside the run file (links the pictures)");
+  app.add_flag("--overwrite", o.overwrite, "with --report: replace a file at <stem>_report.html that this program did not write");
   app.add_flag("--benchmark", o.bench, "time a synthetic mixer view and sequence frames (no run file needed)");
   add_number(app, "--particles", o.bench_particles, "benchmark: particle count [default: 100000]", NumberRule{1, 1e7, true, false, ""});
   add_number(app, "--frames", o.frames, "benchmark: sequence frames timed after the first view [default: 10]",
@@ -209,6 +211,7 @@ int render_pictures(Options& o) {
   check_gl_binding();
   const PictureSettings s = picture_settings(o);
   const CameraPreset cam = as_usage_error([&] { return parse_camera(o.camera); });
+  if (o.bench && o.report) throw UsageError("--report and --benchmark: the benchmark draws no run, so there is no page to write");
   if (o.bench) return benchmark(o.bench_particles, o.frames, s, o.out.empty() ? "render_benchmark" : o.out);
   if (o.every_deg > 0 && o.every_deg < 0.1)
     throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", o.every_deg,
@@ -224,19 +227,26 @@ int render_pictures(Options& o) {
         throw UsageError("--picture: unknown picture '" + p +
                          "' (choose mixer, base, cells, torque, tau-angle, w-np, scaling, pareto, sequence or all)");
   if (!o.run_path.empty() && !fs::is_regular_file(o.run_path)) throw InputError("file not found: " + o.run_path);
-  if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
-  check_output_folder("--out", o.out);
   if (o.report && !default_set) throw UsageError("--report draws the standard set: give no --picture with it (or --picture all)");
   const std::string report = o.report ? default_report_path(o.run_path) : "";
-  if (o.report)  // a page that is not ours is never replaced
+  if (o.report)  // a page that is not ours is never replaced (unless --overwrite)
     check_output_path(
-        "--report", report, [](const std::string& p) { return text_starts_with(p, kHtmlPageHead); }, false, nullptr);
+        "--report", report, [](const std::string& p) { return text_starts_with(p, kHtmlPageHead); }, o.overwrite, nullptr);
+  // The inputs read before the folder is made: a refused call leaves nothing.
+  if (!o.run_path.empty()) RunData probe(o.run_path);
+  for (const auto& p : pictures) {
+    if (p == "scaling")
+      read_csv(o.bench_csv.empty() ? "bench_mixer.csv" : o.bench_csv, {"threads", "particle_steps_per_s", "speedup", "efficiency"});
+    if (p == "pareto") read_csv(o.study_csv.empty() ? "study/study.csv" : o.study_csv, {"W_max_rel_err", "wall_s_per_rev"}, {"variant"});
+  }
+  if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
+  check_output_folder("--out", o.out);
   if (default_set) {
     const auto files = write_default_pictures(o.run_path, o.out, s);
     for (const auto& f : files) std::printf("%s\n", f.c_str());
     if (o.report) {
       const auto t0 = std::chrono::steady_clock::now();
-      write_run_report(o.run_path, o.out, report);
+      write_run_report(o.run_path, files, report);
       std::printf("%s  [%.2f s, %.0f kB]\n", report.c_str(), seconds_since(t0), double(fs::file_size(report)) / 1e3);
     }
     return 0;

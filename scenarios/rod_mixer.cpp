@@ -322,7 +322,7 @@ void add_flags(CLI::App& app, Options& o) {
       ->group("");
   app.add_option("--pictures", o.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
   app.add_flag("--no-pictures", o.no_pictures, "draw no pictures at the end");
-  app.add_flag("--overwrite", o.overwrite, "replace an existing --output or --settled file that this program did not write");
+  app.add_flag("--overwrite", o.overwrite, "replace an existing --output, --settled, XDMF or report file that this program did not write");
   // The scene file sets the same options as the flags, by the same names and
   // units, through the same checks; a key that is no flag is an error.
   app.set_config("--scene", "",

@@ -64,17 +64,50 @@ Options case_options(const RodStudyCase& c, const std::string& dir, const std::s
   return o;
 }
 
-// The finished case's headline numbers, if its run file holds this case.
-bool read_finished(const Options& o, RodRunSummary& s) {
-  if (!std::filesystem::exists(o.output)) return false;
+// A finished case's headline numbers alone, beside its run file: a few kB
+// that outlive the run files (a study spread over machines or sessions
+// keeps them, docs/rods.md), read back as the case when its run file is gone.
+std::string summary_path_of(const Options& o) { return std::filesystem::path(o.output).replace_extension(".summary.h5").string(); }
+
+// The summary group of a run file or summary file that holds this case.
+bool read_summary_of(const std::string& path, const Options& o, RodRunSummary& s) {
+  if (!std::filesystem::exists(path)) return false;
   try {
-    const h5::File f = h5::File::open(o.output);
-    if (!f.has("rod_mixer") || !f.has("summary") || f.read_string("run_key") != rod_mixer_run_key(o.c)) return false;
+    const h5::File f = h5::File::open(path);
+    if (!f.has("summary") || !f.has("run_key") || f.read_string("run_key") != rod_mixer_run_key(o.c)) return false;
     s = read_rod_run_summary(f);
     return true;
   } catch (const std::exception&) {
     return false;
   }
+}
+
+// A summary file of some rod_mixer case (ours to replace), or none there.
+bool summary_replaceable(const std::string& path) {
+  if (!std::filesystem::exists(path)) return true;
+  try {
+    const h5::File f = h5::File::open(path);
+    return f.has("summary") && f.has("run_key") && f.read_string("run_key").rfind("rod_mixer run ", 0) == 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// The finished case's headline numbers, from its run file (writing its
+// summary file beside it) or, when that is gone, from its summary file.
+// Returns the file read, empty if the case is not finished.
+std::string read_finished(const Options& o, RodRunSummary& s) {
+  const std::string summary = summary_path_of(o);
+  if (!read_summary_of(o.output, o, s)) return read_summary_of(summary, o, s) ? summary : std::string();
+  if (RodRunSummary kept; !read_summary_of(summary, o, kept)) {
+    if (!summary_replaceable(summary))
+      throw IoError(fmt::format("{} exists and is not a case summary of rod_mixer: move it to finish the study", summary));
+    h5::File f = h5::File::create(summary);
+    f.write_string("run_key", rod_mixer_run_key(o.c));
+    write_rod_run_summary(f, s);
+    f.commit();
+  }
+  return o.output;
 }
 
 void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows, const std::string& dir) {
@@ -153,6 +186,9 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   for (Options probe : opts) {  // and their scenes and files before the first runs
     probe.no_pictures = true;   // (a case's pictures folder is made when it runs)
     prepare(probe);
+    if (!summary_replaceable(summary_path_of(probe)))
+      throw IoError(
+          fmt::format("{} exists and is not a case summary of rod_mixer; the study would replace it: move it", summary_path_of(probe)));
   }
   std::printf("study %s: %zu cases in %s\n", f.file.c_str(), plan.cases.size(), dir.c_str());
   std::vector<RodStudyRow> rows;
@@ -161,15 +197,15 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     Options o = opts[k];
     prepare(o);
     RodRunSummary s;
-    if (read_finished(o, s)) {
-      std::printf("case %zu/%zu %s: finished, read back from %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.output.c_str());
+    if (const std::string from = read_finished(o, s); !from.empty()) {
+      std::printf("case %zu/%zu %s: finished, read back from %s\n", k + 1, plan.cases.size(), c.name.c_str(), from.c_str());
     } else {
       std::printf("\ncase %zu/%zu %s: %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.resume.empty() ? "running" : "resuming");
       if (const int rc = run(o); rc != 0) {
         std::fprintf(stderr, "rod_mixer: study interrupted in case %s; run the same command again to resume it\n", c.name.c_str());
         return rc;
       }
-      if (!read_finished(o, s)) throw InputError(fmt::format("study case {}: {} was not written", c.name, o.output));
+      if (read_finished(o, s).empty()) throw InputError(fmt::format("study case {}: {} was not written", c.name, o.output));
     }
     rows.push_back({&c, s});
   }

@@ -150,6 +150,11 @@ TEST(Refusals, OutputsCheckedBeforeTheWork) {
   expect_refused("--output run.h5", kExitIo, "run.checkpoint.h5 exists and is not a checkpoint of this run");
   EXPECT_EQ(slurp(dir / "run.checkpoint.h5"), "another scene's checkpoint");
   EXPECT_FALSE(fs::exists(dir / "run.h5"));
+  // A sweep checks every case's files before its first case runs.
+  { std::ofstream(dir / "sw_d4mm_report.html") << "my page"; }
+  expect_refused("--output sw.h5 --sweep-d-med-mm 3,4", kExitIo, "sw_d4mm_report.html");
+  EXPECT_FALSE(fs::exists(dir / "sw_d3mm.h5"));
+  EXPECT_EQ(slurp(dir / "sw_d4mm_report.html"), "my page");
   // An empty scene file or a folder would start the 50-minute reference case.
   { std::ofstream(dir / "empty.toml"); }
   expect_refused("--scene empty.toml --output r.h5", kExitInput, "empty.toml: the file is empty");

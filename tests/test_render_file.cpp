@@ -295,10 +295,11 @@ TEST_F(RenderFile, DefaultSet) {
 // link says; no scripts or outside links. Without pictures, still a page.
 TEST_F(RenderFile, ReportLinksThePicturesAndGivesTheAnswer) {
   const fs::path pictures = dir / "run_pictures";
-  write_default_pictures(run.string(), pictures.string(), s);
+  const auto drawn = write_default_pictures(run.string(), pictures.string(), s);
+  std::ofstream(pictures / "tau_D_vs_angle_theta10_nd3_cell_1.png") << "an earlier run's picture";  // not this run's: not linked
   const std::string page_path = default_report_path(run.string());
   EXPECT_EQ(fs::path(page_path), dir / "run_report.html");
-  write_run_report(run.string(), pictures.string(), page_path);
+  write_run_report(run.string(), drawn, page_path);
   EXPECT_FALSE(fs::exists(page_path + ".part"));
   std::ifstream in(page_path);
   const std::string page((std::istreambuf_iterator<char>(in)), {});
@@ -320,7 +321,8 @@ TEST_F(RenderFile, ReportLinksThePicturesAndGivesTheAnswer) {
     if (applies(p, cfg)) EXPECT_NE(page.find("<td>" + p.section + "." + p.key + "</td>"), std::string::npos) << p.key;
   EXPECT_EQ(page.find("<script"), std::string::npos);
   EXPECT_EQ(page.find("http"), std::string::npos);
-  write_run_report(run.string(), (dir / "none").string(), (dir / "bare.html").string());
+  EXPECT_EQ(page.find("theta10_nd3_cell_1"), std::string::npos);
+  write_run_report(run.string(), {}, (dir / "bare.html").string());
   std::ifstream bare(dir / "bare.html");
   const std::string b((std::istreambuf_iterator<char>(bare)), {});
   EXPECT_NE(b.find("No pictures were found"), std::string::npos);

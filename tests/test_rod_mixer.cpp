@@ -229,6 +229,21 @@ TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
   EXPECT_TRUE(contains(again.out, "case 1/2 reference: finished, read back")) << again.out;
   EXPECT_TRUE(contains(again.out, "case 2/2 rpm_160: finished, read back")) << again.out;
   EXPECT_EQ(slurp(dir / "s" / "study.md"), table);
+  // Only the cases' summary files kept (a study carried to another machine):
+  // read back from them, the same table; a summary file that is not one is
+  // refused before any case runs.
+  for (const char* f : {"reference.h5", "rpm_160.h5"}) std::filesystem::remove(dir / "s" / f);
+  const Outcome kept = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
+  ASSERT_EQ(kept.rc, 0) << kept.out << kept.err;
+  EXPECT_TRUE(contains(kept.out, "case 1/2 reference: finished, read back from s/reference.summary.h5")) << kept.out;
+  EXPECT_TRUE(contains(kept.out, "case 2/2 rpm_160: finished, read back from s/rpm_160.summary.h5")) << kept.out;
+  EXPECT_EQ(slurp(dir / "s" / "study.md"), table);
+  std::filesystem::remove(dir / "s" / "rpm_160.summary.h5");
+  std::ofstream(dir / "s" / "rpm_160.summary.h5") << "not ours\n";
+  const Outcome foreign = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
+  EXPECT_NE(foreign.rc, 0);
+  EXPECT_TRUE(contains(foreign.err, "s/rpm_160.summary.h5 exists and is not a case summary of rod_mixer")) << foreign.err;
+  EXPECT_FALSE(contains(foreign.out, "case 1/2")) << foreign.out;
 }
 
 // Scene and study files: a key that is no flag, a value out of range, a
