@@ -5,7 +5,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonTransf
 find_library(MIXSTRESS_OSMESA_LIBRARY OSMesa REQUIRED)
 find_path(MIXSTRESS_OSMESA_INCLUDE GL/osmesa.h REQUIRED)
 
-add_library(mixstress_render STATIC offscreen_window.cpp scene_parts.cpp style.cpp occlusion.cpp mixer_view.cpp cell_map.cpp plots.cpp run_data.cpp pictures.cpp run_plots.cpp rod_pictures.cpp run_report.cpp rod_report.cpp study_plots.cpp)
+add_library(mixstress_render STATIC offscreen_window.cpp scene_parts.cpp style.cpp occlusion.cpp mixer_view.cpp cell_map.cpp plots.cpp run_data.cpp pictures.cpp run_plots.cpp rod_pictures.cpp run_report.cpp rod_report.cpp study_plots.cpp static_plot.cpp)
 target_include_directories(mixstress_render PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${MIXSTRESS_OSMESA_INCLUDE})
 # libOSMesa first: VTK calls glClear, glViewport, glReadPixels... directly,
 # and they must bind to OSMesa, not to glvnd's libOpenGL that the VTK

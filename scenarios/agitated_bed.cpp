@@ -24,6 +24,7 @@
 #include "host/output_check.hpp"
 #include "host/run_file.hpp"
 #include "host/static_stress.hpp"
+#include "render/static_plot.hpp"
 #include "host/sweep.hpp"
 #include "render/html_page.hpp"
 #include "render/pictures.hpp"
@@ -184,9 +185,10 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
 }
 // The settled bed (settled or read back from --settled-dir) with its
 // impeller at rest: every layer's cell stresses by each estimator against
-// the overburden and Janssen's solution, on stdout; no run file.
+// the overburden and Janssen's solution, on stdout and as a plot in
+// pictures_dir (none if empty); no run file.
 template <class Model>
-int static_check_as(const BedConfig& cfg) {
+int static_check_as(const BedConfig& cfg, const std::string& pictures_dir) {
   Simulation<double, Model> sim(3);
   build_bed_scene(sim, cfg);
   const SettledBed bed = settled_bed(sim, cfg);
@@ -194,7 +196,14 @@ int static_check_as(const BedConfig& cfg) {
   for (const auto& w : bed.warnings) spdlog::warn("{}", w);
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", bed.height_m * 1e3, bed.solid_fraction,
               bed.reused ? "read back" : "settled now");
-  std::printf("%s", static_profile_table(static_stress_profile(sim, cfg, bed.height_m)).c_str());
+  const StaticProfile profile = static_stress_profile(sim, cfg, bed.height_m);
+  std::printf("%s", static_profile_table(profile).c_str());
+  if (!pictures_dir.empty()) {
+    const std::string png = (std::filesystem::path(pictures_dir) / "static_profile.png").string();
+    std::filesystem::create_directories(pictures_dir);
+    render::static_profile_plot(profile, png);
+    std::printf("picture: %s\n", png.c_str());
+  }
   return 0;
 }
 
@@ -221,9 +230,10 @@ void add_flags(CLI::App& app, Flags& f) {
                "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
   app.add_option("--pictures", f.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]")
       ->check(non_empty_path());
-  app.add_flag("--static-check", f.static_check,
-               "settle (or read back) the bed and, with the impeller at rest, print every layer's cell stresses by each estimator "
-               "against the overburden and Janssen's solution; then exit (no run file)");
+  app.add_flag(
+      "--static-check", f.static_check,
+      "settle (or read back) the bed and, with the impeller at rest, print every layer's cell stresses by each estimator "
+      "against the overburden and Janssen's solution; and plot them (static_profile.png in --pictures, unless --no-pictures); then exit (no run file)");
   app.add_flag("--no-pictures", f.no_pictures, "draw no pictures at the end (render_run redraws them from the run file)");
   app.add_option("--log-level", f.log_level, "trace, debug, info, warn, error [default: info]")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
@@ -377,7 +387,12 @@ int main(int argc, char** argv) {
     if (!f.study.empty()) return run_study(cfg, f);
     if (f.static_check) {
       check_output_folder("--settled-dir", cfg.settled_dir);  // the settled bed's cache: checked before any work, as for a run
-      return cfg.contacts.model == kHertzMindlinModel ? static_check_as<HertzMindlinRolling>(cfg) : static_check_as<BedModel>(cfg);
+      const std::string pictures = f.no_pictures        ? std::string()
+                                   : f.pictures.empty() ? render::default_picture_dir(cfg.output)
+                                                        : f.pictures;
+      if (!pictures.empty()) check_output_folder("--pictures", pictures);
+      return cfg.contacts.model == kHertzMindlinModel ? static_check_as<HertzMindlinRolling>(cfg, pictures)
+                                                      : static_check_as<BedModel>(cfg, pictures);
     }
     if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
       throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));

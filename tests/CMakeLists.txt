@@ -78,6 +78,7 @@ target_compile_definitions(test_refusals PRIVATE MIXSTRESS_AGITATED_BED="$<TARGE
 add_dependencies(test_refusals agitated_bed bench_mixer render_run)
 mixstress_render_test(test_render_image LABELS long)
 mixstress_render_test(test_render_file LABELS long)
+mixstress_render_test(test_static_plot LABELS long)
 target_compile_definitions(test_render_file PRIVATE MIXSTRESS_RENDER_RUN="$<TARGET_FILE:render_run>")
 add_dependencies(test_render_file render_run)
 # The guard against the wrong link order: glvnd's libOpenGL and VTK first,

@@ -2,9 +2,6 @@
 // /measurement is read back and every picture type is drawn from it; bad
 // inputs are refused with a message naming the value and leave no PNG.
 #include <gtest/gtest.h>
-#include <vtkImageData.h>
-#include <vtkNew.h>
-#include <vtkPNGReader.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +16,7 @@
 #include "render/pictures.hpp"
 #include "render/run_report.hpp"
 #include "render/synthetic_bed.hpp"
+#include "png_check.hpp"
 #include "scratch_dir.hpp"
 
 using namespace mixstress;
@@ -121,33 +119,10 @@ struct RenderFile : ::testing::Test {
     s.width_px = 640;
     s.height_px = 480;
   }
-  void expect_png(const fs::path& p, int w, int h) {
-    ASSERT_TRUE(fs::exists(p)) << p;
-    EXPECT_FALSE(fs::exists(p.string() + ".part"));
-    vtkNew<vtkPNGReader> r;
-    r->SetFileName(p.c_str());
-    r->Update();
-    int* d = r->GetOutput()->GetDimensions();
-    EXPECT_EQ(d[0], w) << p;
-    EXPECT_EQ(d[1], h) << p;
-    // Not blank: the image's value range is wide.
-    double range[2];
-    r->GetOutput()->GetScalarRange(range);
-    EXPECT_GT(range[1] - range[0], 100) << p;
-  }
+  void expect_png(const fs::path& p, int w, int h) { mixstress::testing::expect_png(p, w, h); }
   template <class F>
   int count_pixels(const fs::path& p, F&& f) {
-    vtkNew<vtkPNGReader> r;
-    r->SetFileName(p.c_str());
-    r->Update();
-    int* d = r->GetOutput()->GetDimensions();
-    int n = 0;
-    for (int y = 0; y < d[1]; ++y)
-      for (int x = 0; x < d[0]; ++x) {
-        auto* c = static_cast<unsigned char*>(r->GetOutput()->GetScalarPointer(x, y, 0));
-        n += f(c[0], c[1], c[2]);
-      }
-    return n;
+    return mixstress::testing::count_pixels(p, f);
   }
   std::string expect_input_error(const std::function<void()>& f) {
     try {
