@@ -44,6 +44,12 @@ struct BedConfig {
   // than the first is a warning (with time and place), deeper than the
   // second an error that writes a checkpoint first.
   double overlap_warning = 0.05, overlap_error = 0.25;
+  // The contact lists (host/contact_lists.hpp): the neighbour list's skin
+  // as a fraction of the largest diameter (0: the engine's 0.1) and the
+  // near list's shell as a fraction of the skin. The shell changes no
+  // force (kernels/near_list.hpp); the skin changes the cell grid and so
+  // the order of the sums, not the physics.
+  double skin_over_d = 0, near_shell_fraction = 0.1;
   MeasurementConfig measurement;  // cells, sampling, attrition law
   std::string output = "agitated_bed.h5";
   std::string settled_dir = ".";  // where settled beds are kept for reuse
@@ -144,6 +150,12 @@ inline const std::vector<BedParam>& bed_params() {
        [](BedConfig& c) -> double& { return c.max_spinup_revolutions; }},
       {"time", "steady_tolerance", "", "-", "steady state: successive half-revolution mean torques agree within this fraction", 1, 1e-4, 1,
        [](BedConfig& c) -> double& { return c.steady_tolerance; }},
+      {"lists", "skin_over_d", "--skin-over-d", "-",
+       "neighbour-list skin as a fraction of the largest diameter (0: 0.1); larger rebuilds less often and checks more pairs", 1, 0, 2,
+       [](BedConfig& c) -> double& { return c.skin_over_d; }},
+      {"lists", "near_shell_fraction", "--near-shell", "-",
+       "near-list shell as a fraction of the skin: the pairs the pair pass tests between near-list builds (speed only: no force depends on it)",
+       1, 0, 1, [](BedConfig& c) -> double& { return c.near_shell_fraction; }, false, true},
       {"settle", "ke_per_particle_J", "", "J", "settling ends below this kinetic energy per particle", 1, 0, 1,
        [](BedConfig& c) -> double& { return c.settle_ke_J; }},
       {"settle", "max_time_s", "", "s", "longest settling", 1, 0.01, 100, [](BedConfig& c) -> double& { return c.settle_max_s; }},
@@ -204,7 +216,7 @@ inline std::string settled_bed_key(BedConfig c) {
   for (const auto& p : bed_params()) {
     if (!applies(p, c)) continue;
     if (p.section == "bed" || p.section == "contact" || p.section == "vessel" || p.section == "impeller" || p.key == "dt_s" ||
-        p.key == "dt_over_tc" || p.section == "settle")
+        p.key == "dt_over_tc" || p.key == "skin_over_d" || p.section == "settle")
       if (p.key != "rpm" && p.key != "ramp_s") key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(c));
   }
   key += " blade=" + c.blade;

@@ -31,6 +31,9 @@ inline std::string run_key(const BedConfig& c) {
 inline bool shapes_the_steady_state(const BedParam& p) {
   for (const char* s : {"measurement", "attrition", "output", "guard", "run"})
     if (p.section == s) return false;
+  // The near list's shell changes which pairs are tested each step, never
+  // a force (kernels/near_list.hpp; test_bed_study holds it to the bit).
+  if (p.section == "lists" && p.key == "near_shell_fraction") return false;
   return !(p.section == "time" && p.key == "revolutions");
 }
 

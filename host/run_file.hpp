@@ -13,13 +13,11 @@
 #include <string>
 
 #include "bed_run.hpp"
+#include "git_revision.hpp"
 #include "hdf5_file.hpp"
 #include "machine.hpp"
 #include "measurement_file.hpp"
 
-#ifndef MIXSTRESS_GIT_REVISION
-#define MIXSTRESS_GIT_REVISION "unknown"
-#endif
 #ifndef MIXSTRESS_BUILD_TYPE
 #define MIXSTRESS_BUILD_TYPE "unknown"
 #endif
@@ -44,7 +42,7 @@ inline void write_config_group(h5::File& f, const BedConfig& cfg) {
 inline void write_provenance_group(h5::File& f, const BedConfig& cfg, const BedResult& r) {
   f.group("provenance");
   f.write_string("provenance/version", kVersion);
-  f.write_string("provenance/git_revision", MIXSTRESS_GIT_REVISION);
+  f.write_string("provenance/git_revision", git_revision());
   f.write_string("provenance/build_type", MIXSTRESS_BUILD_TYPE);
   f.write_string("provenance/run_key", run_key(cfg));
   f.write_scalar<std::int32_t>("provenance/threads", omp_get_max_threads());

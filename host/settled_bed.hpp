@@ -34,6 +34,8 @@ inline MixerScene bed_scene(const BedConfig& c) {
     s.settings.dt_fraction_of_contact_time = c.dt_over_tc;
   }
   s.settings.force_dt = c.force_dt != 0;
+  if (c.skin_over_d > 0) s.settings.skin_m = c.skin_over_d * c.sizes.d_max();
+  s.settings.near_shell_fraction = c.near_shell_fraction;
   set_mixer_domain(s, c.sizes.d_max());
   return s;
 }

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "host/command_line.hpp"
+#include "host/git_revision.hpp"
 #include "host/hdf5_file.hpp"
 #include "host/output_check.hpp"
 #include "host/rod_mixer.hpp"
@@ -156,7 +157,7 @@ void write_report(const Options& o, const RodRunSummary& head, const std::string
   try {
     render::RodReportData d{o.output, render::rod_headline(head), tables, pictures, {}};
     d.provenance = {{"version", kVersion},
-                    {"git revision", MIXSTRESS_GIT_REVISION},
+                    {"git revision", git_revision()},
                     {"build type", MIXSTRESS_BUILD_TYPE},
                     {"threads", std::to_string(omp_get_max_threads())},
                     {"machine", machine_description()},

@@ -117,7 +117,8 @@ mixstress_test(test_rod_mixer LABELS long)
 target_compile_definitions(test_rod_mixer PRIVATE MIXSTRESS_ROD_MIXER="$<TARGET_FILE:rod_mixer>")
 add_dependencies(test_rod_mixer rod_mixer)
 mixstress_test(test_bed_study LABELS long)
-target_compile_definitions(test_bed_study PRIVATE MIXSTRESS_AGITATED_BED="$<TARGET_FILE:agitated_bed>")
+target_compile_definitions(test_bed_study PRIVATE MIXSTRESS_AGITATED_BED="$<TARGET_FILE:agitated_bed>"
+                                                  MIXSTRESS_STUDIES_DIR="${PROJECT_SOURCE_DIR}/scenarios/studies")
 add_dependencies(test_bed_study agitated_bed)
 mixstress_test(test_extremes LABELS long)
 target_compile_definitions(test_extremes PRIVATE MIXSTRESS_AGITATED_BED="$<TARGET_FILE:agitated_bed>"

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "host/bed_study.hpp"
 #include "host/bed_study_table.hpp"
@@ -32,7 +33,8 @@ constexpr const char* kStudy =
     "[study]\nrevolutions = 0.02\n"
     "[[variant]]\nname = \"same_physics\"\nguard.overlap_warning = 0.06\n"
     "[[variant]]\nname = \"interval_15\"\nmeasurement.interval_deg = 15\n"
-    "[[variant]]\nname = \"rpm_100\"\nimpeller.rpm = 100\n";
+    "[[variant]]\nname = \"rpm_100\"\nimpeller.rpm = 100\n"
+    "[[variant]]\nname = \"near_shell_0.3\"\nlists.near_shell_fraction = 0.3\n";
 
 struct BedStudy : ::testing::Test {
   fs::path dir = scratch_dir("bed_study");
@@ -63,12 +65,18 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   EXPECT_TRUE(contains(a.err, "(its own settling and spin-up; impeller.rpm=100)")) << a.err;
   // The common steady state is exact: the same bed measured the same way gives the same bits.
   const auto ref = systems("runs", "reference"), same = systems("runs", "same_physics"), rpm = systems("runs", "rpm_100");
+  // The near list's shell changes which pairs are tested, never a force: the reference's bits.
+  EXPECT_TRUE(contains(a.err, "(from the common steady state; lists.near_shell_fraction=0.3)")) << a.err;
+  const auto shell = systems("runs", "near_shell_0.3");
+  ASSERT_EQ(shell.size(), 9u);
+  EXPECT_EQ(torque("runs", "near_shell_0.3"), torque("runs", "reference"));
   ASSERT_EQ(ref.size(), 9u);
   ASSERT_EQ(same.size(), 9u);
   for (std::size_t k = 0; k < ref.size(); ++k) {
     EXPECT_GT(ref[k].W_one_revolution_percent, 0) << k;
     EXPECT_EQ(same[k].W_one_revolution_percent, ref[k].W_one_revolution_percent) << k;
     EXPECT_EQ(same[k].cell_tau_D_Pa, ref[k].cell_tau_D_Pa) << k;
+    EXPECT_EQ(shell[k].cell_tau_D_Pa, ref[k].cell_tau_D_Pa) << k;
     EXPECT_NE(rpm[k].W_one_revolution_percent, ref[k].W_one_revolution_percent) << k;
   }
   EXPECT_EQ(torque("runs", "same_physics"), torque("runs", "reference"));
@@ -82,7 +90,7 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   // Again: every run is read back, nothing simulated, the same table.
   const Outcome b = study(dir / "one", "runs");
   ASSERT_EQ(b.rc, 0) << b.err;
-  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100"})
+  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"})
     EXPECT_TRUE(contains(b.err, fmt::format("study: {} is done", name))) << b.err;
   EXPECT_FALSE(contains(b.err, "agitated bed: ")) << b.err;
   EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
@@ -97,7 +105,7 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   EXPECT_TRUE(contains(r1.err, "same_physics -> ")) << r1.err;
   EXPECT_FALSE(contains(r1.err, "interval_15 -> ")) << r1.err;
   EXPECT_TRUE(contains(r0.err, "interval_15 -> ")) << r0.err;
-  EXPECT_TRUE(contains(r0.out, "study: 4 variants")) << r0.out;
+  EXPECT_TRUE(contains(r0.out, "study: 5 variants")) << r0.out;
   const auto columns = [](const std::string& text) {
     std::string out;
     std::istringstream in(text);
@@ -126,6 +134,25 @@ TEST_F(BedStudy, BadStudyFilesAreRefusedByVariantAndKey) {
     EXPECT_EQ(o.rc, 3) << text << o.err;
     EXPECT_TRUE(contains(o.err, message)) << text << "\n" << o.err;
     EXPECT_FALSE(fs::exists(dir / "bad_runs" / "reference.h5")) << text;
+  }
+}
+
+// The project's own study files read against the reference scene: every
+// key is known, every variant changes something; the measurement knobs
+// start from the common steady state, the scene's inputs and the numerics
+// do not.
+TEST(BedStudyFiles, TheProjectsStudiesRead) {
+  const fs::path dir = scratch_dir("bed_study_files");
+  const fs::path studies = MIXSTRESS_STUDIES_DIR;
+  BedConfig fine;
+  fine.dt_s = 0, fine.dt_over_tc = 0.02;  // trade_numerics.toml's reference
+  for (const auto& [file, ref, variants, from_steady] :
+       {std::tuple{"trade_measurement.toml", BedConfig{}, 5, true}, std::tuple{"tornado_scene.toml", BedConfig{}, 11, false},
+        std::tuple{"trade_numerics.toml", fine, 8, false}}) {
+    const auto plan = read_bed_study((studies / file).string(), ref, dir.string());
+    ASSERT_EQ(plan.size(), std::size_t(variants + 1)) << file;
+    for (std::size_t k = 1; k < plan.size(); ++k)  // (the near shell changes no force)
+      EXPECT_EQ(plan[k].from_steady_state, from_steady || plan[k].name == "near_shell_0.3") << file << ": " << plan[k].name;
   }
 }
 

@@ -30,7 +30,8 @@ TEST(SceneKeys, SettledBedKeyHasEveryInputOfTheSettledBed) {
                                             "output.checkpoint_minutes",
                                             "guard.overlap_warning",
                                             "guard.overlap_error",
-                                            "run.threads"};
+                                            "run.threads",
+                                            "lists.near_shell_fraction"};  // (changes no force: test_bed_study)
   // Each contact model's key holds its own parameters, not the other's.
   for (const std::string model : {"linear", "hertz-mindlin"}) {
     BedConfig base;
