@@ -26,15 +26,6 @@ struct BedStudyRow {
 };
 
 namespace detail {
-inline std::size_t study_headline(const std::vector<SystemResult>& ms) {
-  std::size_t best = 0;
-  double score = INFINITY;
-  for (std::size_t k = 0; k < ms.size(); ++k) {
-    const double d = std::abs(ms[k].system.sector_deg - 25) + 10.0 * std::abs(ms[k].system.divisions - 3);
-    if (d < score) score = d, best = k;
-  }
-  return best;
-}
 inline double rel(double v, double ref) { return ref != 0 ? std::abs(v - ref) / std::abs(ref) : (v == 0 ? 0.0 : INFINITY); }
 inline double rms_rel(const std::vector<double>& v, const std::vector<double>& ref, const std::vector<double>& weight) {
   double sum = 0;
@@ -64,7 +55,7 @@ inline BedStudyRow bed_study_row(const std::string& name, bool from_steady_state
         ++matched;
       }
   row.W_mean_rel = matched > 0 ? row.W_mean_rel / matched : NAN;
-  const SystemResult &a = vm[detail::study_headline(vm)], &b = rm[detail::study_headline(rm)];
+  const SystemResult &a = vm[headline_system(vm)], &b = rm[headline_system(rm)];
   row.W_headline_percent = a.W_one_revolution_percent;
   const auto largest = [](const SystemResult& m) {
     double x = 0;

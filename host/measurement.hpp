@@ -38,6 +38,18 @@ struct SystemResult {
   std::size_t cells() const { return std::size_t(system.divisions) * system.divisions; }
 };
 
+// The system the method's headline is given for (theta_sec 25 deg, n_d 3),
+// or the nearest there is (0 if none).
+inline std::size_t headline_system(const std::vector<SystemResult>& ms) {
+  std::size_t best = 0;
+  double score = INFINITY;
+  for (std::size_t k = 0; k < ms.size(); ++k) {
+    const double d = std::abs(ms[k].system.sector_deg - 25) + 10.0 * std::abs(ms[k].system.divisions - 3);
+    if (d < score) score = d, best = k;
+  }
+  return best;
+}
+
 namespace detail {
 
 // A cell's mean stress over `samples` instants by the estimator, in the

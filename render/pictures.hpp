@@ -40,9 +40,6 @@ std::string system_label(const MeasurementSystem& m);
 // maps, cells_tau_D_theta25_nd3.png).
 std::vector<std::string> cell_map_pictures(const RunData& run, int system, const PictureSettings& s, const std::string& dir);
 void torque_plot(const RunData& run, const PictureSettings& s, const std::string& path);
-// The system the method's headline is given for (theta_sec 25 deg, n_d 3),
-// or the nearest there is (0 if none).
-std::size_t headline_system(const std::vector<SystemResult>& ms);
 // cell: the 1-based number shown on the maps.
 // The non-empty cell with the highest time-averaged tau_D (1-based number).
 int hottest_cell(const SystemResult& m);

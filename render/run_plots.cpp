@@ -103,16 +103,6 @@ void torque_plot(const RunData& run, const PictureSettings& s, const std::string
   write_plot(spec, path);
 }
 
-std::size_t headline_system(const std::vector<SystemResult>& ms) {
-  std::size_t best = 0;
-  double score = INFINITY;
-  for (std::size_t k = 0; k < ms.size(); ++k) {
-    const double d = std::abs(ms[k].system.sector_deg - 25) + 10.0 * std::abs(ms[k].system.divisions - 3);
-    if (d < score) score = d, best = k;
-  }
-  return best;
-}
-
 int hottest_cell(const SystemResult& m) {
   std::size_t hot = 0;
   double best = -INFINITY;
