@@ -33,6 +33,7 @@ std::string checkpoint_path_of(const Options& o);
 
 struct StudyFlags {
   std::string file, dir;
+  std::vector<std::string> cases;  // --study-cases: run only these (others read back if finished)
 };
 void add_study_flags(CLI::App& app, StudyFlags& f);
 int run_study(const CLI::App& app, const StudyFlags& f, const Options& given);

@@ -29,6 +29,11 @@ void add_study_flags(CLI::App& app, StudyFlags& f) {
       ->check(CLI::ExistingFile)
       ->group("Study");
   app.add_option("--study-dir", f.dir, "folder of the study's runs, table and plots [default: <study file stem>_runs]")->group("Study");
+  app.add_option("--study-cases", f.cases,
+                 "run only these cases (comma-separated names, e.g. rpm_60,fill-kg_0.1): a study shared out over machines or "
+                 "sessions; the others are read back when finished and otherwise left out of the table")
+      ->delimiter(',')
+      ->group("Study");
 }
 
 namespace {
@@ -162,7 +167,7 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   for (const CLI::Option* opt : app.get_options())
     if (opt->count() > 0 && !opt->get_lnames().empty()) {
       const std::string n = opt->get_lnames().front();
-      if (n != "study" && n != "study-dir" && n != "threads" && n != "checkpoint-minutes" && n != "no-pictures")
+      if (n != "study" && n != "study-dir" && n != "study-cases" && n != "threads" && n != "checkpoint-minutes" && n != "no-pictures")
         throw UsageError(fmt::format("--{} with --study: a study's flags go in its file's [reference] (or [factors])", n));
     }
   const RodStudyPlan plan = read_rod_study(f.file, [&](const std::string& k) {
@@ -174,6 +179,13 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     }
   });
   const std::string dir = f.dir.empty() ? std::filesystem::path(f.file).stem().string() + "_runs" : f.dir;
+  const auto chosen = [&](const RodStudyCase& c) { return f.cases.empty() || std::count(f.cases.begin(), f.cases.end(), c.name) > 0; };
+  for (const std::string& name : f.cases)
+    if (std::none_of(plan.cases.begin(), plan.cases.end(), [&](const RodStudyCase& c) { return c.name == name; })) {
+      std::string names;
+      for (const RodStudyCase& c : plan.cases) names += (names.empty() ? "" : ", ") + c.name;
+      throw UsageError(fmt::format("--study-cases: '{}' is no case of {} (its cases: {})", name, f.file, names));
+    }
   std::map<std::string, std::string> settled_of_key;  // cases that settle alike share the bed
   std::vector<Options> opts;
   for (const RodStudyCase& c : plan.cases) {  // every case's flags checked before the folder is made
@@ -199,6 +211,9 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     RodRunSummary s;
     if (const std::string from = read_finished(o, s); !from.empty()) {
       std::printf("case %zu/%zu %s: finished, read back from %s\n", k + 1, plan.cases.size(), c.name.c_str(), from.c_str());
+    } else if (!chosen(c)) {
+      std::printf("case %zu/%zu %s: not finished and not in --study-cases: left out\n", k + 1, plan.cases.size(), c.name.c_str());
+      continue;
     } else {
       std::printf("\ncase %zu/%zu %s: %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.resume.empty() ? "running" : "resuming");
       if (const int rc = run(o); rc != 0) {

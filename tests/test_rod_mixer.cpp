@@ -16,6 +16,8 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "host/hdf5_file.hpp"
@@ -244,6 +246,31 @@ TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
   EXPECT_NE(foreign.rc, 0);
   EXPECT_TRUE(contains(foreign.err, "s/rpm_160.summary.h5 exists and is not a case summary of rod_mixer")) << foreign.err;
   EXPECT_FALSE(contains(foreign.out, "case 1/2")) << foreign.out;
+  // A study shared out (--study-cases): a case not chosen and not finished
+  // is left out of the table; the chosen one runs and gives the same row
+  // (but for its wall time, the last two columns).
+  const auto without_wall = [](const std::string& t) {
+    std::string o, line;
+    for (std::istringstream in(t); std::getline(in, line);) {
+      for (int k = 0; k < 3 && !line.empty(); ++k) line.erase(line.rfind('|'));
+      o += line + "\n";
+    }
+    return o;
+  };
+  std::filesystem::remove(dir / "s" / "rpm_160.summary.h5");
+  const Outcome ref_only = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures --study-cases reference", dir);
+  ASSERT_EQ(ref_only.rc, 0) << ref_only.out << ref_only.err;
+  EXPECT_TRUE(contains(ref_only.out, "case 2/2 rpm_160: not finished and not in --study-cases: left out")) << ref_only.out;
+  const std::string ref_table = slurp(dir / "s" / "study.md");
+  EXPECT_EQ(std::count(ref_table.begin(), ref_table.end(), '\n'), 3) << ref_table;
+  EXPECT_EQ(ref_table, table.substr(0, ref_table.size()));
+  const Outcome chosen = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures --study-cases rpm_160", dir);
+  ASSERT_EQ(chosen.rc, 0) << chosen.out << chosen.err;
+  EXPECT_TRUE(contains(chosen.out, "case 2/2 rpm_160: running")) << chosen.out;
+  EXPECT_EQ(without_wall(slurp(dir / "s" / "study.md")), without_wall(table));
+  const Outcome unknown = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases rpm_7", dir);
+  EXPECT_NE(unknown.rc, 0);
+  EXPECT_TRUE(contains(unknown.err, "--study-cases: 'rpm_7' is no case of study.toml (its cases: reference, rpm_160)")) << unknown.err;
 }
 
 // Scene and study files: a key that is no flag, a value out of range, a
