@@ -207,7 +207,10 @@ inline bool applies(const BedParam& p, const BedConfig& c) { return p.model.empt
 // The contact model in a key: nothing for the linear one (so its keys, and
 // the settled beds and runs cached under them, stay those of before the
 // choice existed), else " contact.model=<name>".
-inline std::string model_key(const BedConfig& c) { return c.contacts.model == "linear" ? "" : " contact.model=" + c.contacts.model; }
+inline std::string model_key(const BedConfig& c) {
+  return (c.contacts.model == "linear" ? "" : " contact.model=" + c.contacts.model) +
+         (c.contacts.tangential == "history" ? "" : " contact.tangential=" + c.contacts.tangential);
+}
 
 // The settled bed depends on these inputs only (not on rpm, time step of the
 // measurement, output...): a changed value means a new settled bed.

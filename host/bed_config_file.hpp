@@ -29,6 +29,14 @@ inline void apply_scene_table(const toml::table& root, const std::string& path, 
         cfg.contacts.model = *s;
         continue;
       }
+      if (name == "contact.tangential") {
+        const auto s = value.value<std::string>();
+        if (!s || (*s != "history" && *s != kSlipTangential))
+          throw InputError(fmt::format("{}: contact.tangential = {} must be \"history\" or \"{}\"", path,
+                                       s ? "\"" + *s + "\"" : std::string("a value that is not a string"), kSlipTangential));
+        cfg.contacts.tangential = *s;
+        continue;
+      }
       if (const EstimatorOption* o = estimator_option_of(name)) {
         const auto s = value.value<std::string>();
         if (!s) throw InputError(fmt::format("{}: {} must be a string, {}", path, name, o->choices()));
@@ -80,6 +88,27 @@ inline void apply_scene_table(const toml::table& root, const std::string& path, 
     if (!applies(*p, cfg))
       throw InputError(fmt::format("{}: {}.{} applies to contact.model = \"{}\" only (this scene's is \"{}\")", path, p->section, p->key,
                                    p->model, cfg.contacts.model));
+  if (cfg.contacts.tangential != "history" && cfg.contacts.model != "linear")
+    throw InputError(fmt::format("{}: contact.tangential = \"{}\" applies to contact.model = \"linear\" only (this scene's is \"{}\")",
+                                 path, cfg.contacts.tangential, cfg.contacts.model));
+}
+
+// Every key a scene file takes, for --help (the numbers from bed_params(),
+// the string keys that apply_scene_table reads itself).
+inline std::string scene_file_keys() {
+  std::string s = "Scene-file keys ([section] key, unit, range):\n";
+  BedConfig d;
+  for (const auto& p : bed_params())
+    s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
+  return s +
+         "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
+         "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
+         "  [contact] tangential = \"history\" | \"slip\" (linear only: slip is Coulomb-capped damping without the tangential\n"
+         "  spring or its history)\n"
+         "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
+         "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
+         "  sector angle with every division count is one measurement system, all evaluated in the same run\n"
+         "  [measurement] stress_estimator, strain_velocity, strain_stencil, attrition_sum (strings; the flags' values)\n";
 }
 
 inline void apply_scene_file(const std::string& path, BedConfig& cfg) {

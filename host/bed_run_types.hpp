@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../kernels/contact_model.hpp"
+#include "hare_contacts.hpp"
 #include "measurement_estimators.hpp"
 #include "simulation.hpp"
 #include "snapshot_file.hpp"
@@ -20,6 +21,19 @@ namespace mixstress {
 // template on the model (HertzMindlinRolling: "hertz-mindlin").
 using BedModel = SpringDashpotFrictionRolling;
 using BedSim = Simulation<double, BedModel>;
+
+template <class Model>
+struct ModelTag {
+  using type = Model;
+};
+// f(ModelTag<Model>{}) with the model the scene's [contact] names: the one
+// place that maps contact.model and contact.tangential to a type.
+template <class F>
+decltype(auto) with_bed_model(const HareContacts& c, F&& f) {
+  if (c.model == kHertzMindlinModel) return f(ModelTag<HertzMindlinRolling>{});
+  if (c.tangential == kSlipTangential) return f(ModelTag<SpringDashpotSlipRolling>{});
+  return f(ModelTag<BedModel>{});
+}
 
 enum class BedPhase : int { spin_up = 0, measure = 1, done = 2 };
 inline const char* phase_name(BedPhase p) { return p == BedPhase::spin_up ? "spin-up" : p == BedPhase::measure ? "measure" : "done"; }

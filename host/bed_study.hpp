@@ -47,6 +47,7 @@ inline std::string scene_changes(const BedConfig& ref, const BedConfig& v, bool&
     if (p.ref(a) != p.ref(b)) add(fmt::format("{}.{}={:g}", p.section, p.key, p.ref(b) / p.scale), shapes_the_steady_state(p));
   if (ref.blade != v.blade) add("impeller.blade=" + v.blade, true);
   if (ref.contacts.model != v.contacts.model) add("contact.model=" + v.contacts.model, true);
+  if (ref.contacts.tangential != v.contacts.tangential) add("contact.tangential=" + v.contacts.tangential, true);
   for (const auto& o : estimator_options())
     if (o.value(ref.measurement.estimator) != o.value(v.measurement.estimator))
       add(std::string("measurement.") + o.key + "=" + o.value(v.measurement.estimator), false);

@@ -12,6 +12,7 @@ enum HareMaterial : int { kParticle = 0, kImpeller = 1, kVessel = 2 };
 
 struct HareContacts {
   std::string model = "linear";         // or "hertz-mindlin" (scene key contact.model)
+  std::string tangential = "history";   // or "slip": Coulomb slip without history (contact.tangential; linear only)
   double kn_pp = 1.2e5, kt_pp = 9.9e4;  // N/m
   double kn_pi = 8.5e5, kt_pi = 7.0e5;
   double kn_pv = 4.5e5, kt_pv = 3.7e5;
@@ -27,5 +28,6 @@ struct HareContacts {
 };
 
 inline const char* const kHertzMindlinModel = "hertz-mindlin";
+inline const char* const kSlipTangential = "slip";
 
 }  // namespace mixstress

@@ -34,6 +34,7 @@ inline void write_config_group(h5::File& f, const BedConfig& cfg) {
   for (const auto& p : bed_params()) f.write_scalar<double>("config/" + p.section + "." + p.key, p.ref(c) / p.scale);
   f.write_string("config/impeller.blade", cfg.blade);
   f.write_string("config/contact.model", cfg.contacts.model);
+  f.write_string("config/contact.tangential", cfg.contacts.tangential);
   for (const auto& o : estimator_options()) f.write_string(std::string("config/measurement.") + o.key, o.value(cfg.measurement.estimator));
   f.write("config/measurement.sectors_deg", cfg.measurement.sectors_deg);
   f.write("config/measurement.divisions", cfg.measurement.divisions);

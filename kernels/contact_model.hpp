@@ -95,6 +95,8 @@ struct ContactModel {
 // The models the scenes use.
 using SpringDashpotFrictionRolling = ContactModel<LinearSpring, ViscousDamping, CoulombHistory, RollingConstantTorque>;
 using SpringDashpotFriction = ContactModel<LinearSpring, ViscousDamping, CoulombHistory, NoRolling>;
+// The agitated bed's `[contact] tangential = "slip"`: the reference model without tangential history.
+using SpringDashpotSlipRolling = ContactModel<LinearSpring, ViscousDamping, CoulombSlip, RollingConstantTorque>;
 using SpringDashpot = ContactModel<LinearSpring, ViscousDamping, Frictionless, NoRolling>;
 using ElasticSpring = ContactModel<LinearSpring, NoDamping, Frictionless, NoRolling>;
 using HertzMindlin = ContactModel<HertzNormal, HertzDamping, MindlinHistory, NoRolling>;

@@ -124,6 +124,34 @@ struct CoulombHistory {
     return ft;
   }
 };
+// Coulomb slip without history ("tangential history off"; LAMMPS
+// GRANULAR's linear_nohistory): no spring, only the history law's dashpot
+// capped by friction, F_t = -min(mu_s |F_n|, c_t |v_t|) v_t / |v_t|, with
+// c_t = 2 zeta sqrt(k_t m_eff). A contact that does not slide carries no
+// tangential force: nothing holds a particle still on a slope, and without
+// damping (e = 1) there is no friction at all. What it saves is the
+// contact's history (none kept, none carried).
+struct CoulombSlip {
+  using Params = CoulombHistory::Params;  // the stiffness sets the dashpot
+  template <class T>
+  struct Constants {
+    T damp_t;  // N s/m per sqrt(kg)
+    T mu_s;
+  };
+  static constexpr int history_width = 0;
+  template <class T, class P>
+  static Constants<T> derive(const P& p) {
+    const double kt = p.tangential.stiffness_N_m, zeta = damping_ratio_of(p.damping);
+    return {T(2 * zeta * std::sqrt(kt)), T(p.tangential.sliding_friction)};
+  }
+  template <class T>
+  MIXSTRESS_INLINE static Vec3<T> force(const Constants<T>& c, const ContactState<T>& s, T fn_abs, Vec3<T>&) {
+    const Vec3<T> ft = T(-1) * (c.damp_t * s.sqrt_m_eff) * s.v_t;
+    const T limit = c.mu_s * fn_abs;
+    const T ft2 = norm2(ft);
+    return (ft2 > limit * limit ? limit / std::sqrt(ft2) : T(1)) * ft;  // a select, as in CoulombHistory
+  }
+};
 struct Frictionless : EmptySlot {
   static constexpr int history_width = 0;
   template <class T>

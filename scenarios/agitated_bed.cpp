@@ -150,8 +150,9 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
     if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
     else spdlog::info("{}", line);
   };
-  spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades", cfg.bed_mass_kg,
-               cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade);
+  spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades, {} contacts{}", cfg.bed_mass_kg,
+               cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade, cfg.contacts.model,
+               cfg.contacts.tangential == "history" ? "" : ", tangential " + cfg.contacts.tangential + " (no history)");
   const BedResult r = run_agitated_bed(cfg, ctl);
   if (tty) std::fprintf(stderr, "\n");
   if (r.interrupted && r.settled.interrupted) {
@@ -180,8 +181,8 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
 
 CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {},
                      const StudyRole& study = {}) {
-  if (cfg.contacts.model == kHertzMindlinModel) return run_case_as<HertzMindlinRolling>(cfg, resume, no_pictures, pictures_dir, study);
-  return run_case_as<BedModel>(cfg, resume, no_pictures, pictures_dir, study);
+  return with_bed_model(cfg.contacts,
+                        [&](auto m) { return run_case_as<typename decltype(m)::type>(cfg, resume, no_pictures, pictures_dir, study); });
 }
 // The settled bed (settled or read back from --settled-dir) with its
 // impeller at rest: every layer's cell stresses by each estimator against
@@ -270,20 +271,6 @@ void add_flags(CLI::App& app, Flags& f) {
     add_number(app, p.flag, f.given[k], fmt::format("{} [{}] (default {:g}; file key {}.{})", p.help, p.unit, def, p.section, p.key),
                p.rule());
   }
-}
-
-std::string scene_file_keys() {
-  std::string s = "Scene-file keys ([section] key, unit, range):\n";
-  BedConfig d;
-  for (const auto& p : bed_params())
-    s += fmt::format("  [{}] {} ({}; default {:g}): {}\n", p.section, p.key, p.rule().describe(), p.ref(d) / p.scale, p.help);
-  return s +
-         "  [contact] model = \"linear\" | \"hertz-mindlin\" (the kn/kt keys are linear's, youngs_modulus/poisson_ratio/\n"
-         "  impact_velocity Hertz-Mindlin's; docs/ARCHITECTURE.md, contact model)\n"
-         "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
-         "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
-         "  sector angle with every division count is one measurement system, all evaluated in the same run\n"
-         "  [measurement] stress_estimator, strain_velocity, strain_stencil, attrition_sum (strings; the flags' values)\n";
 }
 
 // The scene file, then the flags given on the command line over it.
@@ -391,8 +378,7 @@ int main(int argc, char** argv) {
                                    : f.pictures.empty() ? render::default_picture_dir(cfg.output)
                                                         : f.pictures;
       if (!pictures.empty()) check_output_folder("--pictures", pictures);
-      return cfg.contacts.model == kHertzMindlinModel ? static_check_as<HertzMindlinRolling>(cfg, pictures)
-                                                      : static_check_as<BedModel>(cfg, pictures);
+      return with_bed_model(cfg.contacts, [&](auto m) { return static_check_as<typename decltype(m)::type>(cfg, pictures); });
     }
     if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
       throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));

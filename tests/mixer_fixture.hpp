@@ -23,9 +23,10 @@ inline MixerScene small_mixer_scene(double rpm, double dt) {
 }
 
 // `count` spheres of median 4 mm (span 0.18) on the lattice, impeller turning.
-inline Simulation<double, BedModel> small_mixer(std::size_t count, double rpm = 78, double dt = 7.5e-7) {
+template <class Model = BedModel>
+Simulation<double, Model> small_mixer(std::size_t count, double rpm = 78, double dt = 7.5e-7) {
   const MixerScene m = small_mixer_scene(rpm, dt);
-  Simulation<double, BedModel> s(3);
+  Simulation<double, Model> s(3);
   build_mixer_scene(s, m);
   SizeDistribution dist;
   dist.median_diameter_m = 0.004;
