@@ -151,7 +151,15 @@ inline void commit_with_sidecar(h5::File& f, const std::string& xmf) {
 
 }  // namespace run_file_detail
 
-inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
+// A study case's summary beside its run file: the run file without its
+// snapshots (a few hundred kB), read back as the case when the run file is
+// gone, so a study spread over sessions that keep only the repository goes
+// on where it stopped (docs/trade-study.md).
+inline std::string run_summary_path(const std::string& run_path) {
+  return std::filesystem::path(run_path).replace_extension(".summary.h5").string();
+}
+
+inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r, bool summary_only = false) {
   using namespace run_file_detail;
   h5::File f = h5::File::create(path);
   write_config_group(f, cfg);
@@ -160,6 +168,10 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   write_measurement(f, r.systems, cfg.measurement.law);
   write_estimators(f, r.estimators);
   write_series_group(f, r.run.series);
+  if (summary_only) {
+    f.commit();
+    return;
+  }
   write_snapshots(f, "snapshots", r.snapshots);
   // XDMF sidecar next to the file (written first, renamed with it).
   const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();

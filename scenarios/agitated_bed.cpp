@@ -113,6 +113,7 @@ void print_case_summary(const BedConfig& cfg, const BedResult& r) {
 // variant resumes from it).
 struct StudyRole {
   std::string steady_state_path, resume_key;
+  bool write_summary = false;  // the run file's summary beside it (run_summary_path)
 };
 
 template <class Model>
@@ -143,7 +144,10 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
     if (tty) std::fprintf(stderr, "\n");
     spdlog::warn("{}", w);
   };
-  ctl.write_result = [&](const BedResult& res) { write_run_file(cfg.output, cfg, res); };
+  ctl.write_result = [&](const BedResult& res) {
+    write_run_file(cfg.output, cfg, res);
+    if (study.write_summary) write_run_file(run_summary_path(cfg.output), cfg, res, true);
+  };
   ctl.settle_progress = [&](const auto& s, double ke) {
     const std::string line =
         fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke, cfg.settle_ke_J);

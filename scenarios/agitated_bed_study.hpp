@@ -8,8 +8,22 @@
 // by rank (k % size); a variant that starts from the common steady state
 // waits for the reference to write it; rank 0 writes the table when every
 // run file is there (the file system is the only channel: no MPI library).
+// Each finished variant also leaves <name>.summary.h5 (its run file without
+// the snapshots), which stands for it when the run file is gone.
 
-bool study_case_done(const BedConfig& c) { return std::filesystem::exists(c.output) && RunFileReader(c.output).run_key() == run_key(c); }
+// The file that holds the finished case: its run file, else its summary
+// (both of these very inputs), else none ("").
+std::string study_case_file(const BedConfig& c) {
+  for (const std::string& p : {c.output, run_summary_path(c.output)})
+    if (std::filesystem::exists(p) && RunFileReader(p).run_key() == run_key(c)) return p;
+  return {};
+}
+bool study_case_done(const BedConfig& c) { return !study_case_file(c).empty(); }
+
+void check_study_case_outputs(const BedConfig& c, const std::string& resume, bool overwrite) {
+  check_case_outputs(c, resume, overwrite, true, {});
+  check_output_path("--study-dir (a variant's summary)", run_summary_path(c.output), is_run_file, overwrite);
+}
 
 void wait_for_file(const std::string& path, const std::string& what) {
   for (int k = 0; !std::filesystem::exists(path); ++k) {
@@ -19,16 +33,24 @@ void wait_for_file(const std::string& path, const std::string& what) {
 }
 
 // One variant's run (or its reading back); the exit code of the run.
-int run_study_case(const BedStudyVariant& v, bool is_reference, const std::string& steady, const std::string& steady_key, bool overwrite) {
-  if (study_case_done(v.cfg)) {
-    spdlog::info("study: {} is done ({}), read back", v.name, v.cfg.output);
-    if (is_reference && !std::filesystem::exists(steady))
-      throw InputError(
-          fmt::format("study: the common steady state {} is missing: remove {} to run the reference again", steady, v.cfg.output));
-    return 0;
+// needs_steady: a variant still to run starts from the common steady state.
+int run_study_case(const BedStudyVariant& v, bool is_reference, const std::string& steady, const std::string& steady_key, bool overwrite,
+                   bool needs_steady) {
+  if (const std::string done = study_case_file(v.cfg); !done.empty()) {
+    const bool rerun = is_reference && needs_steady && !std::filesystem::exists(steady) && done != v.cfg.output;
+    if (!rerun) {
+      spdlog::info("study: {} is done ({}), read back", v.name, done);
+      if (is_reference && needs_steady && !std::filesystem::exists(steady))
+        throw InputError(fmt::format("study: the common steady state {} is missing: remove {} to run the reference again", steady, done));
+      return 0;
+    }
+    // Only its summary is left (another session's): run it again for the
+    // steady state, which gives the summary's bits again.
+    spdlog::info("study: {} is done ({}) but the common steady state is not there: running it again", v.name, done);
   }
   std::string resume = own_checkpoint(v.cfg);
   StudyRole role;
+  role.write_summary = true;
   if (is_reference) role.steady_state_path = steady;
   if (resume.empty() && v.from_steady_state) {
     wait_for_file(steady, "the reference's steady state");
@@ -38,7 +60,7 @@ int run_study_case(const BedStudyVariant& v, bool is_reference, const std::strin
   spdlog::info("study: {} -> {} ({}{})", v.name, v.cfg.output,
                is_reference ? "the reference" : (v.from_steady_state ? "from the common steady state" : "its own settling and spin-up"),
                v.changes.empty() ? "" : "; " + v.changes);
-  check_case_outputs(v.cfg, resume == steady ? std::string() : resume, overwrite, true, {});
+  check_study_case_outputs(v.cfg, resume == steady ? std::string() : resume, overwrite);
   return run_case(v.cfg, resume, true, {}, role).exit_code;
 }
 
@@ -70,17 +92,20 @@ int run_study(const BedConfig& cfg, const Flags& f) {
   // leave a study half done for a file that was there from the start.
   for (std::size_t k = 0; k < plan.size(); ++k)
     if (int(k) % me.size == me.rank && !study_case_done(plan[k].cfg))
-      check_case_outputs(plan[k].cfg, own_checkpoint(plan[k].cfg), f.overwrite, true, {});
+      check_study_case_outputs(plan[k].cfg, own_checkpoint(plan[k].cfg), f.overwrite);
+  bool needs_steady = false;
+  for (std::size_t k = 1; k < plan.size(); ++k) needs_steady = needs_steady || (plan[k].from_steady_state && !study_case_done(plan[k].cfg));
   for (std::size_t k = 0; k < plan.size(); ++k)
     if (int(k) % me.size == me.rank)
-      if (const int rc = run_study_case(plan[k], k == 0, steady, steady_key, f.overwrite); rc != 0) return rc;
+      if (const int rc = run_study_case(plan[k], k == 0, steady, steady_key, f.overwrite, needs_steady); rc != 0) return rc;
   if (me.rank != 0) return 0;
   std::vector<BedStudyRow> rows;
   std::vector<std::string> changes;
   for (std::size_t k = 0; k < plan.size(); ++k) {
     if (!study_case_done(plan[k].cfg)) wait_for_file(plan[k].cfg.output, "variant " + plan[k].name + " of another rank");
     while (!study_case_done(plan[k].cfg)) std::this_thread::sleep_for(std::chrono::seconds(5));
-    rows.push_back(bed_study_row(plan[k].name, k > 0 && plan[k].from_steady_state, plan[k].cfg.output, plan[0].cfg.output));
+    rows.push_back(
+        bed_study_row(plan[k].name, k > 0 && plan[k].from_steady_state, study_case_file(plan[k].cfg), study_case_file(plan[0].cfg)));
     changes.push_back(plan[k].changes);
   }
   write_text_file(csv, bed_study_csv(rows));

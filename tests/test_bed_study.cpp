@@ -94,6 +94,38 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
     EXPECT_TRUE(contains(b.err, fmt::format("study: {} is done", name))) << b.err;
   EXPECT_FALSE(contains(b.err, "agitated bed: ")) << b.err;
   EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
+  const auto columns = [](const std::string& text) {  // the wall-time columns aside
+    std::string out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
+    return out;
+  };
+  // Only the variants' summaries kept (a study carried over from another
+  // session): each read back from its summary, the same table.
+  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"}) {
+    EXPECT_TRUE(fs::remove(dir / "runs" / fmt::format("{}.h5", name))) << name;
+    EXPECT_TRUE(fs::exists(dir / "runs" / fmt::format("{}.summary.h5", name))) << name;
+  }
+  const Outcome kept = study(dir / "one", "runs");
+  ASSERT_EQ(kept.rc, 0) << kept.err;
+  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"})
+    EXPECT_TRUE(
+        contains(kept.err, fmt::format("study: {} is done ({})", name, (dir / "runs" / fmt::format("{}.summary.h5", name)).string())))
+        << kept.err;
+  EXPECT_FALSE(contains(kept.err, "agitated bed: ")) << kept.err;
+  EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
+  // A variant from the common steady state still to run and the state gone
+  // with the reference's run file: the reference runs again for it and
+  // gives its summary's answers; the variant too.
+  EXPECT_TRUE(fs::remove(dir / "runs" / "reference_steady_state.h5"));
+  EXPECT_TRUE(fs::remove(dir / "runs" / "interval_15.summary.h5"));
+  const Outcome again_ref = study(dir / "one", "runs");
+  ASSERT_EQ(again_ref.rc, 0) << again_ref.err;
+  EXPECT_TRUE(contains(again_ref.err, "study: reference is done (")) << again_ref.err;
+  EXPECT_TRUE(contains(again_ref.err, "but the common steady state is not there: running it again")) << again_ref.err;
+  EXPECT_TRUE(contains(again_ref.err, "interval_15 -> ")) << again_ref.err;
+  EXPECT_FALSE(contains(again_ref.err, "rpm_100 -> ")) << again_ref.err;
+  EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
   // Two ranks share the variants (k % 2); rank 0 writes the same table
   // (the wall-time columns aside).
   Outcome r1;
@@ -106,12 +138,6 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   EXPECT_FALSE(contains(r1.err, "interval_15 -> ")) << r1.err;
   EXPECT_TRUE(contains(r0.err, "interval_15 -> ")) << r0.err;
   EXPECT_TRUE(contains(r0.out, "study: 5 variants")) << r0.out;
-  const auto columns = [](const std::string& text) {
-    std::string out;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
-    return out;
-  };
   EXPECT_EQ(columns(slurp(dir / "ranks" / "study.csv")), columns(csv));
 }
 
