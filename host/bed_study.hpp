@@ -100,6 +100,12 @@ inline std::vector<BedStudyVariant> read_bed_study(const std::string& path, cons
     if (!name || !detail::plain_name(*name))
       throw InputError(where + ": needs name = \"...\" (letters, digits, '_', '-', '.'; it names the variant's files)");
     if (!names.insert(*name).second) throw InputError(fmt::format("{}: the name \"{}\" is taken", where, *name));
+    const auto ends_with = [&](const std::string& tail) {
+      return name->size() >= tail.size() && name->rfind(tail) == name->size() - tail.size();
+    };
+    if (ends_with(".summary") || ends_with(".checkpoint") || *name == "reference_steady_state")
+      throw InputError(fmt::format(
+          "{}: the name \"{}\" would name one of the study's own files (a summary, a checkpoint, the steady state)", where, *name));
     toml::table sections = *t;
     sections.erase("name");
     BedStudyVariant v{*name, ref, false, ""};

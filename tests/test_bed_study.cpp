@@ -149,6 +149,7 @@ TEST_F(BedStudy, BadStudyFilesAreRefusedByVariantAndKey) {
        "variant 2: the name \"a\" is taken"},
       {"[[variant]]\nimpeller.rpm = 90\n", "variant 1: needs name = \"...\""},
       {"[[variant]]\nname = \"../x\"\nimpeller.rpm = 90\n", "variant 1: needs name"},
+      {"[[variant]]\nname = \"reference.summary\"\nimpeller.rpm = 90\n", "variant 1: the name \"reference.summary\" would name one of"},
       {"[[variant]]\nname = \"a\"\nimpeller.rpm = 78\n", "variant 1 (a): changes nothing of the reference"},
       {"[study]\nrevolutions = 0\n[[variant]]\nname = \"a\"\nimpeller.rpm = 90\n", "study.revolutions = 0 out of (0, 100] rev"},
       {"[study]\nwindow = 1\n", "unknown key study.window"},
