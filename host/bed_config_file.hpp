@@ -21,20 +21,14 @@ inline void apply_scene_table(const toml::table& root, const std::string& path, 
     if (!t) throw InputError(fmt::format("{}: top-level key '{}' must be a [section]", path, section.str()));
     for (const auto& [key, value] : *t) {
       const std::string name = std::string(section.str()) + "." + std::string(key.str());
-      if (name == "contact.model") {
+      if (name == "contact.model" || name == "contact.tangential") {
+        const bool model = name == "contact.model";
+        const std::string a = model ? "linear" : "history", b = model ? kHertzMindlinModel : kSlipTangential;
         const auto s = value.value<std::string>();
-        if (!s || (*s != "linear" && *s != kHertzMindlinModel))
-          throw InputError(fmt::format("{}: contact.model = {} must be \"linear\" or \"{}\"", path,
-                                       s ? "\"" + *s + "\"" : std::string("a value that is not a string"), kHertzMindlinModel));
-        cfg.contacts.model = *s;
-        continue;
-      }
-      if (name == "contact.tangential") {
-        const auto s = value.value<std::string>();
-        if (!s || (*s != "history" && *s != kSlipTangential))
-          throw InputError(fmt::format("{}: contact.tangential = {} must be \"history\" or \"{}\"", path,
-                                       s ? "\"" + *s + "\"" : std::string("a value that is not a string"), kSlipTangential));
-        cfg.contacts.tangential = *s;
+        if (!s || (*s != a && *s != b))
+          throw InputError(fmt::format("{}: {} = {} must be \"{}\" or \"{}\"", path, name,
+                                       s ? "\"" + *s + "\"" : std::string("a value that is not a string"), a, b));
+        (model ? cfg.contacts.model : cfg.contacts.tangential) = *s;
         continue;
       }
       if (const EstimatorOption* o = estimator_option_of(name)) {
