@@ -207,7 +207,6 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   for (std::size_t k = 0; k < plan.cases.size(); ++k) {
     const RodStudyCase& c = plan.cases[k];
     Options o = opts[k];
-    prepare(o);
     RodRunSummary s;
     if (const std::string from = read_finished(o, s); !from.empty()) {
       std::printf("case %zu/%zu %s: finished, read back from %s\n", k + 1, plan.cases.size(), c.name.c_str(), from.c_str());
@@ -216,6 +215,7 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
       continue;
     } else {
       std::printf("\ncase %zu/%zu %s: %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.resume.empty() ? "running" : "resuming");
+      prepare(o);  // (its pictures folder made now: none for the cases read back or left out)
       if (const int rc = run(o); rc != 0) {
         std::fprintf(stderr, "rod_mixer: study interrupted in case %s; run the same command again to resume it\n", c.name.c_str());
         return rc;

@@ -258,9 +258,12 @@ TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
     return o;
   };
   std::filesystem::remove(dir / "s" / "rpm_160.summary.h5");
-  const Outcome ref_only = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures --study-cases reference", dir);
+  const Outcome ref_only = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases reference", dir);
   ASSERT_EQ(ref_only.rc, 0) << ref_only.out << ref_only.err;
   EXPECT_TRUE(contains(ref_only.out, "case 2/2 rpm_160: not finished and not in --study-cases: left out")) << ref_only.out;
+  for (const char* folder : {"reference_pictures", "rpm_160_pictures"})  // (no case ran: no pictures folder made)
+    EXPECT_FALSE(std::filesystem::exists(dir / "s" / folder)) << folder;
+  EXPECT_TRUE(std::filesystem::exists(dir / "s" / "study_rpm_stress.png"));
   const std::string ref_table = slurp(dir / "s" / "study.md");
   EXPECT_EQ(std::count(ref_table.begin(), ref_table.end(), '\n'), 3) << ref_table;
   EXPECT_EQ(ref_table, table.substr(0, ref_table.size()));
