@@ -121,6 +121,10 @@ void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows,
     for (const RodStudyRow& r : rows)
       if (r.c->factor == factor || r.c->factor.empty()) pts.push_back(&r);
     const auto x_of = [&](const RodStudyRow* r) { return r->c->factor.empty() ? plan.reference_value.at(factor) : r->c->value; };
+    if (pts.empty()) {  // (a study shared out, --study-cases: none of this factor's cases here yet)
+      std::printf("study: no finished case of %s yet: its plots are not drawn\n", factor.c_str());
+      continue;
+    }
     std::sort(pts.begin(), pts.end(), [&](auto* a, auto* b) { return x_of(a) < x_of(b); });
     const auto series = [&](const std::string& name, double (*y)(const RodRunSummary&), double r, double g, double b, bool right) {
       render::PlotSeries s{name, {}, {}, r, g, b, false, right};
