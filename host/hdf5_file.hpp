@@ -228,6 +228,12 @@ class File {
     Handle g(H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     if (g.get() < 0 || g.close() < 0) write_failed("create group " + name + " in");
   }
+  // The object `name` of `from` (a group with everything below it, or a
+  // dataset, attributes and digests included) copied to the same path here.
+  void copy_from(const File& from, const std::string& name) {
+    if (H5Ocopy(from.id(), name.c_str(), id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+      write_failed("copy " + name + " from " + from.path() + " to");
+  }
   // Whether the path exists. Each link on it is tested in turn: H5Lexists
   // on a path through a missing group fails. (A path through a dataset
   // still does, and throws; nothing asks for one.) A failure is a corrupt

@@ -151,15 +151,7 @@ inline void commit_with_sidecar(h5::File& f, const std::string& xmf) {
 
 }  // namespace run_file_detail
 
-// A study case's summary beside its run file: the run file without its
-// snapshots (a few hundred kB), read back as the case when the run file is
-// gone, so a study spread over sessions that keep only the repository goes
-// on where it stopped (docs/trade-study.md).
-inline std::string run_summary_path(const std::string& run_path) {
-  return std::filesystem::path(run_path).replace_extension(".summary.h5").string();
-}
-
-inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r, bool summary_only = false) {
+inline void write_run_file(const std::string& path, const BedConfig& cfg, const BedResult& r) {
   using namespace run_file_detail;
   h5::File f = h5::File::create(path);
   write_config_group(f, cfg);
@@ -168,15 +160,26 @@ inline void write_run_file(const std::string& path, const BedConfig& cfg, const 
   write_measurement(f, r.systems, cfg.measurement.law);
   write_estimators(f, r.estimators);
   write_series_group(f, r.run.series);
-  if (summary_only) {
-    f.commit();
-    return;
-  }
   write_snapshots(f, "snapshots", r.snapshots);
   // XDMF sidecar next to the file (written first, renamed with it).
   const std::string xmf = std::filesystem::path(path).replace_extension(".xmf").string();
   write_xdmf(xmf + ".part", std::filesystem::path(path).filename().string(), r.snapshots);
   commit_with_sidecar(f, xmf);
+}
+
+// A study case's summary beside its run file: the run file without its
+// snapshots (a few hundred kB), read back as the case when the run file is
+// gone, so a study spread over sessions that keep only the repository goes
+// on where it stopped (docs/trade-study.md).
+inline std::string run_summary_path(const std::string& run_path) {
+  return std::filesystem::path(run_path).replace_extension(".summary.h5").string();
+}
+inline void write_run_summary(const std::string& run_path) {
+  const h5::File run = h5::File::open(run_path);
+  h5::File f = h5::File::create(run_summary_path(run_path));
+  for (const char* g : {"config", "provenance", "results", "measurement", "timeseries"})
+    if (run.has(g)) f.copy_from(run, g);
+  f.commit();
 }
 
 }  // namespace mixstress

@@ -146,7 +146,7 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
   };
   ctl.write_result = [&](const BedResult& res) {
     write_run_file(cfg.output, cfg, res);
-    if (study.write_summary) write_run_file(run_summary_path(cfg.output), cfg, res, true);
+    if (study.write_summary) write_run_summary(cfg.output);
   };
   ctl.settle_progress = [&](const auto& s, double ke) {
     const std::string line =

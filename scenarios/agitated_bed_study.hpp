@@ -20,6 +20,18 @@ std::string study_case_file(const BedConfig& c) {
 }
 bool study_case_done(const BedConfig& c) { return !study_case_file(c).empty(); }
 
+// A finished case's summary, written from its run file when it is missing
+// or of other inputs (a run cut off between the two files, or one finished
+// by a version that wrote none); a file there that is not ours is kept.
+void keep_summary(const BedConfig& c) {
+  const std::string s = run_summary_path(c.output);
+  if (std::filesystem::exists(s) && !is_run_file(s)) {
+    spdlog::warn("study: {} is not a run file of this program: no summary of {} is written", s, c.output);
+    return;
+  }
+  if (!std::filesystem::exists(s) || RunFileReader(s).run_key() != run_key(c)) write_run_summary(c.output);
+}
+
 void check_study_case_outputs(const BedConfig& c, const std::string& resume, bool overwrite) {
   check_case_outputs(c, resume, overwrite, true, {});
   check_output_path("--study-dir (a variant's summary)", run_summary_path(c.output), is_run_file, overwrite);
@@ -37,6 +49,7 @@ void wait_for_file(const std::string& path, const std::string& what) {
 int run_study_case(const BedStudyVariant& v, bool is_reference, const std::string& steady, const std::string& steady_key, bool overwrite,
                    bool needs_steady) {
   if (const std::string done = study_case_file(v.cfg); !done.empty()) {
+    if (done == v.cfg.output) keep_summary(v.cfg);
     const bool rerun = is_reference && needs_steady && !std::filesystem::exists(steady) && done != v.cfg.output;
     if (!rerun) {
       spdlog::info("study: {} is done ({}), read back", v.name, done);

@@ -87,8 +87,11 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   EXPECT_TRUE(contains(csv, "\ninterval_15,steady state,")) << csv;
   EXPECT_TRUE(contains(csv, "\nrpm_100,own spin-up,")) << csv;
   EXPECT_TRUE(contains(slurp(dir / "runs" / "study.md"), "| same_physics | guard.overlap_warning=0.06 | steady state |"));
-  // Again: every run is read back, nothing simulated, the same table.
+  // Again: every run is read back, nothing simulated, the same table; a
+  // summary that is missing beside its run file is written from it.
+  ASSERT_TRUE(fs::remove(dir / "runs" / "rpm_100.summary.h5"));
   const Outcome b = study(dir / "one", "runs");
+  EXPECT_TRUE(fs::exists(dir / "runs" / "rpm_100.summary.h5"));
   ASSERT_EQ(b.rc, 0) << b.err;
   for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"})
     EXPECT_TRUE(contains(b.err, fmt::format("study: {} is done", name))) << b.err;
