@@ -121,14 +121,33 @@ inline std::string key_difference(const std::string& saved, const std::string& w
     for (std::string w; in >> w;) t.push_back(w);
     return t;
   };
+  // name=value words by their name (a key that only one side holds, such
+  // as a contact model's, shifts no other); the plain words by position.
   const auto a = tokens(saved), b = tokens(wanted);
+  const auto name_of = [](const std::string& w) { return w.substr(0, w.find('=')); };
+  const auto find = [&](const std::vector<std::string>& t, const std::string& w, std::size_t plain_index) -> std::string {
+    std::size_t plain = 0;
+    for (const std::string& x : t) {
+      const bool keyed = x.find('=') != std::string::npos;
+      if (keyed && w.find('=') != std::string::npos && name_of(x) == name_of(w)) return x;
+      if (!keyed && w.find('=') == std::string::npos && plain++ == plain_index) return x;
+    }
+    return "none";
+  };
   std::string out;
   int differing = 0;
-  for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
-    const std::string x = i < a.size() ? a[i] : "(nothing)", y = i < b.size() ? b[i] : "(nothing)";
-    if (x == y) continue;
-    if (++differing <= 3) out += fmt::format("{}its {} where this run has {}", out.empty() ? "" : "; ", x, y);
-  }
+  const auto note = [&](const std::string& x, const std::string& y) {
+    if (x == y || ++differing > 3) return;
+    out += out.empty() ? "" : "; ";
+    if (x == "none") out += fmt::format("no {} in it where this run has {}", name_of(y), y);
+    else if (y == "none") out += fmt::format("its {} where this run has no {}", x, name_of(x));
+    else out += fmt::format("its {} where this run has {}", x, y);
+  };
+  std::size_t plain = 0;
+  for (const std::string& x : a) note(x, find(b, x, x.find('=') == std::string::npos ? plain++ : 0));
+  plain = 0;
+  for (const std::string& y : b)
+    if (find(a, y, y.find('=') == std::string::npos ? plain++ : 0) == "none") note("none", y);
   if (differing > 3) out += fmt::format("; and {} more", differing - 3);
   return "(" + out + ")";
 }

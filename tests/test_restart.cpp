@@ -54,6 +54,16 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
     const std::string m = message_of<InputError>([&] { load_state(again, long_path, wanted); });
     EXPECT_NE(m.find("its section.key_17=17 where this run has section.key_17=78.5"), std::string::npos) << m;
     EXPECT_LT(m.size(), 300u) << m;
+    // A key word only one side holds (a contact model's) shifts no other:
+    // it alone is named.
+    const std::string with_model = "agitated-bed run v1 contact.tangential=slip" + saved.substr(19);
+    const std::string model_path = (std::filesystem::path(long_path).parent_path() / "model-key.h5").string();
+    save_state(full, model_path, with_model);
+    const std::string d = message_of<InputError>([&] { load_state(again, model_path, saved); });
+    EXPECT_NE(d.find("(its contact.tangential=slip where this run has no contact.tangential)"), std::string::npos) << d;
+    const std::string e = message_of<InputError>([&] { load_state(again, long_path, with_model); });
+    EXPECT_NE(e.find("(no contact.tangential in it where this run has contact.tangential=slip)"), std::string::npos) << e;
+    std::filesystem::remove(model_path);
   }
 
   // A state written before the cell order was stored (its particles sorted
