@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <thread>
 #include <cstdio>
 #include <spdlog/sinks/stdout_color_sinks.h>

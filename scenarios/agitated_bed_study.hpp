@@ -12,10 +12,14 @@
 // the snapshots), which stands for it when the run file is gone.
 
 // The file that holds the finished case: its run file, else its summary
-// (both of these very inputs), else none ("").
+// (both of these very inputs), else none (""). A file there that cannot be
+// read (truncated, not HDF5) holds nothing: a good summary still counts, and
+// before a run the output checks refuse the file by name.
 std::string study_case_file(const BedConfig& c) {
-  for (const std::string& p : {c.output, run_summary_path(c.output)})
-    if (std::filesystem::exists(p) && RunFileReader(p).run_key() == run_key(c)) return p;
+  for (const std::string& p : {c.output, run_summary_path(c.output)}) try {
+      if (std::filesystem::exists(p) && RunFileReader(p).run_key() == run_key(c)) return p;
+    } catch (const std::exception&) {
+    }
   return {};
 }
 bool study_case_done(const BedConfig& c) { return !study_case_file(c).empty(); }
@@ -37,8 +41,9 @@ void check_study_case_outputs(const BedConfig& c, const std::string& resume, boo
   check_output_path("--study-dir (a variant's summary)", run_summary_path(c.output), is_run_file, overwrite);
 }
 
-void wait_for_file(const std::string& path, const std::string& what) {
-  for (int k = 0; !std::filesystem::exists(path); ++k) {
+// Until ready() (another rank's file written), a line a minute.
+void wait_until(const std::function<bool()>& ready, const std::string& path, const std::string& what) {
+  for (int k = 0; !ready(); ++k) {
     if (k % 12 == 0) spdlog::info("study: waiting for {} ({})", what, path);
     std::this_thread::sleep_for(std::chrono::seconds(5));
   }
@@ -50,15 +55,12 @@ int run_study_case(const BedStudyVariant& v, bool is_reference, const std::strin
                    bool needs_steady) {
   if (const std::string done = study_case_file(v.cfg); !done.empty()) {
     if (done == v.cfg.output) keep_summary(v.cfg);
-    const bool rerun = is_reference && needs_steady && !std::filesystem::exists(steady) && done != v.cfg.output;
-    if (!rerun) {
+    if (!(is_reference && needs_steady && state_key(steady) != steady_key)) {
       spdlog::info("study: {} is done ({}), read back", v.name, done);
-      if (is_reference && needs_steady && !std::filesystem::exists(steady))
-        throw InputError(fmt::format("study: the common steady state {} is missing: remove {} to run the reference again", steady, done));
       return 0;
     }
-    // Only its summary is left (another session's): run it again for the
-    // steady state, which gives the summary's bits again.
+    // Its steady state is gone (or is another scene's) and a variant needs
+    // it: run the reference again, which gives its bits again.
     spdlog::info("study: {} is done ({}) but the common steady state is not there: running it again", v.name, done);
   }
   std::string resume = own_checkpoint(v.cfg);
@@ -66,7 +68,7 @@ int run_study_case(const BedStudyVariant& v, bool is_reference, const std::strin
   role.write_summary = true;
   if (is_reference) role.steady_state_path = steady;
   if (resume.empty() && v.from_steady_state) {
-    wait_for_file(steady, "the reference's steady state");
+    wait_until([&] { return state_key(steady) == steady_key; }, steady, "the reference's steady state");
     resume = steady;
     role.resume_key = steady_key;
   }
@@ -115,8 +117,7 @@ int run_study(const BedConfig& cfg, const Flags& f) {
   std::vector<BedStudyRow> rows;
   std::vector<std::string> changes;
   for (std::size_t k = 0; k < plan.size(); ++k) {
-    if (!study_case_done(plan[k].cfg)) wait_for_file(plan[k].cfg.output, "variant " + plan[k].name + " of another rank");
-    while (!study_case_done(plan[k].cfg)) std::this_thread::sleep_for(std::chrono::seconds(5));
+    wait_until([&] { return study_case_done(plan[k].cfg); }, plan[k].cfg.output, "variant " + plan[k].name + " of another rank");
     rows.push_back(
         bed_study_row(plan[k].name, k > 0 && plan[k].from_steady_state, study_case_file(plan[k].cfg), study_case_file(plan[0].cfg)));
     changes.push_back(plan[k].changes);

@@ -129,6 +129,14 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   EXPECT_TRUE(contains(again_ref.err, "interval_15 -> ")) << again_ref.err;
   EXPECT_FALSE(contains(again_ref.err, "rpm_100 -> ")) << again_ref.err;
   EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
+  // A run file that cannot be read (a pointer file where a repository kept
+  // only text) does not hide the variant's summary.
+  std::ofstream(dir / "runs" / "interval_15.h5", std::ios::trunc) << "version https://git-lfs.github.com/spec/v1\n";
+  const Outcome broken = study(dir / "one", "runs");
+  ASSERT_EQ(broken.rc, 0) << broken.err;
+  EXPECT_TRUE(contains(broken.err, fmt::format("study: interval_15 is done ({})", (dir / "runs" / "interval_15.summary.h5").string())))
+      << broken.err;
+  EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
   // Two ranks share the variants (k % 2); rank 0 writes the same table
   // (the wall-time columns aside).
   Outcome r1;
