@@ -390,6 +390,9 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (!study.file.empty()) return run_study(app, study, o);
+    if (!study.cases.empty() || !study.dir.empty())
+      throw UsageError(
+          fmt::format("{} without --study FILE: it chooses among a study's cases", study.dir.empty() ? "--study-cases" : "--study-dir"));
     prepare(o);
     return run(o);
   } catch (const std::exception& e) {

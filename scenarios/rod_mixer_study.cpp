@@ -14,6 +14,7 @@
 
 #include "host/errors.hpp"
 #include "host/hdf5_file.hpp"
+#include "host/output_check.hpp"
 #include "host/rod_mixer_run.hpp"
 #include "host/rod_study.hpp"
 #include "host/text_file.hpp"
@@ -163,6 +164,16 @@ void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows,
   }
 }
 
+// Every name of --study-cases is a case of the plan.
+void check_study_cases(const RodStudyPlan& plan, const StudyFlags& f) {
+  for (const std::string& name : f.cases)
+    if (std::none_of(plan.cases.begin(), plan.cases.end(), [&](const RodStudyCase& c) { return c.name == name; })) {
+      std::string names;
+      for (const RodStudyCase& c : plan.cases) names += (names.empty() ? "" : ", ") + c.name;
+      throw UsageError(fmt::format("--study-cases: '{}' is no case of {} (its cases: {})", name, f.file, names));
+    }
+}
+
 }  // namespace
 
 int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
@@ -183,13 +194,8 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     }
   });
   const std::string dir = f.dir.empty() ? std::filesystem::path(f.file).stem().string() + "_runs" : f.dir;
+  check_study_cases(plan, f);
   const auto chosen = [&](const RodStudyCase& c) { return f.cases.empty() || std::count(f.cases.begin(), f.cases.end(), c.name) > 0; };
-  for (const std::string& name : f.cases)
-    if (std::none_of(plan.cases.begin(), plan.cases.end(), [&](const RodStudyCase& c) { return c.name == name; })) {
-      std::string names;
-      for (const RodStudyCase& c : plan.cases) names += (names.empty() ? "" : ", ") + c.name;
-      throw UsageError(fmt::format("--study-cases: '{}' is no case of {} (its cases: {})", name, f.file, names));
-    }
   std::map<std::string, std::string> settled_of_key;  // cases that settle alike share the bed
   std::vector<Options> opts;
   for (const RodStudyCase& c : plan.cases) {  // every case's flags checked before the folder is made
@@ -199,6 +205,11 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     opts.push_back(case_options(c, dir, settled_of_key[key], given));
   }
   std::filesystem::create_directories(dir);
+  const std::string md = (std::filesystem::path(dir) / "study.md").string(), csv = (std::filesystem::path(dir) / "study.csv").string();
+  check_output_path(
+      "--study-dir (the study's table)", md, [](const std::string& p) { return text_starts_with(p, "| case | rods |"); }, false);
+  check_output_path(
+      "--study-dir (the study's table)", csv, [](const std::string& p) { return text_starts_with(p, "case,factor,value"); }, false);
   for (Options probe : opts) {  // and their scenes and files before the first runs
     probe.no_pictures = true;   // (a case's pictures folder is made when it runs)
     prepare(probe);
@@ -208,6 +219,7 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   }
   std::printf("study %s: %zu cases in %s\n", f.file.c_str(), plan.cases.size(), dir.c_str());
   std::vector<RodStudyRow> rows;
+  std::string left_out;
   for (std::size_t k = 0; k < plan.cases.size(); ++k) {
     const RodStudyCase& c = plan.cases[k];
     Options o = opts[k];
@@ -216,6 +228,7 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
       std::printf("case %zu/%zu %s: finished, read back from %s\n", k + 1, plan.cases.size(), c.name.c_str(), from.c_str());
     } else if (!chosen(c)) {
       std::printf("case %zu/%zu %s: not finished and not in --study-cases: left out\n", k + 1, plan.cases.size(), c.name.c_str());
+      left_out += (left_out.empty() ? "" : ", ") + c.name;
       continue;
     } else {
       std::printf("\ncase %zu/%zu %s: %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.resume.empty() ? "running" : "resuming");
@@ -228,10 +241,11 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     }
     rows.push_back({&c, s});
   }
-  const std::string table = rod_study_table(rows);
-  std::printf("\nstudy %s, %zu cases:\n%s", f.file.c_str(), rows.size(), table.c_str());
-  write_text_file((std::filesystem::path(dir) / "study.md").string(), table);
-  write_text_file((std::filesystem::path(dir) / "study.csv").string(), rod_study_csv(rows));
+  const std::string table =
+      rod_study_table(rows) + (left_out.empty() ? "" : "\nNot in this table (not finished, not in --study-cases): " + left_out + ".\n");
+  std::printf("\nstudy %s, %zu of %zu cases:\n%s", f.file.c_str(), rows.size(), plan.cases.size(), table.c_str());
+  write_text_file(md, table);
+  write_text_file(csv, rod_study_csv(rows));
   if (!given.no_pictures) study_plots(plan, rows, dir);
   return 0;
 }

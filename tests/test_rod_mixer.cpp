@@ -264,9 +264,11 @@ TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
   for (const char* folder : {"reference_pictures", "rpm_160_pictures"})  // (no case ran: no pictures folder made)
     EXPECT_FALSE(std::filesystem::exists(dir / "s" / folder)) << folder;
   EXPECT_TRUE(std::filesystem::exists(dir / "s" / "study_rpm_stress.png"));
-  const std::string ref_table = slurp(dir / "s" / "study.md");
-  EXPECT_EQ(std::count(ref_table.begin(), ref_table.end(), '\n'), 3) << ref_table;
+  const std::string ref_page = slurp(dir / "s" / "study.md");
+  const std::string ref_table = ref_page.substr(0, ref_page.find("\n\n") + 1);
+  EXPECT_EQ(std::count(ref_table.begin(), ref_table.end(), '\n'), 3) << ref_page;
   EXPECT_EQ(ref_table, table.substr(0, ref_table.size()));
+  EXPECT_TRUE(contains(ref_page, "\nNot in this table (not finished, not in --study-cases): rpm_160.\n")) << ref_page;
   const Outcome chosen = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures --study-cases rpm_160", dir);
   ASSERT_EQ(chosen.rc, 0) << chosen.out << chosen.err;
   EXPECT_TRUE(contains(chosen.out, "case 2/2 rpm_160: running")) << chosen.out;
@@ -274,6 +276,16 @@ TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
   const Outcome unknown = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases rpm_7", dir);
   EXPECT_NE(unknown.rc, 0);
   EXPECT_TRUE(contains(unknown.err, "--study-cases: 'rpm_7' is no case of study.toml (its cases: reference, rpm_160)")) << unknown.err;
+  const Outcome alone = run(MIXSTRESS_ROD_MIXER, "--scene scene.toml --study-cases reference --output alone.h5", dir);
+  EXPECT_NE(alone.rc, 0);
+  EXPECT_TRUE(contains(alone.err, "--study-cases without --study FILE")) << alone.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "alone.h5"));
+  // A table file there that is not the study's is not replaced.
+  std::ofstream(dir / "s" / "study.md", std::ios::trunc) << "my own notes\n";
+  const Outcome notes = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
+  EXPECT_NE(notes.rc, 0);
+  EXPECT_TRUE(contains(notes.err, "study.md")) << notes.err;
+  EXPECT_EQ(slurp(dir / "s" / "study.md"), "my own notes\n");
 }
 
 // Scene and study files: a key that is no flag, a value out of range, a
