@@ -67,6 +67,14 @@ inline void validate_bed_config(const BedConfig& c) {
   if (!(c.overlap_warning < c.overlap_error))
     throw InputError(
         fmt::format("guard.overlap_warning = {:g} must be below guard.overlap_error = {:g}", c.overlap_warning, c.overlap_error));
+  // The slip law's force is its dashpot (2 zeta sqrt(k_t m*)) capped by
+  // friction: without damping it is zero, and the friction keys do nothing.
+  if (c.contacts.tangential == kSlipTangential && c.contacts.restitution >= 1 && c.contacts.sliding_friction > 0)
+    throw InputError(fmt::format(
+        "contact.tangential = \"slip\" with contact.restitution = {:g}: the slip law is the tangential dashpot capped at mu |F_n|, "
+        "and with no damping it exerts no friction (contact.sliding_friction = {:g} would do nothing): a restitution below 1, or "
+        "tangential = \"history\"",
+        c.contacts.restitution, c.contacts.sliding_friction));
 }
 
 // What the scene's inputs let happen that a user should know before the run:

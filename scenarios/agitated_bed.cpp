@@ -85,8 +85,8 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
 // stdout; with the scene's contact model.
 // The finished run's answers on stdout.
 void print_case_summary(const BedConfig& cfg, const BedResult& r) {
-  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s)\n", r.particles, r.bed_mass_kg, r.dt_s, r.dt_over_tc,
-              r.contact_time_pair.c_str());
+  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s); contact law %s, tangential %s\n", r.particles, r.bed_mass_kg,
+              r.dt_s, r.dt_over_tc, r.contact_time_pair.c_str(), cfg.contacts.model.c_str(), cfg.contacts.tangential.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
               r.settled.reused      ? "reused"
               : r.settled.continued ? "settled now, continuing an interrupted settling"

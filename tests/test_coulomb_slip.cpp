@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "host/bed_checks.hpp"
 #include "host/bed_config_file.hpp"
 #include "host/bed_run_state.hpp"
 #include "host/state_file.hpp"
@@ -121,11 +122,14 @@ TEST(CoulombSlip, SceneKeyChoosesItAndIsInTheKeys) {
            {"[contact]\ntangential = \"none\"\n", "contact.tangential = \"none\" must be \"history\" or \"slip\""},
            {"[contact]\ntangential = 1\n", "contact.tangential = a value that is not a string"},
            {"[contact]\ntangential = \"slip\"\nmodel = \"hertz-mindlin\"\n",
-            "contact.tangential = \"slip\" applies to contact.model = \"linear\" only"}}) {
+            "contact.tangential = \"slip\" applies to contact.model = \"linear\" only"},
+           {"[contact]\ntangential = \"slip\"\nrestitution = 1\n",
+            "contact.tangential = \"slip\" with contact.restitution = 1: the slip law is the tangential dashpot"}}) {
     const std::string& scene = text;  // (a structured binding is not captured by C++17 lambdas)
     const std::string m = message_of<InputError>([&] {
       BedConfig c;
       apply(scene, c);
+      validate_bed_config(c);
     });
     EXPECT_NE(m.find(needle), std::string::npos) << m;
   }
