@@ -389,10 +389,7 @@ int main(int argc, char** argv) {
   try {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    if (!study.file.empty()) return run_study(app, study, o);
-    if (!study.cases.empty() || !study.dir.empty())
-      throw UsageError(
-          fmt::format("{} without --study FILE: it chooses among a study's cases", study.dir.empty() ? "--study-cases" : "--study-dir"));
+    if (wants_study(study)) return run_study(app, study, o);
     prepare(o);
     return run(o);
   } catch (const std::exception& e) {

@@ -37,5 +37,7 @@ struct StudyFlags {
 };
 void add_study_flags(CLI::App& app, StudyFlags& f);
 int run_study(const CLI::App& app, const StudyFlags& f, const Options& given);
+// Whether the command is a study; UsageError for a study flag without --study.
+bool wants_study(const StudyFlags& f);
 
 }  // namespace mixstress::rod_mixer_cli

@@ -176,6 +176,13 @@ void check_study_cases(const RodStudyPlan& plan, const StudyFlags& f) {
 
 }  // namespace
 
+bool wants_study(const StudyFlags& f) {
+  if (f.file.empty() && (!f.cases.empty() || !f.dir.empty()))
+    throw UsageError(
+        fmt::format("{} without --study FILE: it chooses among a study's cases", f.dir.empty() ? "--study-cases" : "--study-dir"));
+  return !f.file.empty();
+}
+
 int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   if (app.get_option("--scene")->count() > 0)  // (its keys would count as flags given, below)
     throw UsageError("--scene with --study: a study's flags go in its file's [reference] (or [factors])");

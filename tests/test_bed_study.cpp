@@ -52,6 +52,51 @@ struct BedStudy : ::testing::Test {
   std::vector<SystemResult> systems(const std::string& runs, const std::string& name) {
     return RunFileReader((dir / runs / (name + ".h5")).string()).measurement();
   }
+  // The study table (CSV) without its wall-time columns.
+  static std::string columns(const std::string& text) {
+    std::string out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
+    return out;
+  }
+  // The finished study in runs/ (its table `csv`) carried on from its
+  // variants' summaries.
+  void expect_summaries_stand_in(const std::string& csv) {
+    // Only the variants' summaries kept (a study carried over from another
+    // session): each read back from its summary, the same table.
+    for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"}) {
+      EXPECT_TRUE(fs::remove(dir / "runs" / fmt::format("{}.h5", name))) << name;
+      EXPECT_TRUE(fs::exists(dir / "runs" / fmt::format("{}.summary.h5", name))) << name;
+    }
+    const Outcome kept = study(dir / "one", "runs");
+    ASSERT_EQ(kept.rc, 0) << kept.err;
+    for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"})
+      EXPECT_TRUE(
+          contains(kept.err, fmt::format("study: {} is done ({})", name, (dir / "runs" / fmt::format("{}.summary.h5", name)).string())))
+          << kept.err;
+    EXPECT_FALSE(contains(kept.err, "agitated bed: ")) << kept.err;
+    EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
+    // A variant from the common steady state still to run and the state gone
+    // with the reference's run file: the reference runs again for it and
+    // gives its summary's answers; the variant too.
+    EXPECT_TRUE(fs::remove(dir / "runs" / "reference_steady_state.h5"));
+    EXPECT_TRUE(fs::remove(dir / "runs" / "interval_15.summary.h5"));
+    const Outcome again_ref = study(dir / "one", "runs");
+    ASSERT_EQ(again_ref.rc, 0) << again_ref.err;
+    EXPECT_TRUE(contains(again_ref.err, "study: reference is done (")) << again_ref.err;
+    EXPECT_TRUE(contains(again_ref.err, "but the common steady state is not there: running it again")) << again_ref.err;
+    EXPECT_TRUE(contains(again_ref.err, "interval_15 -> ")) << again_ref.err;
+    EXPECT_FALSE(contains(again_ref.err, "rpm_100 -> ")) << again_ref.err;
+    EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
+    // A run file that cannot be read (a pointer file where a repository kept
+    // only text) does not hide the variant's summary.
+    std::ofstream(dir / "runs" / "interval_15.h5", std::ios::trunc) << "version https://git-lfs.github.com/spec/v1\n";
+    const Outcome broken = study(dir / "one", "runs");
+    ASSERT_EQ(broken.rc, 0) << broken.err;
+    EXPECT_TRUE(contains(broken.err, fmt::format("study: interval_15 is done ({})", (dir / "runs" / "interval_15.summary.h5").string())))
+        << broken.err;
+    EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
+  }
   double torque(const std::string& runs, const std::string& name) {
     return h5::File::open((dir / runs / (name + ".h5")).string()).read_scalar<double>("results/mean_impeller_torque_z_Nm");
   }
@@ -97,46 +142,7 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
     EXPECT_TRUE(contains(b.err, fmt::format("study: {} is done", name))) << b.err;
   EXPECT_FALSE(contains(b.err, "agitated bed: ")) << b.err;
   EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
-  const auto columns = [](const std::string& text) {  // the wall-time columns aside
-    std::string out;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',', line.rfind(',') - 1)) + "\n";
-    return out;
-  };
-  // Only the variants' summaries kept (a study carried over from another
-  // session): each read back from its summary, the same table.
-  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"}) {
-    EXPECT_TRUE(fs::remove(dir / "runs" / fmt::format("{}.h5", name))) << name;
-    EXPECT_TRUE(fs::exists(dir / "runs" / fmt::format("{}.summary.h5", name))) << name;
-  }
-  const Outcome kept = study(dir / "one", "runs");
-  ASSERT_EQ(kept.rc, 0) << kept.err;
-  for (const char* name : {"reference", "same_physics", "interval_15", "rpm_100", "near_shell_0.3"})
-    EXPECT_TRUE(
-        contains(kept.err, fmt::format("study: {} is done ({})", name, (dir / "runs" / fmt::format("{}.summary.h5", name)).string())))
-        << kept.err;
-  EXPECT_FALSE(contains(kept.err, "agitated bed: ")) << kept.err;
-  EXPECT_EQ(slurp(dir / "runs" / "study.csv"), csv);
-  // A variant from the common steady state still to run and the state gone
-  // with the reference's run file: the reference runs again for it and
-  // gives its summary's answers; the variant too.
-  EXPECT_TRUE(fs::remove(dir / "runs" / "reference_steady_state.h5"));
-  EXPECT_TRUE(fs::remove(dir / "runs" / "interval_15.summary.h5"));
-  const Outcome again_ref = study(dir / "one", "runs");
-  ASSERT_EQ(again_ref.rc, 0) << again_ref.err;
-  EXPECT_TRUE(contains(again_ref.err, "study: reference is done (")) << again_ref.err;
-  EXPECT_TRUE(contains(again_ref.err, "but the common steady state is not there: running it again")) << again_ref.err;
-  EXPECT_TRUE(contains(again_ref.err, "interval_15 -> ")) << again_ref.err;
-  EXPECT_FALSE(contains(again_ref.err, "rpm_100 -> ")) << again_ref.err;
-  EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
-  // A run file that cannot be read (a pointer file where a repository kept
-  // only text) does not hide the variant's summary.
-  std::ofstream(dir / "runs" / "interval_15.h5", std::ios::trunc) << "version https://git-lfs.github.com/spec/v1\n";
-  const Outcome broken = study(dir / "one", "runs");
-  ASSERT_EQ(broken.rc, 0) << broken.err;
-  EXPECT_TRUE(contains(broken.err, fmt::format("study: interval_15 is done ({})", (dir / "runs" / "interval_15.summary.h5").string())))
-      << broken.err;
-  EXPECT_EQ(columns(slurp(dir / "runs" / "study.csv")), columns(csv));
+  expect_summaries_stand_in(csv);
   // Two ranks share the variants (k % 2); rank 0 writes the same table
   // (the wall-time columns aside).
   Outcome r1;

@@ -202,6 +202,51 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
 constexpr const char* kTinyScene =
     "fill-kg = 0.005\nrpm = 120\nsettle-max-s = 0.12\nke-per-rod-J = 1e-7\nmax-spinup-rev = 0.5\nmeasured-rev = 0.05\nsample-ms = 2\n";
 
+// The finished two-case study in dir/s (its table `table`), shared out
+// with --study-cases; and the refusals around it.
+void expect_study_shared_out(const std::filesystem::path& dir, const std::string& table) {
+  // A study shared out (--study-cases): a case not chosen and not finished
+  // is left out of the table; the chosen one runs and gives the same row
+  // (but for its wall time, the last two columns).
+  const auto without_wall = [](const std::string& t) {
+    std::string o, line;
+    for (std::istringstream in(t); std::getline(in, line);) {
+      for (int k = 0; k < 3 && !line.empty(); ++k) line.erase(line.rfind('|'));
+      o += line + "\n";
+    }
+    return o;
+  };
+  std::filesystem::remove(dir / "s" / "rpm_160.summary.h5");
+  const Outcome ref_only = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases reference", dir);
+  ASSERT_EQ(ref_only.rc, 0) << ref_only.out << ref_only.err;
+  EXPECT_TRUE(contains(ref_only.out, "case 2/2 rpm_160: not finished and not in --study-cases: left out")) << ref_only.out;
+  for (const char* folder : {"reference_pictures", "rpm_160_pictures"})  // (no case ran: no pictures folder made)
+    EXPECT_FALSE(std::filesystem::exists(dir / "s" / folder)) << folder;
+  EXPECT_TRUE(std::filesystem::exists(dir / "s" / "study_rpm_stress.png"));
+  const std::string ref_page = slurp(dir / "s" / "study.md");
+  const std::string ref_table = ref_page.substr(0, ref_page.find("\n\n") + 1);
+  EXPECT_EQ(std::count(ref_table.begin(), ref_table.end(), '\n'), 3) << ref_page;
+  EXPECT_EQ(ref_table, table.substr(0, ref_table.size()));
+  EXPECT_TRUE(contains(ref_page, "\nNot in this table (not finished, not in --study-cases): rpm_160.\n")) << ref_page;
+  const Outcome chosen = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures --study-cases rpm_160", dir);
+  ASSERT_EQ(chosen.rc, 0) << chosen.out << chosen.err;
+  EXPECT_TRUE(contains(chosen.out, "case 2/2 rpm_160: running")) << chosen.out;
+  EXPECT_EQ(without_wall(slurp(dir / "s" / "study.md")), without_wall(table));
+  const Outcome unknown = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases rpm_7", dir);
+  EXPECT_NE(unknown.rc, 0);
+  EXPECT_TRUE(contains(unknown.err, "--study-cases: 'rpm_7' is no case of study.toml (its cases: reference, rpm_160)")) << unknown.err;
+  const Outcome alone = run(MIXSTRESS_ROD_MIXER, "--scene scene.toml --study-cases reference --output alone.h5", dir);
+  EXPECT_NE(alone.rc, 0);
+  EXPECT_TRUE(contains(alone.err, "--study-cases without --study FILE")) << alone.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "alone.h5"));
+  // A table file there that is not the study's is not replaced.
+  std::ofstream(dir / "s" / "study.md", std::ios::trunc) << "my own notes\n";
+  const Outcome notes = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
+  EXPECT_NE(notes.rc, 0);
+  EXPECT_TRUE(contains(notes.err, "study.md")) << notes.err;
+  EXPECT_EQ(slurp(dir / "s" / "study.md"), "my own notes\n");
+}
+
 // A study of two cases: its reference case, interrupted beforehand, is
 // resumed and gives the bits of a single run of the same scene (given as a
 // scene file); the rpm case reuses the reference's settled bed; run again,
@@ -246,46 +291,7 @@ TEST(RodMixer, StudyResumesACaseAndReadsFinishedOnesBack) {
   EXPECT_NE(foreign.rc, 0);
   EXPECT_TRUE(contains(foreign.err, "s/rpm_160.summary.h5 exists and is not a case summary of rod_mixer")) << foreign.err;
   EXPECT_FALSE(contains(foreign.out, "case 1/2")) << foreign.out;
-  // A study shared out (--study-cases): a case not chosen and not finished
-  // is left out of the table; the chosen one runs and gives the same row
-  // (but for its wall time, the last two columns).
-  const auto without_wall = [](const std::string& t) {
-    std::string o, line;
-    for (std::istringstream in(t); std::getline(in, line);) {
-      for (int k = 0; k < 3 && !line.empty(); ++k) line.erase(line.rfind('|'));
-      o += line + "\n";
-    }
-    return o;
-  };
-  std::filesystem::remove(dir / "s" / "rpm_160.summary.h5");
-  const Outcome ref_only = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases reference", dir);
-  ASSERT_EQ(ref_only.rc, 0) << ref_only.out << ref_only.err;
-  EXPECT_TRUE(contains(ref_only.out, "case 2/2 rpm_160: not finished and not in --study-cases: left out")) << ref_only.out;
-  for (const char* folder : {"reference_pictures", "rpm_160_pictures"})  // (no case ran: no pictures folder made)
-    EXPECT_FALSE(std::filesystem::exists(dir / "s" / folder)) << folder;
-  EXPECT_TRUE(std::filesystem::exists(dir / "s" / "study_rpm_stress.png"));
-  const std::string ref_page = slurp(dir / "s" / "study.md");
-  const std::string ref_table = ref_page.substr(0, ref_page.find("\n\n") + 1);
-  EXPECT_EQ(std::count(ref_table.begin(), ref_table.end(), '\n'), 3) << ref_page;
-  EXPECT_EQ(ref_table, table.substr(0, ref_table.size()));
-  EXPECT_TRUE(contains(ref_page, "\nNot in this table (not finished, not in --study-cases): rpm_160.\n")) << ref_page;
-  const Outcome chosen = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures --study-cases rpm_160", dir);
-  ASSERT_EQ(chosen.rc, 0) << chosen.out << chosen.err;
-  EXPECT_TRUE(contains(chosen.out, "case 2/2 rpm_160: running")) << chosen.out;
-  EXPECT_EQ(without_wall(slurp(dir / "s" / "study.md")), without_wall(table));
-  const Outcome unknown = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --study-cases rpm_7", dir);
-  EXPECT_NE(unknown.rc, 0);
-  EXPECT_TRUE(contains(unknown.err, "--study-cases: 'rpm_7' is no case of study.toml (its cases: reference, rpm_160)")) << unknown.err;
-  const Outcome alone = run(MIXSTRESS_ROD_MIXER, "--scene scene.toml --study-cases reference --output alone.h5", dir);
-  EXPECT_NE(alone.rc, 0);
-  EXPECT_TRUE(contains(alone.err, "--study-cases without --study FILE")) << alone.err;
-  EXPECT_FALSE(std::filesystem::exists(dir / "alone.h5"));
-  // A table file there that is not the study's is not replaced.
-  std::ofstream(dir / "s" / "study.md", std::ios::trunc) << "my own notes\n";
-  const Outcome notes = run(MIXSTRESS_ROD_MIXER, "--study study.toml --study-dir s --no-pictures", dir);
-  EXPECT_NE(notes.rc, 0);
-  EXPECT_TRUE(contains(notes.err, "study.md")) << notes.err;
-  EXPECT_EQ(slurp(dir / "s" / "study.md"), "my own notes\n");
+  expect_study_shared_out(dir, table);
 }
 
 // Scene and study files: a key that is no flag, a value out of range, a
