@@ -293,7 +293,9 @@ TEST_F(RenderFile, ReportLinksThePicturesAndGivesTheAnswer) {
   // Every input of the run, by its scene-file key, with its unit.
   const BedConfig cfg = RunData(run.string()).config();
   for (const auto& p : bed_params())
-    if (applies(p, cfg)) EXPECT_NE(page.find("<td>" + p.section + "." + p.key + "</td>"), std::string::npos) << p.key;
+    if (applies(p, cfg)) {
+      EXPECT_NE(page.find("<td>" + p.section + "." + p.key + "</td>"), std::string::npos) << p.key;
+    }
   EXPECT_EQ(page.find("<script"), std::string::npos);
   EXPECT_EQ(page.find("http"), std::string::npos);
   EXPECT_EQ(page.find("theta10_nd3_cell_1"), std::string::npos);

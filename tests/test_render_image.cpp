@@ -196,8 +196,9 @@ TEST(RenderImage, CullingHiddenSpheresKeepsThePicture) {
     EXPECT_EQ(drawn[0], bed.radius_m.size());
     // Obliquely the bed hides most of its particles; straight from the top
     // or side the synthetic lattice has lines of sight through its gaps.
-    if (cam == CameraPreset::oblique) EXPECT_LT(drawn[1], drawn[0] / 2) << "the bed hides most of its particles";
-    else EXPECT_LE(drawn[1], drawn[0]);
+    if (cam == CameraPreset::oblique) {
+      EXPECT_LT(drawn[1], drawn[0] / 2) << "the bed hides most of its particles";
+    } else EXPECT_LE(drawn[1], drawn[0]);
     Png a((dir / fmt::format("{}_0.png", camera_name(cam))).string()), b((dir / fmt::format("{}_1.png", camera_name(cam))).string());
     int differ = 0;
     for (int y = 0; y < a.h; ++y)
