@@ -141,8 +141,8 @@ struct CoulombSlip {
   static constexpr int history_width = 0;
   template <class T, class P>
   static Constants<T> derive(const P& p) {
-    const double kt = p.tangential.stiffness_N_m, zeta = damping_ratio_of(p.damping);
-    return {T(2 * zeta * std::sqrt(kt)), T(p.tangential.sliding_friction)};
+    const auto h = CoulombHistory::derive<T>(p);  // the same dashpot (and its `damping` switch)
+    return {h.damp_t, h.mu_s};
   }
   template <class T>
   MIXSTRESS_INLINE static Vec3<T> force(const Constants<T>& c, const ContactState<T>& s, T fn_abs, Vec3<T>&) {
