@@ -16,7 +16,9 @@
 //    values within rounding, the discarded part is within 1.62 rounding
 //    units of the kept minimum), shrinks it 0.618x per step to below 1e-17
 //    of 2a after kGoldenSteps, and the ends are candidates too: the overlap
-//    is the minimum's to a few rounding units of f.
+//    is the minimum's to a few rounding units of f. A search that can no
+//    longer find a touching point gives up (golden_minimum, miss_level):
+//    the same contacts, to the bit, at a fifth of the steps for a miss.
 //    Two points, like the plane's: the piece lies behind its supporting
 //    plane at the deepest point, h(s) = f0 + (s - s0) e.n0, so g = f - h is
 //    convex, >= 0 and 0 at s0; the points are the ends of {g <= eps}, the
@@ -43,6 +45,9 @@
 // pair: carry_slot_history when the set of slots changes; a slot that stops
 // touching drops its spring (the plane's and the vessel's two slots are
 // always present, so each end keeps its own).
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <type_traits>
 
 #include "capsule_geometry.hpp"
@@ -100,9 +105,14 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const Wall& wall, Vec3<T> c
 }
 
 // Golden-section minimum of f over [lo, hi], the ends included as
-// candidates; returns the minimiser in s_best and the value.
+// candidates; returns the minimiser in s_best and the value. With
+// give_up_above: returns +inf (s_best unset) as soon as the minimum is
+// known to lie above it. f is 1-Lipschitz (a distance along a unit axis),
+// so no point of the bracket is below f(x1) - (hi - lo); the rest of the
+// search would only have placed a point that does not touch, so giving up
+// changes no result (a rod near a blade that misses it: most of them).
 template <class T, class F>
-MIXSTRESS_INLINE T golden_minimum(const F& f, T lo, T hi, T& s_best) {
+MIXSTRESS_INLINE T golden_minimum(const F& f, T lo, T hi, T& s_best, T give_up_above = std::numeric_limits<T>::infinity()) {
   const T g = T(0.6180339887498949);
   T best = f(lo);
   s_best = lo;
@@ -114,6 +124,7 @@ MIXSTRESS_INLINE T golden_minimum(const F& f, T lo, T hi, T& s_best) {
   T x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
   T f1 = f(x1), f2 = f(x2);
   for (int it = 0; it < kGoldenSteps; ++it) {
+    if (std::min(f1, f2) - (hi - lo) > give_up_above) return std::numeric_limits<T>::infinity();
     if (f1 <= f2) {
       hi = x2;
       x2 = x1;
@@ -160,6 +171,7 @@ MIXSTRESS_INLINE T support_end(const F& f, T s0, T f0, T slope, T end, T eps) {
   T in = s0, out = end;
   for (int it = 0; it < kBisectSteps; ++it) {
     const T mid = T(0.5) * (in + out);
+    if (mid == in || mid == out) break;  // adjacent numbers: every further step would repeat this one
     if (g(mid) <= eps) in = mid;
     else out = mid;
   }
@@ -226,6 +238,16 @@ MIXSTRESS_INLINE bool capsule_misses(const Prism<T, Shape>& w, Vec3<T> c, T a, T
   return c.z - reach >= w.z1 || c.z + reach <= w.z0 || c.x * c.x + c.y * c.y >= radial * radial;
 }
 
+// A distance along the axis above which the capsule certainly does not
+// touch: r with a margin of 1024 rounding units of the coordinates, far
+// above the rounding of f (and below any overlap that matters), so that a
+// search given up there (golden_minimum) would have found no touching point.
+template <class T>
+MIXSTRESS_INLINE T miss_level(Vec3<T> c, T a, T r) {
+  const T size = std::max(std::max(std::abs(c.x), std::abs(c.y)), std::abs(c.z)) + a + r;
+  return r + T(1024) * std::numeric_limits<T>::epsilon() * size;
+}
+
 // Convex prisms (hub and shaft disc, flat blade rectangle): the minimum of
 // the convex f and its support interval.
 template <class T, class Shape>
@@ -245,7 +267,7 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const Prism<T, Shape>& w, V
     Vec3<T> n0;
     const T f0 = w.signed_distance(c, n0);
     if (f0 > T(0) && f0 - a * std::abs(dot(e, n0)) >= r * (T(1) + T(64) * std::numeric_limits<T>::epsilon())) return out;
-    golden_minimum(f, -a, a, s);
+    if (golden_minimum(f, -a, a, s, miss_level(c, a, r)) == std::numeric_limits<T>::infinity()) return out;
   }
   support_slots(out, w, f, c, e, a, r, s);
   return out;
@@ -273,6 +295,9 @@ MIXSTRESS_INLINE CapsuleWallContacts<T> capsule_wall(const ArcBandPrism<T>& w, V
     fs[k] = f(-a + h * T(k));
     if (fs[k] < fs[k0]) k0 = k;
   }
+  // Every point of the axis is within h/2 of a sample (f 1-Lipschitz):
+  // none can touch, and the refinements would place no touching point.
+  if (fs[k0] - T(0.5) * h > miss_level(c, a, r)) return out;
   // Deepest other local minimum with a higher sample between it and k0.
   int k1 = -1;
   for (int k = 0; k <= N; ++k) {

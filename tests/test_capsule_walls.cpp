@@ -222,6 +222,69 @@ TEST(CapsuleWalls, SpheresGiveTheSphereKernelsToTheBit) {
   }
 }
 
+// The searches that give up (golden_minimum past miss_level, support_end at
+// adjacent numbers) change no contact: against the same pieces run to the
+// end, every touching point is the same to the bit, and many rods near a
+// piece that miss it are given up.
+template <class Piece>
+void check_giving_up(const Piece& w, V lo, V hi, double scale, int& given_up, int& touching) {
+  SplitMix64 rng(77);
+  for (int n = 0; n < 800; ++n) {
+    const Rod rod = random_rod(rng, lo, hi, scale);
+    const auto f = [&](double s) {
+      V nn;
+      return w.signed_distance(rod.c + s * rod.e, nn);
+    };
+    CapsuleWallContacts<double> full{};
+    if (!capsule_misses(w, rod.c, rod.a, rod.r)) {
+      double s = 0;
+      if (rod.a > 0) golden_minimum(f, -rod.a, rod.a, s);
+      support_slots(full, w, f, rod.c, rod.e, rod.a, rod.r, s);
+    }
+    const CapsuleWallContacts<double> c = capsule_wall(w, rod.c, rod.e, rod.a, rod.r);
+    for (int k = 0; k < 2; ++k) {
+      const bool on = c.present[k] && c.overlap[k] > 0, full_on = full.present[k] && full.overlap[k] > 0;
+      ASSERT_EQ(on, full_on) << "case " << n << " slot " << k;
+      if (!on) continue;
+      ++touching;
+      EXPECT_EQ(c.overlap[k], full.overlap[k]);
+      EXPECT_EQ(c.s[k], full.s[k]);
+      EXPECT_EQ(c.weight[k], full.weight[k]);
+      EXPECT_EQ(norm2(c.point[k] - full.point[k]), 0);
+      EXPECT_EQ(norm2(c.normal[k] - full.normal[k]), 0);
+    }
+    given_up += c.count == 0 && full.count > 0;
+  }
+}
+
+TEST(CapsuleWalls, GivingUpChangesNoContact) {
+  for (double scale : {1.0, 1e-3}) {
+    const double s = scale * 10;
+    const DiscPrism<double> hub = DiscPrism<double>::make(DiscShape<double>{0, 0, 0.8 * s}, 0, 1.5 * s);
+    const RectanglePrism<double> blade = RectanglePrism<double>::make(RectangleShape<double>::make(0.4, 0.5 * s, 2 * s, 0.1 * s), 0, s);
+    int given_up = 0, touching = 0;
+    check_giving_up(hub, V{-s, -s, -0.2 * s}, V{s, s, 1.7 * s}, scale, given_up, touching);
+    check_giving_up(blade, V{0, 0, -0.2 * s}, V{2 * s, 2 * s, 1.2 * s}, scale, given_up, touching);
+    std::printf("scale %g: %d touching points the same, %d searches given up\n", scale, touching, given_up);
+    EXPECT_GT(given_up, 100);
+    EXPECT_GT(touching, 100);
+  }
+  // The bisection against 64 steps run to the end, on convex g = (s - m)^2
+  // for random m: the same end, to the bit.
+  SplitMix64 rng(5);
+  for (int n = 0; n < 2000; ++n) {
+    const double m = rng.uniform(-1e-3, 1e-3), end = rng.uniform(1e-3, 4e-3), eps = 1e-12 * rng.uniform(0, 1);
+    const auto f = [&](double x) { return (x - m) * (x - m); };
+    double in = m, out = end;
+    for (int it = 0; it < kBisectSteps; ++it) {
+      const double mid = 0.5 * (in + out);
+      if (f(mid) - f(m) <= eps) in = mid;
+      else out = mid;
+    }
+    ASSERT_EQ(support_end(f, m, f(m), 0.0, end, eps), f(end) - f(m) <= eps ? end : in) << "case " << n;
+  }
+}
+
 // The kernels in float (the GPU's type) agree with double to float's
 // precision.
 TEST(CapsuleWalls, FloatAgreesWithDouble) {
