@@ -54,6 +54,10 @@ struct BedConfig {
   std::string output = "agitated_bed.h5";
   std::string settled_dir = ".";  // where settled beds are kept for reuse
   std::string blade = "retreat";  // or "flat"
+  // The particles' floating point (run.precision): "double", or "float"
+  // (the engine's float instantiation: the trade study's row; time, angles
+  // and every sum the host keeps stay double).
+  std::string precision = "double";
 };
 
 struct BedParam {

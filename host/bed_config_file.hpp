@@ -21,14 +21,15 @@ inline void apply_scene_table(const toml::table& root, const std::string& path, 
     if (!t) throw InputError(fmt::format("{}: top-level key '{}' must be a [section]", path, section.str()));
     for (const auto& [key, value] : *t) {
       const std::string name = std::string(section.str()) + "." + std::string(key.str());
-      if (name == "contact.model" || name == "contact.tangential") {
-        const bool model = name == "contact.model";
-        const std::string a = model ? "linear" : "history", b = model ? kHertzMindlinModel : kSlipTangential;
+      if (name == "contact.model" || name == "contact.tangential" || name == "run.precision") {
+        const bool model = name == "contact.model", precision = name == "run.precision";
+        const std::string a = model ? "linear" : precision ? "double" : "history";
+        const std::string b = model ? kHertzMindlinModel : precision ? "float" : kSlipTangential;
         const auto s = value.value<std::string>();
         if (!s || (*s != a && *s != b))
           throw InputError(fmt::format("{}: {} = {} must be \"{}\" or \"{}\"", path, name,
                                        s ? "\"" + *s + "\"" : std::string("a value that is not a string"), a, b));
-        (model ? cfg.contacts.model : cfg.contacts.tangential) = *s;
+        (model ? cfg.contacts.model : precision ? cfg.precision : cfg.contacts.tangential) = *s;
         continue;
       }
       if (const EstimatorOption* o = estimator_option_of(name)) {
@@ -100,6 +101,8 @@ inline std::string scene_file_keys() {
          "  [contact] tangential = \"history\" | \"slip\" (linear only: slip is Coulomb-capped damping without the tangential\n"
          "  spring or its history)\n"
          "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
+         "  [run] precision = \"double\" | \"float\" (the particles' arithmetic; time, angles and the measurement's sums\n"
+         "  stay double)\n"
          "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
          "  sector angle with every division count is one measurement system, all evaluated in the same run\n"
          "  [measurement] stress_estimator, strain_velocity, strain_stencil, attrition_sum (strings; the flags' values)\n";

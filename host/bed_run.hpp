@@ -24,21 +24,27 @@ namespace mixstress {
 // The bed to stir: the settled bed (filled and settled, or reused) at t = 0,
 // or the state of a checkpoint. Returns the measurement sums to restore (a
 // checkpoint's), or nullopt if settling was interrupted.
-template <class Model>
-std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, const BedConfig& c, const BedRunControl<Model>& ctl,
+template <class Model, class T>
+std::optional<std::vector<double>> bed_to_stir(Simulation<T, Model>& sim, const BedConfig& c, const BedRunControl<Model, T>& ctl,
                                                BedResult& res) {
   BedRunState& st = res.run;
   std::vector<double> measurement_state;
   if (!ctl.resume_path.empty()) {
+    // A study's common steady state may be of the other precision (a float
+    // variant of a double reference): read converted. A run's own
+    // checkpoint is of its own (the run key names the precision).
     const bool from_steady_state = !ctl.resume_key.empty();
-    load_state(sim, ctl.resume_path, from_steady_state ? ctl.resume_key : run_key(c), [&](const h5::File& f) {
-      detail::read_run_state(f, st);
-      read_snapshots(f, "run/snapshots", res.snapshots);
-      st.earlier_wall_s = f.has("run/wall_s") ? f.read_scalar<double>("run/wall_s") : 0.0;
-      if (from_steady_state) return;  // the variant's measurement begins empty, by its own settings
-      measurement_state.resize(f.rows("run/measurement_state"));
-      f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
-    });
+    load_state(
+        sim, ctl.resume_path, from_steady_state ? ctl.resume_key : run_key(c),
+        [&](const h5::File& f) {
+          detail::read_run_state(f, st);
+          read_snapshots(f, "run/snapshots", res.snapshots);
+          st.earlier_wall_s = f.has("run/wall_s") ? f.read_scalar<double>("run/wall_s") : 0.0;
+          if (from_steady_state) return;  // the variant's measurement begins empty, by its own settings
+          measurement_state.resize(f.rows("run/measurement_state"));
+          f.read("run/measurement_state", measurement_state.data(), measurement_state.size());
+        },
+        from_steady_state);
     res.settled.reused = true;
     res.settled.height_m = st.settled_height_m;
     res.settled.solid_fraction = st.settled_solid_fraction;
@@ -67,8 +73,8 @@ std::optional<std::vector<double>> bed_to_stir(Simulation<double, Model>& sim, c
 // the speed the contact time was estimated at, the step's fraction of a tip
 // impact's contact time is larger by (v_tip / v0)^(1/5). Past the limit
 // refused (unless forced); below it said, as a warning.
-template <class Model>
-std::optional<std::string> check_tip_impact(const BedConfig& c, const Simulation<double, Model>& sim) {
+template <class Model, class T>
+std::optional<std::string> check_tip_impact(const BedConfig& c, const Simulation<T, Model>& sim) {
   if constexpr (!is_hertz_model<Model>) {
     return std::nullopt;
   } else {
@@ -90,8 +96,8 @@ std::optional<std::string> check_tip_impact(const BedConfig& c, const Simulation
 }
 
 // Checks that need the time step, known only once the bed is ready.
-template <class Model>
-void check_with_time_step(const BedConfig& c, const Simulation<double, Model>& sim) {
+template <class Model, class T>
+void check_with_time_step(const BedConfig& c, const Simulation<T, Model>& sim) {
   check_run_length(c, sim.dt());  // (for time.dt_over_tc)
   // Every measurement interval must hold sampling instants.
   const double steps_per_interval = c.measurement.interval_deg / 360 * 60 / c.geometry.rpm / sim.dt();
@@ -103,12 +109,12 @@ void check_with_time_step(const BedConfig& c, const Simulation<double, Model>& s
 }
 
 // The whole run: the bed, the stirring, the results.
-template <class Model = BedModel>
-BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model>& ctl) {
+template <class Model = BedModel, class T = double>
+BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model, T>& ctl) {
   validate_bed_config(c);
   const auto wall0 = std::chrono::steady_clock::now();
   BedResult res;
-  Simulation<double, Model> sim(3);
+  Simulation<T, Model> sim(3);
   build_bed_scene(sim, c);
   std::optional<std::vector<double>> measurement_state = bed_to_stir(sim, c, ctl, res);
   if (!measurement_state) {
@@ -125,7 +131,7 @@ BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model>& ctl) 
     res.warnings.push_back(*w);
     if (ctl.warn) ctl.warn(*w);
   }
-  BedStirring<Model> stirring(c, ctl, sim, res, std::move(*measurement_state), wall0);
+  BedStirring<Model, T> stirring(c, ctl, sim, res, std::move(*measurement_state), wall0);
   stirring.stir();
   stirring.finish();
   return res;

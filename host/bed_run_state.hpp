@@ -14,7 +14,9 @@ namespace mixstress {
 
 inline std::string run_key(const BedConfig& c) {
   // v2: the measurement intervals counted from theta_imp = 0 (a v1 run's sums are binned otherwise).
-  std::string key = "agitated-bed run v3" + model_key(c);
+  // (The precision in the run's key only: a float run stirs the settled bed
+  // and may start from the steady state of double, converted.)
+  std::string key = "agitated-bed run v3" + model_key(c) + (c.precision == "double" ? "" : " run.precision=" + c.precision);
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (applies(p, c) && p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard")

@@ -22,17 +22,23 @@ namespace mixstress {
 using BedModel = SpringDashpotFrictionRolling;
 using BedSim = Simulation<double, BedModel>;
 
-template <class Model>
+template <class Model, class T = double>
 struct ModelTag {
   using type = Model;
+  using real = T;  // the particles' floating point
 };
-// f(ModelTag<Model>{}) with the model the scene's [contact] names: the one
-// place that maps contact.model and contact.tangential to a type.
+// f(ModelTag<Model, T>{}) with the model the scene's [contact] names and
+// the precision run.precision names: the one place that maps
+// contact.model, contact.tangential and run.precision to types.
 template <class F>
-decltype(auto) with_bed_model(const HareContacts& c, F&& f) {
-  if (c.model == kHertzMindlinModel) return f(ModelTag<HertzMindlinRolling>{});
-  if (c.tangential == kSlipTangential) return f(ModelTag<SpringDashpotSlipRolling>{});
-  return f(ModelTag<BedModel>{});
+decltype(auto) with_bed_model(const HareContacts& c, F&& f, const std::string& precision = "double") {
+  const auto as = [&](auto model) {
+    using M = typename decltype(model)::type;
+    return precision == "float" ? f(ModelTag<M, float>{}) : f(ModelTag<M, double>{});
+  };
+  if (c.model == kHertzMindlinModel) return as(ModelTag<HertzMindlinRolling>{});
+  if (c.tangential == kSlipTangential) return as(ModelTag<SpringDashpotSlipRolling>{});
+  return as(ModelTag<BedModel>{});
 }
 
 enum class BedPhase : int { spin_up = 0, measure = 1, done = 2 };
@@ -90,7 +96,11 @@ struct SettledBed {
 
 struct BedResult;
 
-template <class Model = BedModel>
+// Called at each settling check with the simulated time and the kinetic
+// energy per particle.
+using SettleProgress = std::function<void(double time_s, double ke_per_particle_J)>;
+
+template <class Model = BedModel, class T = double>
 struct BedRunControl {
   std::string resume_path;      // continue from this checkpoint
   std::string checkpoint_path;  // where checkpoints go
@@ -102,8 +112,8 @@ struct BedRunControl {
   std::int64_t checkpoint_every_steps = 0;  // > 0: also checkpoint on this step schedule (tests)
   std::int64_t stop_at_step = -1;           // >= 0: checkpoint and stop at this step (tests of the restart)
   const std::atomic<int>* stop = nullptr;   // set by a signal: checkpoint and return
-  std::function<void(const Simulation<double, Model>&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
-  std::function<void(const Simulation<double, Model>&, double ke_per_particle_J)> settle_progress;
+  std::function<void(const Simulation<T, Model>&, const BedRunState&, double steps_per_s)> progress;  // called about once a second
+  SettleProgress settle_progress;
   std::function<void(const std::string&)> warn;  // a warning, when it arises (also kept in BedResult::warnings)
   // Writes the results (the run file) while the simulation still exists: if
   // it fails, the end state is saved as a checkpoint, and --resume writes

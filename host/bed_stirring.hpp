@@ -23,12 +23,12 @@ namespace mixstress {
 // The stirred run once the bed is ready: spin-up to a steady torque, the
 // measured revolutions, the results. Each phase is a member function; what
 // they share (the simulation, the run's state, the clocks) is kept here.
-template <class Model>
+template <class Model, class T = double>
 class BedStirring {
-  using Sim = Simulation<double, Model>;
+  using Sim = Simulation<T, Model>;
 
  public:
-  BedStirring(const BedConfig& c, const BedRunControl<Model>& ctl, Sim& sim, BedResult& res, std::vector<double> measurement_state,
+  BedStirring(const BedConfig& c, const BedRunControl<Model, T>& ctl, Sim& sim, BedResult& res, std::vector<double> measurement_state,
               std::chrono::steady_clock::time_point wall0)
       : c_(c), ctl_(ctl), sim_(sim), res_(res), st_(res.run), key_(run_key(c)), omega_(c.geometry.omega_rad_s()), wall0_(wall0) {
     const double cell_height_m = c.measurement.height_m > 0 ? c.measurement.height_m : st_.settled_height_m;
@@ -38,7 +38,7 @@ class BedStirring {
     // (From a study's common steady state: measuring begins here.)
     else if (st_.phase == BedPhase::measure) res.measurement.start(sim.bodies()[0].angle_rad);
     // The per-face stress estimator's faces are the cells' (r, theta, z).
-    sim.stress_face_basis = {std::cos(c.measurement.centre_deg * M_PI / 180), std::sin(c.measurement.centre_deg * M_PI / 180)};
+    sim.stress_face_basis = {T(std::cos(c.measurement.centre_deg * M_PI / 180)), T(std::sin(c.measurement.centre_deg * M_PI / 180))};
     smallest_radius_m_ = sim.smallest_radius_m();
   }
 
@@ -80,8 +80,8 @@ class BedStirring {
     // Wall time of the whole run, across resumes.
     res_.wall_s = st_.earlier_wall_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
     if (res_.stopped_by.empty()) sim_.require_step_end();  // (the last step read the particles: the end was due after it)
-    res_.final_position = sim_.particles.position;
-    res_.final_velocity = sim_.particles.velocity;
+    res_.final_position = as_double(sim_.particles.position);
+    res_.final_velocity = as_double(sim_.particles.velocity);
     res_.final_id = sim_.particles.id;
     if (ctl_.write_result && !res_.interrupted) write_result();
   }
@@ -150,8 +150,8 @@ class BedStirring {
     if (sample_now)
       res_.measurement.sample(
           sim_.bodies()[0].angle_rad,
-          CellInputs<double>{std::int64_t(sim_.particles.size()), sim_.particles.position.data(), sim_.particles.velocity.data(),
-                             sim_.particles.inv_mass.data(), sim_.contact_stress.data(), sim_.contact_stress_alternatives.data()});
+          CellInputs<T>{std::int64_t(sim_.particles.size()), sim_.particles.position.data(), sim_.particles.velocity.data(),
+                        sim_.particles.inv_mass.data(), sim_.contact_stress.data(), sim_.contact_stress_alternatives.data()});
     if (measuring) {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - step0).count();
       (sample_now ? res_.sampled_step_s : res_.plain_step_s) += secs;
@@ -175,8 +175,9 @@ class BedStirring {
     }
     if (st_.phase == BedPhase::measure) {
       if (snapshot_now_) {
-        res_.snapshots.push_back({sim_.time_s, rev, sim_.bodies()[0].angle_rad, sim_.particles.position, sim_.particles.velocity,
-                                  sim_.particles.angular_velocity, sim_.particles.radius, sim_.particles.id, sim_.contact_stress});
+        res_.snapshots.push_back({sim_.time_s, rev, sim_.bodies()[0].angle_rad, as_double(sim_.particles.position),
+                                  as_double(sim_.particles.velocity), as_double(sim_.particles.angular_velocity),
+                                  as_double(sim_.particles.radius), sim_.particles.id, as_double(sim_.contact_stress)});
         st_.next_snapshot_rev += c_.snapshot_interval_rev;
       }
       if (rev >= st_.measure_start_rev + c_.revolutions) st_.phase = BedPhase::done;
@@ -352,7 +353,7 @@ class BedStirring {
   }
 
   const BedConfig& c_;
-  const BedRunControl<Model>& ctl_;
+  const BedRunControl<Model, T>& ctl_;
   Sim& sim_;
   BedResult& res_;
   BedRunState& st_;

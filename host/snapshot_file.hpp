@@ -24,6 +24,27 @@ struct Snapshot {
   std::vector<Mat3<double>> contact_stress;  // N m, sum_c f (x) l per particle
 };
 
+// What a run keeps of its particles (snapshots, the final state) is in
+// double whatever their precision (run.precision): the run file's one
+// layout. Copies for double, the same values widened for float.
+template <class T>
+std::vector<double> as_double(const std::vector<T>& v) {
+  return std::vector<double>(v.begin(), v.end());
+}
+template <class T>
+std::vector<Vec3<double>> as_double(const std::vector<Vec3<T>>& v) {
+  std::vector<Vec3<double>> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = cast<double>(v[i]);
+  return out;
+}
+template <class T>
+std::vector<Mat3<double>> as_double(const std::vector<Mat3<T>>& v) {
+  std::vector<Mat3<double>> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int k = 0; k < 9; ++k) out[i].m[k] = double(v[i].m[k]);
+  return out;
+}
+
 // When a snapshot was taken: what a sequence of pictures plans its frames by.
 struct SnapshotTime {
   double time_s = 0, revolution = 0, impeller_angle_rad = 0;

@@ -177,9 +177,11 @@ inline std::string state_key(const std::string& path) {
 
 // Loads into a simulation whose scene was built like the saved one (same
 // walls, materials, domain and settings) but holds no particles yet.
+// convert_precision: a state of the other precision is read converted
+// (HDF5 rounds double to the nearest float), else refused.
 template <class Sim>
 void load_state(Sim& sim, const std::string& path, const std::string& scene_key,
-                const std::function<void(const h5::File&)>& extra = nullptr) {
+                const std::function<void(const h5::File&)>& extra = nullptr, bool convert_precision = false) {
   const h5::File f = h5::File::open(path);
   const std::string key = f.read_string("scene_key");
   if (key != scene_key) throw InputError(path + ": saved for another scene " + detail::key_difference(key, scene_key));
@@ -190,7 +192,7 @@ void load_state(Sim& sim, const std::string& path, const std::string& scene_key,
     throw InputError(integrity.empty()
                          ? path + ": written by an older version without checksums: its data cannot be verified; start the run again"
                          : path + ": integrity scheme '" + integrity + "' (another version); this version reads '" + kStateIntegrity + "'");
-  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(typename Sim::Real)))
+  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(typename Sim::Real)) && !convert_precision)
     throw InputError(path + ": saved with another floating-point precision");
   sim.set_history_slots_of_saved_state(f.read_scalar<std::int32_t>("history_slots"));
   const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));

@@ -70,20 +70,20 @@ inline double layer_janssen(double rho_g, double mu_K_P_over_A, double top_m, do
 // Steps the bed `samples` x `every` steps with the impeller held at rest,
 // summing the cells of one system (sector `sector_deg` centred half-way between
 // two blades, `layers` layers and as many annuli up to the bed's height).
-template <class Model>
-StaticProfile static_stress_profile(Simulation<double, Model>& sim, const BedConfig& c, double height_m, int layers = 6,
-                                    double sector_deg = 90, int samples = 20, int every = 50) {
+template <class Model, class T>
+StaticProfile static_stress_profile(Simulation<T, Model>& sim, const BedConfig& c, double height_m, int layers = 6, double sector_deg = 90,
+                                    int samples = 20, int every = 50) {
   for (auto& b : sim.bodies()) b.omega_rad_s = 0;
   const MixerGeometry& g = c.geometry;
   StaticProfile out{sector_deg, sim.bodies()[0].angle_rad * 180 / M_PI + 90.0, height_m, c.contacts.sliding_friction, 0, samples, {}};
   const MeasurementSystem sys{sector_deg, out.centre_deg, layers, g.vessel_radius_m, height_m};
   MeasurementRecorder rec({sys}, 360);
-  sim.stress_face_basis = {std::cos(out.centre_deg * M_PI / 180), std::sin(out.centre_deg * M_PI / 180)};
+  sim.stress_face_basis = {T(std::cos(out.centre_deg * M_PI / 180)), T(std::sin(out.centre_deg * M_PI / 180))};
   for (int s = 0; s < samples; ++s) {
     for (int k = 0; k + 1 < every; ++k) sim.step(StepUse{false, false});
     sim.step(StepUse{true, true});
-    rec.sample(0.0, CellInputs<double>{std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
-                                       sim.particles.inv_mass.data(), sim.contact_stress.data(), sim.contact_stress_alternatives.data()});
+    rec.sample(0.0, CellInputs<T>{std::int64_t(sim.particles.size()), sim.particles.position.data(), sim.particles.velocity.data(),
+                                  sim.particles.inv_mass.data(), sim.contact_stress.data(), sim.contact_stress_alternatives.data()});
   }
   // The weight above each height, from the particles as they rest.
   std::vector<double> z, mass;

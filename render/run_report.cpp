@@ -172,7 +172,8 @@ void scene_section(HtmlPage& page, const ReportContext& c) {
   page.list({fmt::format("{:.0f} particles, {} kg; settled bed height {} mm, solid fraction {}.", c.scalar("results/particle_count", 0),
                          num(c.scalar("results/bed_mass_kg")), num(1e3 * c.scalar("results/settled_bed_height_m")),
                          num(c.scalar("results/settled_solid_fraction"), 3)),
-             fmt::format("Blade: {}; contact law: {}, tangential {}.", cfg.blade, cfg.contacts.model, cfg.contacts.tangential)});
+             fmt::format("Blade: {}; contact law: {}, tangential {}; particles in {}.", cfg.blade, cfg.contacts.model,
+                         cfg.contacts.tangential, cfg.precision)});
   // The inputs' warnings (gaps that pinch, friction that locks; printed
   // before the run, not stored), the time step's place against its limit,
   // then what the run itself warned of.

@@ -85,8 +85,9 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
 // stdout; with the scene's contact model.
 // The finished run's answers on stdout.
 void print_case_summary(const BedConfig& cfg, const BedResult& r) {
-  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s); contact law %s, tangential %s\n", r.particles, r.bed_mass_kg,
-              r.dt_s, r.dt_over_tc, r.contact_time_pair.c_str(), cfg.contacts.model.c_str(), cfg.contacts.tangential.c_str());
+  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s); contact law %s, tangential %s; %s\n", r.particles, r.bed_mass_kg,
+              r.dt_s, r.dt_over_tc, r.contact_time_pair.c_str(), cfg.contacts.model.c_str(), cfg.contacts.tangential.c_str(),
+              cfg.precision.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
               r.settled.reused      ? "reused"
               : r.settled.continued ? "settled now, continuing an interrupted settling"
@@ -117,10 +118,10 @@ struct StudyRole {
   bool write_summary = false;  // the run file's summary beside it (run_summary_path)
 };
 
-template <class Model>
+template <class Model, class T>
 CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir,
                         const StudyRole& study) {
-  BedRunControl<Model> ctl;
+  BedRunControl<Model, T> ctl;
   ctl.resume_path = resume;
   ctl.steady_state_path = study.steady_state_path;
   ctl.resume_key = study.resume_key;
@@ -149,15 +150,15 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
     write_run_file(cfg.output, cfg, res);
     if (study.write_summary) write_run_summary(cfg.output);
   };
-  ctl.settle_progress = [&](const auto& s, double ke) {
+  ctl.settle_progress = [&](double time_s, double ke) {
     const std::string line =
-        fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", s.time_s, ke, cfg.settle_ke_J);
+        fmt::format("settle: t = {:.4f} s, kinetic energy {:.3g} J per particle (stops below {:.3g} J)", time_s, ke, cfg.settle_ke_J);
     if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
     else spdlog::info("{}", line);
   };
-  spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades, {} contacts{}", cfg.bed_mass_kg,
+  spdlog::info("agitated bed: {:.4g} kg, d_med {:.3g} mm, span {:.3g}, {:.4g} rpm, {} blades, {} contacts{}, {}", cfg.bed_mass_kg,
                cfg.sizes.median_diameter_m * 1e3, cfg.sizes.span, rpm, cfg.blade, cfg.contacts.model,
-               cfg.contacts.tangential == "history" ? "" : ", tangential " + cfg.contacts.tangential + " (no history)");
+               cfg.contacts.tangential == "history" ? "" : ", tangential " + cfg.contacts.tangential + " (no history)", cfg.precision);
   const BedResult r = run_agitated_bed(cfg, ctl);
   if (tty) std::fprintf(stderr, "\n");
   if (r.interrupted && r.settled.interrupted) {
@@ -186,16 +187,20 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
 
 CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {},
                      const StudyRole& study = {}) {
-  return with_bed_model(cfg.contacts,
-                        [&](auto m) { return run_case_as<typename decltype(m)::type>(cfg, resume, no_pictures, pictures_dir, study); });
+  return with_bed_model(
+      cfg.contacts,
+      [&](auto m) {
+        return run_case_as<typename decltype(m)::type, typename decltype(m)::real>(cfg, resume, no_pictures, pictures_dir, study);
+      },
+      cfg.precision);
 }
 // The settled bed (settled or read back from --settled-dir) with its
 // impeller at rest: every layer's cell stresses by each estimator against
 // the overburden and Janssen's solution, on stdout and as a plot in
 // pictures_dir (none if empty); no run file.
-template <class Model>
+template <class Model, class T>
 int static_check_as(const BedConfig& cfg, const std::string& pictures_dir) {
-  Simulation<double, Model> sim(3);
+  Simulation<T, Model> sim(3);
   build_bed_scene(sim, cfg);
   const SettledBed bed = settled_bed(sim, cfg);
   if (bed.interrupted) return 130;
@@ -215,7 +220,7 @@ int static_check_as(const BedConfig& cfg, const std::string& pictures_dir) {
 
 // Every flag's value; `given` holds the table's numbers (bed_params()).
 struct Flags {
-  std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures;
+  std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures, precision;
   bool force_dt = false, overwrite = false, no_pictures = false, static_check = false;
   std::string study, study_dir = "study";
   std::vector<double> sectors, divisions, sweep_d_med_mm;
@@ -231,6 +236,10 @@ void add_flags(CLI::App& app, Flags& f) {
       ->check(non_empty_path());
   app.add_option("--settled-dir", f.settled_dir, "folder of settled beds kept for reuse [default: .]")->check(non_empty_path());
   app.add_option("--blade", f.blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
+  app.add_option("--precision", f.precision,
+                 "the particles' floating point (run.precision): double or float (faster, coarser; time, angles and the "
+                 "measurement's sums stay double) [default: double]")
+      ->check(CLI::IsMember({"double", "float"}));
   app.add_flag("--force-dt", f.force_dt, "accept a time step above the stability limit t_c/5");
   app.add_flag("--overwrite", f.overwrite,
                "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
@@ -289,6 +298,7 @@ BedConfig config_of(const Flags& f, const CLI::App& app) {
   if (!f.output.empty()) cfg.output = f.output;
   if (!f.settled_dir.empty()) cfg.settled_dir = f.settled_dir;
   if (!f.blade.empty()) cfg.blade = f.blade;
+  if (!f.precision.empty()) cfg.precision = f.precision;
   if (f.force_dt) cfg.force_dt = 1;
   if (!f.sectors.empty()) cfg.measurement.sectors_deg = f.sectors;
   if (!f.divisions.empty()) cfg.measurement.divisions = f.divisions;
@@ -383,7 +393,9 @@ int main(int argc, char** argv) {
                                    : f.pictures.empty() ? render::default_picture_dir(cfg.output)
                                                         : f.pictures;
       if (!pictures.empty()) check_output_folder("--pictures", pictures);
-      return with_bed_model(cfg.contacts, [&](auto m) { return static_check_as<typename decltype(m)::type>(cfg, pictures); });
+      return with_bed_model(
+          cfg.contacts, [&](auto m) { return static_check_as<typename decltype(m)::type, typename decltype(m)::real>(cfg, pictures); },
+          cfg.precision);
     }
     if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
       throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));

@@ -158,6 +158,36 @@ TEST_F(BedStudy, VariantsFromTheCommonSteadyStateAndTheirOwn) {
   EXPECT_EQ(columns(slurp(dir / "ranks" / "study.csv")), columns(csv));
 }
 
+// A float variant starts from the double reference's common steady state,
+// converted: its torque's first measured samples follow the reference's to
+// float's rounding of the positions (test_float_bed), then drift.
+TEST_F(BedStudy, FloatVariantStartsFromTheCommonSteadyStateConverted) {
+  std::ofstream(dir / "study.toml", std::ios::trunc)
+      << "[study]\nrevolutions = 0.02\n[[variant]]\nname = \"float\"\nrun.precision = \"float\"\n";
+  const Outcome a = study(dir / "float", "float_runs");
+  ASSERT_EQ(a.rc, 0) << a.err;
+  EXPECT_TRUE(contains(a.err, "(from the common steady state; run.precision=float)")) << a.err;
+  const auto measured_torque = [&](const std::string& name) {
+    const h5::File f = h5::File::open((dir / "float_runs" / (name + ".h5")).string());
+    EXPECT_EQ(f.read_string("config/run.precision"), name == "float" ? "float" : "double");
+    std::vector<double> phase(f.rows("timeseries/phase")), tz(phase.size()), out;
+    f.read("timeseries/phase", phase.data(), phase.size());
+    f.read("timeseries/impeller_torque_z_Nm", tz.data(), tz.size());
+    for (std::size_t k = 0; k < phase.size(); ++k)
+      if (phase[k] == 1) out.push_back(tz[k]);
+    return out;
+  };
+  const std::vector<double> ref = measured_torque("reference"), flt = measured_torque("float");
+  ASSERT_GE(ref.size(), 5u);
+  ASSERT_EQ(flt.size(), ref.size());
+  double rms = 0;
+  for (std::size_t k = 0; k < 3; ++k) rms += ref[k] * ref[k] / 3;
+  rms = std::sqrt(rms);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR(flt[k], ref[k], 0.02 * rms) << "sample " << k;
+  EXPECT_NE(flt, ref);
+  EXPECT_TRUE(contains(slurp(dir / "float_runs" / "study.csv"), "\nfloat,steady state,"));
+}
+
 TEST_F(BedStudy, BadStudyFilesAreRefusedByVariantAndKey) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"[[variant]]\nname = \"a\"\nimpeller.speed = 5\n", "variant 1 (a): unknown key impeller.speed"},
@@ -192,11 +222,12 @@ TEST(BedStudyFiles, TheProjectsStudiesRead) {
   fine.dt_s = 0, fine.dt_over_tc = 0.02;  // trade_numerics.toml's reference
   for (const auto& [file, ref, variants, from_steady] :
        {std::tuple{"trade_measurement.toml", BedConfig{}, 5, true}, std::tuple{"tornado_scene.toml", BedConfig{}, 11, false},
-        std::tuple{"trade_numerics.toml", fine, 9, false}}) {
+        std::tuple{"trade_numerics.toml", fine, 10, false}}) {
     const auto plan = read_bed_study((studies / file).string(), ref, dir.string());
     ASSERT_EQ(plan.size(), std::size_t(variants + 1)) << file;
-    for (std::size_t k = 1; k < plan.size(); ++k)  // (the near shell changes no force)
-      EXPECT_EQ(plan[k].from_steady_state, from_steady || plan[k].name == "near_shell_0.3") << file << ": " << plan[k].name;
+    for (std::size_t k = 1; k < plan.size(); ++k)  // (the near shell changes no force; float starts from the state converted)
+      EXPECT_EQ(plan[k].from_steady_state, from_steady || plan[k].name == "near_shell_0.3" || plan[k].name == "float")
+          << file << ": " << plan[k].name;
   }
 }
 
