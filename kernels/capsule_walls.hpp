@@ -163,19 +163,26 @@ MIXSTRESS_INLINE void prism_slot(CapsuleWallContacts<T>& out, int k, const Prism
 }
 
 // The end of {g <= eps} from s0 (g(s0) = 0) towards `end`, g = f - h
-// nondecreasing that way (convex, minimal at s0).
+// nondecreasing that way (convex, minimal at s0); an end within `snap` of
+// s0 is s0 (support_slots). The bisection keeps g(in) <= eps < g(out) with
+// in between s0 and out, so once |out - s0| <= snap the end it would find
+// is within snap too (rounding of a difference is monotone): s0, found
+// after ~15 steps instead of ~55 for the one point on an edge or a curved
+// face.
 template <class T, class F>
-MIXSTRESS_INLINE T support_end(const F& f, T s0, T f0, T slope, T end, T eps) {
+MIXSTRESS_INLINE T support_end(const F& f, T s0, T f0, T slope, T end, T eps, T snap) {
   const auto g = [&](T s) { return f(s) - (f0 + (s - s0) * slope); };
-  if (g(end) <= eps) return end;
+  const auto snapped = [&](T s) { return std::abs(s - s0) <= snap ? s0 : s; };
+  if (g(end) <= eps) return snapped(end);
   T in = s0, out = end;
   for (int it = 0; it < kBisectSteps; ++it) {
+    if (std::abs(out - s0) <= snap) return s0;
     const T mid = T(0.5) * (in + out);
     if (mid == in || mid == out) break;  // adjacent numbers: every further step would repeat this one
     if (g(mid) <= eps) in = mid;
     else out = mid;
   }
-  return in;
+  return snapped(in);
 }
 
 // Whether the plane at the nearest point q with outward normal n has the
@@ -213,9 +220,7 @@ MIXSTRESS_INLINE void support_slots(CapsuleWallContacts<T>& out, const Prism<T, 
     // around s0 (half width <= sqrt(2 R eps)) whose ends are up to eps
     // shallower; the one point at s0 keeps the exact minimum's overlap.
     const T snap = T(8) * std::sqrt(eps * size);
-    T s_lo = support_end(f, s0, f0, slope, -a, eps), s_hi = support_end(f, s0, f0, slope, a, eps);
-    if (s0 - s_lo <= snap) s_lo = s0;
-    if (s_hi - s0 <= snap) s_hi = s0;
+    const T s_lo = support_end(f, s0, f0, slope, -a, eps, snap), s_hi = support_end(f, s0, f0, slope, a, eps, snap);
     if (s_lo < s_hi) {
       const T weight = line_contact_weight(s_hi - s_lo, T(2) * r);
       out.count = 2;

@@ -269,11 +269,14 @@ TEST(CapsuleWalls, GivingUpChangesNoContact) {
     EXPECT_GT(given_up, 100);
     EXPECT_GT(touching, 100);
   }
-  // The bisection against 64 steps run to the end, on convex g = (s - m)^2
-  // for random m: the same end, to the bit.
+  // The bisection against 64 steps run to the end and then snapped, on
+  // convex g = (s - m)^2 for random m, towards either side, with snaps
+  // around the interval's half width sqrt(eps): the same end, to the bit.
   SplitMix64 rng(5);
-  for (int n = 0; n < 2000; ++n) {
-    const double m = rng.uniform(-1e-3, 1e-3), end = rng.uniform(1e-3, 4e-3), eps = 1e-12 * rng.uniform(0, 1);
+  int snapped_early = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const double m = rng.uniform(-1e-3, 1e-3), end = (n % 2 ? -1 : 1) * rng.uniform(1e-3, 4e-3), eps = 1e-12 * rng.uniform(0, 1);
+    const double snap = 2e-6 * rng.uniform(0, 1);
     const auto f = [&](double x) { return (x - m) * (x - m); };
     double in = m, out = end;
     for (int it = 0; it < kBisectSteps; ++it) {
@@ -281,8 +284,13 @@ TEST(CapsuleWalls, GivingUpChangesNoContact) {
       if (f(mid) - f(m) <= eps) in = mid;
       else out = mid;
     }
-    ASSERT_EQ(support_end(f, m, f(m), 0.0, end, eps), f(end) - f(m) <= eps ? end : in) << "case " << n;
+    double full = f(end) - f(m) <= eps ? end : in;
+    if (std::abs(full - m) <= snap) full = m;
+    snapped_early += full == m;
+    ASSERT_EQ(support_end(f, m, f(m), 0.0, end, eps, snap), full) << "case " << n;
   }
+  EXPECT_GT(snapped_early, 400);
+  EXPECT_LT(snapped_early, 3600);
 }
 
 // The kernels in float (the GPU's type) agree with double to float's
