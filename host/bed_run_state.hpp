@@ -12,11 +12,17 @@
 
 namespace mixstress {
 
+// The precision in a key: nothing for double (the keys of before the
+// choice). In the run's and the steady state's (the state's own precision:
+// a float reference's state is not a double study's), not in the settled
+// bed's (a float run stirs the bed settled in double, converted; a study's
+// float variant starts from the double reference's steady state, converted,
+// by the reference's key).
+inline std::string precision_key(const BedConfig& c) { return c.precision == "double" ? "" : " run.precision=" + c.precision; }
+
 inline std::string run_key(const BedConfig& c) {
   // v2: the measurement intervals counted from theta_imp = 0 (a v1 run's sums are binned otherwise).
-  // (The precision in the run's key only: a float run stirs the settled bed
-  // and may start from the steady state of double, converted.)
-  std::string key = "agitated-bed run v3" + model_key(c) + (c.precision == "double" ? "" : " run.precision=" + c.precision);
+  std::string key = "agitated-bed run v3" + model_key(c) + precision_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (applies(p, c) && p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard")
@@ -43,7 +49,7 @@ inline bool shapes_the_steady_state(const BedParam& p) {
 // the inputs that shape it, so every variant that only measures otherwise
 // may start from it.
 inline std::string steady_state_key(const BedConfig& c) {
-  std::string key = "agitated-bed steady state v1" + model_key(c);
+  std::string key = "agitated-bed steady state v1" + model_key(c) + precision_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (applies(p, c) && shapes_the_steady_state(p)) key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));

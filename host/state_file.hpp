@@ -121,17 +121,23 @@ inline std::string key_difference(const std::string& saved, const std::string& w
     for (std::string w; in >> w;) t.push_back(w);
     return t;
   };
-  // name=value words by their name (a key that only one side holds, such
-  // as a contact model's, shifts no other); the plain words by position.
+  // name=value words by their name and, for a name given several times
+  // (the measurement's sectors), its k-th time (a key that only one side
+  // holds, such as a contact model's, shifts no other); the plain words by
+  // position.
   const auto a = tokens(saved), b = tokens(wanted);
   const auto name_of = [](const std::string& w) { return w.substr(0, w.find('=')); };
-  const auto find = [&](const std::vector<std::string>& t, const std::string& w, std::size_t plain_index) -> std::string {
-    std::size_t plain = 0;
-    for (const std::string& x : t) {
-      const bool keyed = x.find('=') != std::string::npos;
-      if (keyed && w.find('=') != std::string::npos && name_of(x) == name_of(w)) return x;
-      if (!keyed && w.find('=') == std::string::npos && plain++ == plain_index) return x;
-    }
+  const auto keyed = [](const std::string& w) { return w.find('=') != std::string::npos; };
+  // Which occurrence word k of t is: among the plain words, or among its name's.
+  const auto index_in = [&](const std::vector<std::string>& t, std::size_t k) {
+    std::size_t n = 0;
+    for (std::size_t j = 0; j < k; ++j) n += keyed(t[k]) ? keyed(t[j]) && name_of(t[j]) == name_of(t[k]) : !keyed(t[j]);
+    return n;
+  };
+  const auto find = [&](const std::vector<std::string>& t, const std::string& w, std::size_t index) -> std::string {
+    std::size_t seen = 0;
+    for (const std::string& x : t)
+      if (keyed(x) == keyed(w) && (!keyed(w) || name_of(x) == name_of(w)) && seen++ == index) return x;
     return "none";
   };
   std::string out;
@@ -143,11 +149,9 @@ inline std::string key_difference(const std::string& saved, const std::string& w
     else if (y == "none") out += fmt::format("its {} where this run has no {}", x, name_of(x));
     else out += fmt::format("its {} where this run has {}", x, y);
   };
-  std::size_t plain = 0;
-  for (const std::string& x : a) note(x, find(b, x, x.find('=') == std::string::npos ? plain++ : 0));
-  plain = 0;
-  for (const std::string& y : b)
-    if (find(a, y, y.find('=') == std::string::npos ? plain++ : 0) == "none") note("none", y);
+  for (std::size_t k = 0; k < a.size(); ++k) note(a[k], find(b, a[k], index_in(a, k)));
+  for (std::size_t k = 0; k < b.size(); ++k)
+    if (find(a, b[k], index_in(b, k)) == "none") note("none", b[k]);
   if (differing > 3) out += fmt::format("; and {} more", differing - 3);
   return "(" + out + ")";
 }

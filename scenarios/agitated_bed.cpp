@@ -205,8 +205,8 @@ int static_check_as(const BedConfig& cfg, const std::string& pictures_dir) {
   const SettledBed bed = settled_bed(sim, cfg);
   if (bed.interrupted) return 130;
   for (const auto& w : bed.warnings) spdlog::warn("{}", w);
-  std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", bed.height_m * 1e3, bed.solid_fraction,
-              bed.reused ? "read back" : "settled now");
+  std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s); the static check in %s\n", bed.height_m * 1e3, bed.solid_fraction,
+              bed.reused ? "read back" : "settled now", cfg.precision.c_str());
   const StaticProfile profile = static_stress_profile(sim, cfg, bed.height_m);
   std::printf("%s", static_profile_table(profile).c_str());
   if (!pictures_dir.empty()) {
@@ -237,8 +237,8 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--settled-dir", f.settled_dir, "folder of settled beds kept for reuse [default: .]")->check(non_empty_path());
   app.add_option("--blade", f.blade, "blade shape: retreat or flat [default: retreat]")->check(CLI::IsMember({"retreat", "flat"}));
   app.add_option("--precision", f.precision,
-                 "the particles' floating point (run.precision): double or float (faster, coarser; time, angles and the "
-                 "measurement's sums stay double) [default: double]")
+                 "the particles' floating point (run.precision): double or float (coarser: positions to ~4 nm at 5 cm; time, "
+                 "angles and the measurement's sums stay double; docs/trade-study.md) [default: double]")
       ->check(CLI::IsMember({"double", "float"}));
   app.add_flag("--force-dt", f.force_dt, "accept a time step above the stability limit t_c/5");
   app.add_flag("--overwrite", f.overwrite,
@@ -357,8 +357,8 @@ int run_sweep(const BedConfig& cfg, const Flags& f) {
   std::printf("%s", sweep_tables(cases).c_str());
   double runs_s = 0;
   for (const auto& c : cases) runs_s += c.wall_s;
-  std::printf("sweep: %zu cases, %.0f s of run wall time in all (%.0f s in this invocation); table %s\n", cases.size(), runs_s, wall,
-              csv.c_str());
+  std::printf("sweep: %zu cases in %s, %.0f s of run wall time in all (%.0f s in this invocation); table %s\n", cases.size(),
+              cfg.precision.c_str(), runs_s, wall, csv.c_str());
   return 0;
 }
 #include "agitated_bed_study.hpp"  // run_study, on the case runner above

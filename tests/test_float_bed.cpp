@@ -39,12 +39,12 @@ TEST(FloatBed, PrecisionIsInTheKeysAndChosenByName) {
   BedConfig f;
   apply_scene_file((dir / "scene.toml").string(), f);
   EXPECT_EQ(f.precision, "float");
-  // In the run's key; not in the settled bed's or the steady state's: a
-  // float run stirs the bed settled in double, and a float variant of a
-  // study starts from the double reference's steady state, both converted.
+  // In the run's key and the steady state's (a float reference's state is
+  // no double study's); not in the settled bed's: a float run stirs the bed
+  // settled in double, converted.
   EXPECT_NE(run_key(f).find(" run.precision=float"), std::string::npos);
+  EXPECT_NE(steady_state_key(f).find(" run.precision=float"), std::string::npos);
   EXPECT_EQ(settled_bed_key(f), settled_bed_key(BedConfig{}));
-  EXPECT_EQ(steady_state_key(f), steady_state_key(BedConfig{}));
   // double is the default and absent from the keys: caches of before stay valid.
   BedConfig d;
   std::ofstream(dir / "scene.toml") << "[run]\nprecision = \"double\"\n";

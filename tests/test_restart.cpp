@@ -63,6 +63,13 @@ TEST(Restart, ResumedRunIsBitwiseIdentical) {
     EXPECT_NE(d.find("(its contact.tangential=slip where this run has no contact.tangential)"), std::string::npos) << d;
     const std::string e = message_of<InputError>([&] { load_state(again, long_path, with_model); });
     EXPECT_NE(e.find("(no contact.tangential in it where this run has contact.tangential=slip)"), std::string::npos) << e;
+    // A name given several times (the sectors) is matched time by time:
+    // only the word that differs is named.
+    const std::string sectors = saved + " sector=10 sector=25 sector=40";
+    save_state(full, model_path, sectors + " run.precision=float");
+    const std::string s = message_of<InputError>([&] { load_state(again, model_path, sectors); });
+    EXPECT_NE(s.find("(its run.precision=float where this run has no run.precision)"), std::string::npos) << s;
+    EXPECT_EQ(s.find("sector"), std::string::npos) << s;
     std::filesystem::remove(model_path);
   }
 
