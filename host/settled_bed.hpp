@@ -51,12 +51,12 @@ void build_bed_scene(Simulation<T, Model>& sim, const BedConfig& c) {
 // highest centre; the height is where the slice value falls to half the bulk,
 // interpolated. The solid fraction is the solid volume over the annulus
 // volume up to that height.
-template <class Model, class T>
-void measure_bed(const Simulation<T, Model>& sim, const BedConfig& c, SettledBed& out) {
+template <class Model>
+void measure_bed(const Simulation<double, Model>& sim, const BedConfig& c, SettledBed& out) {
   const double R = c.geometry.vessel_radius_m, ri = c.geometry.inner_radius_m(), dz = c.sizes.median_diameter_m;
   const double area = M_PI * (R * R - ri * ri);
   double zmax = 0, solid = 0;
-  for (std::size_t i = 0; i < sim.particles.size(); ++i) zmax = std::max(zmax, double(sim.particles.position[i].z));
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) zmax = std::max(zmax, sim.particles.position[i].z);
   const int slices = static_cast<int>(zmax / dz) + 2;
   std::vector<double> vol(slices, 0);
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
@@ -86,11 +86,11 @@ void measure_bed(const Simulation<T, Model>& sim, const BedConfig& c, SettledBed
 // Why a bed is not a settled bed in this vessel ("" if it is): a particle
 // outside the vessel, or a solid fraction no packing of spheres has (a bed
 // still falling, a file that was tampered with).
-template <class Model, class T>
-std::string settled_bed_problem(const Simulation<T, Model>& sim, const BedConfig& c, const SettledBed& b) {
+template <class Model>
+std::string settled_bed_problem(const Simulation<double, Model>& sim, const BedConfig& c, const SettledBed& b) {
   const double R = c.geometry.vessel_radius_m;
   for (std::size_t i = 0; i < sim.particles.size(); ++i) {
-    const Vec3<double> x = cast<double>(sim.particles.position[i]);
+    const Vec3<double> x = sim.particles.position[i];
     const double r = sim.particles.radius[i], rho = std::hypot(x.x, x.y);
     if (!(rho + 0.75 * r <= R && x.z >= 0.25 * r))
       return fmt::format("particle {} at (r, z) = ({:.4g}, {:.4g}) mm is outside the vessel (R = {:.4g} mm)", sim.particles.id[i],
@@ -118,15 +118,15 @@ namespace detail {
 // Why the saved settled bed `out.file` (loaded into sim) cannot be reused
 // ("" if it can): not loadable, outside the vessel, an impossible solid
 // fraction, or positions changed since it was settled.
-template <class Model, class T>
-std::string saved_bed_problem(Simulation<T, Model>& sim, const BedConfig& c, const std::string& key, SettledBed& out) {
+template <class Model>
+std::string saved_bed_problem(Simulation<double, Model>& sim, const BedConfig& c, const std::string& key, SettledBed& out) {
   // (The digest is of the positions as the file holds them: loading may
   // reorder the particles.)
   std::uint64_t stored_digest = 0, file_digest = 1;
   try {
     load_state(sim, out.file, key, [&](const h5::File& f) {
       if (f.has("settled/position_digest")) stored_digest = f.read_scalar<std::uint64_t>("settled/position_digest");
-      std::vector<Vec3<double>> x(sim.particles.size());  // (settled beds are saved in double: settled_bed)
+      std::vector<Vec3<double>> x(sim.particles.size());
       f.read("particles/position", &x.data()->x, x.size(), 3);
       file_digest = position_digest(x);
     });
@@ -142,8 +142,8 @@ std::string saved_bed_problem(Simulation<T, Model>& sim, const BedConfig& c, con
 // Settling at its time cap: a warning if the bed is nearly still, an error
 // if it still moves with more than the energy of a fall through one median
 // diameter.
-template <class Model, class T>
-void check_settling_at_cap(const Simulation<T, Model>& sim, const BedConfig& c, const SettleReport& st, SettledBed& out) {
+template <class Model>
+void check_settling_at_cap(const Simulation<double, Model>& sim, const BedConfig& c, const SettleReport& st, SettledBed& out) {
   double mass = 0;
   for (std::size_t i = 0; i < sim.particles.size(); ++i) mass += 1 / sim.particles.inv_mass[i];
   const double fall_J = mass / double(sim.particles.size()) * 9.81 * c.sizes.median_diameter_m;
@@ -161,9 +161,9 @@ void check_settling_at_cap(const Simulation<T, Model>& sim, const BedConfig& c, 
 
 // Fills (or continues a partial settling) and settles; saves the settled
 // bed, or the partial one if stop() interrupted it.
-template <class Model, class T>
-void fill_and_settle(Simulation<T, Model>& sim, const BedConfig& c, const std::string& key, SettledBed& out, const SettleProgress& progress,
-                     const std::function<bool()>& stop) {
+template <class Model>
+void fill_and_settle(Simulation<double, Model>& sim, const BedConfig& c, const std::string& key, SettledBed& out,
+                     const SettleProgress& progress, const std::function<bool()>& stop) {
   const std::string partial_key = key + " partial";
   if (state_key(out.partial_file) == partial_key) {
     load_state(sim, out.partial_file, partial_key);
@@ -173,10 +173,10 @@ void fill_and_settle(Simulation<T, Model>& sim, const BedConfig& c, const std::s
     fill_mixer(sim, bed_scene(c), diameters, std::uint64_t(c.seed));
     sim.prepare();  // (a loaded state is ready as saved: preparing again would change the rebuild schedule)
   }
-  const auto report = [&](const Simulation<T, Model>& s, double ke) {
+  const auto report = [&](const Simulation<double, Model>& s, double ke) {
     if (progress) progress(s.time_s, ke);
   };
-  const SettleReport st = settle<T, Model>(sim, c.settle_ke_J, c.settle_max_s, 2000, report, 0.0, stop);
+  const SettleReport st = settle<double, Model>(sim, c.settle_ke_J, c.settle_max_s, 2000, report, 0.0, stop);
   out.settle_time_s = st.time_s;
   out.ke_per_particle_J = st.ke_per_particle_J;
   out.converged = st.converged;
