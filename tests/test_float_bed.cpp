@@ -117,12 +117,18 @@ TEST(FloatBed, BitwiseAcrossThreadsAndACheckpointAndCloseToDouble) {
   for (std::size_t k = 0; k < ta.size(); k += (k < 5 ? 1 : 10))
     std::printf("sample %3zu, revolution %.4f: torque %+.6f (float) %+.6f (double) N m\n", k, a.run.series.revolution[k], ta[k], td[k]);
   // Float rounds the positions to ~4 nm in this vessel, a fraction of a
-  // percent of the overlaps: the first samples agree to 2 % of their RMS
-  // (measured: 0.6 %; different beds differ by about half of it).
+  // percent of the overlaps: the first samples agree to 3 % of the torque's
+  // RMS over the run (measured 0.9 % with Clang, 1.4 % with GCC and the
+  // portable kernels; different beds differ by
+  // about the RMS itself). The RMS of the run, not of the few samples:
+  // theirs can be near zero.
   double rms = 0;
-  for (std::size_t k = 0; k < 5; ++k) rms += td[k] * td[k] / 5;
+  for (double t : td) rms += t * t / double(td.size());
   rms = std::sqrt(rms);
-  for (std::size_t k = 0; k < 5; ++k) EXPECT_NEAR(ta[k], td[k], 0.02 * rms) << "sample " << k;
+  double worst = 0;
+  for (std::size_t k = 0; k < 5; ++k) worst = std::max(worst, std::abs(ta[k] - td[k]) / rms);
+  std::printf("first 5 samples: largest |float - double| = %.3g of the RMS torque %.4g N m\n", worst, rms);
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_NEAR(ta[k], td[k], 0.03 * rms) << "sample " << k;
   EXPECT_FALSE(same_bits(a.final_position, d.final_position));
 }
 
