@@ -20,6 +20,7 @@
 #include "host/run_file_reader.hpp"
 #include "run_binary.hpp"
 #include "scratch_dir.hpp"
+#include "test_support.hpp"
 
 namespace mixstress::testing {
 namespace {
@@ -184,12 +185,9 @@ TEST_F(BedStudy, FloatVariantStartsFromTheCommonSteadyStateConverted) {
   // Clang: a few samples' own RMS can be near zero, and GCC's portable
   // kernels were 2.06 % of the first three's.)
   double rms = 0;
-  for (double t : ref) rms += t * t / double(ref.size());
-  rms = std::sqrt(rms);
-  double worst = 0;
-  for (std::size_t k = 0; k < 3; ++k) worst = std::max(worst, std::abs(flt[k] - ref[k]) / rms);
+  const double worst = first_difference_over_rms(flt, ref, 3, &rms);
   std::printf("first 3 measured samples: largest |float - double| = %.3g of the RMS torque %.4g N m\n", worst, rms);
-  for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR(flt[k], ref[k], 0.02 * rms) << "sample " << k;
+  EXPECT_LT(worst, 0.02);
   EXPECT_NE(flt, ref);
   EXPECT_TRUE(contains(slurp(dir / "float_runs" / "study.csv"), "\nfloat,steady state,"));
 }

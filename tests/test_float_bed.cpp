@@ -123,12 +123,9 @@ TEST(FloatBed, BitwiseAcrossThreadsAndACheckpointAndCloseToDouble) {
   // about the RMS itself). The RMS of the run, not of the few samples:
   // theirs can be near zero.
   double rms = 0;
-  for (double t : td) rms += t * t / double(td.size());
-  rms = std::sqrt(rms);
-  double worst = 0;
-  for (std::size_t k = 0; k < 5; ++k) worst = std::max(worst, std::abs(ta[k] - td[k]) / rms);
+  const double worst = first_difference_over_rms(ta, td, 5, &rms);
   std::printf("first 5 samples: largest |float - double| = %.3g of the RMS torque %.4g N m\n", worst, rms);
-  for (std::size_t k = 0; k < 5; ++k) EXPECT_NEAR(ta[k], td[k], 0.03 * rms) << "sample " << k;
+  EXPECT_LT(worst, 0.03);
   EXPECT_FALSE(same_bits(a.final_position, d.final_position));
 }
 

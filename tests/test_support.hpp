@@ -2,8 +2,11 @@
 // Small scenes shared by the physics tests.
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "host/random.hpp"
 #include "host/simulation.hpp"
@@ -29,6 +32,19 @@ std::string message_of(F&& f) {
   }
   ADD_FAILURE() << "no exception";
   return {};
+}
+
+// The largest |a[k] - b[k]| over the first n entries as a fraction of b's
+// RMS over all of it (b's RMS in *rms): how closely one run's series
+// follows another's at first, against the series' own scale (a few
+// entries' own RMS can be near zero).
+inline double first_difference_over_rms(const std::vector<double>& a, const std::vector<double>& b, std::size_t n, double* rms = nullptr) {
+  double sum = 0, worst = 0;
+  for (double x : b) sum += x * x / double(b.size());
+  const double scale = std::sqrt(sum);
+  for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, std::abs(a[k] - b[k]) / scale);
+  if (rms) *rms = scale;
+  return worst;
 }
 
 inline double sphere_mass(double r) { return kDensity * 4.0 / 3.0 * M_PI * r * r * r; }
