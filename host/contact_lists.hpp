@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -99,6 +100,12 @@ class ContactLists {
   // lists and the walls' candidates.
   void sort(ParticleStore<T>& p, WallSet<T>& walls) {
     stash_pair_history(p);
+    sort_stashed(p, walls);
+  }
+  // The sort's second part, after the history was stashed (a half vessel
+  // stashes with its images there and turns the particles that crossed
+  // the seam in between, host/simulation.hpp).
+  void sort_stashed(ParticleStore<T>& p, WallSet<T>& walls) {
     near_.invalidate();
     sort_cells(sort_, grid_, p.position);
     p.for_each_field([&](auto& field) { permute(field); });
@@ -109,40 +116,87 @@ class ContactLists {
     permute_gather(history_.count, sort_.order, scratch_i32_);
     walls.permute(sort_.order);
   }
-  void build(const ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
+  // With `images`, the store's slots from images.owned on are images
+  // (host/half_turn.hpp): in the lists, not in the walls' marks.
+  void build(const ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split, ImageCells images = {}) {
+    images_ = images;
     build_from(p, p.position, split);
-    position_at_build_ = p.position;
+    const std::int64_t owned = owned_of(p);
+    position_at_build_.assign(p.position.begin(), p.position.begin() + owned);
     neighbour_travel_m_ = 0;
-    walls.mark_near(p, skin_);
-    walls.mark_close(p, shell_);
+    walls.mark_near(p, skin_, owned);
+    walls.mark_close(p, shell_, owned);
   }
 
-  // The near list from the neighbour list, for the positions now.
+  // The near list from the neighbour list, for the positions now (the
+  // images of the last build appended, if it had them).
   void rebuild_near(const ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
     put_back_near(near_, buffers_, split);
     build_near(p, split);
-    walls.mark_close(p, shell_);
+    walls.mark_close(p, shell_, owned_of(p));
   }
+
+  // After a stash, before the particles marked in `crossing` are turned
+  // half a turn (host/half_turn.hpp): each spring of a pair with one of
+  // them is copied into the other particle's slots too (as seen from it,
+  // -xi, keyed by the owner's id), because across the seam each of the two
+  // computes the pair, its own way round. Pairs with images already have a
+  // spring on each side.
+  void mirror_history_of_crossing(const ParticleStore<T>& p, const std::vector<std::uint8_t>& crossing) {
+    if constexpr (HasHistory) {
+      if (nlist_.upper_offset.empty()) return;  // never built
+      const std::int64_t owned = static_cast<std::int64_t>(crossing.size());
+      for (std::int64_t i = 0; i < owned; ++i)
+        for (std::int32_t e = nlist_.upper_offset[i]; e < nlist_.upper_offset[i + 1]; ++e) {
+          const std::int32_t j = nlist_.upper[e];
+          const Vec3<T> xi = buffers_.tangential[std::size_t(e)];
+          if (j >= owned || !(crossing[i] || crossing[j]) || (xi.x == T(0) && xi.y == T(0) && xi.z == T(0))) continue;
+          std::int32_t& c = history_.count[j];
+          if (c == history_.slots)
+            throw RunError(
+                fmt::format("contact history overflow: particle {} has more than {} contacts as it crosses the seam "
+                            "(raise the history slots)",
+                            p.id[j], history_.slots));
+          history_.partner[std::size_t(j) * history_.slots + c] = history_key<1>(p.id[i], 0);
+          history_.tangential[std::size_t(j) * history_.slots + c] = Vec3<T>{-xi.x, -xi.y, -xi.z};
+          ++c;
+        }
+    }
+  }
+
+  // A particle turned half a turn about z (host/half_turn.hpp): its
+  // stashed springs turned with it.
+  void turn_history_half(std::int64_t i) {
+    for (int s = 0; s < history_.count[i]; ++s) {
+      Vec3<T>& xi = history_.tangential[std::size_t(i) * history_.slots + s];
+      xi = Vec3<T>{-xi.x, -xi.y, xi.z};
+    }
+  }
+  const std::vector<Vec3<T>>& position_at_build() const { return position_at_build_; }
 
   // After a saved state was loaded: the neighbour list exactly as at the
   // last build (from the positions of that build, which are already in
   // sorted order, so the sort is the identity), and the walls' candidates.
-  void rebuild_as_saved(ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split) {
+  // With images (appended to `p`), `images_at_build` holds the positions
+  // at the build of the particles and their images.
+  void rebuild_as_saved(ParticleStore<T>& p, WallSet<T>& walls, const BlockSplit* split, ImageCells images = {},
+                        const std::vector<Vec3<T>>* images_at_build = nullptr) {
     sort_cells(sort_, grid_, position_at_build_);
     for (std::size_t k = 0; k < sort_.order.size(); ++k)
       if (sort_.order[k] != static_cast<std::int32_t>(k))
         throw InputError("saved state is inconsistent: its particles are not in cell order of their last neighbour build");
     near_.invalidate();
-    build_from(p, position_at_build_, split);
+    images_ = images;
+    build_from(p, images_at_build ? *images_at_build : position_at_build_, split);
     if (neighbour_travel_m_ < 0) {
       // A file without the travel bound: a gap closes by at most the
       // displacements since the build, so the largest one is a bound.
       double moved2 = 0;
-      for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t i = 0; i < position_at_build_.size(); ++i)
         moved2 = std::max(moved2, norm2(cast<double>(p.position[i]) - cast<double>(position_at_build_[i])));
       neighbour_travel_m_ = std::sqrt(moved2);
     }
-    walls.remark_as_at_build(p, position_at_build_, skin_, shell_);
+    walls.remark_as_at_build(p, position_at_build_, skin_, shell_, owned_of(p));
   }
 
   // A step's largest travel (m) added to both bounds; which list is due.
@@ -205,13 +259,14 @@ class ContactLists {
       bounding_radius_.resize(p.size());
       for (std::size_t i = 0; i < p.size(); ++i) bounding_radius_[i] = p.radius[i] + p.half_length[i];
     }
-    build_neighbor_list(nlist_, grid_, sort_, position, p.oriented() ? bounding_radius_ : p.radius, p.id, skin_);
+    build_neighbor_list(nlist_, grid_, sort_, position, p.oriented() ? bounding_radius_ : p.radius, p.id, skin_, images_);
     buffers_.fit(nlist_);
     if constexpr (HasHistory) restore_history(nlist_, p.id, history_, buffers_);
     else std::fill(buffers_.touching.begin(), buffers_.touching.end(), std::uint8_t(0));
     build_near(p, split);
   }
   void build_near(const ParticleStore<T>& p, const BlockSplit* split) {
+    near_.first_image = images_.cells ? images_.owned : std::numeric_limits<std::int32_t>::max();
     if (p.oriented()) {
       const Vec3<T>* __restrict x = p.position.data();
       const Quat<T>* __restrict q = p.orientation.data();
@@ -228,6 +283,9 @@ class ContactLists {
     near_travel_m_ = 0;
   }
 
+  std::int64_t owned_of(const ParticleStore<T>& p) const { return images_.cells ? images_.owned : static_cast<std::int64_t>(p.size()); }
+
+  ImageCells images_;              // of the last build
   T skin_ = 0, shell_ = 0;         // m
   double near_travel_m_ = 0;       // bound on any particle's displacement since the near build
   double neighbour_travel_m_ = 0;  // the same since the neighbour build

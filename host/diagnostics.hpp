@@ -36,16 +36,17 @@ struct DeepestContact {
 
 // The deepest particle-particle or particle-wall contact of the particles'
 // current positions (a scan of the neighbour list and every wall piece).
-template <class Sim>
-DeepestContact deepest_contact(const Sim& sim) {
+// `p`: the particles, and after them the images a half vessel's lists
+// refer to (host/half_turn.hpp).
+template <class Sim, class Store>
+DeepestContact deepest_contact(const Sim& sim, const Store& p) {
   using T = typename Sim::Real;
-  const auto& p = sim.particles;
   const auto& nl = sim.neighbor_list();
   DeepestContact d;
   auto keep = [&](std::int64_t i, double overlap, double smaller_radius, auto&& partner) {
     if (overlap > d.overlap_m) d = {overlap, overlap / smaller_radius, p.id[i], partner(), cast<double>(p.position[i])};
   };
-  for (std::int64_t i = 0; i < static_cast<std::int64_t>(p.size()); ++i) {
+  for (std::int64_t i = 0; i < static_cast<std::int64_t>(sim.particles.size()); ++i) {
     for (std::int32_t e = nl.upper_offset[i]; e < nl.upper_offset[i + 1]; ++e) {
       const std::int32_t j = nl.upper[e];
       ContactGeometry<T> g;

@@ -46,6 +46,22 @@ int add_mixer(Sim& sim, const MixerGeometry& g, int vessel_material, int impelle
   return body;
 }
 
+// The mixer of add_mixer as a half vessel (host/half_turn.hpp): each piece's
+// image after half a turn, in add_mixer's order (base, wall, hub, shaft,
+// blades; blade b turns into blade b + count / 2). `direction_rad`: the
+// half simulated is the one this direction points into.
+inline HalfTurnPeriodic mixer_half_turn(const MixerGeometry& g, double direction_rad) {
+  if (g.blade_count % 2 != 0)
+    throw InputError(
+        fmt::format("a half vessel needs an even number of blades (it is the same after half a turn); the impeller has {}", g.blade_count));
+  HalfTurnPeriodic h;
+  h.direction_rad = direction_rad;
+  const int fixed = g.hub_radius_m > 0 ? 4 : 3;  // base, wall, (hub,) shaft: their own images
+  for (int k = 0; k < fixed; ++k) h.piece_image.push_back(k);
+  for (int b = 0; b < g.blade_count; ++b) h.piece_image.push_back(fixed + (b + g.blade_count / 2) % g.blade_count);
+  return h;
+}
+
 // Everything the scene is built from besides the particles.
 struct MixerScene {
   MixerGeometry geometry;  // shaft_top_m: the domain's top

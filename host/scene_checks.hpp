@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "../kernels/particle_store.hpp"
 #include "../kernels/vec3.hpp"
 #include "errors.hpp"
 #include "time_step_policy.hpp"
@@ -71,6 +72,16 @@ class SceneSetup {
   }
   Vec3<T> domain_lo() const { return lo_; }
   Vec3<T> domain_hi() const { return hi_; }
+
+  // A particle (at `slot`) that has left the domain at `time_s`, step `step`.
+  [[noreturn]] void report_escape(const ParticleStore<T>& p, std::int64_t slot, double time_s, std::int64_t step) const {
+    const Vec3<T> x = p.position[slot], v = p.velocity[slot];
+    throw RunError(
+        fmt::format("particle {} left the domain at t = {:.6g} s (step {}): position ({:.6g}, {:.6g}, {:.6g}) m, "
+                    "velocity ({:.6g}, {:.6g}, {:.6g}) m/s; domain [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] x [{:.6g}, "
+                    "{:.6g}] m",
+                    p.id[slot], time_s, step, x.x, x.y, x.z, v.x, v.y, v.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
+  }
 
   // The settings a saved state was made with (before it is loaded).
   void set_history_slots_of_saved_state(int slots) {

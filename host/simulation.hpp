@@ -27,6 +27,7 @@
 #include "contact_lists.hpp"
 #include "diagnostics.hpp"
 #include "errors.hpp"
+#include "half_vessel.hpp"
 #include "load_balance.hpp"
 #include "scene_checks.hpp"
 #include "time_step_policy.hpp"
@@ -131,6 +132,21 @@ class Simulation : public SceneSetup<T> {
   double dt() const { return dt_; }
   double skin() const { return double(lists_.skin()); }
 
+  // Simulates half of a scene that is the same after half a turn about z
+  // (host/half_turn.hpp); set before the simulation is prepared. The walls'
+  // loads and the particles' sums are then the half's: a full vessel's are
+  // twice them.
+  void set_half_turn_periodic(HalfTurnPeriodic h) {
+    if (prepared_) throw std::logic_error("the half-turn periodic boundary is set before the simulation is prepared");
+    half_.request = std::move(h);
+    half_.on = true;
+  }
+  bool half_turn_periodic() const { return half_.on; }
+  // The images of the last neighbour build (particles within reach of the seam).
+  std::size_t image_count() const { return half_.on ? half_.images.count() : 0; }
+  // Particles turned back into the half at the neighbour builds so far.
+  std::int64_t seam_crossings() const { return half_.crossings; }
+
   // Checks the time step, builds the grid, sorts, builds the neighbour list
   // and evaluates the forces of the initial state.
   void prepare() {
@@ -159,7 +175,7 @@ class Simulation : public SceneSetup<T> {
       ds = drift_ahead_ ? drift_status(particles, ahead_sums_, lo_, hi_)
                         : kick_drift(particles, dt, cast<T>(settings_.gravity_m_s2), lo_, hi_, kick_split_);
       drift_ahead_ = false;
-      if (ds.bad_slot >= 0) report_escape(ds.bad_slot);
+      if (ds.bad_slot >= 0) this->report_escape(particles, ds.bad_slot, time_s + dt_, step_count + 1);
     }
     time_s += dt_;
     ++step_count;
@@ -197,7 +213,12 @@ class Simulation : public SceneSetup<T> {
   WallLoad<T> body_load(int body) const { return walls_.body_load(body); }
   std::int64_t wall_contacts() const { return walls_.contacts(); }
   double kinetic_energy() const { return mixstress::kinetic_energy(*this); }
-  DeepestContact deepest_contact() const { return mixstress::deepest_contact(*this); }
+  DeepestContact deepest_contact() const {
+    if (!half_.on) return mixstress::deepest_contact(*this, particles);
+    ParticleStore<T> with_images = particles;
+    half_.images.append(with_images, particles.size());
+    return mixstress::deepest_contact(*this, with_images);
+  }
 
   // Every piece of state an exact restart needs, by name; saving and loading
   // walk the same list. `v.array(name, vector, width)` with width the number
@@ -219,7 +240,7 @@ class Simulation : public SceneSetup<T> {
   template <class V>
   void save_to(V& v) {
     require_step_end();
-    lists_.stash_pair_history(particles);
+    half_.with_images(particles, [&] { lists_.stash_pair_history(particles); });
     visit_state(v);
   }
 
@@ -229,7 +250,14 @@ class Simulation : public SceneSetup<T> {
   void resume_loaded_state() {
     configure();
     lists_.size_for(particles, 0);
-    lists_.rebuild_as_saved(particles, walls_, &kick_split_);
+    if (half_.on) {
+      // The images of the saved build, from the positions of then.
+      const ImageCells cells = choose_images(lists_.position_at_build());
+      const std::vector<Vec3<T>> at_build = half_.images.positions_of(lists_.position_at_build());
+      half_.with_images(particles, [&] { lists_.rebuild_as_saved(particles, walls_, &kick_split_, cells, &at_build); });
+    } else {
+      lists_.rebuild_as_saved(particles, walls_, &kick_split_);
+    }
     seed_blocks();
     lists_.reserve_buffers();
     prepared_ = true;
@@ -248,21 +276,40 @@ class Simulation : public SceneSetup<T> {
 
   // Sorts particles by cell and rebuilds every list (normally when the
   // travel bounds say so; tests call it to compare against brute force).
+  // A half vessel stashes the history with the last build's images (their
+  // ids are the keys), then turns the particles that crossed the seam back
+  // into the half, then sorts and chooses the new images.
   void rebuild() {
     {
       ScopedTimer t(timers, Kernel::sort);
-      lists_.sort(particles, walls_);
+      if (half_.on) {
+        half_.stash_and_turn(particles, lists_, walls_);
+        lists_.sort_stashed(particles, walls_);
+      } else {
+        lists_.sort(particles, walls_);
+      }
     }
     ScopedTimer t(timers, Kernel::neighbor);
-    lists_.build(particles, walls_, &kick_split_);
+    if (half_.on) {
+      const ImageCells cells = choose_images(particles.position);
+      half_.with_images(particles, [&] { lists_.build(particles, walls_, &kick_split_, cells); });
+    } else {
+      lists_.build(particles, walls_, &kick_split_);
+    }
     seed_blocks();
   }
 
  private:
   void rebuild_near() {
     ScopedTimer t(timers, Kernel::neighbor);
-    lists_.rebuild_near(particles, walls_, &kick_split_);
+    half_.with_images(particles, [&] { lists_.rebuild_near(particles, walls_, &kick_split_); });
     seed_blocks();
+  }
+
+  // The images for `position` (the particles within the largest pair
+  // reach, 2 r_max + skin, of the seam) and their cells.
+  ImageCells choose_images(const std::vector<Vec3<T>>& position) {
+    return half_.choose(position, lists_.cell_grid(), T(2) * r_max_ + lists_.skin(), particles.id, particles.size());
   }
 
   // What prepare() and resume_loaded_state() share: input checks, contact
@@ -278,21 +325,14 @@ class Simulation : public SceneSetup<T> {
     const T skin_m = settings_.skin_m > 0 ? T(settings_.skin_m) : T(0.2) * r_max;
     lists_.configure(lo_, hi_, r_max, skin_m, T(settings_.near_shell_fraction) * skin_m, settings_.history_slots);
     walls_.configure(particles.size());
+    r_max_ = r_max;
+    if (half_.on) half_.images.configure(half_.request, walls_.pieces.size());
   }
 
   void seed_blocks() {
     const auto& walls_close = walls_.close();
     seed_block_ranges(static_cast<std::int64_t>(particles.size()), lists_.near_list(), lists_.buffers(), walls_close, omp_get_max_threads(),
                       pair_split_, finish_split_);
-  }
-
-  [[noreturn]] void report_escape(std::int64_t slot) const {
-    const Vec3<T> x = particles.position[slot], v = particles.velocity[slot];
-    throw RunError(fmt::format(
-        "particle {} left the domain at t = {:.6g} s (step {}): position ({:.6g}, {:.6g}, {:.6g}) m, "
-        "velocity ({:.6g}, {:.6g}, {:.6g}) m/s; domain [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] x [{:.6g}, "
-        "{:.6g}] m",
-        particles.id[slot], time_s + dt_, step_count + 1, x.x, x.y, x.z, v.x, v.y, v.z, lo_.x, hi_.x, lo_.y, hi_.y, lo_.z, hi_.z));
   }
 
   // Pair pass, then the fused gather + walls (+ closing kick) pass, in one
@@ -304,6 +344,19 @@ class Simulation : public SceneSetup<T> {
     RigidMotionZ<T> motion[kMaxWallPieces];
     WallLoad<T> load[kMaxWallPieces];
     WallPass<T> pass = walls_.pass(motion);
+    const std::size_t owned = particles.size();
+    DriftSums drift;
+    half_.with_images(particles, [&] { drift = evaluate_forces_of<End>(owned, clock, record_stress, load, pass); });
+    if (record_stress) {
+      contact_stress.resize(owned);
+      contact_stress_alternatives.resize(owned);
+    }
+    return drift;
+  }
+  // The force pass over the first `owned` particles of the store (the
+  // images, if any, after them).
+  template <FinishEnd End>
+  DriftSums evaluate_forces_of(std::size_t owned, ContactClock<T> clock, bool record_stress, WallLoad<T>* load, WallPass<T>& pass) {
     if (record_stress) {
       contact_stress.assign(particles.size(), Mat3<T>{});
       contact_stress_alternatives.assign(particles.size(), StressAlternatives<T>{});
@@ -311,18 +364,11 @@ class Simulation : public SceneSetup<T> {
       pass.alternatives = contact_stress_alternatives.data();
       pass.face_basis = stress_face_basis;
     }
-    const ForcePassTimes ft =
-        force_pass<Model, End>(particles, lists_.near_list(), table, lists_.buffers(), pass, clock, cast<T>(settings_.gravity_m_s2), lo_,
-                               hi_, walls_.block_loads(), load, pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
+    const ForcePassTimes ft = force_pass<Model, End>(particles, std::int64_t(owned), lists_.near_list(), table, lists_.buffers(), pass,
+                                                     clock, cast<T>(settings_.gravity_m_s2), lo_, hi_, walls_.block_loads(), load,
+                                                     pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
     pair_contacts = ft.contacts;
-    timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
-    timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;
-    if (time_phases && ft.region_ticks > 0) {
-      // Ticks to seconds by the region's own length on both clocks.
-      const double s_per_tick = (ft.pair_s + ft.finish_s) / double(ft.region_ticks) / double(ft.team);
-      const std::uint64_t ticks[] = {ft.finish_ticks.gather, ft.finish_ticks.walls, ft.finish_ticks.end};
-      for (int k = 0; k < static_cast<int>(FinishPhase::count); ++k) timers.finish_phase_s[k] += double(ticks[k]) * s_per_tick;
-    }
+    add_force_pass_times(timers, ft, time_phases);
     kick_split_.follow(finish_split_);
     largest_overlap_m = std::max(largest_overlap_m, ft.largest_pair_overlap_m);
     for (std::size_t k = 0; k < walls_.pieces.size(); ++k) {
@@ -336,6 +382,8 @@ class Simulation : public SceneSetup<T> {
   }
 
   std::vector<std::string> material_names_;
+  HalfVessel<T> half_;        // a half vessel, periodic across half a turn, if asked for
+  T r_max_ = 0;               // m, the largest radius (configure)
   bool drift_ahead_ = false;  // the last step ran the next one's opening kick and drift
   DriftSums ahead_sums_;      // that drift's checks
   double dt_ = 0;

@@ -135,18 +135,19 @@ class WallSet {
 
   // Wall pieces within reach (skin) of each particle, for the walls'
   // positions now.
-  void mark_near(const ParticleStore<T>& p, T skin_m) {
+  // `owned`: of the first particles only (-1: all; the rest are images).
+  void mark_near(const ParticleStore<T>& p, T skin_m, std::int64_t owned = -1) {
     RigidMotionZ<T> motion[kMaxWallPieces];
     motions(motion);
-    mark_near_walls(p, groups_, motion, skin_m, near_);
+    mark_near_walls(p, groups_, motion, skin_m, near_, nullptr, owned);
     for (auto& b : bodies) b.angle_at_build_rad = b.angle_rad;
   }
   // Of those, the pieces within the near shell now: the wall pass tests only
   // these (valid while a particle's and a wall's travel stay below the shell).
-  void mark_close(const ParticleStore<T>& p, T shell_m) {
+  void mark_close(const ParticleStore<T>& p, T shell_m, std::int64_t owned = -1) {
     RigidMotionZ<T> motion[kMaxWallPieces];
     motions(motion);
-    mark_near_walls(p, groups_, motion, shell_m, close_, near_.data());
+    mark_near_walls(p, groups_, motion, shell_m, close_, near_.data(), owned);
     for (auto& b : bodies) b.angle_at_near_build_rad = b.angle_rad;
   }
   const std::vector<std::uint32_t>& close() const { return close_; }
@@ -159,6 +160,26 @@ class WallSet {
     permute_gather_rows(history_, n_pieces, order, scratch_history_,
                         [&](std::int32_t i) { return touching_[i] != 0 ? n_pieces : std::size_t(0); });
     permute_gather(touching_, order, scratch_touching_);
+  }
+
+  // Particle i carried half a turn about z (a periodic half vessel,
+  // host/half_turn.hpp): its wall springs turned with it, and each moved
+  // to the piece that is its old piece's image (`image_of[k]`).
+  void turn_rows_half(std::int64_t i, const std::vector<int>& image_of) {
+    if (touching_.empty() || touching_[i] == 0) return;
+    const std::size_t n_pieces = pieces.size();
+    Vec3<T>* row = history_.data() + std::size_t(i) * n_pieces;
+    Vec3<T> turned[kMaxWallPieces];
+    std::uint32_t bits = 0;
+    for (std::size_t k = 0; k < n_pieces; ++k) turned[k] = Vec3<T>{0, 0, 0};
+    for (std::size_t k = 0; k < n_pieces; ++k) {
+      if (!((touching_[i] >> k) & 1u)) continue;
+      const int m = image_of[k];
+      turned[m] = Vec3<T>{-row[k].x, -row[k].y, row[k].z};
+      bits |= std::uint32_t(1) << m;
+    }
+    for (std::size_t k = 0; k < n_pieces; ++k) row[k] = turned[k];
+    touching_[i] = bits;
   }
 
   // The kernels' view of the walls for one force evaluation (`motion`:
@@ -219,18 +240,19 @@ class WallSet {
   // The wall candidates as they were at the last neighbour build (positions
   // and angles of then), then the close pieces for now: what a resumed run
   // needs to continue exactly.
-  void remark_as_at_build(ParticleStore<T>& p, const std::vector<Vec3<T>>& position_at_build, T skin_m, T shell_m) {
+  void remark_as_at_build(ParticleStore<T>& p, const std::vector<Vec3<T>>& position_at_build, T skin_m, T shell_m,
+                          std::int64_t owned = -1) {
     std::vector<Vec3<T>> now = p.position;
     std::vector<double> angles;
     for (auto& b : bodies) {
       angles.push_back(b.angle_rad);
       b.angle_rad = b.angle_at_build_rad;
     }
-    p.position = position_at_build;
-    mark_near(p, skin_m);
+    std::copy(position_at_build.begin(), position_at_build.end(), p.position.begin());
+    mark_near(p, skin_m, owned);
     p.position = now;
     for (std::size_t k = 0; k < bodies.size(); ++k) bodies[k].angle_rad = angles[k];
-    mark_close(p, shell_m);
+    mark_close(p, shell_m, owned);
   }
 
  private:

@@ -19,6 +19,7 @@
 // history and touching flags are copied into near order at each build
 // (put_back copies them out), so the pair pass reads its entries in order.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "neighbor_list.hpp"
@@ -51,6 +52,9 @@ struct NearList {
   // owner and partner: the finish pass on a block needs the pair pass on
   // the blocks this far on either side (host/openmp/force_pass.hpp).
   std::int64_t block_reach = 0;
+  // Partners from this slot on are images (NeighborList's head): their
+  // shares are not gathered, so they set no reach.
+  std::int64_t first_image = std::numeric_limits<std::int32_t>::max();
 
   std::int64_t size() const { return upper_offset.empty() ? 0 : upper_offset.back(); }
 
@@ -191,7 +195,7 @@ struct NearList {
     const std::int32_t* __restrict ow = owner.data();
     const std::int32_t* __restrict pa = partner.data();
     for (std::int64_t q = q0; q < q1; ++q) {
-      const std::int64_t d = ow[q] / kPairBlock - pa[q] / kPairBlock;
+      const std::int64_t d = pa[q] >= first_image ? 0 : ow[q] / kPairBlock - pa[q] / kPairBlock;
       reach = std::max(reach, d < 0 ? -d : d);
     }
     return reach;

@@ -1,6 +1,13 @@
 #pragma once
 // Verlet neighbour list built from the sorted cell list.
 //
+// With images (a periodic half vessel, host/half_turn.hpp): the store's
+// first `owned` slots are the particles, the rest images of some of them
+// (in cell order of their own, `ImageCells`). A particle owns every pair
+// with an image (so both particles of a pair across the seam compute it,
+// each its own force; the images' shares are not read), images own none,
+// and image-image pairs are not listed.
+//
 // Each pair is owned by its member with the smaller persistent id: the owner
 // computes the contact once and keeps the contact history. The owner's row
 // `upper` lists the partners with a larger id; the row `lower` lists, for every
@@ -17,6 +24,12 @@
 #include "vec3.hpp"
 
 namespace mixstress {
+
+// The images' cell list (their slots from `owned` on): none by default.
+struct ImageCells {
+  const CellSort* cells = nullptr;
+  std::int64_t owned = 0;
+};
 
 struct NeighborList {
   // Compressed rows (CSR): the upper row of particle i is
@@ -46,15 +59,42 @@ struct NeighborList {
     for (auto* v : {&upper, &owner, &lower, &lower_slot, &lower_owner}) v->reserve(entries);
   }
 
-  // Particle i's candidates from the 27 cells around it, into its upper
-  // row ru and lower row rl (W places each); nu, nl: how many counted.
+  // Particle i's candidates from the 27 cells around it (and, with images,
+  // the images in them), into its upper row ru and lower row rl (W places
+  // each); nu, nl: how many counted.
   template <class T>
   static MIXSTRESS_INLINE void list_candidates(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position,
                                                const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin, std::int64_t i,
-                                               int W, std::int32_t* ru, std::int32_t* rl, int& nu, int& nl) {
+                                               int W, std::int32_t* ru, std::int32_t* rl, int& nu, int& nl, ImageCells images = {}) {
     const Vec3<T> pi = position[i];
     const T ri = radius[i];
     const std::int32_t idi = id[i];
+    // Branch-free: whether a candidate is within reach, and whether it is
+    // an upper or a lower partner, are coin tosses (two mispredictions per
+    // candidate made the build ~900 cycles per particle). Every candidate
+    // is written to the next place of both rows and advances one of them
+    // only if it counts; a row that overflows keeps writing its last place
+    // and the build repeats wider.
+    const auto scan = [&](std::int32_t b, std::int32_t e) {
+      for (std::int32_t j = b; j < e; ++j) {
+        const T reach = ri + radius[j] + skin;
+        const bool in = (norm2(position[j] - pi) < reach * reach) & (j != i);
+        const bool is_upper = id[j] > idi;
+        ru[std::min(nu, W - 1)] = j;
+        rl[std::min(nl, W - 1)] = j;
+        nu += in & is_upper;
+        nl += in & !is_upper;
+      }
+    };
+    const bool i_image = images.cells && i >= images.owned;
+    const auto scan_images = [&](std::int32_t b, std::int32_t e) {
+      if (i_image) return;  // image-image pairs are not listed
+      for (std::int32_t j = b; j < e; ++j) {
+        const T reach = ri + radius[j] + skin;
+        ru[std::min(nu, W - 1)] = j;
+        nu += norm2(position[j] - pi) < reach * reach;
+      }
+    };
     int ix, iy, iz;
     grid.coords(pi, ix, iy, iz);
     for (int dx = -1; dx <= 1; ++dx) {
@@ -65,25 +105,26 @@ struct NeighborList {
         if (cy < 0 || cy >= grid.ny) continue;
         // The three cells along z are consecutive keys: one slot range.
         const int cz0 = std::max(iz - 1, 0), cz1 = std::min(iz + 1, grid.nz - 1);
-        const std::int32_t b = cells.cell_start[grid.key(cx, cy, cz0)];
-        const std::int32_t e = cells.cell_start[grid.key(cx, cy, cz1) + 1];
-        // Branch-free: whether a candidate is within reach, and whether
-        // it is an upper or a lower partner, are coin tosses (two
-        // mispredictions per candidate made the build ~900 cycles per
-        // particle). Every candidate is written to the next place of both
-        // rows and advances one of them only if it counts; a row that
-        // overflows keeps writing its last place and the build repeats
-        // wider.
-        for (std::int32_t j = b; j < e; ++j) {
-          const T reach = ri + radius[j] + skin;
-          const bool in = (norm2(position[j] - pi) < reach * reach) & (j != i);
-          const bool is_upper = id[j] > idi;
-          ru[std::min(nu, W - 1)] = j;
-          rl[std::min(nl, W - 1)] = j;
-          nu += in & is_upper;
-          nl += in & !is_upper;
+        const std::int32_t k0 = grid.key(cx, cy, cz0), k1 = grid.key(cx, cy, cz1) + 1;
+        if (!i_image) scan(cells.cell_start[k0], cells.cell_start[k1]);
+        else scan_lower_of_image(position, radius, skin, pi, ri, cells.cell_start[k0], cells.cell_start[k1], W, rl, nl);
+        if (images.cells) {
+          const std::int32_t off = static_cast<std::int32_t>(images.owned);
+          scan_images(off + images.cells->cell_start[k0], off + images.cells->cell_start[k1]);
         }
       }
+    }
+  }
+
+  // An image's lower row: every particle within reach (each owns its pair
+  // with the image).
+  template <class T>
+  static MIXSTRESS_INLINE void scan_lower_of_image(const std::vector<Vec3<T>>& position, const std::vector<T>& radius, T skin, Vec3<T> pi,
+                                                   T ri, std::int32_t b, std::int32_t e, int W, std::int32_t* rl, int& nl) {
+    for (std::int32_t j = b; j < e; ++j) {
+      const T reach = radius[j] + ri + skin;
+      rl[std::min(nl, W - 1)] = j;
+      nl += norm2(pi - position[j]) < reach * reach;
     }
   }
 
@@ -107,11 +148,12 @@ struct NeighborList {
   // order of `cells` (freshly sorted).
   template <class T>
   MIXSTRESS_INLINE int list_row(const CellGrid<T>& grid, const CellSort& cells, const std::vector<Vec3<T>>& position,
-                                const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin, std::int64_t i) {
+                                const std::vector<T>& radius, const std::vector<std::int32_t>& id, T skin, std::int64_t i,
+                                ImageCells images = {}) {
     const int W = width;
     int nu = 0, nl = 0;
     list_candidates(grid, cells, position, radius, id, skin, i, W, row_upper.data() + std::size_t(i) * W,
-                    row_lower.data() + std::size_t(i) * W, nu, nl);
+                    row_lower.data() + std::size_t(i) * W, nu, nl, images);
     count_upper[i] = nu;
     count_lower[i] = nl;
     return std::max(nu, nl);

@@ -25,6 +25,7 @@
 #include "../../kernels/finish_pass.hpp"
 #include "../../kernels/pair_forces.hpp"
 #include "../../kernels/parallel.hpp"
+#include "../timing.hpp"
 #include "cycle_clock.hpp"
 
 namespace mixstress {
@@ -41,6 +42,18 @@ struct ForcePassTimes {
   FinishPhaseTicks finish_ticks;
   int team = 1;
 };
+
+// A force pass's times into the kernel timers: the master thread's two
+// phases, and with `phases` the finish pass's parts (ticks to seconds by
+// the region's own length on both clocks).
+inline void add_force_pass_times(KernelTimers& timers, const ForcePassTimes& ft, bool phases) {
+  timers.seconds[static_cast<int>(Kernel::pair_forces)] += ft.pair_s;
+  timers.seconds[static_cast<int>(Kernel::finish)] += ft.finish_s;
+  if (!phases || ft.region_ticks == 0) return;
+  const double s_per_tick = (ft.pair_s + ft.finish_s) / double(ft.region_ticks) / double(ft.team);
+  const std::uint64_t ticks[] = {ft.finish_ticks.gather, ft.finish_ticks.walls, ft.finish_ticks.end};
+  for (int k = 0; k < static_cast<int>(FinishPhase::count); ++k) timers.finish_phase_s[k] += double(ticks[k]) * s_per_tick;
+}
 
 // One step of a wait loop: a pause, and after a while a yield (the thread
 // waited for may be descheduled, e.g. more threads than cores).
@@ -117,8 +130,8 @@ void sum_piece_loads(const WallLoad<T>* block_loads, WallLoad<T>* chunk_loads, s
 
 // The pair pass's views of the containers (the kernels see only these).
 template <class T, class Model>
-PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table,
-                                      PairBuffers<T>& buffers, ContactClock<T> clock) {
+PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, std::int64_t owned, const NearList<T>& near,
+                                      const PairTable<T, Model>& table, PairBuffers<T>& buffers, ContactClock<T> clock) {
   return {view(store),
           view(buffers),
           near.upper_offset.data(),
@@ -128,18 +141,20 @@ PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, const NearList<T>
           near.share.data(),
           table.constants.data(),
           table.materials,
-          static_cast<std::int64_t>(store.size()),
+          owned,
           clock};
 }
 
 // `End`: how each block ends (finish_pass.hpp); domain_lo, domain_hi bound
-// the domain for FinishEnd::kick_drift's check.
+// the domain for FinishEnd::kick_drift's check. The passes run over the
+// first `owned` particles of the store (the rest are images, which own no
+// pairs and get no forces: host/half_turn.hpp).
 template <class Model, FinishEnd End, class T>
-ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, const PairTable<T, Model>& table, PairBuffers<T>& buffers,
-                          const WallPass<T>& walls, ContactClock<T> clock, Vec3<T> gravity, Vec3<T> domain_lo, Vec3<T> domain_hi,
-                          std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split, BlockSplit& finish_split,
-                          std::vector<FinishPhaseTicks>* phase_ticks = nullptr) {
-  const std::int64_t n = static_cast<std::int64_t>(store.size());
+ForcePassTimes force_pass(ParticleStore<T>& store, std::int64_t owned, const NearList<T>& near, const PairTable<T, Model>& table,
+                          PairBuffers<T>& buffers, const WallPass<T>& walls, ContactClock<T> clock, Vec3<T> gravity, Vec3<T> domain_lo,
+                          Vec3<T> domain_hi, std::vector<WallLoad<T>>& block_loads, WallLoad<T>* load, BlockSplit& pair_split,
+                          BlockSplit& finish_split, std::vector<FinishPhaseTicks>* phase_ticks = nullptr) {
+  const std::int64_t n = owned;
   const std::int64_t blocks = pair_block_count(n);
   const bool parallel = n >= kParallelMinParticles;
   buffers.lanes.resize(std::size_t(parallel ? omp_get_max_threads() : 1));
@@ -148,7 +163,7 @@ ForcePassTimes force_pass(ParticleStore<T>& store, const NearList<T>& near, cons
   const std::int64_t chunks = (blocks + kLoadChunk - 1) / kLoadChunk;
   block_loads.resize(std::size_t(blocks + chunks) * pieces);
   WallLoad<T>* chunk_loads = block_loads.data() + std::size_t(blocks) * pieces;
-  const PairPassArgs<T, Model> pa = pair_pass_args(store, near, table, buffers, clock);
+  const PairPassArgs<T, Model> pa = pair_pass_args(store, owned, near, table, buffers, clock);
   if (phase_ticks) phase_ticks->assign(buffers.lanes.size(), FinishPhaseTicks{});
   const FinishPassArgs<T, Model> fa{
       view(store), view(buffers), near.lower_offset.data(), near.lower_owner.data(), &walls, &table, block_loads.data(), n, clock, gravity,

@@ -10,11 +10,12 @@ namespace mixstress {
 
 // With `among`, only the pieces marked there are tested. A rod (oriented
 // store) by its bounding sphere, r + a: its centre's travel bounds the
-// sphere's.
+// sphere's. The first `owned` particles (all: -1; the rest are images,
+// which touch no wall).
 template <class T>
 void mark_near_walls(const ParticleStore<T>& store, const WallGroups<T>& groups, const RigidMotionZ<T>* motion, T skin,
-                     std::vector<std::uint32_t>& near, const std::uint32_t* among = nullptr) {
-  const std::int64_t n = static_cast<std::int64_t>(store.size());
+                     std::vector<std::uint32_t>& near, const std::uint32_t* among = nullptr, std::int64_t owned = -1) {
+  const std::int64_t n = owned >= 0 ? owned : static_cast<std::int64_t>(store.size());
   near.resize(n);
   const Vec3<T>* x = store.position.data();
   const T* r = store.radius.data();
