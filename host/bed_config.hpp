@@ -58,6 +58,12 @@ struct BedConfig {
   // (the engine's float instantiation: the trade study's row; time, angles
   // and every sum the host keeps stay double).
   std::string precision = "double";
+  // What of the vessel is simulated (run.vessel): "whole", or "half" (the
+  // half centred on the measurement sectors, periodic across half a turn:
+  // host/half_turn.hpp; half the particles, the torque and the bed's sums
+  // reported doubled).
+  std::string vessel = "whole";
+  bool half_vessel() const { return vessel == "half"; }
 };
 
 struct BedParam {
@@ -216,10 +222,15 @@ inline std::string model_key(const BedConfig& c) {
          (c.contacts.tangential == "history" ? "" : " contact.tangential=" + c.contacts.tangential);
 }
 
+// The simulated part of the vessel in a key: nothing for the whole one
+// (the keys of before the choice), else " run.vessel=half" (in the settled
+// bed's, the run's and the steady state's: a half bed is another bed).
+inline std::string vessel_key(const BedConfig& c) { return c.half_vessel() ? " run.vessel=" + c.vessel : ""; }
+
 // The settled bed depends on these inputs only (not on rpm, time step of the
 // measurement, output...): a changed value means a new settled bed.
 inline std::string settled_bed_key(BedConfig c) {
-  std::string key = "agitated-bed settled v1" + model_key(c);
+  std::string key = "agitated-bed settled v1" + model_key(c) + vessel_key(c);
   for (const auto& p : bed_params()) {
     if (!applies(p, c)) continue;
     if (p.section == "bed" || p.section == "contact" || p.section == "vessel" || p.section == "impeller" || p.key == "dt_s" ||

@@ -6,11 +6,28 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bed_config.hpp"
 
 namespace mixstress {
+
+// The keys that choose between two strings: their field (nullptr for any
+// other key) and their two values (the default first).
+inline std::string* string_choice(const std::string& name, BedConfig& c) {
+  if (name == "contact.model") return &c.contacts.model;
+  if (name == "contact.tangential") return &c.contacts.tangential;
+  if (name == "run.precision") return &c.precision;
+  if (name == "run.vessel") return &c.vessel;
+  return nullptr;
+}
+inline std::pair<std::string, std::string> string_choices(const std::string& name) {
+  if (name == "contact.model") return {"linear", kHertzMindlinModel};
+  if (name == "contact.tangential") return {"history", kSlipTangential};
+  if (name == "run.precision") return {"double", "float"};
+  return {"whole", "half"};
+}
 
 // The sections of a scene (a scene file's, or a study variant's); `path`
 // is what the messages name it by.
@@ -21,15 +38,13 @@ inline void apply_scene_table(const toml::table& root, const std::string& path, 
     if (!t) throw InputError(fmt::format("{}: top-level key '{}' must be a [section]", path, section.str()));
     for (const auto& [key, value] : *t) {
       const std::string name = std::string(section.str()) + "." + std::string(key.str());
-      if (name == "contact.model" || name == "contact.tangential" || name == "run.precision") {
-        const bool model = name == "contact.model", precision = name == "run.precision";
-        const std::string a = model ? "linear" : precision ? "double" : "history";
-        const std::string b = model ? kHertzMindlinModel : precision ? "float" : kSlipTangential;
+      if (std::string* choice = string_choice(name, cfg)) {
+        const auto [a, b] = string_choices(name);
         const auto s = value.value<std::string>();
         if (!s || (*s != a && *s != b))
           throw InputError(fmt::format("{}: {} = {} must be \"{}\" or \"{}\"", path, name,
                                        s ? "\"" + *s + "\"" : std::string("a value that is not a string"), a, b));
-        (model ? cfg.contacts.model : precision ? cfg.precision : cfg.contacts.tangential) = *s;
+        *choice = *s;
         continue;
       }
       if (const EstimatorOption* o = estimator_option_of(name)) {
@@ -103,6 +118,8 @@ inline std::string scene_file_keys() {
          "  [impeller] blade = \"retreat\" | \"flat\"; [output] path, settled_dir (strings)\n"
          "  [run] precision = \"double\" | \"float\" (the particles' arithmetic; time, angles and the measurement's sums\n"
          "  stay double)\n"
+         "  [run] vessel = \"whole\" | \"half\" (half: the half centred on the sectors, periodic across half a turn,\n"
+         "  half the particles; the torque and the bed's sums reported doubled; needs an even number of blades)\n"
          "  [measurement] sectors_deg = [10, 25, 40] (deg, each in (0, 180)); divisions = [2, 3, 4] (integers): every\n"
          "  sector angle with every division count is one measurement system, all evaluated in the same run\n"
          "  [measurement] stress_estimator, strain_velocity, strain_stencil, attrition_sum (strings; the flags' values)\n";

@@ -21,10 +21,12 @@ namespace mixstress {
 // Places spheres of the given diameters on a lattice of spacing 1.1 d_max in
 // the annulus between the impeller and the vessel wall, layer after layer from
 // the base up, each with a random offset that keeps the lattice gaps open.
-// Lattice points that touch any wall piece (blades included) are skipped.
+// Lattice points that touch any wall piece (blades included) are skipped;
+// with `half`, those outside its half or so close to the seam that a
+// sphere would touch its image.
 template <class T, class Model>
 void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const std::vector<double>& diameters, double density_kg_m3,
-                      int material, std::uint64_t seed) {
+                      int material, std::uint64_t seed, const HalfTurnPeriodic* half = nullptr) {
   if (diameters.empty()) return;
   const double d_max = *std::max_element(diameters.begin(), diameters.end());
   const double s = lattice_spacing(d_max);
@@ -60,6 +62,7 @@ void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const s
                        -g.vessel_radius_m + 0.5 * s + iy * s + rng.uniform(-jitter, jitter), z + rng.uniform(-jitter, jitter)};
         const double rho = std::hypot(x.x, x.y);
         if (rho > g.vessel_radius_m - 0.5 * s || rho < g.inner_radius_m() + 0.5 * s) continue;
+        if (half && x.x * std::cos(half->direction_rad) + x.y * std::sin(half->direction_rad) < 0.5 * s) continue;
         if (touches_wall(x)) continue;
         sim.add_sphere(x, {0, 0, 0}, {0, 0, 0}, 0.5 * diameters[next], density_kg_m3, material);
         ++next;

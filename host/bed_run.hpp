@@ -123,6 +123,7 @@ BedResult run_agitated_bed(const BedConfig& c, const BedRunControl<Model, T>& ct
   }
   res.particles = sim.particles.size();
   for (std::size_t i = 0; i < sim.particles.size(); ++i) res.bed_mass_kg += 1 / sim.particles.inv_mass[i];
+  if (sim.half_turn_periodic()) res.bed_mass_kg *= 2;  // the whole vessel's (the half simulated)
   res.dt_s = sim.dt();
   res.dt_over_tc = sim.dt() / sim.contact_time_report().contact_time_s;
   res.contact_time_pair = sim.contact_time_report().pair;

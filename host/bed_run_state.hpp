@@ -22,7 +22,7 @@ inline std::string precision_key(const BedConfig& c) { return c.precision == "do
 
 inline std::string run_key(const BedConfig& c) {
   // v2: the measurement intervals counted from theta_imp = 0 (a v1 run's sums are binned otherwise).
-  std::string key = "agitated-bed run v3" + model_key(c) + precision_key(c);
+  std::string key = "agitated-bed run v3" + model_key(c) + precision_key(c) + vessel_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (applies(p, c) && p.key != "threads" && p.key != "checkpoint_minutes" && p.section != "guard")
@@ -49,7 +49,7 @@ inline bool shapes_the_steady_state(const BedParam& p) {
 // the inputs that shape it, so every variant that only measures otherwise
 // may start from it.
 inline std::string steady_state_key(const BedConfig& c) {
-  std::string key = "agitated-bed steady state v1" + model_key(c) + precision_key(c);
+  std::string key = "agitated-bed steady state v1" + model_key(c) + precision_key(c) + vessel_key(c);
   BedConfig copy = c;
   for (const auto& p : bed_params())
     if (applies(p, c) && shapes_the_steady_state(p)) key += fmt::format(" {}.{}={}", p.section, p.key, p.ref(copy));

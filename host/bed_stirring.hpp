@@ -164,7 +164,7 @@ class BedStirring {
   // series, the phase changes and snapshots, checkpoints, progress.
   void after_step() {
     const BedPhase stepped = st_.phase;  // the phase the step's wall time belongs to
-    const double tz = sim_.body_load(0).torque.z;
+    const double tz = sim_.body_load(0).torque.z * vessel_factor();
     const double rev = revolution();
     if (sim_.largest_overlap_m > c_.overlap_warning * smallest_radius_m_) guard_overlap();
     track_torque(tz, rev);
@@ -219,8 +219,8 @@ class BedStirring {
     s.revolution.push_back(rev);
     s.torque_z_Nm.push_back(tz);
     s.power_W.push_back(-tz * sim_.bodies()[0].omega_rad_s);
-    s.kinetic_energy_J.push_back(sim_.kinetic_energy());
-    s.contacts.push_back(double(sim_.pair_contacts + sim_.wall_contacts()));
+    s.kinetic_energy_J.push_back(sim_.kinetic_energy() * vessel_factor());
+    s.contacts.push_back(double(sim_.pair_contacts + sim_.wall_contacts()) * vessel_factor());
     s.particles_lost.push_back(0);
     s.phase.push_back(double(static_cast<int>(st_.phase)));
     st_.next_sample_s += c_.sample_interval_s;
@@ -351,6 +351,9 @@ class BedStirring {
       throw IoError(fmt::format("{}; {}", e.what(), kept));
     }
   }
+
+  // The whole vessel's sums from the simulated part's (2 for a half vessel).
+  double vessel_factor() const { return sim_.half_turn_periodic() ? 2.0 : 1.0; }
 
   const BedConfig& c_;
   const BedRunControl<Model, T>& ctl_;

@@ -49,6 +49,7 @@ inline std::string scene_changes(const BedConfig& ref, const BedConfig& v, bool&
   if (ref.contacts.model != v.contacts.model) add("contact.model=" + v.contacts.model, true);
   if (ref.contacts.tangential != v.contacts.tangential) add("contact.tangential=" + v.contacts.tangential, true);
   if (ref.precision != v.precision) add("run.precision=" + v.precision, false);  // (the common steady state, converted)
+  if (ref.vessel != v.vessel) add("run.vessel=" + v.vessel, true);               // another bed: settled and spun up on its own
   for (const auto& o : estimator_options())
     if (o.value(ref.measurement.estimator) != o.value(v.measurement.estimator))
       add(std::string("measurement.") + o.key + "=" + o.value(v.measurement.estimator), false);

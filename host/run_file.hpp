@@ -36,6 +36,7 @@ inline void write_config_group(h5::File& f, const BedConfig& cfg) {
   f.write_string("config/contact.model", cfg.contacts.model);
   f.write_string("config/contact.tangential", cfg.contacts.tangential);
   f.write_string("config/run.precision", cfg.precision);
+  f.write_string("config/run.vessel", cfg.vessel);
   for (const auto& o : estimator_options()) f.write_string(std::string("config/measurement.") + o.key, o.value(cfg.measurement.estimator));
   f.write("config/measurement.sectors_deg", cfg.measurement.sectors_deg);
   f.write("config/measurement.divisions", cfg.measurement.divisions);

@@ -48,6 +48,7 @@ class RunFileReader {
     if (file_.has("config/contact.model")) c.contacts.model = file_.read_string("config/contact.model");
     if (file_.has("config/contact.tangential")) c.contacts.tangential = file_.read_string("config/contact.tangential");
     if (file_.has("config/run.precision")) c.precision = file_.read_string("config/run.precision");
+    if (file_.has("config/run.vessel")) c.vessel = file_.read_string("config/run.vessel");
     for (const auto& o : estimator_options())
       if (const std::string name = std::string("config/measurement.") + o.key; file_.has(name))
         o.apply(c.measurement.estimator, file_.read_string(name), path() + ": " + name);

@@ -40,10 +40,21 @@ inline MixerScene bed_scene(const BedConfig& c) {
   return s;
 }
 
+// A half vessel (run.vessel = "half"): the half centred on the
+// measurement sectors' centre line, so every sector lies in it.
+inline HalfTurnPeriodic bed_half_turn(const BedConfig& c) {
+  return mixer_half_turn(bed_geometry(c), c.measurement.centre_deg * M_PI / 180);
+}
+
 template <class Model, class T>
 void build_bed_scene(Simulation<T, Model>& sim, const BedConfig& c) {
   build_mixer_scene(sim, bed_scene(c));
+  if (c.half_vessel()) sim.set_half_turn_periodic(bed_half_turn(c));
 }
+
+// The share of the vessel a bed fills: 1, or 1/2 for a half vessel (its
+// mass, the annulus its height is measured over).
+inline double vessel_share(const BedConfig& c) { return c.half_vessel() ? 0.5 : 1.0; }
 
 // Bed height: the solid fraction is measured in horizontal slices one median
 // diameter thick (particle volume by centre, annulus between impeller core and
@@ -54,7 +65,7 @@ void build_bed_scene(Simulation<T, Model>& sim, const BedConfig& c) {
 template <class Model>
 void measure_bed(const Simulation<double, Model>& sim, const BedConfig& c, SettledBed& out) {
   const double R = c.geometry.vessel_radius_m, ri = c.geometry.inner_radius_m(), dz = c.sizes.median_diameter_m;
-  const double area = M_PI * (R * R - ri * ri);
+  const double area = M_PI * (R * R - ri * ri) * vessel_share(c);
   double zmax = 0, solid = 0;
   for (std::size_t i = 0; i < sim.particles.size(); ++i) zmax = std::max(zmax, sim.particles.position[i].z);
   const int slices = static_cast<int>(zmax / dz) + 2;
@@ -169,8 +180,13 @@ void fill_and_settle(Simulation<double, Model>& sim, const BedConfig& c, const s
     load_state(sim, out.partial_file, partial_key);
     out.continued = true;
   } else {
-    const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg, 0, std::uint64_t(c.seed));
-    fill_mixer(sim, bed_scene(c), diameters, std::uint64_t(c.seed));
+    const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg * vessel_share(c), 0, std::uint64_t(c.seed));
+    if (c.half_vessel()) {
+      const HalfTurnPeriodic h = bed_half_turn(c);
+      place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed), &h);
+    } else {
+      fill_mixer(sim, bed_scene(c), diameters, std::uint64_t(c.seed));
+    }
     sim.prepare();  // (a loaded state is ready as saved: preparing again would change the rebuild schedule)
   }
   const auto report = [&](const Simulation<double, Model>& s, double ke) {

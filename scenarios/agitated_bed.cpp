@@ -85,9 +85,9 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
 // stdout; with the scene's contact model.
 // The finished run's answers on stdout.
 void print_case_summary(const BedConfig& cfg, const BedResult& r) {
-  std::printf("particles: %zu (%.4g kg), dt = %.3g s, dt/t_c = %.4f (%s); contact law %s, tangential %s; %s\n", r.particles, r.bed_mass_kg,
-              r.dt_s, r.dt_over_tc, r.contact_time_pair.c_str(), cfg.contacts.model.c_str(), cfg.contacts.tangential.c_str(),
-              cfg.precision.c_str());
+  std::printf("particles: %zu (%.4g kg%s), dt = %.3g s, dt/t_c = %.4f (%s); contact law %s, tangential %s; %s\n", r.particles,
+              r.bed_mass_kg, cfg.half_vessel() ? " in the whole vessel: the half simulated" : "", r.dt_s, r.dt_over_tc,
+              r.contact_time_pair.c_str(), cfg.contacts.model.c_str(), cfg.contacts.tangential.c_str(), cfg.precision.c_str());
   std::printf("settled bed: height %.1f mm, solid fraction %.3f (%s)\n", r.settled.height_m * 1e3, r.settled.solid_fraction,
               r.settled.reused      ? "reused"
               : r.settled.continued ? "settled now, continuing an interrupted settling"
@@ -220,7 +220,7 @@ int static_check_as(const BedConfig& cfg, const std::string& pictures_dir) {
 
 // Every flag's value; `given` holds the table's numbers (bed_params()).
 struct Flags {
-  std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures, precision;
+  std::string scene, resume, log_level = "info", output, settled_dir, blade, pictures, precision, vessel;
   bool force_dt = false, overwrite = false, no_pictures = false, static_check = false;
   std::string study, study_dir = "study";
   std::vector<double> sectors, divisions, sweep_d_med_mm;
@@ -240,6 +240,10 @@ void add_flags(CLI::App& app, Flags& f) {
                  "the particles' floating point (run.precision): double or float (coarser: positions to ~4 nm at 5 cm; time, "
                  "angles and the measurement's sums stay double; docs/trade-study.md) [default: double]")
       ->check(CLI::IsMember({"double", "float"}));
+  app.add_option("--vessel", f.vessel,
+                 "what of the vessel is simulated (run.vessel): whole, or half (the half centred on the sectors, periodic across half "
+                 "a turn: half the particles; torque and the bed's sums reported doubled) [default: whole]")
+      ->check(CLI::IsMember({"whole", "half"}));
   app.add_flag("--force-dt", f.force_dt, "accept a time step above the stability limit t_c/5");
   app.add_flag("--overwrite", f.overwrite,
                "replace an existing output file that is not this program's run file, or a checkpoint (default: refuse before any work)");
@@ -299,6 +303,7 @@ BedConfig config_of(const Flags& f, const CLI::App& app) {
   if (!f.settled_dir.empty()) cfg.settled_dir = f.settled_dir;
   if (!f.blade.empty()) cfg.blade = f.blade;
   if (!f.precision.empty()) cfg.precision = f.precision;
+  if (!f.vessel.empty()) cfg.vessel = f.vessel;
   if (f.force_dt) cfg.force_dt = 1;
   if (!f.sectors.empty()) cfg.measurement.sectors_deg = f.sectors;
   if (!f.divisions.empty()) cfg.measurement.divisions = f.divisions;

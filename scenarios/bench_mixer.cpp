@@ -46,6 +46,7 @@ struct Options {
   double skin_mm = -1;
   double near_shell = 0.1;
   std::string precision = "double";
+  std::string vessel = "whole";  // or "half": the half x >= 0, periodic across half a turn, --particles / 2 in it
   std::string csv = "bench_mixer.csv";
   std::uint64_t seed = 1;
   std::string state_path;            // stirred state cache
@@ -84,9 +85,9 @@ MixerScene bench_scene(const Options& o, const MixerGeometry& g, const HareConta
 // contacts, settings, domain), the fill, the settling and the stirring.
 template <class T>
 std::string bench_state_key(const Options& o, const MixerScene& m) {
-  return fmt::format("bench_mixer v4 {} n={} d={} seed={} settle_ke={} settle_max={} settle_check={} stir={} stir_chunk={} {}",
+  return fmt::format("bench_mixer v4 {} n={} d={} seed={} settle_ke={} settle_max={} settle_check={} stir={} stir_chunk={} {}{}",
                      sizeof(T) == 8 ? "double" : "float", o.particles, o.diameter_mm * 1e-3, o.seed, kSettleKeJ, o.settle_max_s,
-                     kSettleCheckSteps, o.stir_time_s, kStirChunkSteps, mixer_scene_key(m));
+                     kSettleCheckSteps, o.stir_time_s, kStirChunkSteps, mixer_scene_key(m), o.vessel == "half" ? " vessel=half" : "");
 }
 
 // The stirred state: loaded from --state if it holds these inputs, else
@@ -103,7 +104,12 @@ void stirred_state(Sim& sim, const Options& o, const MixerScene& scene, int impe
   if (!o.state_path.empty() && !state_key(o.state_path).empty())
     std::printf("the stirred state in %s is of other inputs: settling and stirring anew\n", o.state_path.c_str());
   const double d = o.diameter_mm * 1e-3;
-  fill_mixer(sim, scene, std::vector<double>(o.particles, d), o.seed);
+  if (o.vessel == "half") {
+    const HalfTurnPeriodic h = mixer_half_turn(scene.geometry, 0);
+    place_on_lattice(sim, scene.geometry, std::vector<double>(o.particles / 2, d), scene.contacts.density_kg_m3, kParticle, o.seed, &h);
+  } else {
+    fill_mixer(sim, scene, std::vector<double>(o.particles, d), o.seed);
+  }
   sim.prepare();
   double t_wall = now_s();
   const SettleReport st = settle<T, Model>(sim, kSettleKeJ, o.settle_max_s, kSettleCheckSteps, [&](const Sim& s, double ke) {
@@ -185,6 +191,7 @@ int run(const Options& o, const MixerScene& scene) {
   omp_set_num_threads(nproc);
   Sim sim(3);
   const int impeller = build_mixer_scene(sim, scene);
+  if (o.vessel == "half") sim.set_half_turn_periodic(mixer_half_turn(scene.geometry, 0));
   const MixerGeometry& geom = scene.geometry;
   for (const auto& w : clearance_warnings(geom, 0.5 * o.diameter_mm * 1e-3, o.diameter_mm * 1e-3))
     std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -293,6 +300,11 @@ void add_flags(CLI::App& app, Options& o) {
   add_number(app, "--settle-max", o.settle_max_s, "longest settling [s]", NumberRule{0, 100, false, true, "s"})->capture_default_str();
   app.add_option("--precision", o.precision, "floating point: double or float")
       ->check(CLI::IsMember({"double", "float"}))
+      ->capture_default_str();
+  app.add_option("--vessel", o.vessel,
+                 "whole, or half: the half x >= 0 with half of --particles, periodic across half a turn (the torque printed is the "
+                 "half's)")
+      ->check(CLI::IsMember({"whole", "half"}))
       ->capture_default_str();
   app.add_option("--csv", o.csv, "thread-scaling table (CSV) path")->check(non_empty_path())->capture_default_str();
   add_number(app, "--seed", o.seed, "lattice jitter seed", NumberRule{0, 4e9, true, false, ""})->capture_default_str();

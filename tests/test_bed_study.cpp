@@ -226,7 +226,7 @@ TEST(BedStudyFiles, TheProjectsStudiesRead) {
   fine.dt_s = 0, fine.dt_over_tc = 0.02;  // trade_numerics.toml's reference
   for (const auto& [file, ref, variants, from_steady] :
        {std::tuple{"trade_measurement.toml", BedConfig{}, 5, true}, std::tuple{"tornado_scene.toml", BedConfig{}, 11, false},
-        std::tuple{"trade_numerics.toml", fine, 13, false}}) {
+        std::tuple{"trade_numerics.toml", fine, 14, false}}) {
     const auto plan = read_bed_study((studies / file).string(), ref, dir.string());
     ASSERT_EQ(plan.size(), std::size_t(variants + 1)) << file;
     for (std::size_t k = 1; k < plan.size(); ++k)  // (the near shell changes no force; float starts from the state converted)

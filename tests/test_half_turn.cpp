@@ -10,9 +10,14 @@
 #include <cmath>
 #include <random>
 
+#include "host/bed_config_file.hpp"
+#include "host/bed_run.hpp"
+#include "host/run_file.hpp"
+#include "host/run_file_reader.hpp"
 #include "host/state_file.hpp"
 #include "mixer_fixture.hpp"
 #include "scratch_dir.hpp"
+#include "small_bed.hpp"
 
 namespace mixstress::testing {
 namespace {
@@ -219,6 +224,61 @@ TEST(HalfTurn, ParticleNearTheAxisIsRefused) {
   const std::string message = message_of<RunError>([&] { s.prepare(); });
   EXPECT_NE(message.find("particle 0 is 3.162 mm from the axis"), std::string::npos) << message;
   EXPECT_NE(message.find("own image"), std::string::npos) << message;
+}
+
+// The agitated bed as a half vessel (run.vessel = "half"): half the
+// particles, filled and kept in the half centred on the sectors, the same
+// bed height and mass (reported for the whole vessel), its own settled bed,
+// and the choice in the run file.
+TEST(HalfTurn, AgitatedBedAsAHalf) {
+  omp_set_num_threads(2);
+  const auto dir = scratch_dir("half_bed");
+  BedConfig whole = small_bed_config(dir);
+  whole.max_spinup_revolutions = 0.03;
+  whole.revolutions = 0.02;
+  whole.output = (dir / "whole.h5").string();
+  BedConfig half = whole;
+  half.vessel = "half";
+  half.output = (dir / "half.h5").string();
+  const BedResult w = run_agitated_bed(whole, BedRunControl<>{});
+  const BedResult h = run_agitated_bed(half, BedRunControl<>{});
+  std::printf("whole: %zu particles, %.4g kg, bed %.2f mm, torque %.4g N m; half: %zu particles, %.4g kg, bed %.2f mm, torque %.4g N m\n",
+              w.particles, w.bed_mass_kg, w.settled.height_m * 1e3, w.mean_torque_measured_Nm, h.particles, h.bed_mass_kg,
+              h.settled.height_m * 1e3, h.mean_torque_measured_Nm);
+  EXPECT_NE(settled_bed_key(half), settled_bed_key(whole));
+  EXPECT_NE(h.settled.file, w.settled.file);
+  EXPECT_NEAR(double(h.particles), 0.5 * double(w.particles), 0.03 * double(w.particles));
+  EXPECT_NEAR(h.bed_mass_kg, w.bed_mass_kg, 0.02 * w.bed_mass_kg);
+  EXPECT_NEAR(h.settled.height_m, w.settled.height_m, 0.25 * whole.sizes.median_diameter_m);
+  // (Over the start-up's first 0.05 revolution the torque is its first
+  // impacts on two different fills: the same sign, not the same value.)
+  EXPECT_LT(h.mean_torque_measured_Nm, 0);
+  EXPECT_LT(w.mean_torque_measured_Nm, 0);
+  write_run_file(half.output, half, h);
+  const RunFileReader f(half.output);
+  EXPECT_EQ(f.config().vessel, "half");
+  // Every particle of the half's last snapshot is in the half (within the
+  // lists' skin: particles are turned back at the neighbour builds).
+  const Vec3<double> into{std::cos(half.measurement.centre_deg * M_PI / 180), std::sin(half.measurement.centre_deg * M_PI / 180), 0};
+  ASSERT_FALSE(h.snapshots.empty());
+  double deepest = 0;
+  for (const auto& x : h.snapshots.back().position) deepest = std::min(deepest, dot(x, into));
+  EXPECT_GT(deepest, -0.1 * half.sizes.median_diameter_m);
+}
+
+// The scene key and its refusals: by name, with the two values allowed;
+// an impeller with an odd number of blades has no half-turn symmetry.
+TEST(HalfTurn, SceneKeyAndRefusals) {
+  BedConfig c;
+  apply_scene_table(toml::parse("[run]\nvessel = \"half\"\n"), "scene.toml", c);
+  EXPECT_TRUE(c.half_vessel());
+  const std::string bad = message_of<InputError>([&] { apply_scene_table(toml::parse("[run]\nvessel = \"quarter\"\n"), "scene.toml", c); });
+  EXPECT_NE(bad.find("scene.toml: run.vessel = \"quarter\" must be \"whole\" or \"half\""), std::string::npos) << bad;
+  MixerGeometry g;
+  g.blade_count = 3;
+  const std::string odd = message_of<InputError>([&] { mixer_half_turn(g, 0); });
+  EXPECT_NE(odd.find("even number of blades"), std::string::npos) << odd;
+  EXPECT_NE(odd.find("has 3"), std::string::npos) << odd;
 }
 
 }  // namespace
