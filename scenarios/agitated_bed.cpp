@@ -200,6 +200,8 @@ CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pi
 // pictures_dir (none if empty); no run file.
 template <class Model, class T>
 int static_check_as(const BedConfig& cfg, const std::string& pictures_dir) {
+  if (cfg.half_vessel())  // its layers' overburden and its sector (between the blades) are a whole vessel's
+    throw InputError("--static-check measures a whole vessel (run.vessel = \"half\" was given): run it with --vessel whole");
   Simulation<T, Model> sim(3);
   build_bed_scene(sim, cfg);
   const SettledBed bed = settled_bed(sim, cfg);
