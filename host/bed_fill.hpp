@@ -21,12 +21,14 @@ namespace mixstress {
 // Places spheres of the given diameters on a lattice of spacing 1.1 d_max in
 // the annulus between the impeller and the vessel wall, layer after layer from
 // the base up, each with a random offset that keeps the lattice gaps open.
-// Lattice points that touch any wall piece (blades included) are skipped;
-// with `half`, those outside its half or so close to the seam that a
-// sphere would touch its image.
+// Lattice points that touch any wall piece (blades included) are skipped,
+// and with `keep` those it refuses (a half vessel's: outside the half, or
+// so close to the seam that a sphere would touch its image). An opaque
+// call: inlined, GCC contracted the placement's arithmetic differently
+// and the whole vessel's fills moved in the last bits.
 template <class T, class Model>
 void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const std::vector<double>& diameters, double density_kg_m3,
-                      int material, std::uint64_t seed, const HalfTurnPeriodic* half = nullptr) {
+                      int material, std::uint64_t seed, const std::function<bool(Vec3<double>)>& keep = nullptr) {
   if (diameters.empty()) return;
   const double d_max = *std::max_element(diameters.begin(), diameters.end());
   const double s = lattice_spacing(d_max);
@@ -62,12 +64,19 @@ void place_on_lattice(Simulation<T, Model>& sim, const MixerGeometry& g, const s
                        -g.vessel_radius_m + 0.5 * s + iy * s + rng.uniform(-jitter, jitter), z + rng.uniform(-jitter, jitter)};
         const double rho = std::hypot(x.x, x.y);
         if (rho > g.vessel_radius_m - 0.5 * s || rho < g.inner_radius_m() + 0.5 * s) continue;
-        if (half && x.x * std::cos(half->direction_rad) + x.y * std::sin(half->direction_rad) < 0.5 * s) continue;
+        if (keep && !keep(x)) continue;
         if (touches_wall(x)) continue;
         sim.add_sphere(x, {0, 0, 0}, {0, 0, 0}, 0.5 * diameters[next], density_kg_m3, material);
         ++next;
       }
   }
+}
+
+// A half vessel's lattice points (place_on_lattice's `keep`): in the half,
+// at least half a spacing from the seam.
+inline std::function<bool(Vec3<double>)> half_vessel_lattice(const HalfTurnPeriodic& h, double spacing_m) {
+  const double c = std::cos(h.direction_rad), s = std::sin(h.direction_rad), clear = 0.5 * spacing_m;
+  return [=](Vec3<double> x) { return x.x * c + x.y * s >= clear; };
 }
 
 struct SettleReport {

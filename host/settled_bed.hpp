@@ -182,8 +182,8 @@ void fill_and_settle(Simulation<double, Model>& sim, const BedConfig& c, const s
   } else {
     const auto diameters = draw_diameters(c.sizes, c.contacts.density_kg_m3, c.bed_mass_kg * vessel_share(c), 0, std::uint64_t(c.seed));
     if (c.half_vessel()) {
-      const HalfTurnPeriodic h = bed_half_turn(c);
-      place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed), &h);
+      place_on_lattice(sim, bed_geometry(c), diameters, c.contacts.density_kg_m3, kParticle, std::uint64_t(c.seed),
+                       half_vessel_lattice(bed_half_turn(c), lattice_spacing(c.sizes.d_max())));
     } else {
       fill_mixer(sim, bed_scene(c), diameters, std::uint64_t(c.seed));
     }

@@ -105,8 +105,8 @@ void stirred_state(Sim& sim, const Options& o, const MixerScene& scene, int impe
     std::printf("the stirred state in %s is of other inputs: settling and stirring anew\n", o.state_path.c_str());
   const double d = o.diameter_mm * 1e-3;
   if (o.vessel == "half") {
-    const HalfTurnPeriodic h = mixer_half_turn(scene.geometry, 0);
-    place_on_lattice(sim, scene.geometry, std::vector<double>(o.particles / 2, d), scene.contacts.density_kg_m3, kParticle, o.seed, &h);
+    place_on_lattice(sim, scene.geometry, std::vector<double>(o.particles / 2, d), scene.contacts.density_kg_m3, kParticle, o.seed,
+                     half_vessel_lattice(mixer_half_turn(scene.geometry, 0), lattice_spacing(d)));
   } else {
     fill_mixer(sim, scene, std::vector<double>(o.particles, d), o.seed);
   }
