@@ -5,6 +5,7 @@
 // user says --overwrite. A run that would fail at its final write fails at
 // start-up instead, and no file that is not ours is overwritten or deleted.
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -14,6 +15,8 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "errors.hpp"
 #include "hdf5_file.hpp"
@@ -48,12 +51,43 @@ inline bool text_starts_with(const std::string& path, const std::string& prefix)
   return in.read(head.data(), std::streamsize(head.size())) && head == prefix;
 }
 
+// Whether another open file holds an exclusive lock on `path`: HDF5 locks a
+// file it writes (flock) until it closes it, so a .part with a live writer
+// (another case of a study sharing the folder) is told from a stale one.
+// (Not when HDF5_USE_FILE_LOCKING=FALSE switches HDF5's locks off.)
+inline bool locked_by_a_writer(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // (releases the lock if it was taken)
+  return held;
+}
+
+// Creates and removes a file named after `stem` and this process, so that
+// two processes checking the same folder at once never meet on one name.
+// Returns errno of the failed create, 0 on success.
+inline int probe_new_file(const std::string& stem) {
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    const std::string probe = stem + ".probe-" + std::to_string(::getpid()) + "-" + std::to_string(attempt);
+    fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      ::close(fd);
+      ::unlink(probe.c_str());
+      return 0;
+    }
+    if (errno != EEXIST) return errno;
+  }
+  return EEXIST;
+}
+
 // Checks that `path` (given by `what`, e.g. "--output") can be written now:
-// the folder exists and a file can be created in it (probed with path.part,
-// created and removed; a stale path.part of an interrupted write is removed
-// and named in `notes`); path is not a folder; an existing file at path is
-// replaced only if `ours(path)` or `overwrite`. Throws IoError naming the
-// flag, the path and the reason.
+// the folder exists and a file can be created in it (probed with a file of
+// this process's own, created and removed); a stale path.part of an
+// interrupted write is removed and named in `notes`, one that another
+// process is writing is left alone; path is not a folder; an existing file
+// at path is replaced only if `ours(path)` or `overwrite`. Throws IoError
+// naming the flag, the path and the reason.
 inline void check_output_path(const std::string& what, const std::string& path, const std::function<bool(const std::string&)>& ours,
                               bool overwrite, std::vector<std::string>* notes = nullptr) {
   namespace fs = std::filesystem;
@@ -73,13 +107,13 @@ inline void check_output_path(const std::string& what, const std::string& path, 
   const std::string part = path + ".part";
   if (fs::exists(part, ec)) {
     if (fs::is_directory(part, ec)) throw IoError(fmt::format("{} {}: {} is a folder in the way of the temporary file", what, path, part));
-    fs::remove(part, ec);
-    if (notes) notes->push_back(fmt::format("removed {}, left by an interrupted write", part));
+    if (!locked_by_a_writer(part)) {
+      fs::remove(part, ec);
+      if (notes) notes->push_back(fmt::format("removed {}, left by an interrupted write", part));
+    }
   }
-  const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-  if (fd < 0) throw IoError(fmt::format("{} {}: cannot create a file in {}: {}", what, path, folder.string(), std::strerror(errno)));
-  ::close(fd);
-  ::unlink(part.c_str());
+  if (const int err = probe_new_file(path); err != 0)
+    throw IoError(fmt::format("{} {}: cannot create a file in {}: {}", what, path, folder.string(), std::strerror(err)));
 }
 
 // Creates the folder `dir` (given by `what`) if needed and checks that it
@@ -92,11 +126,8 @@ inline void check_output_folder(const std::string& what, const std::string& dir)
   if (!fs::is_directory(dir, ec))  // (the reason is the create's: a later call would overwrite it)
     throw IoError(
         fmt::format("{} {}: cannot create the folder{}", what, dir, made ? ": " + made.message() : std::string(" (a file is in the way)")));
-  const std::string probe = (fs::path(dir) / ".mixstress-write-probe").string();
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(errno)));
-  ::close(fd);
-  ::unlink(probe.c_str());
+  if (const int err = probe_new_file((fs::path(dir) / ".mixstress-write").string()); err != 0)
+    throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(err)));
 }
 
 }  // namespace mixstress
