@@ -220,7 +220,7 @@ class BedStirring {
     s.torque_z_Nm.push_back(tz);
     s.power_W.push_back(-tz * sim_.bodies()[0].omega_rad_s);
     s.kinetic_energy_J.push_back(sim_.kinetic_energy() * vessel_factor());
-    s.contacts.push_back(double(sim_.pair_contacts + sim_.wall_contacts()) * vessel_factor());
+    s.contacts.push_back(double(sim_.vessel_pair_contacts()) + double(sim_.wall_contacts()) * vessel_factor());
     s.particles_lost.push_back(0);
     s.phase.push_back(double(static_cast<int>(st_.phase)));
     st_.next_sample_s += c_.sample_interval_s;

@@ -58,7 +58,8 @@ class Simulation : public SceneSetup<T> {
 
   double time_s = 0;
   std::int64_t step_count = 0;
-  std::int64_t pair_contacts = 0;  // of the last force evaluation
+  std::int64_t pair_contacts = 0;        // of the last force evaluation
+  std::int64_t image_pair_contacts = 0;  // of those, with an image (a half vessel's pairs across the seam)
   // The largest overlap (m) of any particle-particle or particle-wall
   // contact in the force evaluations since the caller last set it to 0
   // (e.g. over a timed segment: is the stiffness stiff enough?).
@@ -142,6 +143,10 @@ class Simulation : public SceneSetup<T> {
     half_.on = true;
   }
   bool half_turn_periodic() const { return half_.on; }
+  // The touching particle pairs of the whole vessel at the last force
+  // evaluation: a half's twice, less its pairs across the seam (each of
+  // those is counted by both of its particles, one with the other's image).
+  std::int64_t vessel_pair_contacts() const { return half_.on ? 2 * pair_contacts - image_pair_contacts : pair_contacts; }
   // The images of the last neighbour build (particles within reach of the seam).
   std::size_t image_count() const { return half_.on ? half_.images.count() : 0; }
   // Particles turned back into the half at the neighbour builds so far.
@@ -234,6 +239,7 @@ class Simulation : public SceneSetup<T> {
     if (!v.optional_scalar("diagnostics/largest_overlap_m", largest_overlap_m)) largest_overlap_m = 0;
     walls_.visit_state(v);
     if (!v.optional_scalar("diagnostics/pair_contacts", pair_contacts)) pair_contacts = 0;
+    if (!v.optional_scalar("diagnostics/image_pair_contacts", image_pair_contacts)) image_pair_contacts = 0;
   }
   // What save_state writes: the pairs' history moved into the per-particle
   // slots, then every array.
@@ -368,6 +374,7 @@ class Simulation : public SceneSetup<T> {
                                                      clock, cast<T>(settings_.gravity_m_s2), lo_, hi_, walls_.block_loads(), load,
                                                      pair_split_, finish_split_, time_phases ? &phase_ticks_ : nullptr);
     pair_contacts = ft.contacts;
+    image_pair_contacts = ft.image_contacts;
     add_force_pass_times(timers, ft, time_phases);
     kick_split_.follow(finish_split_);
     largest_overlap_m = std::max(largest_overlap_m, ft.largest_pair_overlap_m);

@@ -86,6 +86,13 @@ struct PairPassArgs {
   int materials;
   std::int64_t n;
   ContactClock<T> clock;
+  bool has_images = false;  // partners from n on are images (a periodic half vessel)
+};
+
+// A pair block's touching pairs, and of them those with an image partner
+// (counted by both particles of the pair across the seam).
+struct PairBlockCounts {
+  std::int64_t touching = 0, with_image = 0;
 };
 
 // The pair pass on block b: writes the force and torque of its particles
@@ -97,8 +104,8 @@ struct PairPassArgs {
 // each particle's own, in list order, so the sums do not depend on the
 // thread count. `largest_overlap` (m) is raised to the block's largest.
 template <class Model, class T>
-MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::int64_t b, const ContactLanes<T>& lanes,
-                                         T& largest_overlap) {
+MIXSTRESS_INLINE PairBlockCounts pair_block(const PairPassArgs<T, Model>& a, std::int64_t b, const ContactLanes<T>& lanes,
+                                            T& largest_overlap) {
   // Private copies of the views: the lanes' stores could otherwise alias
   // the shared ones, and every pointer would be reloaded per pair.
   const ParticleView<T> p = a.p;
@@ -117,7 +124,7 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::i
   // (Two fills: a chained assignment reloads each element it stored.)
   std::fill(acc_f, acc_f + (last - first), Vec3<T>{0, 0, 0});
   std::fill(acc_t, acc_t + (last - first), Vec3<T>{0, 0, 0});
-  std::int64_t contacts = 0;
+  PairBlockCounts counts;
   // The block's near entries in rounds of at most kLaneChunk (one round
   // unless a block has an extreme number of near pairs).
   for (std::int32_t q_first = near_offset[first]; q_first < near_offset[last]; q_first += kLaneChunk) {
@@ -138,13 +145,15 @@ MIXSTRESS_INLINE std::int64_t pair_block(const PairPassArgs<T, Model>& a, std::i
     copy_to_lanes<Model::has_history>(p, buf, round, a.materials, l);
     evaluate_lanes<Model>(l, count, a.constants, a.clock);
     largest_overlap = lanes_max(l.overlap(), count, largest_overlap);
-    contacts += count;
+    counts.touching += count;
+    if (a.has_images)
+      for (std::int64_t k = 0; k < count; ++k) counts.with_image += partner[listed[k]] >= a.n;
     // (3) Each contact's shares, in list order: the partner's into its
     // slot, the owner's added to its force and torque. Flat loops: a
     // loop per owner would mispredict its exit at nearly every particle.
     write_shares<Model::has_history>(buf, round, l, first, acc_f, acc_t);
   }
-  return contacts;
+  return counts;
 }
 
 // Adds the particle-particle part of particle i's contact stress sum

@@ -42,11 +42,12 @@ Segment time_segment(const Sim& stirred, int threads, std::int64_t steps, int im
   Segment seg;
   seg.threads = threads;
   double near_sum = 0, contacts_sum = 0;
+  const double vessel = s.half_turn_periodic() ? 2 : 1;  // the vessel's share simulated, inverted
   const double t0 = now_s();
   for (std::int64_t k = 0; k < steps; ++k) {
     s.step({.read_particles = k + 1 == steps});  // only the impeller load and counts are read in between
     seg.torque_sum += double(s.body_load(impeller).torque.z);
-    contacts_sum += double(s.pair_contacts + s.wall_contacts());
+    contacts_sum += (double(s.vessel_pair_contacts()) + vessel * double(s.wall_contacts())) / vessel;  // (a half's seam pairs once)
     near_sum += double(s.near_list().size());
   }
   seg.seconds = now_s() - t0;

@@ -118,6 +118,9 @@ TEST(HalfTurn, HalfVesselRunsAsTheWholeOne) {
 struct SeamRun {
   double distance_m = 0, motion_m_s = 0;
   std::int64_t crossings = 0;
+  // Steps at which the whole's touching pairs differ from the half's
+  // counted for the whole vessel; the half's seam contacts summed over steps.
+  std::int64_t contact_mismatches = 0, seam_contacts = 0;
 };
 
 SeamRun run_across_seam(const std::vector<Seed>& seeds, int steps, int rebuild_at, bool gravity) {
@@ -138,6 +141,8 @@ SeamRun run_across_seam(const std::vector<Seed>& seeds, int steps, int rebuild_a
       whole.rebuild();
     }
     c.distance_m = std::max(c.distance_m, largest_distance(half, whole));
+    c.contact_mismatches += whole.pair_contacts != half.vessel_pair_contacts();
+    c.seam_contacts += half.image_pair_contacts;
   }
   const auto& h = half.particles;
   const auto& w = whole.particles;
@@ -154,8 +159,9 @@ SeamRun run_across_seam(const std::vector<Seed>& seeds, int steps, int rebuild_a
 }
 
 void expect_same_run(const SeamRun& c, const char* what) {
-  std::printf("%s: %lld seam crossings; largest distance %.3g m, motion difference %.3g m/s\n", what, (long long)c.crossings, c.distance_m,
-              c.motion_m_s);
+  std::printf("%s: %lld seam crossings; largest distance %.3g m, motion difference %.3g m/s; %lld seam contacts summed over the steps\n",
+              what, (long long)c.crossings, c.distance_m, c.motion_m_s, (long long)c.seam_contacts);
+  EXPECT_EQ(c.contact_mismatches, 0) << what;
   EXPECT_EQ(c.crossings, 1) << what;
   EXPECT_LT(c.distance_m, 1e-13) << what;
   EXPECT_LT(c.motion_m_s, 1e-10) << what;
@@ -169,7 +175,9 @@ constexpr double kR = 0.0015, kY = 0.025;
 TEST(HalfTurn, PairSpringCrossesTheSeam) {
   const std::vector<Seed> pair = {{{4e-7, kY, kR - 1e-6}, {-0.05, 0, 0}, {0, 0, 300}, kR},
                                   {{2 * kR + 2e-7, kY, kR - 1e-6}, {-0.25, 0, 0}, {0, 0, -300}, kR}};
-  expect_same_run(run_across_seam(pair, 200, 20, true), "colliding pair");
+  const SeamRun c = run_across_seam(pair, 200, 20, true);
+  expect_same_run(c, "colliding pair");
+  EXPECT_GT(c.seam_contacts, 20);  // (each of the pair counts it, with the other's image)
 }
 
 // A sphere set sliding slowly on the base just inside the seam: its spring

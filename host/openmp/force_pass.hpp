@@ -32,6 +32,7 @@ namespace mixstress {
 
 struct ForcePassTimes {
   std::int64_t contacts = 0;          // touching particle pairs
+  std::int64_t image_contacts = 0;    // of those, with an image (each counted on both sides of the seam)
   double largest_pair_overlap_m = 0;  // of those (the walls': WallLoad)
   DriftSums drift;                    // FinishEnd::kick_drift: the next step's drift checks
   double pair_s = 0;                  // the master thread's pair phase
@@ -142,7 +143,8 @@ PairPassArgs<T, Model> pair_pass_args(ParticleStore<T>& store, std::int64_t owne
           table.constants.data(),
           table.materials,
           owned,
-          clock};
+          clock,
+          store.size() > std::size_t(owned)};
 }
 
 // `End`: how each block ends (finish_pass.hpp); domain_lo, domain_hi bound
@@ -172,19 +174,23 @@ ForcePassTimes force_pass(ParticleStore<T>& store, std::int64_t owned, const Nea
   const std::int64_t reach = near.block_reach;
   LaneStorage<T>* storage = buffers.lanes.data();
   ForcePassTimes times;
-  std::int64_t contacts = 0, outside = 0;
+  std::int64_t contacts = 0, image_contacts = 0, outside = 0;
   double speed2 = 0, largest_overlap = 0;
   int ran_team = 1;  // the team the region ran with (its ranges hold the chunks)
   pair_split.start(blocks);
   finish_split.start(blocks);
   const std::uint64_t ticks0 = phase_ticks ? clock_ticks() : 0;
   const double t0 = omp_get_wtime();
-#pragma omp parallel if (parallel) reduction(+ : contacts, outside) reduction(max : speed2, largest_overlap)
+#pragma omp parallel if (parallel) reduction(+ : contacts, image_contacts, outside) reduction(max : speed2, largest_overlap)
   {
     const int t = omp_get_thread_num(), team = omp_get_num_threads();
     const ContactLanes<T> lanes = storage[parallel ? t : 0].lanes();
     T overlap = 0;
-    pair_split.run(t, team, blocks, [&](std::int64_t b) { contacts += pair_block<Model>(pa, b, lanes, overlap); });
+    pair_split.run(t, team, blocks, [&](std::int64_t b) {
+      const PairBlockCounts c = pair_block<Model>(pa, b, lanes, overlap);
+      contacts += c.touching;
+      image_contacts += c.with_image;
+    });
     largest_overlap = std::max(largest_overlap, double(overlap));
     if (t == 0) times.pair_s = omp_get_wtime() - t0;
     // Seconds spent waiting until the pair pass has run [b - reach, b + reach].
@@ -221,6 +227,7 @@ ForcePassTimes force_pass(ParticleStore<T>& store, std::int64_t owned, const Nea
   }
   times.team = ran_team;
   times.contacts = contacts;
+  times.image_contacts = image_contacts;
   times.largest_pair_overlap_m = largest_overlap;
   times.drift = {outside, speed2};
   sum_piece_loads(block_loads.data(), chunk_loads, blocks, pieces, finish_split, ran_team, load);
