@@ -26,6 +26,7 @@
 #include "host/output_check.hpp"
 #include "host/rod_mixer.hpp"
 #include "host/rod_mixer_run.hpp"
+#include "host/rod_mixer_settle.hpp"
 #include "host/rod_run_file.hpp"
 #include "host/rod_run_summary.hpp"
 #include "host/rod_stress_map.hpp"
@@ -52,41 +53,6 @@ std::atomic<int> g_stop{0};
 extern "C" void on_signal(int) { g_stop.store(1); }
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-// The settled bed, loaded from the cache if it holds these inputs; false
-// if a signal stopped the settling (nothing is saved: a settling resumes
-// by settling anew).
-bool settle(Sim& sim, const Options& o) {
-  const std::string key = rod_mixer_settled_key(o.c);
-  if (state_key(o.settled) == key) {
-    load_state(sim, o.settled, key);
-    std::printf("settled bed loaded from %s (t = %.4f s)\n", o.settled.c_str(), sim.time_s);
-    return true;
-  }
-  sim.prepare();
-  double top = 0;
-  for (const Vec3<double>& x : sim.particles.position) top = std::max(top, x.z);
-  const double t0 = now_s();
-  const RodSettleReport st = settle_rod_box<Sim>(
-      sim, top, o.c.ke_per_rod_J, o.c.settle_max_s, 2000,
-      [&](const Sim& s, double ke, double rate) {
-        std::fprintf(stderr,
-                     isatty(STDERR_FILENO) ? "\rsettle: t = %.4f s, KE/rod = %.3g J, %.0f steps/s   "
-                                           : "settle: t = %.4f s, KE/rod = %.3g J, %.0f steps/s\n",
-                     s.time_s, ke, rate);
-      },
-      &g_stop);
-  std::fprintf(stderr, "\n");
-  if (st.interrupted) {
-    std::fprintf(stderr, "rod_mixer: interrupted while settling (t = %.4f s): nothing saved; the same command settles anew\n", st.time_s);
-    return false;
-  }
-  std::printf("settled: %.4f s simulated (%s), KE/rod %.3g J, %.1f s wall\n", st.time_s, st.converged ? "below the threshold" : "time cap",
-              st.ke_per_rod_J, now_s() - t0);
-  save_state(sim, o.settled, key);
-  std::printf("settled bed saved to %s\n", o.settled.c_str());
-  return true;
-}
 
 // The run's pictures (render/rod_pictures.hpp) into --pictures; a failure
 // is a warning (the run file holds the data).
@@ -213,7 +179,7 @@ int run(Options& o) {
               c.geometry.vessel_radius_m * 1e3, c.geometry.blade_count, c.geometry.rpm, omp_get_max_threads(),
               omp_get_max_threads() > 1 ? "s" : "");
   for (const std::string& w : clearance_warnings(c.geometry, c.radius_m(), c.rod_length_m())) std::printf("warning: %s\n", w.c_str());
-  if (!settle(sim, o)) return kExitInterrupted;
+  if (!settle_rod_mixer(sim, c, {o.settled, o.checkpoint_minutes, o.stop_after_settle_steps, &g_stop})) return kExitInterrupted;
   if (o.bench_steps > 0) return bench(sim, body, o);
   std::printf("dt = %.4g s (%.3g of the shortest contact time)\n", sim.dt(), c.dt_fraction);
   double top = 0;
@@ -321,6 +287,9 @@ void add_flags(CLI::App& app, Options& o) {
   add_number(app, "--stop-after-spinup-steps", o.stop_after_spinup_steps, "checkpoint and stop in the spin-up past this step (tests)",
              NumberRule{0, 1e12, true, false, ""})
       ->group("");
+  add_number(app, "--stop-after-settle-steps", o.stop_after_settle_steps, "checkpoint and stop the settling past this step (tests)",
+             NumberRule{0, 1e12, true, false, ""})
+      ->group("");
   app.add_option("--pictures", o.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
   app.add_flag("--no-pictures", o.no_pictures, "draw no pictures at the end");
   app.add_flag("--overwrite", o.overwrite, "replace an existing --output, --settled, XDMF or report file that this program did not write");
@@ -365,6 +334,9 @@ void prepare(Options& o) {
       [](const std::string& p) { return text_starts_with(p, render::kHtmlPageHead); }, o.overwrite);
   check_output_path(
       "--settled", o.settled, [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settled", 0) == 0; }, o.overwrite);
+  check_output_path(
+      "--settled (its settling checkpoint)", rod_settling_path(o.settled),
+      [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settling", 0) == 0; }, o.overwrite);
   const std::string ckpt = checkpoint_path_of(o);
   if (o.resume.empty() && std::filesystem::exists(ckpt) && !o.overwrite)
     throw UsageError(

@@ -20,7 +20,7 @@ struct Options {
   int threads = 0;
   std::string output = "rod_mixer.h5", settled = "rod_mixer_settled.h5", resume;
   double checkpoint_minutes = 30;
-  std::int64_t stop_after_samples = -1, stop_after_spinup_steps = -1, bench_steps = 0;
+  std::int64_t stop_after_samples = -1, stop_after_spinup_steps = -1, stop_after_settle_steps = -1, bench_steps = 0;
   bool overwrite = false, no_pictures = false;
   std::string pictures;
 };

@@ -44,7 +44,7 @@ namespace {
 bool study_owns(const std::string& flag) {
   return flag == "output" || flag == "settled" || flag == "resume" || flag == "scene" || flag == "study" || flag == "study-dir" ||
          flag == "overwrite" || flag == "pictures" || flag == "stop-after-samples" || flag == "stop-after-spinup-steps" ||
-         flag == "bench-steps";
+         flag == "stop-after-settle-steps" || flag == "bench-steps";
 }
 
 // The case's options: its flags parsed as on a command line, with its files.

@@ -247,6 +247,42 @@ void expect_study_shared_out(const std::filesystem::path& dir, const std::string
   EXPECT_EQ(slurp(dir / "s" / "study.md"), "my own notes\n");
 }
 
+// Positions, orientations and angular momenta of a state file's rods.
+std::vector<double> rod_state_of(const std::filesystem::path& p) {
+  const h5::File f = h5::File::open(p.string());
+  std::vector<double> all;
+  for (const char* name : {"particles/position", "particles/orientation", "particles/angular_momentum"}) {
+    const std::size_t rows = f.rows(name);
+    std::vector<double> v(rows * (std::string(name) == "particles/orientation" ? 4 : 3));
+    f.read(name, v.data(), v.size());
+    all.insert(all.end(), v.begin(), v.end());
+  }
+  return all;
+}
+
+// A settling stopped part way (exit 130, its checkpoint beside the cache)
+// goes on when the same command runs again, on another thread count, to
+// the bed of a settling never stopped, to the bit; the checkpoint is
+// removed once the bed is settled.
+TEST(RodMixer, StoppedSettlingGoesOnToTheSameBed) {
+  const auto dir = scratch_dir("rod_mixer_settling");
+  const std::string args = "--fill-kg 0.005 --rpm 120 --settle-max-s 0.12 --ke-per-rod-J 1e-7 --no-pictures --bench-steps 10 --output x.h5";
+  const Outcome whole = run(MIXSTRESS_ROD_MIXER, args + " --threads 2 --settled whole_settled.h5", dir);
+  ASSERT_EQ(whole.rc, 0) << whole.out << whole.err;
+  const Outcome cut = run(MIXSTRESS_ROD_MIXER, args + " --threads 1 --settled cut_settled.h5 --stop-after-settle-steps 20000", dir);
+  ASSERT_EQ(cut.rc, 130) << cut.out << cut.err;
+  EXPECT_TRUE(contains(cut.err, "interrupted while settling (t = 0.0147 s): checkpoint written to cut_settled.settling.h5")) << cut.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "cut_settled.h5"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "cut_settled.settling.h5"));
+  const Outcome rest = run(MIXSTRESS_ROD_MIXER, args + " --threads 2 --settled cut_settled.h5", dir);
+  ASSERT_EQ(rest.rc, 0) << rest.out << rest.err;
+  EXPECT_TRUE(contains(rest.out, "settling resumed from cut_settled.settling.h5 (t = 0.0147 s)")) << rest.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "cut_settled.settling.h5"));
+  const std::vector<double> a = rod_state_of(dir / "whole_settled.h5"), b = rod_state_of(dir / "cut_settled.h5");
+  EXPECT_EQ(a.size(), 59u * 10);
+  EXPECT_EQ(a, b);
+}
+
 // A study of two cases: its reference case, interrupted beforehand, is
 // resumed and gives the bits of a single run of the same scene (given as a
 // scene file); the rpm case reuses the reference's settled bed; run again,
