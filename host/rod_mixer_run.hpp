@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -156,12 +157,34 @@ inline void read_rod_run_state(const h5::File& f, RodMixerRunState& s) {
   read_peak_rows(rows, m.peaks, s.places);
 }
 
+// A progress line. The spin-up's ETA is to its revolution cap (it ends
+// earlier once the torque is steady): an upper bound.
 inline void rod_progress(const char* phase, double time_s, double revs, double revs_end, double rate_steps_s, double eta_s) {
+  const char* bound = std::strcmp(phase, "spin-up") == 0 ? "<= " : "";
   std::fprintf(stderr,
-               isatty(STDERR_FILENO) ? "\r%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s   "
-                                     : "%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %.0f s\n",
-               phase, time_s, revs, revs_end, rate_steps_s, eta_s);
+               isatty(STDERR_FILENO) ? "\r%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %s%.0f s   "
+                                     : "%s: t = %.4f s, %.2f of %.2f rev, %.0f steps/s, ETA %s%.0f s\n",
+               phase, time_s, revs, revs_end, rate_steps_s, bound, eta_s);
 }
+
+// Steps per second since the last call: what the run does now, not since it
+// began (the machine's load changes over a long run, and an average from
+// the start makes the ETA hours wrong).
+class RecentRate {
+ public:
+  using clock = std::chrono::steady_clock;
+  double operator()(std::int64_t steps_run) {
+    const auto now = clock::now();
+    const double s = std::chrono::duration<double>(now - at_).count();
+    const double r = s > 0 ? double(steps_run - steps_) / s : 0.0;
+    at_ = now, steps_ = steps_run;
+    return r;
+  }
+
+ private:
+  clock::time_point at_ = clock::now();
+  std::int64_t steps_ = 0;
+};
 
 // The sample of the step just made: the rods' stresses from its recorded
 // loads, where each rod is relative to the blades, the mean torque since
@@ -192,7 +215,12 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     return std::chrono::duration<double>(t - t0).count();
   };
   std::int64_t steps_run = 0;
-  const auto rate = [&] { return double(steps_run) / std::max(1e-9, std::chrono::duration<double>(clock::now() - wall0).count()); };
+  detail::RecentRate recent;
+  // A progress line with the rate since the last one; steps_left to the phase's end (or cap).
+  const auto progress = [&](const char* phase, double revs, double revs_end, double steps_left) {
+    const double rate = recent(steps_run);
+    detail::rod_progress(phase, sim.time_s, revs, revs_end, rate, rate > 0 ? steps_left / rate : 0.0);
+  };
   // At a boundary: a checkpoint if one is due; true if the run stops here.
   const auto boundary = [&](bool test_stop) {
     const bool stop = test_stop || (ctl.stop && ctl.stop->load() != 0);
@@ -216,9 +244,8 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
       ++st.half_steps, ++steps_run;
       if (st.half_steps % kPoll != 0 || st.half_steps == half) continue;
       if (st.half_steps % (25 * kPoll) == 0)
-        detail::rod_progress("spin-up", sim.time_s, 0.5 * (st.half_revolutions + double(st.half_steps) / double(half)),
-                             c.max_spinup_revolutions, rate(),
-                             double(half) * (2 * c.max_spinup_revolutions - st.half_revolutions) / rate());
+        progress("spin-up", 0.5 * (st.half_revolutions + double(st.half_steps) / double(half)), c.max_spinup_revolutions,
+                 double(half) * (2 * c.max_spinup_revolutions - st.half_revolutions) - double(st.half_steps));
       const std::int64_t into = std::int64_t(st.half_revolutions) * half + st.half_steps;
       if (boundary(ctl.stop_after_spinup_steps >= 0 && into >= ctl.stop_after_spinup_steps)) return false;
     }
@@ -227,8 +254,7 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     st.half_steps = 0, st.half_torque_sum_Nm = 0;
     const bool steady = k >= 2 && std::abs(mean - st.last_half_torque_Nm) <= c.torque_tolerance * std::abs(mean);
     st.last_half_torque_Nm = mean;
-    detail::rod_progress("spin-up", sim.time_s, 0.5 * k, c.max_spinup_revolutions, rate(),
-                         double(half) * (2 * c.max_spinup_revolutions - k) / rate());
+    progress("spin-up", 0.5 * k, c.max_spinup_revolutions, double(half) * (2 * c.max_spinup_revolutions - k));
     if (steady || 0.5 * k >= c.max_spinup_revolutions) st.phase = 1, st.steady = steady;
     if (boundary(false)) return false;
   }
@@ -251,8 +277,7 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
     st.sampled_steps_wall_s += std::chrono::duration<double>(clock::now() - t_step).count();
     st.measured_wall_s += since_s(measured_since);
     if (st.sample_time_s.size() % 100 == 0)
-      detail::rod_progress("measure", sim.time_s, double(k) / double(steps) * c.measured_revolutions, c.measured_revolutions, rate(),
-                           double(steps - k) / rate());
+      progress("measure", double(k) / double(steps) * c.measured_revolutions, c.measured_revolutions, double(steps - k));
     if (boundary(ctl.stop_after_samples >= 0 && st.sampler.samples == ctl.stop_after_samples)) return false;
   }
   st.measured_wall_s += since_s(measured_since);
