@@ -4,7 +4,10 @@
 // every digit), and parsing that ends with the usage exit code and the
 // message on stderr.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 
 #include "errors.hpp"
 #include "number_check.hpp"
@@ -29,11 +32,37 @@ inline CLI::Validator non_empty_path() {
   return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path is not a file name") : std::string(); }, "PATH");
 }
 
+// The OpenMP runtime's thread count from the environment, when the
+// binaries' --threads is not given: a value that is not a list of positive
+// integers ("-3", "abc") makes it assert or exhaust the heap, so it is
+// refused by name first. "" if fine, else the message.
+inline std::string omp_num_threads_violation(const char* value) {
+  if (!value || !*value) return {};  // (set but empty: the runtime's default, as unset)
+  const std::string v = value;
+  bool ok = true;
+  for (std::size_t start = 0; ok;) {  // each comma-separated entry: 1 to 4 digits, not 0
+    const std::size_t end = std::min(v.find(',', start), v.size());
+    const std::string entry = v.substr(start, end - start);
+    ok = !entry.empty() && entry.size() <= 4 && entry.find_first_not_of("0123456789") == std::string::npos && std::stoi(entry) >= 1;
+    if (end == v.size()) break;
+    start = end + 1;
+  }
+  if (ok) return {};
+  return "the environment's OMP_NUM_THREADS = '" + v +
+         "' is not a thread count: a positive integer up to 9999 (or a comma-separated list of them): unset it, or set it to the threads wanted";
+}
+
 // Parses the command line: -1 to go on, else the code to exit with (0 after
-// --help; kExitUsage after a bad command line, whose message went to stderr).
+// --help; kExitUsage after a bad command line or environment, whose message
+// went to stderr).
 inline int parse_command_line(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
+    if (const std::string bad = omp_num_threads_violation(std::getenv("OMP_NUM_THREADS")); !bad.empty()) {
+      const std::string name = app.get_name(), base = name.substr(name.find_last_of('/') + 1);  // (argv[0])
+      std::fprintf(stderr, "%s: error: %s\n", base.c_str(), bad.c_str());
+      return kExitUsage;
+    }
     return -1;
   } catch (const CLI::ConfigError& e) {
     // CLI11 says "INI was not able to parse KEY" of a key that is no option.

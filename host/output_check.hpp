@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -81,11 +82,33 @@ inline int probe_new_file(const std::string& stem) {
   return EEXIST;
 }
 
+// Whether two paths name one file: compared after resolving ".", ".." and
+// symbolic links of the folders that exist ("./x.h5" and "x.h5" are one).
+inline bool same_file_path(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ea, eb;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea), cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+  if (ea || eb) return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
+  return ca == cb;
+}
+
+// Refuses two of a run's files that name one file (each given as the flag
+// that names it, e.g. "--output (its checkpoint)", and its path): one would
+// overwrite or delete the other.
+inline void check_distinct_files(const std::vector<std::pair<std::string, std::string>>& files) {
+  for (std::size_t i = 0; i < files.size(); ++i)
+    for (std::size_t j = i + 1; j < files.size(); ++j)
+      if (!files[i].second.empty() && !files[j].second.empty() && same_file_path(files[i].second, files[j].second))
+        throw UsageError(fmt::format("{} and {} name the same file, {}{}: one would overwrite the other; choose another path",
+                                     files[i].first, files[j].first, files[i].second,
+                                     files[i].second == files[j].second ? std::string() : " (" + files[j].second + ")"));
+}
+
 // Checks that `path` (given by `what`, e.g. "--output") can be written now:
 // the folder exists and a file can be created in it (probed with a file of
 // this process's own, created and removed); a stale path.part of an
-// interrupted write is removed and named in `notes`, one that another
-// process is writing is left alone; path is not a folder; an existing file
+// interrupted write is named in `notes` (the write replaces it), one that
+// another process is writing is not; path is not a folder; an existing file
 // at path is replaced only if `ours(path)` or `overwrite`. Throws IoError
 // naming the flag, the path and the reason.
 inline void check_output_path(const std::string& what, const std::string& path, const std::function<bool(const std::string&)>& ours,
@@ -105,12 +128,12 @@ inline void check_output_path(const std::string& what, const std::string& path, 
                     "(move it, choose another path, or pass --overwrite)",
                     what, path));
   const std::string part = path + ".part";
+  // A stale .part is not removed here (a check that then refuses the run
+  // must leave every file as it was): the write replaces it.
   if (fs::exists(part, ec)) {
     if (fs::is_directory(part, ec)) throw IoError(fmt::format("{} {}: {} is a folder in the way of the temporary file", what, path, part));
-    if (!locked_by_a_writer(part)) {
-      fs::remove(part, ec);
-      if (notes) notes->push_back(fmt::format("removed {}, left by an interrupted write", part));
-    }
+    if (notes && !locked_by_a_writer(part))
+      notes->push_back(fmt::format("{} (left by an interrupted write) is replaced when {} is written", part, path));
   }
   if (const int err = probe_new_file(path); err != 0)
     throw IoError(fmt::format("{} {}: cannot create a file in {}: {}", what, path, folder.string(), std::strerror(err)));

@@ -91,6 +91,13 @@ inline void check_rod_mixer(const RodMixerConfig& c) {
         fmt::format("--fill-kg {:g} kg: the loose fill of {} rods reaches {:.3g} m, and a fall from there takes {:.2g} s, "
                     "too long for --settle-max-s {:g} s: less fill, or a longer settling",
                     c.fill_mass_kg, c.rod_count(), top_m, fall_s, c.settle_max_s));
+  // Too few samples for a distribution or a mean (the agitated bed's rule).
+  const double measured_s = c.measured_revolutions * 60 / c.geometry.rpm;
+  if (c.sample_interval_s > measured_s / 10)
+    throw InputError(
+        fmt::format("--sample-ms {:g} ms leaves fewer than 10 samples in the {:.3g} s of the measured revolutions "
+                    "(--measured-rev {:g} at --rpm {:g}): at most {:.3g} ms, or more revolutions",
+                    c.sample_interval_s * 1e3, measured_s, c.measured_revolutions, c.geometry.rpm, measured_s / 10 * 1e3));
   const double annulus = c.geometry.vessel_radius_m - std::max(c.geometry.hub_radius_m, c.geometry.shaft_radius_m);
   if (c.rod_length_m() + 2 * 0.05 * c.diameter_m >= annulus)
     throw InputError(fmt::format("rods {:.4g} mm long do not fit in the {:.4g} mm between the shaft and the vessel wall",

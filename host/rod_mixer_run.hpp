@@ -216,8 +216,7 @@ bool advance_rod_mixer(Sim& sim, int body, const RodMixerConfig& c, RodMixerRunS
   };
   std::int64_t steps_run = 0;
   detail::RecentRate recent;
-  // A progress line with the rate since the last one; steps_left to the phase's end (or cap).
-  const auto progress = [&](const char* phase, double revs, double revs_end, double steps_left) {
+  const auto progress = [&](const char* phase, double revs, double revs_end, double steps_left) {  // (steps to the end or cap)
     const double rate = recent(steps_run);
     detail::rod_progress(phase, sim.time_s, revs, revs_end, rate, rate > 0 ? steps_left / rate : 0.0);
   };

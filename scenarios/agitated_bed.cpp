@@ -392,6 +392,12 @@ int main(int argc, char** argv) {
     for (const auto& w : scene_warnings(cfg)) spdlog::warn("{}", w);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    // A sweep or a study resumes its own cases from their checkpoints: a
+    // --resume beside it would be ignored.
+    if (!f.resume.empty() && (!f.sweep_d_med_mm.empty() || !f.study.empty()))
+      throw UsageError(
+          fmt::format("--resume {} with {}: a {} resumes its interrupted cases by itself; run the same command without --resume", f.resume,
+                      f.study.empty() ? "--sweep-d-med-mm" : "--study", f.study.empty() ? "sweep" : "study"));
     if (!f.sweep_d_med_mm.empty()) return run_sweep(cfg, f);
     if (!f.study.empty()) return run_study(cfg, f);
     if (f.static_check) {

@@ -353,8 +353,7 @@ int main(int argc, char** argv) {
     // Both outputs are checked before the minutes of settling and stirring.
     check_output_path(
         "--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "threads,steps,particles,"); }, overwrite);
-    if (!o.state_path.empty() && std::filesystem::absolute(o.state_path) == std::filesystem::absolute(o.csv))
-      throw UsageError("--state and --csv name the same file, " + o.csv);
+    check_distinct_files({{"--state", o.state_path}, {"--csv", o.csv}});
     if (!o.state_path.empty())
       check_output_path(
           "--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("bench_mixer ", 0) == 0; }, overwrite);

@@ -2,6 +2,7 @@
 // HDF5 file (no re-simulation), off-screen (no X server, DISPLAY may be
 // unset); --benchmark times a synthetic 100,000-particle mixer view.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -33,7 +34,8 @@ int benchmark(std::size_t n, int frames, const PictureSettings& s, const std::st
   const MixerGeometry g = MixerGeometry::reference();
   // Radius so that n spheres fill the vessel to about 1.3 vessel radii.
   const double vol = M_PI * g.vessel_radius_m * g.vessel_radius_m * 1.3 * g.vessel_radius_m * 0.55;
-  const double r = std::cbrt(vol / double(n) * 3 / (4 * M_PI));
+  // (A few spheres would be larger than the annulus: at most 0.4 of its width.)
+  const double r = std::min(std::cbrt(vol / double(n) * 3 / (4 * M_PI)), 0.4 * (g.vessel_radius_m - g.inner_radius_m()));
   const SyntheticBed bed = synthetic_bed(g, n, r);
   std::vector<double> v(bed.radius_m.size());
   for (std::size_t i = 0; i < v.size(); ++i)

@@ -257,8 +257,7 @@ int main(int argc, char** argv) {
     if (!o.csv.empty())
       check_output_path(
           "--csv", o.csv, [](const std::string& p) { return text_starts_with(p, "rods,aspect_ratio,engine,"); }, overwrite);
-    if (!o.state_path.empty() && !o.csv.empty() && std::filesystem::absolute(o.state_path) == std::filesystem::absolute(o.csv))
-      throw UsageError("--state and --csv name the same file, " + o.csv);
+    check_distinct_files({{"--state", o.state_path}, {"--csv", o.csv}});
     if (!o.state_path.empty())
       check_output_path(
           "--state", o.state_path, [](const std::string& p) { return stored_scene_key(p).rfind("rod_box ", 0) == 0; }, overwrite);

@@ -292,7 +292,8 @@ void add_flags(CLI::App& app, Options& o) {
       ->group("");
   app.add_option("--pictures", o.pictures, "folder of the run's pictures (PNG, drawn at the end) [default: <output stem>_pictures]");
   app.add_flag("--no-pictures", o.no_pictures, "draw no pictures at the end");
-  app.add_flag("--overwrite", o.overwrite, "replace an existing --output, --settled, XDMF or report file that this program did not write");
+  app.add_flag("--overwrite", o.overwrite, "replace an existing --output, --settled, XDMF or report file that this program did not write")
+      ->configurable(false);  // a scene file does not decide what may be overwritten
   // The scene file sets the same options as the flags, by the same names and
   // units, through the same checks; a key that is no flag is an error.
   app.set_config("--scene", "",
@@ -314,8 +315,12 @@ void prepare(Options& o) {
   derive_inputs(o);
   o.c.stress.check();
   check_rod_mixer(o.c);  // the scene's inputs before any file is touched
-  if (std::filesystem::absolute(o.output) == std::filesystem::absolute(o.settled))
-    throw UsageError("--output and --settled name the same file, " + o.output);
+  const std::string ckpt = checkpoint_path_of(o);
+  check_distinct_files({{"--output", o.output},
+                        {"--settled", o.settled},
+                        {"--output (its checkpoint)", ckpt},
+                        {"--settled (its settling checkpoint)", rod_settling_path(o.settled)}});
+  if (!o.resume.empty()) check_distinct_files({{"--resume", o.resume}, {"--output", o.output}, {"--settled", o.settled}});
   check_output_path(
       "--output", o.output,
       [](const std::string& p) {
@@ -337,12 +342,18 @@ void prepare(Options& o) {
   check_output_path(
       "--settled (its settling checkpoint)", rod_settling_path(o.settled),
       [](const std::string& p) { return stored_scene_key(p).rfind("rod_mixer settling", 0) == 0; }, o.overwrite);
-  const std::string ckpt = checkpoint_path_of(o);
-  if (o.resume.empty() && std::filesystem::exists(ckpt) && !o.overwrite)
+  // A checkpoint in the way (not the one resumed from) is replaced only with --overwrite.
+  if ((o.resume.empty() || !same_file_path(o.resume, ckpt)) && std::filesystem::exists(ckpt) && !o.overwrite) {
+    if (stored_scene_key(ckpt) == rod_mixer_run_key(o.c))
+      throw UsageError(
+          fmt::format("{} exists (the checkpoint of an unfinished run of this --output): continue it with --resume {}, or pass "
+                      "--overwrite to replace it",
+                      ckpt, ckpt));
     throw UsageError(
-        fmt::format("{} exists (the checkpoint of an unfinished run of this --output, or another file): continue it with "
-                    "--resume {}, or pass --overwrite to replace it",
-                    ckpt, ckpt));
+        fmt::format("{} exists and is not a checkpoint of this run; a run would replace it, and remove it at its end: move "
+                    "it, choose another --output, or pass --overwrite",
+                    ckpt));
+  }
   if (o.pictures.empty())
     o.pictures = (std::filesystem::path(o.output).parent_path() / (std::filesystem::path(o.output).stem().string() + "_pictures")).string();
   if (!o.no_pictures) check_output_folder("--pictures", o.pictures);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -36,16 +37,21 @@ bool never_ours(const std::string&) { return false; }
 
 }  // namespace
 
-TEST(OutputCheck, RemovesAStalePartAndNamesIt) {
+// A stale .part is named and left as it is (a check that refuses the run
+// must change nothing); the write replaces it.
+TEST(OutputCheck, NamesAStalePartAndTheWriteReplacesIt) {
   const std::string dir = fresh_dir("stale");
-  const std::string path = dir + "/run.h5";
+  const std::string path = dir + "/run.csv";
   std::ofstream(path + ".part") << "left by a killed run";
   std::vector<std::string> notes;
   check_output_path("--output", path, never_ours, false, &notes);
-  EXPECT_FALSE(fs::exists(path + ".part"));
+  EXPECT_EQ(read_text(path + ".part"), "left by a killed run");
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_NE(notes[0].find("interrupted write"), std::string::npos) << notes[0];
-  EXPECT_EQ(fs::directory_iterator(dir), fs::directory_iterator()) << "the probe left a file";
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1) << "the probe left a file";
+  write_text_file(path, "a,b\n");
+  EXPECT_EQ(read_text(path), "a,b\n");
+  EXPECT_FALSE(fs::exists(path + ".part"));
   fs::remove_all(dir);
 }
 

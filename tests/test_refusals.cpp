@@ -191,6 +191,11 @@ TEST(Refusals, OutputsCheckedBeforeTheWork) {
   const Outcome same = run(MIXSTRESS_BENCH_MIXER, "--state t.csv --csv t.csv --steps 1", dir);
   EXPECT_EQ(same.rc, kExitUsage) << same.err;
   EXPECT_TRUE(contains(same.err, "--state and --csv name the same file")) << same.err;
+  const Outcome dotted = run(MIXSTRESS_BENCH_MIXER, "--state t.csv --csv ./t.csv --steps 1", dir);  // one file by two names
+  EXPECT_EQ(dotted.rc, kExitUsage) << dotted.err;
+  EXPECT_TRUE(contains(dotted.err, "--state and --csv name the same file, t.csv (./t.csv)")) << dotted.err;
+  // A sweep resumes its cases itself: a --resume beside it is refused, not ignored.
+  expect_refused("--sweep-d-med-mm 3 --resume x.h5", kExitUsage, "a sweep resumes its interrupted cases by itself");
   // The bed too large for its vessel to settle is refused before filling.
   expect_refused("--bed-mass-kg 100 --d-med-mm 20 --output r.h5", kExitInput, "too long for settle.max_time_s");
 }

@@ -150,6 +150,10 @@ TEST(RenderImage, BadSizeAndRangeAreRefused) {
   MixerView v(MixerGeometry::reference(), MixerViewOptions{});
   EXPECT_THROW(v.set_range(5, 5), InputError);
   EXPECT_THROW(v.set_particles({0, 0}, {0.001}, {1}), InputError);
+  // A sphere wider than the annulus between hub and wall: refused, not an
+  // endless search for room (render_run --benchmark --particles 1 was).
+  EXPECT_THROW(synthetic_bed(MixerGeometry::reference(), 1, 0.05), std::invalid_argument);
+  EXPECT_EQ(synthetic_bed(MixerGeometry::reference(), 1, 0.01).radius_m.size(), 1u);
 }
 
 TEST(StressMeasure, UniaxialCompression) {

@@ -200,7 +200,7 @@ TEST(RodMixer, SmallRunWritesItsFileAndReusesTheSettledBed) {
 }
 
 constexpr const char* kTinyScene =
-    "fill-kg = 0.005\nrpm = 120\nsettle-max-s = 0.12\nke-per-rod-J = 1e-7\nmax-spinup-rev = 0.5\nmeasured-rev = 0.05\nsample-ms = 2\n";
+    "fill-kg = 0.005\nrpm = 120\nsettle-max-s = 0.12\nke-per-rod-J = 1e-7\nmax-spinup-rev = 0.5\nmeasured-rev = 0.05\nsample-ms = 1.5\n";
 
 // The finished two-case study in dir/s (its table `table`), shared out
 // with --study-cases; and the refusals around it.
@@ -343,7 +343,8 @@ TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
            {"e.toml", "[factors]\nrpm = [-1]\n", "--study e.toml", "--rpm: -1 rev/min is out of range"},
            {"f.toml", "[factors]\nrpm = 60\n", "--study f.toml", "rpm must be a non-empty array"},
            {"g.toml", "[factors]\nrpm = [60]\n", "--study g.toml --fill-kg 0.1", "--fill-kg with --study"},
-           {"h.toml", "rpm = 60\n", "--study h.toml --scene h.toml", "--scene with --study"}}) {
+           {"h.toml", "rpm = 60\n", "--study h.toml --scene h.toml", "--scene with --study"},
+           {"i.toml", "overwrite = true\n", "--scene i.toml", "overwrite: This option is not allowed in a configuration file"}}) {
     std::ofstream(dir / file) << text;
     const Outcome o = run(MIXSTRESS_ROD_MIXER, args, dir);
     EXPECT_NE(o.rc, 0) << args;
@@ -355,18 +356,35 @@ TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
 
 TEST(RodMixer, BadFlagsAreRefusedByName) {
   const auto dir = scratch_dir("rod_mixer_bad");
-  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{{"--aspect-ratio 0.5", "--aspect-ratio"},
-                                                                                     {"--fill-kg nan", "--fill-kg"},
-                                                                                     {"--rpm -3", "--rpm"},
-                                                                                     {"--sections 20", "sections = 20"},
-                                                                                     {"--aspect-ratio 14", "do not fit"},
-                                                                                     {"--fill-kg 1e-9", "less than one rod"},
-                                                                                     {"--bogus 1", "--bogus"}}) {
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--aspect-ratio 0.5", "--aspect-ratio"},
+           {"--fill-kg nan", "--fill-kg"},
+           {"--rpm -3", "--rpm"},
+           {"--sections 20", "sections = 20"},
+           {"--aspect-ratio 14", "do not fit"},
+           {"--fill-kg 1e-9", "less than one rod"},
+           {"--bogus 1", "--bogus"},
+           {"--sample-ms 100 --measured-rev 0.05 --rpm 120", "--sample-ms 100 ms leaves fewer than 10 samples"},
+           {"--output ./x.h5 --settled x.h5", "--output and --settled name the same file"},
+           {"--output x.h5 --settled x.checkpoint.h5", "--settled and --output (its checkpoint) name the same file"}}) {
     const Outcome o = run(MIXSTRESS_ROD_MIXER, args, dir);
     EXPECT_NE(o.rc, 0) << args;
     EXPECT_TRUE(contains(o.out + o.err, needle)) << args << ": " << o.out << o.err;
     EXPECT_EQ(files_left(dir), 0) << args;
   }
+  // A bad OMP_NUM_THREADS (the OpenMP runtime asserts on "-3") is refused by name.
+  const Outcome omp = run(std::string("env OMP_NUM_THREADS=-3 ") + MIXSTRESS_ROD_MIXER, "--fill-kg 0.005", dir);
+  EXPECT_EQ(omp.rc, 2) << omp.err;
+  EXPECT_TRUE(contains(omp.err, "OMP_NUM_THREADS = '-3' is not a thread count")) << omp.err;
+  EXPECT_EQ(files_left(dir), 0);
+  // Someone's file where the checkpoint of --output would go is refused with
+  // --resume too (the run would replace it, and remove it at its end).
+  std::ofstream(dir / "b.checkpoint.h5") << "notes\n";
+  std::ofstream(dir / "other.h5") << "not a checkpoint\n";
+  const Outcome in_way = run(MIXSTRESS_ROD_MIXER, "--output b.h5 --resume other.h5", dir);
+  EXPECT_EQ(in_way.rc, 2) << in_way.err;
+  EXPECT_TRUE(contains(in_way.err, "b.checkpoint.h5 exists and is not a checkpoint of this run")) << in_way.err;
+  EXPECT_EQ(slurp(dir / "b.checkpoint.h5"), "notes\n");
 }
 
 }  // namespace
