@@ -86,6 +86,7 @@ inline int probe_new_file(const std::string& stem) {
 // symbolic links of the folders that exist ("./x.h5" and "x.h5" are one).
 inline bool same_file_path(const std::string& a, const std::string& b) {
   namespace fs = std::filesystem;
+  if (a.empty() || b.empty()) return false;  // (no path names no file)
   std::error_code ea, eb;
   const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea), cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
   if (ea || eb) return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();

@@ -61,7 +61,7 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
       "--output (its report)", render::default_report_path(cfg.output),
       [](const std::string& p) { return text_starts_with(p, render::kHtmlPageHead); }, overwrite, &notes);
   const std::string ckpt = checkpoint_path_of(cfg);
-  if (resume != ckpt && std::filesystem::exists(ckpt) && !overwrite) {
+  if (!same_file_path(resume, ckpt) && std::filesystem::exists(ckpt) && !overwrite) {
     const std::string key = stored_scene_key(ckpt);
     if (key == run_key(cfg))
       throw IoError(
