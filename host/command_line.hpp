@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "errors.hpp"
@@ -32,6 +33,21 @@ inline CLI::Validator non_empty_path() {
   return CLI::Validator([](std::string& s) { return s.empty() ? std::string("an empty path is not a file name") : std::string(); }, "PATH");
 }
 
+// An input file option (a scene or study file): a missing one is an input
+// error (kExitInput, parse_command_line tells it by this message), not a
+// usage error.
+inline constexpr const char* kNoSuchInputFile = "no such file: ";
+inline constexpr const char* kNotAnInputFile = "not a file: ";
+inline CLI::Validator existing_input_file() {
+  return CLI::Validator(
+      [](std::string& s) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(s, ec)) return std::string();
+        return std::string(std::filesystem::exists(s, ec) ? kNotAnInputFile : kNoSuchInputFile) + s;
+      },
+      "FILE");
+}
+
 // The OpenMP runtime's thread count from the environment, when the
 // binaries' --threads is not given: a value that is not a list of positive
 // integers ("-3", "abc") makes it assert or exhaust the heap, so it is
@@ -52,14 +68,33 @@ inline std::string omp_num_threads_violation(const char* value) {
          "' is not a thread count: a positive integer up to 9999 (or a comma-separated list of them): unset it, or set it to the threads wanted";
 }
 
+namespace detail {
+// The flag a CLI11 error names ("--rpm: ..." gives "--rpm"), or "".
+inline std::string flag_of_error(const std::string& what) {
+  const std::size_t colon = what.find(": ");
+  return what.rfind("--", 0) == 0 && colon != std::string::npos ? what.substr(0, colon) : std::string();
+}
+inline bool on_command_line(const std::string& flag, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == flag || a.rfind(flag + "=", 0) == 0) return true;
+  }
+  return false;
+}
+}  // namespace detail
+
 // Parses the command line: -1 to go on, else the code to exit with (0 after
-// --help; kExitUsage after a bad command line or environment, whose message
-// went to stderr).
+// --help; kExitUsage after a bad command line or environment, kExitInput
+// after a bad scene file (--scene, a set_config option): missing, an
+// unknown key, or a value it sets, i.e. one whose flag the command line does
+// not give (the command line overrides the file); the message on stderr).
 inline int parse_command_line(CLI::App& app, int argc, char** argv) {
+  const std::string name = argc > 0 ? argv[0] : "", base = name.substr(name.find_last_of('/') + 1);
+  const CLI::Option* scene = app.get_config_ptr();
+  const auto scene_path = [&] { return scene && scene->count() > 0 ? scene->as<std::string>() : std::string("scene file"); };
   try {
     app.parse(argc, argv);
     if (const std::string bad = omp_num_threads_violation(std::getenv("OMP_NUM_THREADS")); !bad.empty()) {
-      const std::string name = app.get_name(), base = name.substr(name.find_last_of('/') + 1);  // (argv[0])
       std::fprintf(stderr, "%s: error: %s\n", base.c_str(), bad.c_str());
       return kExitUsage;
     }
@@ -68,10 +103,23 @@ inline int parse_command_line(CLI::App& app, int argc, char** argv) {
     // CLI11 says "INI was not able to parse KEY" of a key that is no option.
     const std::string what = e.what(), stock = "INI was not able to parse ";
     if (what.rfind(stock, 0) != 0) return app.exit(e) == 0 ? 0 : kExitUsage;
-    std::fprintf(stderr, "%s: unknown key '%s' (the keys are the flags' names without the dashes: see --help)\n",
-                 app.get_config_ptr() ? app.get_config_ptr()->as<std::string>().c_str() : "scene file", what.substr(stock.size()).c_str());
-    return kExitUsage;
+    std::fprintf(stderr, "%s: error: %s: unknown key '%s' (the keys are the flags' names without the dashes: see --help)\n", base.c_str(),
+                 scene_path().c_str(), what.substr(stock.size()).c_str());
+    return kExitInput;
   } catch (const CLI::ParseError& e) {
+    const std::string what = e.what(), flag = detail::flag_of_error(what);
+    if (!flag.empty() && e.get_exit_code() != 0) {
+      const std::string reason = what.substr(flag.size() + 2);
+      if (reason.rfind(kNoSuchInputFile, 0) == 0 || reason.rfind(kNotAnInputFile, 0) == 0 || (scene && scene->check_name(flag))) {
+        std::fprintf(stderr, "%s: error: %s\n", base.c_str(), what.c_str());
+        return kExitInput;
+      }
+      if (scene && scene->count() > 0 && !detail::on_command_line(flag, argc, argv)) {
+        std::fprintf(stderr, "%s: error: %s: %s (the scene file's key %s)\n", base.c_str(), scene_path().c_str(), what.c_str(),
+                     flag.substr(2).c_str());
+        return kExitInput;
+      }
+    }
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
 }

@@ -42,8 +42,15 @@ struct RunError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A signal (Ctrl-C, SIGTERM) stopped the work between two of its steps:
+// nothing is left half-written.
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // The exit code of an exception caught at a binary's top level.
 inline int exit_code_of(const std::exception& e) {
+  if (dynamic_cast<const Interrupted*>(&e)) return kExitInterrupted;
   if (dynamic_cast<const UsageError*>(&e)) return kExitUsage;
   if (dynamic_cast<const InputError*>(&e)) return kExitInput;
   if (dynamic_cast<const IoError*>(&e)) return kExitIo;

@@ -21,6 +21,7 @@
 
 #include "errors.hpp"
 #include "hdf5_file.hpp"
+#include "png_tag.hpp"
 
 namespace mixstress {
 
@@ -152,6 +153,17 @@ inline void check_output_folder(const std::string& what, const std::string& dir)
         fmt::format("{} {}: cannot create the folder{}", what, dir, made ? ": " + made.message() : std::string(" (a file is in the way)")));
   if (const int err = probe_new_file((fs::path(dir) / ".mixstress-write").string()); err != 0)
     throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(err)));
+}
+
+// check_output_folder for a folder of pictures, which also refuses a folder
+// holding PNGs that are not ours (png_tag.hpp): a picture of the same name
+// would replace one, and a folder of someone's pictures is not ours to fill.
+inline void check_picture_folder(const std::string& what, const std::string& dir) {
+  check_output_folder(what, dir);
+  const std::vector<std::string> foreign = foreign_pngs(dir);
+  if (foreign.empty()) return;
+  throw IoError(fmt::format("{} {}: {}{}: move it, or choose another folder", what, dir, picture_in_the_way(foreign[0]),
+                            foreign.size() > 1 ? fmt::format("; and {} more such files", foreign.size() - 1) : std::string()));
 }
 
 }  // namespace mixstress

@@ -9,6 +9,7 @@
 // older version, which no checksum covers, is not taken as a cache and is
 // refused by load_state.
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -179,14 +180,11 @@ inline std::string state_key(const std::string& path) {
   }
 }
 
-// Loads into a simulation whose scene was built like the saved one (same
-// walls, materials, domain and settings) but holds no particles yet.
-// convert_precision: a state of the other precision is read converted
-// (HDF5 rounds double to the nearest float), else refused.
-template <class Sim>
-void load_state(Sim& sim, const std::string& path, const std::string& scene_key,
-                const std::function<void(const h5::File&)>& extra = nullptr, bool convert_precision = false) {
-  const h5::File f = h5::File::open(path);
+// Throws InputError unless the open state file f (at path) was saved for
+// scene_key by this version (cell order, checksums) in real_bytes-byte
+// reals (any precision with convert_precision).
+inline void check_state_header(const h5::File& f, const std::string& path, const std::string& scene_key, int real_bytes,
+                               bool convert_precision = false) {
   const std::string key = f.read_string("scene_key");
   if (key != scene_key) throw InputError(path + ": saved for another scene " + detail::key_difference(key, scene_key));
   if (const std::string order = detail::cell_key_order(f); order != kCellKeyOrder)
@@ -196,8 +194,33 @@ void load_state(Sim& sim, const std::string& path, const std::string& scene_key,
     throw InputError(integrity.empty()
                          ? path + ": written by an older version without checksums: its data cannot be verified; start the run again"
                          : path + ": integrity scheme '" + integrity + "' (another version); this version reads '" + kStateIntegrity + "'");
-  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(sizeof(typename Sim::Real)) && !convert_precision)
+  if (f.read_scalar<std::int32_t>("real_bytes") != std::int32_t(real_bytes) && !convert_precision)
     throw InputError(path + ": saved with another floating-point precision");
+}
+// The same before any work is done (a --resume file): throws InputError,
+// naming the flag, for a missing, corrupt or other file.
+inline void check_state_file(const std::string& flag, const std::string& path, const std::string& scene_key, int real_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(flag + " " + path + (std::filesystem::exists(path, ec) ? ": not a file" : ": no such file"));
+  try {
+    check_state_header(h5::File::open(path), path, scene_key, real_bytes);
+  } catch (const InputError& e) {
+    throw InputError(flag + ": " + e.what());
+  } catch (const std::exception& e) {
+    throw InputError(flag + " " + path + ": not a state file of this program (" + e.what() + ")");
+  }
+}
+
+// Loads into a simulation whose scene was built like the saved one (same
+// walls, materials, domain and settings) but holds no particles yet.
+// convert_precision: a state of the other precision is read converted
+// (HDF5 rounds double to the nearest float), else refused.
+template <class Sim>
+void load_state(Sim& sim, const std::string& path, const std::string& scene_key,
+                const std::function<void(const h5::File&)>& extra = nullptr, bool convert_precision = false) {
+  const h5::File f = h5::File::open(path);
+  check_state_header(f, path, scene_key, int(sizeof(typename Sim::Real)), convert_precision);
   sim.set_history_slots_of_saved_state(f.read_scalar<std::int32_t>("history_slots"));
   const std::size_t n = static_cast<std::size_t>(f.read_scalar<std::int64_t>("particle_count"));
   detail::StateReader r{f, n};

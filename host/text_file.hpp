@@ -5,9 +5,6 @@
 // from its creation to its rename, so two processes writing one table (the
 // cases of a study sharing its folder) take turns instead of writing into one
 // .part at once, and a start-up check tells a live .part from a stale one.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -16,29 +13,11 @@
 #include <string>
 
 #include "errors.hpp"
+#include "file_lock.hpp"
 
 namespace mixstress {
 
 namespace detail {
-
-// Opens path for writing under an exclusive lock. Retries if path was renamed
-// away (by the writer that held the lock) while this one waited for it, so
-// the lock held is on the file now named path. On a file system without
-// locks (flock fails other than by a signal) it writes unlocked, as before.
-inline int open_locked(const std::string& path) {
-  for (;;) {
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) return -1;
-    int locked;
-    while ((locked = ::flock(fd, LOCK_EX)) != 0 && errno == EINTR) {
-    }
-    if (locked != 0) return fd;
-    struct stat held = {}, named = {};
-    if (::fstat(fd, &held) == 0 && ::stat(path.c_str(), &named) == 0 && held.st_ino == named.st_ino && held.st_dev == named.st_dev)
-      return fd;
-    ::close(fd);
-  }
-}
 
 inline bool write_all(int fd, const std::string& text) {
   std::size_t done = 0;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "host/errors.hpp"
+#include "host/png_tag.hpp"
 
 // GLEW (a GLX build) fetches every entry point through glXGetProcAddressARB
 // and insists on a current display; these answer it from OSMesa. They are
@@ -135,7 +136,15 @@ OffscreenWindow::~OffscreenWindow() {
 
 vtkGenericOpenGLRenderWindow* OffscreenWindow::window() const { return impl_->win; }
 
+namespace {
+std::atomic<const std::atomic<int>*> g_stop_flag{nullptr};
+}  // namespace
+
+void set_stop_flag(const std::atomic<int>* flag) { g_stop_flag.store(flag); }
+
 void OffscreenWindow::write_png(const std::string& path) {
+  if (const std::atomic<int>* stop = g_stop_flag.load(); stop && stop->load() != 0)
+    throw Interrupted("interrupted before " + path + " was drawn (the pictures before it are complete)");
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   impl_->win->Render();
@@ -149,17 +158,12 @@ void OffscreenWindow::write_png(const std::string& path) {
   grab->Update();
   const auto t2 = clock::now();
   const std::string part = path + ".part";
-  // A file of that name that is not a PNG is not ours to replace.
-  if (std::filesystem::exists(path)) {
-    std::ifstream in(path, std::ios::binary);
-    char sig[8] = {};
-    if (!in.read(sig, 8) || std::string(sig, 8) != std::string("\x89PNG\r\n\x1a\n", 8))
-      throw IoError("cannot write " + path + ": a file of that name that is not a PNG is in the way (it is not overwritten)");
-  }
+  if (const std::string in_the_way = picture_in_the_way(path); !in_the_way.empty()) throw IoError("cannot write " + in_the_way);
   vtkNew<vtkPNGWriter> png;
   png->SetFileName(part.c_str());
   png->SetInputConnection(grab->GetOutputPort());
   png->SetCompressionLevel(png_compression);
+  png->AddText(kPngSoftwareKey, kPngSoftware);
   png->Write();
   if (png->GetErrorCode() != 0 || !std::filesystem::exists(part)) {
     const int err = errno;

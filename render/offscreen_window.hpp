@@ -4,6 +4,7 @@
 // this way: Debian's VTK is built for X only, so the window is a
 // vtkGenericOpenGLRenderWindow driven by our own OSMesa context, and GLEW is
 // given the few GLX functions it looks up (exported by the executable).
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -16,6 +17,12 @@ namespace mixstress::render {
 // Returns the library glClear comes from.
 std::string check_gl_binding();
 
+// A flag a signal handler sets (nullptr: none): every picture is written
+// whole, and once the flag is set the next one throws Interrupted instead
+// (before it is drawn), so Ctrl-C stops a set of pictures between two
+// files and leaves no .part.
+void set_stop_flag(const std::atomic<int>* flag);
+
 class OffscreenWindow {
  public:
   OffscreenWindow(int width_px, int height_px);
@@ -25,7 +32,8 @@ class OffscreenWindow {
   vtkGenericOpenGLRenderWindow* window() const;
   int width() const { return width_; }
   int height() const { return height_; }
-  // Renders and writes the window as PNG to path (via path.part, renamed).
+  // Renders and writes the window as PNG to path (via path.part, renamed);
+  // throws Interrupted instead once the stop flag is set.
   void write_png(const std::string& path);
   // Seconds of the last write_png: drawing (Render + glFinish), read-back,
   // PNG encoding and file write.

@@ -1,5 +1,6 @@
 // The particle views of a run (mixer views, base layer, the frame
 // sequence) and the standard set; its plots and cell maps: run_plots.cpp.
+#include "host/errors.hpp"
 #include "pictures.hpp"
 
 #include <fmt/format.h>
@@ -223,6 +224,8 @@ bool write_default_pictures_or_warn(const std::string& run_path, const std::stri
     std::fprintf(stderr, "pictures: %zu PNG files in %s (%.1f s)\n", files.size(), dir.c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     return true;
+  } catch (const Interrupted&) {
+    throw;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pictures not written (%s); redraw them with render_run %s\n", e.what(), run_path.c_str());
     return false;

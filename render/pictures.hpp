@@ -70,7 +70,8 @@ SequenceResult write_sequence(const RunData& run, const SequenceOptions& o, cons
 std::vector<std::string> write_default_pictures(const std::string& run_path, const std::string& dir, const PictureSettings& s = {});
 // "<dir of run>/<stem of run>_pictures".
 std::string default_picture_dir(const std::string& run_path);
-// For the end of a simulation: never throws, reports on stderr, true on success.
+// For the end of a simulation: reports a failure on stderr, true on success;
+// throws only Interrupted (render::set_stop_flag).
 // files: the pictures written (empty if none).
 bool write_default_pictures_or_warn(const std::string& run_path, const std::string& dir, std::vector<std::string>* files = nullptr);
 

@@ -17,7 +17,7 @@ add_executable(rod_box rod_box.cpp)
 target_link_libraries(rod_box PRIVATE mixstress_host CLI11::CLI11 mixstress_warnings)
 
 # Rods stirred in a vertical-axis mixer: internal loads and beam stresses.
-add_executable(rod_mixer rod_mixer.cpp rod_mixer_study.cpp)
+add_executable(rod_mixer rod_mixer.cpp rod_mixer_pictures.cpp rod_mixer_study.cpp)
 target_link_libraries(rod_mixer PRIVATE mixstress_host mixstress_render CLI11::CLI11 mixstress_warnings)
 
 # Wall time of the rods' pictures (capsule glyphs), e.g. 10,000 rods.

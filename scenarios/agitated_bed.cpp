@@ -16,6 +16,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "host/file_lock.hpp"
 #include "host/bed_config_file.hpp"
 #include "host/bed_study.hpp"
 #include "host/bed_study_table.hpp"
@@ -28,6 +29,7 @@
 #include "render/static_plot.hpp"
 #include "host/sweep.hpp"
 #include "render/html_page.hpp"
+#include "render/offscreen_window.hpp"
 #include "render/pictures.hpp"
 #include "render/run_report.hpp"
 
@@ -76,7 +78,7 @@ void check_case_outputs(const BedConfig& cfg, const std::string& resume, bool ov
   check_output_path(
       "--output (its checkpoint)", ckpt, [](const std::string&) { return true; }, true, &notes);
   check_output_folder("--settled-dir", cfg.settled_dir);
-  if (!no_pictures) check_output_folder("--pictures", pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
+  if (!no_pictures) check_picture_folder("--pictures", pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir);
   for (const auto& n : notes) spdlog::info("{}", n);
 }
 
@@ -177,16 +179,26 @@ CaseOutcome run_case_as(const BedConfig& cfg, const std::string& resume, bool no
   }
   const std::string pictures = pictures_dir.empty() ? render::default_picture_dir(cfg.output) : pictures_dir;
   std::vector<std::string> drawn;
-  if (!no_pictures) render::write_default_pictures_or_warn(cfg.output, pictures, &drawn);
-  render::write_run_report_or_warn(cfg.output, drawn);
+  bool complete = true;
+  try {
+    if (!no_pictures) complete = render::write_default_pictures_or_warn(cfg.output, pictures, &drawn);
+  } catch (const Interrupted& e) {
+    std::remove(ctl.checkpoint_path.c_str());  // (the run is finished)
+    spdlog::warn("{}; the run file {} is complete: render_run {} draws them", e.what(), cfg.output, cfg.output);
+    return {kExitInterrupted};
+  }
+  complete = render::write_run_report_or_warn(cfg.output, drawn) && complete;
   print_case_summary(cfg, r);
   std::fflush(stdout);
   std::remove(ctl.checkpoint_path.c_str());
-  return {0};
+  if (complete) return {0};
+  spdlog::error("the run file {} is complete; what failed above is missing (exit code {})", cfg.output, int(kExitIo));
+  return {kExitIo};
 }
 
 CaseOutcome run_case(const BedConfig& cfg, const std::string& resume, bool no_pictures, const std::string& pictures_dir = {},
                      const StudyRole& study = {}) {
+  const RunOutputLock claim("--output", cfg.output);  // (after check_case_outputs: their messages come first)
   return with_bed_model(
       cfg.contacts,
       [&](auto m) {
@@ -261,7 +273,7 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--study", f.study,
                  "trade study (TOML: [study] revolutions, [[variant]] name + scene-file keys): the scene given is the reference; "
                  "variants that only measure otherwise start from its steady state; files in --study-dir, the table study.csv / study.md")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input_file());
   app.add_option("--study-dir", f.study_dir, "folder of the study's runs and tables [default: study]")->check(non_empty_path());
   app.add_option("--sweep-d-med-mm", f.sweep_d_med_mm,
                  "sweep: one run per median diameter [mm] (e.g. 2,3,4), files <output stem>_d<d>mm.h5 and <stem>_sweep.csv; "
@@ -314,60 +326,7 @@ BedConfig config_of(const Flags& f, const CLI::App& app) {
   return cfg;
 }
 
-// The case's checkpoint if it holds this very run (an interrupted case).
-std::string own_checkpoint(const BedConfig& c) {
-  const std::string ckpt = checkpoint_path_of(c);
-  return state_key(ckpt) == run_key(c) ? ckpt : std::string();
-}
-
-// The sweep: one run per median diameter (everything else as given), each
-// into its own file; a case whose file exists with the same inputs is read
-// back, one with a checkpoint continues from it.
-int run_sweep(const BedConfig& cfg, const Flags& f) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  const std::filesystem::path out(cfg.output);
-  const std::string csv = (out.parent_path() / (out.stem().string() + "_sweep.csv")).string();
-  check_output_path(
-      "--output (the sweep's table)", csv, [](const std::string& p) { return text_starts_with(p, kSweepCsvHeader); }, f.overwrite);
-  std::vector<BedConfig> runs;
-  std::vector<SweepCase> cases;
-  for (double d_mm : f.sweep_d_med_mm) {
-    BedConfig one = cfg;
-    one.sizes.median_diameter_m = d_mm * 1e-3;
-    validate_bed_config(one);
-    one.output = (out.parent_path() / fmt::format("{}_d{:g}mm.h5", out.stem().string(), d_mm)).string();
-    runs.push_back(one);
-    cases.push_back({d_mm, one.output, {}, 0, 0});
-  }
-  // Every case's files before the first runs (a refusal in the third case
-  // would otherwise come hours in).
-  for (std::size_t k = 0; k < runs.size(); ++k)
-    if (SweepCase probe = cases[k]; !read_sweep_case(runs[k].output, run_key(runs[k]), probe))
-      check_case_outputs(runs[k], own_checkpoint(runs[k]), f.overwrite, f.no_pictures, {});
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    const BedConfig& one = runs[k];
-    SweepCase& sc = cases[k];
-    if (read_sweep_case(one.output, run_key(one), sc)) {
-      spdlog::info("sweep: d_med {:g} mm already done ({}), read back", sc.d_med_mm, one.output);
-    } else {
-      spdlog::info("sweep: d_med {:g} mm -> {}", sc.d_med_mm, one.output);
-      for (const auto& w : scene_warnings(one)) spdlog::warn("{}", w);
-      const std::string resume_case = own_checkpoint(one);
-      check_case_outputs(one, resume_case, f.overwrite, f.no_pictures, {});
-      const CaseOutcome o = run_case(one, resume_case, f.no_pictures);
-      if (o.exit_code != 0) return o.exit_code;
-      if (!read_sweep_case(one.output, run_key(one), sc)) throw RunError("sweep: cannot read back " + one.output);
-    }
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  write_sweep_csv(csv, cases);
-  std::printf("%s", sweep_tables(cases).c_str());
-  double runs_s = 0;
-  for (const auto& c : cases) runs_s += c.wall_s;
-  std::printf("sweep: %zu cases in %s, %.0f s of run wall time in all (%.0f s in this invocation); table %s\n", cases.size(),
-              cfg.precision.c_str(), runs_s, wall, csv.c_str());
-  return 0;
-}
+#include "agitated_bed_sweep.hpp"  // run_sweep, own_checkpoint, on the case runner above
 #include "agitated_bed_study.hpp"  // run_study, on the case runner above
 
 }  // namespace
@@ -392,6 +351,7 @@ int main(int argc, char** argv) {
     for (const auto& w : scene_warnings(cfg)) spdlog::warn("{}", w);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    render::set_stop_flag(&g_stop);
     // A sweep or a study resumes its own cases from their checkpoints: a
     // --resume beside it would be ignored.
     if (!f.resume.empty() && (!f.sweep_d_med_mm.empty() || !f.study.empty()))
@@ -405,7 +365,7 @@ int main(int argc, char** argv) {
       const std::string pictures = f.no_pictures        ? std::string()
                                    : f.pictures.empty() ? render::default_picture_dir(cfg.output)
                                                         : f.pictures;
-      if (!pictures.empty()) check_output_folder("--pictures", pictures);
+      if (!pictures.empty()) check_picture_folder("--pictures", pictures);
       return with_bed_model(
           cfg.contacts, [&](auto m) { return static_check_as<typename decltype(m)::type, typename decltype(m)::real>(cfg, pictures); },
           cfg.precision);

@@ -2,6 +2,8 @@
 // HDF5 file (no re-simulation), off-screen (no X server, DISPLAY may be
 // unset); --benchmark times a synthetic 100,000-particle mixer view.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -242,7 +244,7 @@ int render_pictures(Options& o) {
     if (p == "pareto") read_csv(o.study_csv.empty() ? "study/study.csv" : o.study_csv, {"W_max_rel_err", "wall_s_per_rev"}, {"variant"});
   }
   if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
-  check_output_folder("--out", o.out);
+  check_picture_folder("--out", o.out);
   if (default_set) {
     const auto files = write_default_pictures(o.run_path, o.out, s);
     for (const auto& f : files) std::printf("%s\n", f.c_str());
@@ -266,6 +268,11 @@ int render_pictures(Options& o) {
 
 }  // namespace
 
+namespace {
+std::atomic<int> g_stop{0};
+extern "C" void on_signal(int) { g_stop.store(1); }
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{
       "render_run: pictures of a finished agitated-bed run, drawn off-screen from its HDF5 file (no X server needed).\n"
@@ -277,9 +284,12 @@ int main(int argc, char** argv) {
   add_options(app, o);
   if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   try {
+    std::signal(SIGINT, on_signal);  // a picture being written is finished, the next one not begun
+    std::signal(SIGTERM, on_signal);
+    set_stop_flag(&g_stop);
     return render_pictures(o);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "render_run: error: %s\n", e.what());
+    std::fprintf(stderr, "render_run: %s%s\n", dynamic_cast<const Interrupted*>(&e) ? "" : "error: ", e.what());
     return exit_code_of(e);
   }
 }

@@ -15,13 +15,12 @@
 #include <csignal>
 #include <filesystem>
 #include <chrono>
-#include <map>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "host/command_line.hpp"
-#include "host/git_revision.hpp"
+#include "host/file_lock.hpp"
 #include "host/hdf5_file.hpp"
 #include "host/output_check.hpp"
 #include "host/rod_mixer.hpp"
@@ -32,10 +31,8 @@
 #include "host/rod_stress_map.hpp"
 #include "host/rod_stress_report.hpp"
 #include "host/state_file.hpp"
-#include "host/machine.hpp"
 #include "render/html_page.hpp"
-#include "render/rod_pictures.hpp"
-#include "render/rod_report.hpp"
+#include "render/offscreen_window.hpp"
 #include "render/run_report.hpp"
 #include "scenarios/rod_mixer_cli.hpp"
 
@@ -53,87 +50,6 @@ std::atomic<int> g_stop{0};
 extern "C" void on_signal(int) { g_stop.store(1); }
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-// The run's pictures (render/rod_pictures.hpp) into --pictures; a failure
-// is a warning (the run file holds the data).
-std::vector<std::string> draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState& st, const RodStressSummary& sum) {
-  try {
-    render::RodPictureData d;
-    d.geometry = o.c.geometry;
-    d.impeller_angle_rad = sim.bodies()[std::size_t(body)].angle_rad;
-    d.radius_m = o.c.radius_m();
-    d.half_length_m = o.c.half_length_m();
-    std::map<std::int32_t, double> largest;
-    for (const RodStressPeak& k : st.sampler.peaks) largest[k.rod_id] = std::max(largest[k.rod_id], k.stress_Pa);
-    for (std::size_t i = 0; i < sim.particles.size(); ++i) {
-      const Vec3<double> x = sim.particles.position[i], e = body_axis(sim.particles.orientation[i]);
-      d.position_m.insert(d.position_m.end(), {x.x, x.y, x.z});
-      d.axis.insert(d.axis.end(), {e.x, e.y, e.z});
-      d.largest_stress_Pa.push_back(largest[sim.particles.id[i]]);
-    }
-    const RodStressSampler& s = st.sampler;
-    for (std::size_t j = 0; j < std::size_t(s.settings().sections); ++j) {
-      d.s_over_length.push_back(s.mean(s.s_over_length_sum, j));
-      d.axial_N.push_back(s.mean(s.axial_sum_N, j));
-      d.shear_N.push_back(s.mean(s.shear_sum_N, j));
-      d.twist_Nm.push_back(s.mean(s.twist_sum_Nm, j));
-      d.bending_Nm.push_back(s.mean(s.bending_sum_Nm, j));
-    }
-    std::vector<double> peak;
-    for (const RodStressPeak& k : s.peaks) peak.push_back(k.stress_Pa);
-    for (const WeibullPlotPoint& p : weibull_plot_points(peak, sum.weibull.threshold)) {
-      d.plot_ln_stress.push_back(p.ln_x);
-      d.plot_ln_ln.push_back(p.ln_ln);
-    }
-    if (sum.weibull.shape_k > 0 && !d.plot_ln_stress.empty())
-      for (int k = 1; k <= 60; ++k) {
-        const double x = sum.weibull.threshold + (std::exp(d.plot_ln_stress.back()) - sum.weibull.threshold) *
-                                                     std::pow(k / 60.0, 3);  // dense near the threshold, where the curve is steep
-        d.fit_ln_stress.push_back(std::log(x));
-        d.fit_ln_ln.push_back(weibull_plot_curve(sum.weibull, x));
-      }
-    const auto grid = [&](const RodStressMap& m, const std::string& what) {
-      render::GridMap g;
-      g.x_edges = m.x_edges, g.y_edges = m.y_edges, g.values = m.high_fraction();
-      for (double& v : g.values) v *= 100;
-      g.x_title = m.x_name, g.y_title = m.y_name, g.bar_title = "above the tail [%]";
-      g.title = fmt::format(
-          "{}: per cent of the rod-samples in each bin above the tail threshold ({:.4g} Pa; {:.3g} % of all)\n"
-          "grey: fewer than 50 rod-samples",
-          what, sum.weibull.threshold, 100 * (1 - o.c.tail_quantile));
-      g.cell_labels = m.nx() * m.ny() <= 200;
-      return g;
-    };
-    const double tail = sum.weibull.threshold;
-    d.vessel_map = grid(vessel_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m), "vessel map, r-z (all angles)");
-    d.base_map = grid(base_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m),
-                      "base layer (rod centres below one diameter): angle ahead of the blade - r");
-    const std::string stem = (std::filesystem::path(o.pictures) / std::filesystem::path(o.output).stem()).string();
-    const std::vector<std::string> files = render::write_rod_pictures(d, stem);
-    for (const std::string& p : files) std::printf("picture: %s\n", p.c_str());
-    return files;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rod_mixer: warning: the pictures could not be drawn: %s\n", e.what());
-    return {};
-  }
-}
-
-// The run's page (render/rod_report.hpp) beside the run file; a failure is a warning.
-void write_report(const Options& o, const RodRunSummary& head, const std::string& tables, const std::vector<std::string>& pictures) {
-  try {
-    render::RodReportData d{o.output, render::rod_headline(head), tables, pictures, {}};
-    d.provenance = {{"version", kVersion},
-                    {"git revision", git_revision()},
-                    {"build type", MIXSTRESS_BUILD_TYPE},
-                    {"threads", std::to_string(omp_get_max_threads())},
-                    {"machine", machine_description()},
-                    {"run key", rod_mixer_run_key(o.c)}};
-    render::write_rod_report(d, render::default_report_path(o.output));
-    std::printf("report: %s\n", render::default_report_path(o.output).c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rod_mixer: warning: the report could not be written: %s\n", e.what());
-  }
-}
 
 // --bench-steps: from the settled bed with the impeller turning, blocks of
 // one sample interval's steps, every other block ending in a sample (the
@@ -170,6 +86,7 @@ int bench(Sim& sim, int body, const Options& o) {
 }  // namespace
 
 int run(Options& o) {
+  const RunOutputLock claim("--output", o.output);  // (after prepare's checks of it: their messages come first)
   if (o.threads > 0) omp_set_num_threads(o.threads);
   Sim sim(3);
   const int body = build_rod_mixer(sim, o.c);
@@ -232,9 +149,17 @@ int run(Options& o) {
   write_rod_run_file(o.output, o.c, sim, st, sum, report);
   std::printf("run written to %s\n", o.output.c_str());
   std::remove(ctl.checkpoint_path.c_str());
-  const std::vector<std::string> pictures = o.no_pictures ? std::vector<std::string>{} : draw_pictures(o, sim, body, st, sum);
-  write_report(o, head, report, pictures);
-  return 0;
+  std::vector<std::string> pictures;
+  bool drawn = true;
+  try {
+    drawn = o.no_pictures || draw_pictures(o, sim, body, st, sum, pictures);
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "\nrod_mixer: %s; the run file %s is complete\n", e.what(), o.output.c_str());
+    return kExitInterrupted;
+  }
+  if (write_report(o, head, report, pictures) && drawn) return 0;
+  std::fprintf(stderr, "rod_mixer: the run file %s is complete; what failed above is missing (exit code %d)\n", o.output.c_str(), kExitIo);
+  return kExitIo;
 }
 
 void add_flags(CLI::App& app, Options& o) {
@@ -274,7 +199,7 @@ void add_flags(CLI::App& app, Options& o) {
   app.add_option("--settled", o.settled, "cache of the settled bed (HDF5): loaded if it holds these inputs, else written")
       ->check(non_empty_path())
       ->capture_default_str();
-  app.add_option("--resume", o.resume, "continue the run from this checkpoint (the same inputs)")->check(CLI::ExistingFile);
+  app.add_option("--resume", o.resume, "continue the run from this checkpoint (the same inputs)")->check(non_empty_path());
   add_number(app, "--checkpoint-minutes", o.checkpoint_minutes, "wall time between checkpoints [min]",
              NumberRule{0, 1e6, false, true, "min"})
       ->capture_default_str();
@@ -299,7 +224,7 @@ void add_flags(CLI::App& app, Options& o) {
   app.set_config("--scene", "",
                  "scene file (TOML): keys are the flags' names without the dashes, e.g. fill-kg = 0.24; flags given "
                  "on the command line override it")
-      ->check(CLI::ExistingFile);
+      ->check(existing_input_file());
   app.allow_config_extras(CLI::config_extras_mode::error);
 }
 
@@ -356,7 +281,8 @@ void prepare(Options& o) {
   }
   if (o.pictures.empty())
     o.pictures = (std::filesystem::path(o.output).parent_path() / (std::filesystem::path(o.output).stem().string() + "_pictures")).string();
-  if (!o.no_pictures) check_output_folder("--pictures", o.pictures);
+  if (!o.no_pictures) check_picture_folder("--pictures", o.pictures);
+  if (!o.resume.empty()) check_state_file("--resume", o.resume, rod_mixer_run_key(o.c), int(sizeof(double)));  // before the settling
 }
 
 }  // namespace mixstress::rod_mixer_cli
@@ -372,6 +298,7 @@ int main(int argc, char** argv) {
   try {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    render::set_stop_flag(&g_stop);
     if (wants_study(study)) return run_study(app, study, o);
     prepare(o);
     return run(o);

@@ -5,9 +5,16 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "host/rod_mixer.hpp"
 #include "host/rod_simulation.hpp"
+
+namespace mixstress {
+struct RodMixerRunState;
+struct RodStressSummary;
+struct RodRunSummary;
+}  // namespace mixstress
 
 namespace mixstress::rod_mixer_cli {
 
@@ -30,6 +37,13 @@ void derive_inputs(Options& o);  // the config's fields from the flags' units
 void prepare(Options& o);        // the derived inputs and every check, before any file is touched
 int run(Options& o);             // 0, or kExitInterrupted (the checkpoint holds the run)
 std::string checkpoint_path_of(const Options& o);
+// The end of a run (rod_mixer_pictures.cpp): the pictures into --pictures,
+// their files in `files`, and the page beside the run file; each false after
+// a failure, named on stderr (the run file holds the data); the pictures
+// throw Interrupted once a signal has come (render::set_stop_flag).
+bool draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState& st, const RodStressSummary& sum,
+                   std::vector<std::string>& files);
+bool write_report(const Options& o, const RodRunSummary& head, const std::string& tables, const std::vector<std::string>& pictures);
 
 struct StudyFlags {
   std::string file, dir;

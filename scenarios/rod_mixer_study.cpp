@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "host/command_line.hpp"
 #include "host/errors.hpp"
 #include "host/hdf5_file.hpp"
 #include "host/output_check.hpp"
@@ -27,7 +28,7 @@ void add_study_flags(CLI::App& app, StudyFlags& f) {
   app.add_option("--study", f.file,
                  "run the parametric study of this file (TOML: [reference] flags over the defaults, [factors] flag = [values], one "
                  "factor at a time); run again to resume it")
-      ->check(CLI::ExistingFile)
+      ->check(existing_input_file())
       ->group("Study");
   app.add_option("--study-dir", f.dir, "folder of the study's runs, table and plots [default: <study file stem>_runs]")->group("Study");
   app.add_option("--study-cases", f.cases,
@@ -226,7 +227,7 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   }
   std::printf("study %s: %zu cases in %s\n", f.file.c_str(), plan.cases.size(), dir.c_str());
   std::vector<RodStudyRow> rows;
-  std::string left_out;
+  std::string left_out, incomplete;
   for (std::size_t k = 0; k < plan.cases.size(); ++k) {
     const RodStudyCase& c = plan.cases[k];
     Options o = opts[k];
@@ -240,7 +241,9 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
     } else {
       std::printf("\ncase %zu/%zu %s: %s\n", k + 1, plan.cases.size(), c.name.c_str(), o.resume.empty() ? "running" : "resuming");
       prepare(o);  // (its pictures folder made now: none for the cases read back or left out)
-      if (const int rc = run(o); rc != 0) {
+      if (const int rc = run(o); rc == kExitIo) {
+        incomplete += (incomplete.empty() ? "" : ", ") + c.name;  // finished: its pictures or page failed
+      } else if (rc != 0) {
         std::fprintf(stderr, "rod_mixer: study interrupted in case %s; run the same command again to resume it\n", c.name.c_str());
         return rc;
       }
@@ -254,7 +257,10 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   write_text_file(md, table);
   write_text_file(csv, rod_study_csv(rows));
   if (!given.no_pictures) study_plots(plan, rows, dir);
-  return 0;
+  if (incomplete.empty()) return 0;
+  std::fprintf(stderr, "rod_mixer: the pictures or the page of case%s %s failed (above); the run files and the table are complete\n",
+               incomplete.find(',') == std::string::npos ? "" : "s", incomplete.c_str());
+  return kExitIo;
 }
 
 }  // namespace mixstress::rod_mixer_cli

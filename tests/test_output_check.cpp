@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "host/file_lock.hpp"
 #include "host/hdf5_file.hpp"
 #include "host/output_check.hpp"
 #include "host/text_file.hpp"
@@ -138,5 +139,32 @@ TEST(OutputCheck, TwoWritersOfOneTableTakeTurns) {
   const std::string last = read_text(path);
   EXPECT_TRUE(last == a || last == b);
   EXPECT_FALSE(fs::exists(path + ".part"));
+  fs::remove_all(dir);
+}
+
+// A run's claim on its output: a second claim is refused while the first is
+// held (flock: two opens conflict in one process as in two), the lock file
+// is gone when the claim ends and a stale one is taken over; a file that is
+// not an empty lock file is not ours and stays.
+TEST(OutputCheck, ARunClaimsItsOutput) {
+  const std::string dir = fresh_dir("claim");
+  const std::string out = dir + "/run.h5";
+  {
+    const RunOutputLock first("--output", out);
+    EXPECT_TRUE(fs::exists(out + ".lock"));
+    try {
+      const RunOutputLock second("--output", out);
+      ADD_FAILURE() << "a second claim was granted";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("--output " + out + ": another run is writing it now"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+  std::ofstream(out + ".lock").close();  // left by a killed run: empty, unlocked
+  { const RunOutputLock again("--output", out); }
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+  std::ofstream(out + ".lock") << "my notes";
+  EXPECT_THROW(RunOutputLock("--output", out), IoError);
+  EXPECT_EQ(read_text(out + ".lock"), "my notes");
   fs::remove_all(dir);
 }

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "host/png_tag.hpp"
 #include "host/bed_config.hpp"
 #include "host/errors.hpp"
 #include "host/hdf5_file.hpp"
@@ -252,6 +253,20 @@ TEST_F(SmallBed, OverlapGuard) {
   EXPECT_EQ(r.rc, kExitIo) << r.err;
   EXPECT_TRUE(contains(r.err, "not a PNG is in the way")) << r.err;
   EXPECT_EQ(slurp(dir / "pics" / "torque.png"), "mine");
+  // Nor a PNG that someone else made (ours carry a Software chunk): refused
+  // before drawing, by name; ours are replaced.
+  const std::string foreign_png = std::string("\x89PNG\r\n\x1a\n", 8) + std::string("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  { std::ofstream(dir / "pics" / "torque.png", std::ios::binary) << foreign_png; }
+  const Outcome f = run(MIXSTRESS_RENDER_RUN, "w.h5 --picture torque --out pics --size 320x240", dir);
+  EXPECT_EQ(f.rc, kExitIo) << f.err;
+  EXPECT_TRUE(contains(f.err, "pics/torque.png: a file of that name that is a PNG not written by mixstress is in the way")) << f.err;
+  EXPECT_EQ(slurp(dir / "pics" / "torque.png"), foreign_png);
+  fs::remove(dir / "pics" / "torque.png");
+  for (int k = 0; k < 2; ++k) {
+    const Outcome ours = run(MIXSTRESS_RENDER_RUN, "w.h5 --picture torque --out pics --size 320x240", dir);
+    EXPECT_EQ(ours.rc, 0) << ours.err;
+    EXPECT_TRUE(png_is_ours((dir / "pics" / "torque.png").string()));
+  }
   const Outcome e = bed("--output e.h5 --overlap-warning 0.0005 --overlap-error 0.001");
   EXPECT_EQ(e.rc, kExitPhysics) << e.err;
   EXPECT_TRUE(contains(e.err, "beyond guard.overlap_error = 0.001")) << e.err;

@@ -3,15 +3,18 @@
 // inputs are refused with a message naming the value and leave no PNG.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 
+#include "host/png_tag.hpp"
 #include "host/bed_config.hpp"
 #include "host/bed_run.hpp"
 #include "host/measurement_file.hpp"
 #include "host/hdf5_file.hpp"
+#include "render/offscreen_window.hpp"
 #include "render/html_page.hpp"
 #include "render/pictures.hpp"
 #include "render/run_report.hpp"
@@ -263,6 +266,15 @@ TEST_F(RenderFile, DefaultSet) {
   for (const auto& f : files) expect_png(f, 640, 480);
   EXPECT_TRUE(write_default_pictures_or_warn(run.string(), (dir / "default2").string()));
   EXPECT_FALSE(write_default_pictures_or_warn((dir / "missing.h5").string(), (dir / "default3").string()));
+  // Once a signal has set the stop flag, the next picture is not begun: the
+  // set stops with Interrupted (not a failure to warn of), no .part left.
+  std::atomic<int> stop{1};
+  set_stop_flag(&stop);
+  EXPECT_THROW(write_default_pictures_or_warn(run.string(), (dir / "stopped").string()), Interrupted);
+  set_stop_flag(nullptr);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "stopped"), fs::directory_iterator()), 0);
+  // Every picture says it is ours (the check that a PNG in the way is not someone else's).
+  for (const auto& f : files) EXPECT_TRUE(png_is_ours(f)) << f;
 }
 
 // The run's report page: the answer of the headline system, the systems'

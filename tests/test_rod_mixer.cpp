@@ -18,8 +18,10 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "host/file_lock.hpp"
 #include "host/hdf5_file.hpp"
 #include "host/rod_mixer.hpp"
 #include "run_binary.hpp"
@@ -352,6 +354,24 @@ TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
     std::filesystem::remove(dir / file);
     EXPECT_EQ(files_left(dir), 0) << args;
   }
+  // Exit codes: a bad scene or input file is an input error (3), the same
+  // value on the command line a usage error (2); a --resume file that is not
+  // this run's checkpoint is refused before the bed is settled.
+  std::ofstream(dir / "b.toml") << "fill-kg = -1\n";
+  std::ofstream(dir / "junk.h5") << "not a checkpoint\n";
+  for (const auto& [args, rc, needle] : std::vector<std::tuple<std::string, int, std::string>>{
+           {"--scene b.toml", 3, "b.toml: --fill-kg: -1 kg is out of range (0, 100] kg (the scene file's key fill-kg)"},
+           {"--scene b.toml --fill-kg -2", 2, "--fill-kg: -2 kg is out of range"},
+           {"--scene missing.toml", 3, "--scene: no such file: missing.toml"},
+           {"--study missing.toml", 3, "--study: no such file: missing.toml"},
+           {"--fill-kg 0.005 --resume missing.h5", 3, "--resume missing.h5: no such file"},
+           {"--fill-kg 0.005 --resume junk.h5", 3, "--resume: not an HDF5 file"}}) {
+    const Outcome o = run(MIXSTRESS_ROD_MIXER, args + " --no-pictures", dir);
+    EXPECT_EQ(o.rc, rc) << args << ": " << o.err;
+    EXPECT_TRUE(contains(o.err, needle)) << args << ": " << o.out << o.err;
+    EXPECT_FALSE(contains(o.out, "settled")) << args << ": " << o.out;
+    EXPECT_EQ(files_left(dir), 2) << args;
+  }
 }
 
 TEST(RodMixer, BadFlagsAreRefusedByName) {
@@ -385,6 +405,16 @@ TEST(RodMixer, BadFlagsAreRefusedByName) {
   EXPECT_EQ(in_way.rc, 2) << in_way.err;
   EXPECT_TRUE(contains(in_way.err, "b.checkpoint.h5 exists and is not a checkpoint of this run")) << in_way.err;
   EXPECT_EQ(slurp(dir / "b.checkpoint.h5"), "notes\n");
+  // A run on an output that another run is writing (it holds the claim) is
+  // refused before any work: two runs on one output would share one checkpoint.
+  {
+    const RunOutputLock other("--output", (dir / "held.h5").string());
+    const Outcome held = run(MIXSTRESS_ROD_MIXER, "--fill-kg 0.005 --output held.h5 --no-pictures", dir);
+    EXPECT_EQ(held.rc, kExitIo) << held.err;
+    EXPECT_TRUE(contains(held.err, "--output held.h5: another run is writing it now")) << held.err;
+    EXPECT_FALSE(contains(held.out, "settled")) << held.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "held.h5.lock"));
 }
 
 }  // namespace
