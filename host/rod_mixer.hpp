@@ -167,17 +167,19 @@ int build_rod_mixer(RodSimulation<T, Model>& sim, RodMixerConfig& c) {
 }
 
 // Every input that shapes the settled bed (not the speed, nor what is
-// measured after).
-inline std::string rod_mixer_settled_key(const RodMixerConfig& c) {
+// measured after): the inputs part of the settled bed's key, of its
+// settling checkpoint's and of a run's.
+inline std::string rod_mixer_bed_inputs(const RodMixerConfig& c) {
   const MixerGeometry& g = c.geometry;
   return fmt::format(
-      "rod_mixer settled v1 vessel={} blades={} hub={} root={} tip={} z={}..{} t={} shaft={} d={} ar={} rho={} mass={} kn={},{},{} "
+      "vessel={} blades={} hub={} root={} tip={} z={}..{} t={} shaft={} d={} ar={} rho={} mass={} kn={},{},{} "
       "kt={},{},{} e={} mu={},{} dt_fraction={} settle_max={} ke={} seed={}",
       g.vessel_radius_m, g.blade_count, g.hub_radius_m, g.blade_root_radius_m, g.tip_radius_m, g.blade_bottom_m, g.blade_top_m,
       g.blade_thickness_m, g.shaft_radius_m, c.diameter_m, c.aspect_ratio, c.density_kg_m3, c.fill_mass_kg, c.kn_rod_N_m, c.kn_vessel_N_m,
       c.kn_impeller_N_m, c.kt_rod_N_m, c.kt_vessel_N_m, c.kt_impeller_N_m, c.restitution, c.friction_rod, c.friction_wall, c.dt_fraction,
       c.settle_max_s, c.ke_per_rod_J, c.seed);
 }
+inline std::string rod_mixer_settled_key(const RodMixerConfig& c) { return "rod_mixer settled v1 " + rod_mixer_bed_inputs(c); }
 
 // Where a rod is: radius and height of its centre, and the angle ahead of
 // the blade behind it in the turning direction (anticlockwise), in

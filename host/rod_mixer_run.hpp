@@ -55,9 +55,9 @@ struct RodRunControl {
 
 // Every input that shapes the run after settling, for its checkpoint's key.
 inline std::string rod_mixer_run_key(const RodMixerConfig& c) {
-  return fmt::format("rod_mixer run v1 {} rpm={} spinup={} tol={} measured={} sample={} sections={} angles={}",
-                     rod_mixer_settled_key(c).substr(std::string("rod_mixer settled v1 ").size()), c.geometry.rpm, c.max_spinup_revolutions,
-                     c.torque_tolerance, c.measured_revolutions, c.sample_interval_s, c.stress.sections, c.stress.angles);
+  return fmt::format("rod_mixer run v1 {} rpm={} spinup={} tol={} measured={} sample={} sections={} angles={}", rod_mixer_bed_inputs(c),
+                     c.geometry.rpm, c.max_spinup_revolutions, c.torque_tolerance, c.measured_revolutions, c.sample_interval_s,
+                     c.stress.sections, c.stress.angles);
 }
 
 // The rod-samples as rows (the run file's and the checkpoint's table).

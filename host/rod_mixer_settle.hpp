@@ -31,9 +31,7 @@ inline std::string rod_settling_path(const std::string& settled_path) {
 }
 
 // The settling checkpoint's key: the settled bed's inputs.
-inline std::string rod_mixer_settling_key(const RodMixerConfig& c) {
-  return "rod_mixer settling v1 " + rod_mixer_settled_key(c).substr(std::string("rod_mixer settled v1 ").size());
-}
+inline std::string rod_mixer_settling_key(const RodMixerConfig& c) { return "rod_mixer settling v1 " + rod_mixer_bed_inputs(c); }
 
 struct RodSettleControl {
   std::string settled_path;                // the cache of the settled bed
