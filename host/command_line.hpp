@@ -102,15 +102,22 @@ inline int parse_command_line(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::ConfigError& e) {
     // CLI11 says "INI was not able to parse KEY" of a key that is no option.
     const std::string what = e.what(), stock = "INI was not able to parse ";
-    if (what.rfind(stock, 0) != 0) return app.exit(e) == 0 ? 0 : kExitUsage;
+    if (what.rfind(stock, 0) != 0) {  // the file's syntax or a value (scene_config.hpp)
+      std::fprintf(stderr, "%s: error: %s: %s\n", base.c_str(), scene_path().c_str(), what.c_str());
+      return kExitInput;
+    }
     std::fprintf(stderr, "%s: error: %s: unknown key '%s' (the keys are the flags' names without the dashes: see --help)\n", base.c_str(),
                  scene_path().c_str(), what.substr(stock.size()).c_str());
     return kExitInput;
   } catch (const CLI::ParseError& e) {
     const std::string what = e.what(), flag = detail::flag_of_error(what);
+    if (scene && scene->count() > 0 && what.find("This option is not allowed in a configuration file") != std::string::npos) {
+      std::fprintf(stderr, "%s: error: %s: %s\n", base.c_str(), scene_path().c_str(), what.c_str());  // (CLI11's "KEY: This option...")
+      return kExitInput;
+    }
     if (!flag.empty() && e.get_exit_code() != 0) {
       const std::string reason = what.substr(flag.size() + 2);
-      if (reason.rfind(kNoSuchInputFile, 0) == 0 || reason.rfind(kNotAnInputFile, 0) == 0 || (scene && scene->check_name(flag))) {
+      if (reason.rfind(kNoSuchInputFile, 0) == 0 || reason.rfind(kNotAnInputFile, 0) == 0) {
         std::fprintf(stderr, "%s: error: %s\n", base.c_str(), what.c_str());
         return kExitInput;
       }

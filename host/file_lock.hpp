@@ -60,8 +60,8 @@ class RunOutputLock {
   // Throws IoError naming `what` (the flag) if another process holds the
   // claim, or if a file that is not ours is in the way of the lock file.
   RunOutputLock(const std::string& what, const std::string& output) : path_(output + ".lock") {
-    struct stat st = {};
-    if (::stat(path_.c_str(), &st) == 0 && (!S_ISREG(st.st_mode) || st.st_size != 0))
+    struct stat st = {};  // (lstat: a symbolic link is not our lock file either)
+    if (::lstat(path_.c_str(), &st) == 0 && (!S_ISREG(st.st_mode) || st.st_size != 0))
       throw IoError(what + " " + output + ": " + path_ + " is in the way (not an empty lock file of a run; it is not overwritten)");
     fd_ = detail::open_locked(path_, false);
     if (fd_ == detail::kLockHeldElsewhere)

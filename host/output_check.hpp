@@ -155,11 +155,24 @@ inline void check_output_folder(const std::string& what, const std::string& dir)
     throw IoError(fmt::format("{} {}: cannot create a file in it: {}", what, dir, std::strerror(err)));
 }
 
-// check_output_folder for a folder of pictures, which also refuses a folder
-// holding PNGs that are not ours (png_tag.hpp): a picture of the same name
-// would replace one, and a folder of someone's pictures is not ours to fill.
+// A folder of pictures (given by `what`): made when the pictures are drawn
+// (a refused run leaves none), so checked now without making it: an
+// existing one must take a new file and hold no PNG that is not ours
+// (png_tag.hpp: a picture of the same name would replace it, and a folder
+// of someone's pictures is not ours to fill); a missing one, its nearest
+// existing folder must take the new folder.
 inline void check_picture_folder(const std::string& what, const std::string& dir) {
-  check_output_folder(what, dir);
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw UsageError(what + ": an empty path is not a folder name");
+  std::error_code ec;
+  const fs::path target = fs::absolute(dir, ec);
+  fs::path at = target;
+  while (!fs::exists(at, ec) && at.has_relative_path()) at = at.parent_path();
+  if (!fs::is_directory(at, ec)) throw IoError(fmt::format("{} {}: cannot create the folder: {} is not a folder", what, dir, at.string()));
+  if (const int err = probe_new_file((at / ".mixstress-write").string()); err != 0)
+    throw IoError(fmt::format("{} {}: cannot create {} in {}: {}", what, dir, at == target ? "a file" : "the folder", at.string(),
+                              std::strerror(err)));
+  if (at != target) return;  // (a new folder holds nothing yet)
   const std::vector<std::string> foreign = foreign_pngs(dir);
   if (foreign.empty()) return;
   throw IoError(fmt::format("{} {}: {}{}: move it, or choose another folder", what, dir, picture_in_the_way(foreign[0]),

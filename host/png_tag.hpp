@@ -5,6 +5,7 @@
 // PNGs is refused before any work is done.
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -57,12 +58,19 @@ inline std::string picture_in_the_way(const std::string& path) {
          " is in the way (it is not overwritten)";
 }
 
-// The files named *.png in dir (not below it) that are not ours, sorted.
+// Whether a file name ends in .png, in any case (.PNG, .Png).
+inline bool is_png_name(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  return ext == ".png";
+}
+
+// The files named *.png (any case) in dir (not below it) that are not ours, sorted.
 inline std::vector<std::string> foreign_pngs(const std::string& dir) {
   std::vector<std::string> out;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
-    if (e.path().extension() == ".png" && !picture_in_the_way(e.path().string()).empty()) out.push_back(e.path().string());
+    if (is_png_name(e.path()) && !picture_in_the_way(e.path().string()).empty()) out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   return out;
 }

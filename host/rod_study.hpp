@@ -22,6 +22,7 @@
 
 #include "errors.hpp"
 #include "rod_run_summary.hpp"
+#include "scene_config.hpp"
 #include "text_file.hpp"
 
 namespace mixstress {
@@ -38,16 +39,6 @@ struct RodStudyPlan {
   std::map<std::string, double> reference_value;  // per factor
   std::vector<RodStudyCase> cases;                // the reference first
 };
-
-namespace detail {
-inline std::string toml_value_text(const toml::node& v, const std::string& where) {
-  if (v.is_boolean()) return *v.value<bool>() ? "true" : "false";
-  if (v.is_integer()) return std::to_string(*v.value<std::int64_t>());
-  if (v.is_floating_point()) return fmt::format("{}", *v.value<double>());
-  if (v.is_string()) return *v.value<std::string>();
-  throw InputError(fmt::format("{} must be a number, a string or true/false", where));
-}
-}  // namespace detail
 
 // default_of(flag): the flag's default as text (its --help default); it
 // throws for a name that is no flag.
@@ -88,6 +79,8 @@ inline RodStudyPlan read_rod_study(const std::string& path, const std::function<
       for (const auto& item : *a) {
         const auto x = item.value<double>();
         if (!x || item.is_boolean() || !std::isfinite(*x)) throw InputError(where + " must hold finite numbers only");
+        if (std::count(values.back().begin(), values.back().end(), *x) > 0)
+          throw InputError(fmt::format("{} holds {} twice (two cases would share one output)", where, *x));
         values.back().push_back(*x);
       }
     }

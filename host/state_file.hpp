@@ -8,6 +8,7 @@
 // (hdf5_file.hpp) and the file says so (kStateIntegrity): a state of an
 // older version, which no checksum covers, is not taken as a cache and is
 // refused by load_state.
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -116,6 +117,14 @@ namespace detail {
 // the inputs that differ (keys are "name v1 key=value key=value ...").
 inline std::string key_difference(const std::string& saved, const std::string& wanted) {
   if (saved.size() + wanted.size() < 200) return "(" + saved + "), not for " + wanted;
+  // Another kind of file ("rod_mixer settled v1" for "rod_mixer run v1"): said so, not input by input.
+  const auto kind = [](const std::string& k) {  // up to the version word (" v1"), "" without one
+    for (std::size_t v = k.find(" v"); v != std::string::npos; v = k.find(" v", v + 1))
+      if (v + 2 < k.size() && std::isdigit(static_cast<unsigned char>(k[v + 2]))) return k.substr(0, k.find(' ', v + 1));
+    return std::string();
+  };
+  if (!kind(saved).empty() && !kind(wanted).empty() && kind(saved) != kind(wanted))
+    return "(it is a '" + kind(saved) + "' file, not a '" + kind(wanted) + "' one)";
   auto tokens = [](const std::string& k) {
     std::vector<std::string> t;
     std::istringstream in(k);

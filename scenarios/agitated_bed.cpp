@@ -370,9 +370,8 @@ int main(int argc, char** argv) {
           cfg.contacts, [&](auto m) { return static_check_as<typename decltype(m)::type, typename decltype(m)::real>(cfg, pictures); },
           cfg.precision);
     }
-    if (!f.resume.empty() && !std::filesystem::is_regular_file(f.resume))
-      throw InputError("--resume " + f.resume + (std::filesystem::exists(f.resume) ? ": not a file" : ": no such file"));
     check_case_outputs(cfg, f.resume, f.overwrite, f.no_pictures, f.pictures);
+    if (!f.resume.empty()) check_state_file("--resume", f.resume, run_key(cfg), cfg.precision == "float" ? 4 : 8);
     return run_case(cfg, f.resume, f.no_pictures, f.pictures).exit_code;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

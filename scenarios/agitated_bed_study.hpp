@@ -80,6 +80,7 @@ int run_study_case(const BedStudyVariant& v, bool is_reference, const std::strin
 }
 
 int run_study(const BedConfig& cfg, const Flags& f) {
+  check_output_folder("--study-dir", f.study_dir);   // (its runs)
   check_picture_folder("--study-dir", f.study_dir);  // (its plots)
   const std::vector<BedStudyVariant> plan = read_bed_study(f.study, cfg, f.study_dir);
   const StudyRank me = study_rank();

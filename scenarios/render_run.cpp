@@ -216,7 +216,11 @@ int render_pictures(Options& o) {
   const PictureSettings s = picture_settings(o);
   const CameraPreset cam = as_usage_error([&] { return parse_camera(o.camera); });
   if (o.bench && o.report) throw UsageError("--report and --benchmark: the benchmark draws no run, so there is no page to write");
-  if (o.bench) return benchmark(o.bench_particles, o.frames, s, o.out.empty() ? "render_benchmark" : o.out);
+  if (o.bench) {
+    const std::string dir = o.out.empty() ? "render_benchmark" : o.out;
+    check_picture_folder("--out", dir);
+    return benchmark(o.bench_particles, o.frames, s, dir);
+  }
   if (o.every_deg > 0 && o.every_deg < 0.1)
     throw UsageError(fmt::format("--every-deg = {:g} deg: {:.0f} frames a revolution; at least 0.1 deg (3,600 frames), or 0", o.every_deg,
                                  360 / o.every_deg));
@@ -245,6 +249,7 @@ int render_pictures(Options& o) {
   }
   if (o.out.empty()) o.out = o.run_path.empty() ? "pictures" : default_picture_dir(o.run_path);
   check_picture_folder("--out", o.out);
+  fs::create_directories(o.out);
   if (default_set) {
     const auto files = write_default_pictures(o.run_path, o.out, s);
     for (const auto& f : files) std::printf("%s\n", f.c_str());

@@ -30,6 +30,7 @@
 #include "host/rod_run_summary.hpp"
 #include "host/rod_stress_map.hpp"
 #include "host/rod_stress_report.hpp"
+#include "host/scene_config.hpp"
 #include "host/state_file.hpp"
 #include "render/html_page.hpp"
 #include "render/offscreen_window.hpp"
@@ -225,6 +226,7 @@ void add_flags(CLI::App& app, Options& o) {
                  "scene file (TOML): keys are the flags' names without the dashes, e.g. fill-kg = 0.24; flags given "
                  "on the command line override it")
       ->check(existing_input_file());
+  app.config_formatter(std::make_shared<TomlFlagFile>());
   app.allow_config_extras(CLI::config_extras_mode::error);
 }
 

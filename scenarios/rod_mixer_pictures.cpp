@@ -83,6 +83,7 @@ bool draw_pictures(const Options& o, Sim& sim, int body, const RodMixerRunState&
     d.vessel_map = grid(vessel_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m), "vessel map, r-z (all angles)");
     d.base_map = grid(base_stress_map(s.peaks, st.places, tail, o.c.geometry, o.c.diameter_m),
                       "base layer (rod centres below one diameter): angle ahead of the blade - r");
+    std::filesystem::create_directories(o.pictures);  // (checked at start-up, made now: check_picture_folder)
     const std::string stem = (std::filesystem::path(o.pictures) / std::filesystem::path(o.output).stem()).string();
     files = render::write_rod_pictures(d, stem);
     for (const std::string& p : files) std::printf("picture: %s\n", p.c_str());

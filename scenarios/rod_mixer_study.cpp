@@ -49,8 +49,11 @@ bool study_owns(const std::string& flag) {
 }
 
 // The case's options: its flags parsed as on a command line, with its files.
-Options case_options(const RodStudyCase& c, const std::string& dir, const std::string& settled, const Options& given) {
-  std::vector<std::string> args = c.args;
+Options case_options(const std::string& study_file, const RodStudyCase& c, const std::string& dir, const std::string& settled,
+                     const Options& given) {
+  std::vector<std::string> args;
+  for (const std::string& a : c.args)  // (--threads on the command line overrides the file's)
+    if (given.threads <= 0 || a.rfind("--threads=", 0) != 0) args.push_back(a);
   args.push_back("--output=" + (std::filesystem::path(dir) / (c.name + ".h5")).string());
   args.push_back("--settled=" + settled);
   if (given.threads > 0) args.push_back(fmt::format("--threads={}", given.threads));
@@ -65,7 +68,7 @@ Options case_options(const RodStudyCase& c, const std::string& dir, const std::s
   try {
     app.parse(args);
   } catch (const CLI::ParseError& e) {
-    throw UsageError(fmt::format("study case {}: {}", c.name, e.what()));
+    throw InputError(fmt::format("--study {}: case {}: {}", study_file, c.name, e.what()));  // (its values are the file's)
   }
   derive_inputs(o);
   return o;
@@ -117,7 +120,8 @@ std::string read_finished(const Options& o, RodRunSummary& s) {
   return o.output;
 }
 
-void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows, const std::string& dir) {
+bool study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows, const std::string& dir) {
+  bool all = true;
   for (const std::string& factor : plan.factors) {
     std::vector<const RodStudyRow*> pts;
     for (const RodStudyRow& r : rows)
@@ -158,11 +162,15 @@ void study_plots(const RodStudyPlan& plan, const std::vector<RodStudyRow>& rows,
       try {
         render::write_plot(*spec, path);
         std::printf("picture: %s\n", path.c_str());
+      } catch (const Interrupted&) {
+        throw;
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "rod_mixer: warning: %s not drawn: %s\n", path.c_str(), e.what());
+        std::fprintf(stderr, "rod_mixer: error: %s not drawn: %s\n", path.c_str(), e.what());
+        all = false;
       }
     }
   }
+  return all;
 }
 
 // Every name of --study-cases is a case of the plan.
@@ -207,12 +215,13 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   std::map<std::string, std::string> settled_of_key;  // cases that settle alike share the bed
   std::vector<Options> opts;
   for (const RodStudyCase& c : plan.cases) {  // every case's flags checked before the folder is made
-    const Options o = case_options(c, dir, "", given);
+    const Options o = case_options(f.file, c, dir, "", given);
     const std::string key = rod_mixer_settled_key(o.c);
     if (!settled_of_key.count(key)) settled_of_key[key] = (std::filesystem::path(dir) / (c.name + "_settled.h5")).string();
-    opts.push_back(case_options(c, dir, settled_of_key[key], given));
+    opts.push_back(case_options(f.file, c, dir, settled_of_key[key], given));
   }
   std::filesystem::create_directories(dir);
+  if (!given.no_pictures) check_picture_folder("--study-dir", dir);  // (its plots)
   const std::string md = (std::filesystem::path(dir) / "study.md").string(), csv = (std::filesystem::path(dir) / "study.csv").string();
   check_output_path(
       "--study-dir (the study's table)", md, [](const std::string& p) { return text_starts_with(p, "| case | rods |"); }, false);
@@ -256,10 +265,10 @@ int run_study(const CLI::App& app, const StudyFlags& f, const Options& given) {
   std::printf("\nstudy %s, %zu of %zu cases:\n%s", f.file.c_str(), rows.size(), plan.cases.size(), table.c_str());
   write_text_file(md, table);
   write_text_file(csv, rod_study_csv(rows));
-  if (!given.no_pictures) study_plots(plan, rows, dir);
+  if (!given.no_pictures && !study_plots(plan, rows, dir))
+    incomplete += (incomplete.empty() ? "" : ", ") + std::string("the study's plots");
   if (incomplete.empty()) return 0;
-  std::fprintf(stderr, "rod_mixer: the pictures or the page of case%s %s failed (above); the run files and the table are complete\n",
-               incomplete.find(',') == std::string::npos ? "" : "s", incomplete.c_str());
+  std::fprintf(stderr, "rod_mixer: pictures or pages failed (above): %s; the run files and the table are complete\n", incomplete.c_str());
   return kExitIo;
 }
 

@@ -262,6 +262,12 @@ TEST_F(SmallBed, OverlapGuard) {
   EXPECT_TRUE(contains(f.err, "pics/torque.png: a file of that name that is a PNG not written by mixstress is in the way")) << f.err;
   EXPECT_EQ(slurp(dir / "pics" / "torque.png"), foreign_png);
   fs::remove(dir / "pics" / "torque.png");
+  { std::ofstream(dir / "pics" / "Mine.PNG", std::ios::binary) << foreign_png; }  // (any case of the extension)
+  const Outcome upper = run(MIXSTRESS_RENDER_RUN, "--benchmark --frames 1 --particles 100 --out pics", dir);
+  EXPECT_EQ(upper.rc, kExitIo) << upper.err;
+  EXPECT_TRUE(contains(upper.err, "pics/Mine.PNG: a file of that name that is a PNG not written by mixstress")) << upper.err;
+  EXPECT_FALSE(fs::exists(dir / "pics" / "bench_view.png"));
+  fs::remove(dir / "pics" / "Mine.PNG");
   for (int k = 0; k < 2; ++k) {
     const Outcome ours = run(MIXSTRESS_RENDER_RUN, "w.h5 --picture torque --out pics --size 320x240", dir);
     EXPECT_EQ(ours.rc, 0) << ours.err;

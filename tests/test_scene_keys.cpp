@@ -9,6 +9,7 @@
 
 #include "host/bed_config.hpp"
 #include "host/mixer_scene.hpp"
+#include "host/state_file.hpp"
 
 namespace mixstress {
 namespace {
@@ -103,3 +104,14 @@ TEST(SceneKeys, MixerSceneKeyHasEveryContactGeometryAndSetting) {
 
 }  // namespace
 }  // namespace mixstress
+
+// A file of another kind (a settled bed given to --resume) is named as such,
+// not listed input by input; two keys of one kind still list what differs.
+TEST(SceneKeys, AnotherKindOfFileIsSaidToBeOne) {
+  const std::string inputs(200, 'x');
+  const std::string kinds =
+      mixstress::detail::key_difference("rod_mixer settled v1 vessel=0.047 " + inputs, "rod_mixer run v1 vessel=0.047 " + inputs);
+  EXPECT_EQ(kinds, "(it is a 'rod_mixer settled v1' file, not a 'rod_mixer run v1' one)");
+  const std::string values = mixstress::detail::key_difference("rod_box vessel=0.05 " + inputs, "rod_box vessel=0.047 " + inputs);
+  EXPECT_NE(values.find("its vessel=0.05 where this run has vessel=0.047"), std::string::npos) << values;
+}
