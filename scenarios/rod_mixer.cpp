@@ -240,8 +240,13 @@ void derive_inputs(Options& o) {
 
 void prepare(Options& o) {
   derive_inputs(o);
-  o.c.stress.check();
-  check_rod_mixer(o.c);  // the scene's inputs before any file is touched
+  try {  // the scene's inputs before any file is touched
+    o.c.stress.check();
+    check_rod_mixer(o.c);
+  } catch (const InputError& e) {
+    if (o.inputs_are_flags) throw UsageError(e.what());
+    throw;
+  }
   const std::string ckpt = checkpoint_path_of(o);
   check_distinct_files({{"--output", o.output},
                         {"--settled", o.settled},
@@ -302,6 +307,7 @@ int main(int argc, char** argv) {
     std::signal(SIGTERM, on_signal);
     render::set_stop_flag(&g_stop);
     if (wants_study(study)) return run_study(app, study, o);
+    o.inputs_are_flags = app.get_option("--scene")->count() == 0;
     prepare(o);
     return run(o);
   } catch (const std::exception& e) {

@@ -362,6 +362,7 @@ TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
   std::ofstream(dir / "syntax.toml") << "rpm = 60\n[a\n";
   std::ofstream(dir / "section.toml") << "[mixer]\nrpm = 60\n";
   std::ofstream(dir / "help.toml") << "help = true\n";
+  std::ofstream(dir / "sections.toml") << "sections = 4\n";
   std::ofstream(dir / "twice.toml") << "[factors]\nrpm = [60, 60]\n";
   std::ofstream(dir / "negative.toml") << "[factors]\nrpm = [60, -5]\n";
   for (const auto& [args, rc, needle] : std::vector<std::tuple<std::string, int, std::string>>{
@@ -375,18 +376,20 @@ TEST(RodMixer, BadSceneAndStudyFilesAreRefusedByName) {
            {"--scene section.toml", 3, "section.toml: [mixer]: no sections here"},
            {"--scene help.toml", 3, "help.toml: help: This option is not allowed in a configuration file"},
            {"--scene b.toml --scene b.toml", 2, "--scene: At Most 1 required but received 2"},
+           {"--fill-kg 0.005 --sections 4", 2, "sections = 4: must be odd"},
+           {"--scene sections.toml", 3, "sections = 4: must be odd"},
            {"--study twice.toml", 3, "--study twice.toml: factors.rpm holds 60 twice"},
            {"--study negative.toml", 3, "--study negative.toml: case rpm_-5: --rpm: -5 rev/min is out of range"}}) {
     const Outcome o = run(MIXSTRESS_ROD_MIXER, args + " --no-pictures", dir);
     EXPECT_EQ(o.rc, rc) << args << ": " << o.err;
     EXPECT_TRUE(contains(o.err, needle)) << args << ": " << o.out << o.err;
     EXPECT_FALSE(contains(o.out, "settled")) << args << ": " << o.out;
-    EXPECT_EQ(files_left(dir), 7) << args;
+    EXPECT_EQ(files_left(dir), 8) << args;
   }
   // A refused run leaves no pictures folder either (it is made when the pictures are drawn).
   const Outcome pictures = run(MIXSTRESS_ROD_MIXER, "--fill-kg 0.005 --output p.h5 --resume junk.h5", dir);
   EXPECT_EQ(pictures.rc, 3) << pictures.err;
-  EXPECT_EQ(files_left(dir), 7);
+  EXPECT_EQ(files_left(dir), 8);
 }
 
 TEST(RodMixer, BadFlagsAreRefusedByName) {
