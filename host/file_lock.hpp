@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
-#include <utility>
 
 #include "errors.hpp"
 
@@ -56,7 +55,6 @@ inline int open_locked(const std::string& path, bool wait = true) {
 // stale one, of a run that was killed, is taken over).
 class RunOutputLock {
  public:
-  RunOutputLock() = default;
   // Throws IoError naming `what` (the flag) if another process holds the
   // claim, or if a file that is not ours is in the way of the lock file.
   RunOutputLock(const std::string& what, const std::string& output) : path_(output + ".lock") {
@@ -71,25 +69,14 @@ class RunOutputLock {
   }
   RunOutputLock(const RunOutputLock&) = delete;
   RunOutputLock& operator=(const RunOutputLock&) = delete;
-  RunOutputLock(RunOutputLock&& o) noexcept : path_(std::move(o.path_)), fd_(o.fd_) { o.fd_ = -1; }
-  RunOutputLock& operator=(RunOutputLock&& o) noexcept {
-    release();
-    path_ = std::move(o.path_);
-    fd_ = o.fd_;
-    o.fd_ = -1;
-    return *this;
-  }
-  ~RunOutputLock() { release(); }
-
- private:
   // Removed while still locked: a process waiting on this inode then finds
   // it no longer named path and opens the new one (open_locked's retry).
-  void release() {
-    if (fd_ < 0) return;
+  ~RunOutputLock() {
     ::unlink(path_.c_str());
     ::close(fd_);
-    fd_ = -1;
   }
+
+ private:
   std::string path_;
   int fd_ = -1;
 };
