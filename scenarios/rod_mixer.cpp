@@ -240,13 +240,13 @@ void derive_inputs(Options& o) {
 
 void prepare(Options& o) {
   derive_inputs(o);
-  try {  // the scene's inputs before any file is touched
-    o.c.stress.check();
-    check_rod_mixer(o.c);
+  try {                  // the scene's inputs before any file is touched
+    o.c.stress.check();  // (each rule on one input: from a flag, a usage error)
   } catch (const InputError& e) {
     if (o.inputs_are_flags) throw UsageError(e.what());
     throw;
   }
+  check_rod_mixer(o.c);  // (the scene as a whole, e.g. a vessel overfilled: an input error)
   const std::string ckpt = checkpoint_path_of(o);
   check_distinct_files({{"--output", o.output},
                         {"--settled", o.settled},

@@ -29,7 +29,7 @@ struct Options {
   double checkpoint_minutes = 30;
   std::int64_t stop_after_samples = -1, stop_after_spinup_steps = -1, stop_after_settle_steps = -1, bench_steps = 0;
   bool overwrite = false, no_pictures = false;
-  bool inputs_are_flags = false;  // no scene or study file: a bad combination of inputs is a usage error (2), not an input error (3)
+  bool inputs_are_flags = false;  // no scene or study file: a stress setting out of its rule is a usage error (2), not an input error (3)
   std::string pictures;
 };
 
