@@ -39,7 +39,7 @@ class TomlFlagFile : public CLI::Config {
     } catch (const toml::parse_error& e) {
       throw CLI::ConfigError(fmt::format("TOML syntax error at line {}: {}", e.source().begin.line, e.description()));
     }
-    std::vector<CLI::ConfigItem> items;
+    std::vector<CLI::ConfigItem> out;
     for (const auto& [key, v] : root) {
       CLI::ConfigItem item;
       item.name = std::string(key.str());
@@ -53,9 +53,9 @@ class TomlFlagFile : public CLI::Config {
       } catch (const InputError& e) {
         throw CLI::ConfigError(e.what());
       }
-      items.push_back(item);
+      out.push_back(item);
     }
-    return items;
+    return out;
   }
 };
 
